@@ -1,0 +1,30 @@
+"""superlub dem SCENE.toml [--mode quasistatic|dynamic] [--out DIR]
+
+Runs the scene's load sweep (and its [sweep] combinations) through the tethered-particle
+reduction, finds F_trans for each combination, and writes DIR/results.json, per-contact
+arrays DIR/points/*.npz and PNG plots. Default DIR: out/<scene name>/.
+"""
+from pathlib import Path
+
+
+def add_arguments(p):
+    p.add_argument("scene", help="scene file (TOML)")
+    p.add_argument("--mode", choices=("quasistatic", "dynamic"),
+                   help="override [dem] mode of the scene")
+    p.add_argument("--out", type=Path, help="output directory (default: out/<scene name>)")
+    p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+
+
+def run(args):
+    from continuum import scene as scene_mod
+    from continuum.dem_study import run_dem
+
+    scene = scene_mod.load(args.scene)
+    out = args.out or Path("out") / scene.name
+    results = run_dem(scene, out, mode=args.mode, progress=not args.quiet)
+    if not args.no_plots:
+        from continuum.dem_plots import plot_all
+        plot_all(results, out)
+    print(f"superlub dem: {len(results['points'])} points, results in {out / 'results.json'}")
+    return 0

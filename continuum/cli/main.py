@@ -1,0 +1,42 @@
+"""The ``superlub`` command line: one module per subcommand, each with add_arguments and run.
+
+Subcommands import their heavy dependencies (dolfinx) only when they run, so
+``superlub dem`` starts fast. Bad input (dem_ref.errors.InputError) is printed as one
+line and exits with code 2.
+"""
+import argparse
+import importlib
+import sys
+
+from dem_ref.errors import InputError
+
+SUBCOMMANDS = {
+    "dem": ("continuum.cli.dem", "tethered-particle reduction: load sweep, F_trans, plots"),
+}
+
+
+def build_parser():
+    parser = argparse.ArgumentParser(prog="superlub", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for name, (module, help_text) in SUBCOMMANDS.items():
+        p = sub.add_parser(name, help=help_text, description=help_text)
+        importlib.import_module(module).add_arguments(p)
+        p.set_defaults(_module=module)
+    return parser
+
+
+def main(argv=None):
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return importlib.import_module(args._module).run(args) or 0
+    except InputError as exc:
+        print(f"superlub {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"superlub {args.command}: interrupted; finished points are kept", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

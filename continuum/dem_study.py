@@ -1,0 +1,77 @@
+"""A scene through the tethered-particle reduction: every sweep combination and load, F_trans.
+
+Each finished point is cached on disk (continuum.results.PointCache), results.json is
+rewritten atomically after each, so an interrupted sweep resumes where it stopped.
+"""
+import dataclasses
+import sys
+import time
+from pathlib import Path
+
+from dem_ref.quasistatic import QuasiStatic
+from dem_ref.transition import transition_load
+
+from .results import PointCache, code_version, key_of, machine, versions, write_json
+
+
+def _solver(scene, mode):
+    if mode == "dynamic":
+        from dem_ref.dynamic import Dynamic
+        return Dynamic(scene)
+    return QuasiStatic(scene)
+
+
+def _format_params(params):
+    return " ".join(f"{k.split('.')[-1]}={v:g}" for k, v in params.items())
+
+
+def run_dem(scene, out_dir, mode=None, progress=True):
+    """Run ``scene`` and write out_dir/results.json; returns the results dict."""
+    out_dir = Path(out_dir)
+    mode = mode or scene.dem.mode
+    cache = PointCache(out_dir)
+    version = code_version()
+    variants = scene.variants()
+    results = {"kind": "dem", "mode": mode, "scene": scene.to_dict(), "points": [],
+               "f_trans": [], "versions": versions(), "machine": machine(),
+               "command": f"superlub dem {scene.source or scene.name} --mode {mode}"}
+    loads = scene.load.normal_load
+    total, done = len(variants) * len(loads), 0
+    t_start = time.perf_counter()
+    for params, variant in variants:
+        variant = variant.replace({"dem.mode": mode})
+        solver = _solver(variant, mode)
+        vdict = variant.to_dict()
+        for f_n in loads:
+            done += 1
+            key = key_of("point", vdict, f_n, version)
+            rec = cache.get(key)
+            reused = rec is not None
+            if rec is None:
+                res = solver.solve(f_n)
+                rec = cache.put(key, dict(params=params, **res.summary()), res.contacts)
+            results["points"].append(rec)
+            write_json(out_dir / "results.json", results)
+            if progress:
+                print(f"[{done}/{total}] {_format_params(params)} F_N={f_n:g} N: "
+                      f"N={rec['n_contacts']:.1f} Pmax={rec['pmax_max'] / 1e9:.2f} GPa "
+                      f"COF={rec['cof']:.4f} ({_cost(rec, reused)})",
+                      file=sys.stderr, flush=True)
+        key = key_of("f_trans", dataclasses.asdict(variant.pattern), vdict, min(loads), version)
+        rec = cache.get(key)
+        if rec is None:
+            qs = solver if isinstance(solver, QuasiStatic) else QuasiStatic(variant)
+            rec = cache.put(key, dict(params=params, **transition_load(qs, min(loads))))
+        results["f_trans"].append(rec)
+        write_json(out_dir / "results.json", results)
+        if progress:
+            v = rec["value"]
+            print(f"      {_format_params(params) or 'F_trans'}: F_trans = "
+                  f"{'none in range' if v is None else f'{v:.4g} N'}", file=sys.stderr, flush=True)
+    results["wall_time"] = time.perf_counter() - t_start
+    write_json(out_dir / "results.json", results)
+    return results
+
+
+def _cost(rec, reused):
+    return "cached" if reused else f"{rec['wall_time']:.2f} s"

@@ -1,0 +1,70 @@
+"""Hertz normal contact between two spheres (MODEL.md section 2), SI units.
+
+Every function works on floats and on numpy arrays, and compiles under numba
+(the dynamic and quasi-static kernels call the jitted twins at the bottom).
+"""
+import math
+
+import numpy as np
+from numba import njit
+
+
+def effective_modulus(e1, nu1, e2, nu2):
+    """E_eff [Pa]: 1/E_eff = (1 - nu1^2)/E1 + (1 - nu2^2)/E2."""
+    return 1.0 / ((1.0 - nu1 * nu1) / e1 + (1.0 - nu2 * nu2) / e2)
+
+
+def effective_radius(r1, r2):
+    """R_eff [m] = R1 R2 / (R1 + R2)."""
+    return r1 * r2 / (r1 + r2)
+
+
+def contact_radius(delta, r_eff):
+    """a [m] = sqrt(R_eff delta) for overlap delta [m] (0 without overlap)."""
+    return np.sqrt(r_eff * np.maximum(delta, 0.0))
+
+
+def hertz_constant(e_eff, r_eff):
+    """k_H [N/m^1.5] = (4/3) E_eff sqrt(R_eff), so that f_N = k_H delta^1.5."""
+    return 4.0 / 3.0 * e_eff * math.sqrt(r_eff)
+
+
+def normal_force(delta, e_eff, r_eff):
+    """f_N [N] = (4/3) E_eff sqrt(R_eff) delta^(3/2)."""
+    d = np.maximum(delta, 0.0)
+    return 4.0 / 3.0 * e_eff * np.sqrt(r_eff) * d * np.sqrt(d)
+
+
+def normal_stiffness(delta, e_eff, r_eff):
+    """d f_N / d delta [N/m] = 2 E_eff a."""
+    return 2.0 * e_eff * contact_radius(delta, r_eff)
+
+
+def overlap(force, e_eff, r_eff):
+    """delta [m] at which the Hertz force equals ``force`` [N] (inverse of normal_force)."""
+    return (3.0 * np.maximum(force, 0.0) / (4.0 * e_eff * np.sqrt(r_eff))) ** (2.0 / 3.0)
+
+
+def peak_pressure(force, e_eff, r_eff):
+    """P_max [Pa] = 3 f/(2 pi a^2) = (6 f E_eff^2 / (pi^3 R_eff^2))^(1/3)."""
+    return (6.0 * np.maximum(force, 0.0) * e_eff * e_eff / (math.pi ** 3 * r_eff * r_eff)) ** (1.0 / 3.0)
+
+
+def critical_force(p_crit, e_eff, r_eff):
+    """f_crit [N] = pi^3 R_eff^2 P_crit^3 / (6 E_eff^2): the force at which P_max = P_crit."""
+    return math.pi ** 3 * r_eff * r_eff * p_crit ** 3 / (6.0 * e_eff * e_eff)
+
+
+def damping_coefficient(eta0, a, m_eff):
+    """Viscoelastic damping coefficient [kg/s] = eta0 a m_eff (LAMMPS granular form)."""
+    return eta0 * a * m_eff
+
+
+def reduced_mass(m1, m2):
+    """m_eff [kg] = m1 m2 / (m1 + m2)."""
+    return m1 * m2 / (m1 + m2)
+
+
+normal_force_jit = njit(cache=True)(normal_force)
+peak_pressure_jit = njit(cache=True)(peak_pressure)
+contact_radius_jit = njit(cache=True)(contact_radius)

@@ -1,0 +1,82 @@
+"""superlub dem end to end: outputs, resume, and every validation rule as a one-line exit 2."""
+import json
+
+import numpy as np
+import pytest
+
+from continuum.cli.main import main
+
+SMALL = """
+[coating]
+p_crit = "2 GPa"
+[load]
+normal_load = ["1 mN", "10 mN", "50 mN"]
+[sweep]
+"coating.p_crit" = ["2 GPa", "4 GPa"]
+"""
+
+
+def _write(tmp_path, text, name="s.toml"):
+    f = tmp_path / name
+    f.write_text(text)
+    return f
+
+
+def test_dem_writes_results_arrays_and_plots(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["dem", str(_write(tmp_path, SMALL)), "--out", str(out)]) == 0
+    res = json.loads((out / "results.json").read_text())
+    assert res["kind"] == "dem" and len(res["points"]) == 6 and len(res["f_trans"]) == 2
+    keys = {"params", "normal_load", "n_contacts", "contact_radius", "pmax_mean", "pmax_std",
+            "pmax_max", "friction_force", "cof", "wall_time"}
+    assert keys <= set(res["points"][0])
+    assert res["points"][0]["params"] == {"coating.p_crit": 2e9}
+    assert res["scene"]["coating"]["p_crit"] == 2e9
+    arr = np.load(out / res["points"][1]["arrays"])
+    assert arr["force"].shape[0] == arr["pmax"].shape[0] > 0
+    for png in ("cof_vs_load.png", "contacts_vs_load.png", "pmax_map.png", "f_trans.png"):
+        assert (out / png).stat().st_size > 1000
+
+
+def test_rerun_reuses_finished_points(tmp_path, capsys):
+    out = tmp_path / "out"
+    scene = _write(tmp_path, SMALL)
+    main(["dem", str(scene), "--out", str(out), "--no-plots"])
+    capsys.readouterr()
+    main(["dem", str(scene), "--out", str(out), "--no-plots"])
+    err = capsys.readouterr().err
+    assert err.count("cached") == 6
+
+
+BAD = [
+    ('[pattern]\nbump_radius = "-5 um"\n', "bump_radius"),
+    ('[pattern]\nbump_radius = "5"\n', "missing unit"),
+    ('[pattern]\npitch = "3 GPa"\n', "wrong dimension"),
+    ('[pattern]\nradius = "5 um"\n', "unknown key"),
+    ('[patern]\npitch = "3 um"\n', "unknown section"),
+    ('[material]\npoisson_ratio = 0.5\n', "poisson_ratio"),
+    ('[slider]\npoisson_ratio = -1.2\n', "poisson_ratio"),
+    ('[coating]\np_crit = "0 GPa"\n', "p_crit"),
+    ('[coating]\nmu_high = -0.5\n', "mu_high"),
+    ('[load]\nnormal_load = []\n', "empty list"),
+    ('[load]\nnormal_load = ["-1 mN"]\n', "normal_load"),
+    ('[dem]\nmode = "fast"\n', "mode"),
+    ('[sweep]\n"coating.pcrit" = ["1 GPa"]\n', "coating.pcrit"),
+    ('[sweep]\n"coating.p_crit" = ["-1 GPa"]\n', "p_crit"),
+    ('[pattern]\nlattice = "flat"\n', "flat"),
+    ('[pattern\n', "not valid TOML"),
+]
+
+
+@pytest.mark.parametrize("text,needle", BAD)
+def test_bad_scene_is_one_line_exit_2(tmp_path, capsys, text, needle):
+    code = main(["dem", str(_write(tmp_path, text)), "--out", str(tmp_path / "o"), "--no-plots"])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert needle in err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+def test_missing_scene_file(tmp_path, capsys):
+    assert main(["dem", str(tmp_path / "nope.toml")]) == 2
+    assert "cannot read" in capsys.readouterr().err

@@ -1,0 +1,84 @@
+"""Contact laws against closed forms: Hertz, Cattaneo-Mindlin, the mu(P_max) switch."""
+import math
+
+import numpy as np
+import pytest
+
+from dem_ref import coating, hertz, mindlin
+
+E, NU, R, RS = 100e9, 0.3, 5e-6, 5e-3
+
+
+def test_hertz_force_radius_pressure_are_consistent():
+    e_eff = hertz.effective_modulus(E, NU, E, NU)
+    assert e_eff == pytest.approx(E / (2 * (1 - NU ** 2)), rel=1e-14)
+    r_eff = hertz.effective_radius(R, RS)
+    delta = np.array([1e-10, 1e-9, 1e-8, 3e-8])
+    f = hertz.normal_force(delta, e_eff, r_eff)
+    a = hertz.contact_radius(delta, r_eff)
+    # Hertz: a^3 = 3 F R / (4 E*), p0 = 3F / (2 pi a^2) (Johnson, Contact Mechanics 4.2)
+    np.testing.assert_allclose(a ** 3, 3 * f * r_eff / (4 * e_eff), rtol=1e-12)
+    np.testing.assert_allclose(hertz.peak_pressure(f, e_eff, r_eff), 3 * f / (2 * math.pi * a ** 2),
+                               rtol=1e-12)
+    np.testing.assert_allclose(hertz.overlap(f, e_eff, r_eff), delta, rtol=1e-12)
+    # stiffness = derivative of the force (central difference)
+    h = delta * 1e-6
+    df = (hertz.normal_force(delta + h, e_eff, r_eff) - hertz.normal_force(delta - h, e_eff, r_eff)) / (2 * h)
+    np.testing.assert_allclose(hertz.normal_stiffness(delta, e_eff, r_eff), df, rtol=1e-8)
+    assert hertz.normal_force(-1e-9, e_eff, r_eff) == 0.0
+
+
+def test_critical_force_gives_p_crit():
+    e_eff, r_eff = hertz.effective_modulus(E, NU, E, NU), hertz.effective_radius(R, RS)
+    for p in (1e9, 2e9, 4e9):
+        assert hertz.peak_pressure(hertz.critical_force(p, e_eff, r_eff), e_eff, r_eff) == pytest.approx(p, rel=1e-12)
+
+
+def _shear_curve(n_steps, d_max, kta, f_limit):
+    """Tangential force against imposed displacement from the history rule."""
+    xi = np.zeros(3)
+    normal = np.array([0.0, 0.0, -1.0])
+    dt = 1.0
+    v = np.array([d_max / n_steps, 0.0, 0.0])
+    q = []
+    for _ in range(n_steps):
+        q.append(-mindlin.update_history(xi, normal, v, dt, kta, f_limit)[0])
+    return np.arange(1, n_steps + 1) * d_max / n_steps, np.array(q)
+
+
+def test_mindlin_press_then_shear_against_cattaneo_mindlin():
+    """Johnson 7.2: Q(d) = mu F [1 - (1 - d/d_s)^(3/2)], d_s = 3 mu F / (16 G* a)."""
+    e_eff, r_eff = hertz.effective_modulus(E, NU, E, NU), hertz.effective_radius(R, RS)
+    g_eff = mindlin.effective_shear_modulus(E, NU, E, NU)
+    # 1/G* = (2-nu)/G per body for equal bodies
+    assert g_eff == pytest.approx(E / (2 * (1 + NU)) / (2 * (2 - NU)), rel=1e-14)
+    delta, mu = 2e-8, 0.5
+    f, a = hertz.normal_force(delta, e_eff, r_eff), hertz.contact_radius(delta, r_eff)
+    kta = mindlin.tangential_stiffness(g_eff, a)
+    d_s = 3 * mu * f / (16 * g_eff * a)
+    d, q = _shear_curve(4000, 2 * d_s, kta, mu * f)
+    cm = mu * f * (1 - np.clip(1 - d / d_s, 0, None) ** 1.5)
+    # same initial stiffness 8 G* a: within 1% while d < 1% of d_s
+    small = d < 0.01 * d_s
+    np.testing.assert_allclose(q[small], cm[small], rtol=0.01)
+    # full sliding at Q = mu F, reached by both beyond d_s
+    np.testing.assert_allclose(q[d >= d_s], mu * f, rtol=1e-12)
+    np.testing.assert_allclose(cm[d >= d_s], mu * f, rtol=1e-12)
+    # the linear-capped law bounds the Cattaneo-Mindlin curve from above
+    assert np.all(q >= cm * (1 - 1e-12))
+
+
+def test_mindlin_history_keeps_length_when_the_normal_turns():
+    xi = np.array([1e-9, 0.0, 0.0])
+    n = np.array([math.sin(0.1), 0.0, -math.cos(0.1)])
+    mindlin.update_history(xi, n, np.zeros(3), 1.0, 1.0, 1.0)
+    assert np.linalg.norm(xi) == pytest.approx(1e-9, rel=1e-12)
+    assert abs(xi @ n) < 1e-24
+
+
+def test_mu_switches_at_p_crit_and_back():
+    p = np.array([1.0e9, 1.999e9, 2.0e9, 2.5e9, 1.5e9])
+    np.testing.assert_array_equal(coating.friction_coefficient(p, 0.01, 0.5, 2e9),
+                                  [0.01, 0.01, 0.5, 0.5, 0.01])
+    assert coating.friction_coefficient_jit(2.0e9, 0.01, 0.5, 2e9) == 0.5
+    assert coating.friction_coefficient_jit(1.9e9, 0.01, 0.5, 2e9) == 0.01
