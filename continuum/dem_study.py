@@ -14,11 +14,15 @@ from dem_ref.transition import transition_load
 from .results import PointCache, code_version, key_of, machine, versions, write_json
 
 
-def _solver(scene, mode):
+def _solver(scene, mode, progress):
     if mode == "dynamic":
         from dem_ref.dynamic import Dynamic
-        return Dynamic(scene)
+        return Dynamic(scene, progress=_stderr if progress else None)
     return QuasiStatic(scene)
+
+
+def _stderr(msg):
+    print("      " + msg, file=sys.stderr, flush=True)
 
 
 def _format_params(params):
@@ -40,7 +44,7 @@ def run_dem(scene, out_dir, mode=None, progress=True):
     t_start = time.perf_counter()
     for params, variant in variants:
         variant = variant.replace({"dem.mode": mode})
-        solver = _solver(variant, mode)
+        solver = _solver(variant, mode, progress)
         vdict = variant.to_dict()
         for f_n in loads:
             done += 1

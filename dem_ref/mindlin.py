@@ -6,7 +6,6 @@ limit, xi is rescaled so that k_t a |xi| equals it (LAMMPS' mindlin history rule
 """
 import math
 
-import numpy as np
 from numba import njit
 
 
@@ -26,13 +25,14 @@ def tangential_stiffness(g_eff, a):
 
 
 @njit(cache=True)
-def update_history(xi, n, v_t, dt, kta, f_limit):
-    """Advance the tangential displacement xi (3-vector, in place) and return the elastic force.
+def update_history(xi, n, v_t, dt, kta, f_limit, out):
+    """Advance the tangential displacement xi (3-vector, in place); elastic force into ``out``.
 
     xi is first rotated into the tangent plane of the current normal n (keeping its
     length), then incremented by the relative tangential velocity v_t times dt. If
-    k_t a |xi| exceeds f_limit = mu f_N, xi is rescaled onto the limit. Returns the
-    elastic tangential force -k_t a xi [N] on the body whose relative velocity is v_t.
+    k_t a |xi| exceeds f_limit = mu f_N, xi is rescaled onto the limit. ``out``
+    receives the elastic tangential force -k_t a xi [N] on the body whose relative
+    velocity is v_t.
     """
     norm0 = math.sqrt(xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2])
     xn = xi[0] * n[0] + xi[1] * n[1] + xi[2] * n[2]
@@ -49,7 +49,8 @@ def update_history(xi, n, v_t, dt, kta, f_limit):
         scale = f_limit / mag
         for k in range(3):
             xi[k] *= scale
-    out = np.empty(3)
     for k in range(3):
         out[k] = -kta * xi[k]
-    return out
+
+
+tangential_stiffness_jit = njit(cache=True)(tangential_stiffness)

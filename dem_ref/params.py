@@ -86,6 +86,12 @@ class Dem:
     start: str = param("contact", choices=("contact", "equilibrium"), kind=str,
                        doc="dynamic: start with the slider touching, or at the quasi-static state")
     sample_every: float = param(1e-8, "s", lo=0, doc="dynamic: sampling interval of contact statistics")
+    timestep_rule: str = param("fixed", choices=("fixed", "stability"), kind=str,
+                               doc="dynamic: 'fixed' uses timestep; 'stability' a fraction of 2/omega_max")
+    stability_fraction: float = param(0.1, lo=0, hi=1, hi_open=False,
+                                      doc="dynamic: dt = fraction * 2/omega_max with timestep_rule = 'stability'")
+    integrate: str = param("near", choices=("near", "all"), kind=str,
+                           doc="dynamic: integrate only particles near the slider, or all of them")
 
 
 DEM_SECTIONS = {"pattern": Pattern, "material": Material, "tethers": Tethers,

@@ -190,13 +190,14 @@ class PointResult:
     wall_time: float
     iterations: int
     contacts: dict = field(default_factory=dict, repr=False)
+    extra: dict = field(default_factory=dict)
 
     def summary(self):
         """The per-point keys of results.json (MODEL.md outputs), SI."""
         keys = ("normal_load", "n_contacts", "contact_radius", "pmax_mean", "pmax_std",
                 "pmax_max", "friction_force", "cof", "friction_force_x", "approach",
                 "switched", "wall_time", "iterations")
-        return {k: getattr(self, k) for k in keys}
+        return dict({k: getattr(self, k) for k in keys}, **self.extra)
 
 
 class QuasiStatic:

@@ -40,9 +40,10 @@ def _shear_curve(n_steps, d_max, kta, f_limit):
     normal = np.array([0.0, 0.0, -1.0])
     dt = 1.0
     v = np.array([d_max / n_steps, 0.0, 0.0])
-    q = []
+    q, force = [], np.zeros(3)
     for _ in range(n_steps):
-        q.append(-mindlin.update_history(xi, normal, v, dt, kta, f_limit)[0])
+        mindlin.update_history(xi, normal, v, dt, kta, f_limit, force)
+        q.append(-force[0])
     return np.arange(1, n_steps + 1) * d_max / n_steps, np.array(q)
 
 
@@ -71,7 +72,7 @@ def test_mindlin_press_then_shear_against_cattaneo_mindlin():
 def test_mindlin_history_keeps_length_when_the_normal_turns():
     xi = np.array([1e-9, 0.0, 0.0])
     n = np.array([math.sin(0.1), 0.0, -math.cos(0.1)])
-    mindlin.update_history(xi, n, np.zeros(3), 1.0, 1.0, 1.0)
+    mindlin.update_history(xi, n, np.zeros(3), 1.0, 1.0, 1.0, np.zeros(3))
     assert np.linalg.norm(xi) == pytest.approx(1e-9, rel=1e-12)
     assert abs(xi @ n) < 1e-24
 
