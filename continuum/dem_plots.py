@@ -41,16 +41,29 @@ def _scene_of(results, params):
 
 
 def plot_cof(results, out):
+    """COF and friction force against F_N; swept seeds become mean and spread (error bars)."""
     plt = _pyplot()
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
-    for params, pts in _groups(results).items():
-        f = [p["normal_load"] for p in pts]
-        a1.loglog(f, [p["cof"] for p in pts], "o-", label=_label(dict(params)))
-        a2.loglog(f, [p["friction_force"] for p in pts], "o-", label=_label(dict(params)))
-    for ft in results["f_trans"]:
-        if ft["value"]:
-            a1.axvline(ft["value"], ls=":", color="gray")
-    a1.set(xlabel="normal load F_N [N]", ylabel="COF", title="COF (dotted: F_trans)")
+    by = {}
+    for p in results["points"]:
+        rest = tuple(sorted((k, v) for k, v in p["params"].items() if k != "pattern.seed"))
+        by.setdefault(rest, {}).setdefault(p["normal_load"], []).append(p)
+    for i, (params, loads) in enumerate(by.items()):
+        f = sorted(loads)
+        for ax, key in ((a1, "cof"), (a2, "friction_force")):
+            vals = [[p[key] for p in loads[x]] for x in f]
+            ax.errorbar(f, [np.mean(v) for v in vals], yerr=[np.std(v) for v in vals],
+                        fmt="o-", ms=4, capsize=2, color=f"C{i % 10}", label=_label(dict(params)))
+        if len(results["f_trans"]) <= 10:
+            for ft in results["f_trans"]:
+                if ft["value"] and all(ft["params"].get(k) == v for k, v in params):
+                    a1.axvline(ft["value"], ls=":", color=f"C{i % 10}")
+    a1.set_xscale("log")
+    a1.set_yscale("log")
+    a2.set_xscale("log")
+    a2.set_yscale("log")
+    a1.set(xlabel="normal load F_N [N]", ylabel="COF",
+           title="COF (dotted: F_trans; bars: spread over seeds)")
     a2.set(xlabel="normal load F_N [N]", ylabel="friction force [N]", title="friction force")
     a1.legend(fontsize=7)
     fig.tight_layout()
@@ -79,7 +92,7 @@ def plot_contacts(results, out):
         a2.loglog(f, [p["pmax_max"] for p in pts], "^", color=color, ms=4, mfc="none")
     a1.set(xlabel="F_N [N]", ylabel="contacts N", title="N  (-- S limit, : O limit)")
     a2.set(xlabel="F_N [N]", ylabel="P_max [Pa]",
-           title="mean (o) and max (^) P_max; lines: central contact, S/O")
+           title="P_max: mean (o), max (^); lines S (--), O (:)")
     a1.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(out / "contacts_vs_load.png", dpi=110)

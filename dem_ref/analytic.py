@@ -34,11 +34,15 @@ class SeriesModel:
             f_max ** 2 / (2 * self.k_z) + 0.4 * self.k_h ** (-2.0 / 3.0) * f_max ** (5.0 / 3.0))
 
     def central_force(self, f_n):
-        """f_max [N] at load F_N [N]: the root of load(f_max) = F_N (bisection in log f)."""
+        """f_max [N] at load F_N [N]: the root of load(f_max) = F_N (bisection in log f).
+
+        Both terms of load() are positive, so the root lies below either limit's f_max;
+        and since one of them is >= F_N/2 at the root, above min(limits at F_N/2).
+        """
         f_n = np.asarray(f_n, dtype=float)
-        lo = np.full_like(f_n, 1e-30)
-        hi = np.maximum(self.spring_fmax(f_n), self.overlap_fmax(f_n)) * 1.01
-        for _ in range(200):
+        hi = np.minimum(self.spring_fmax(f_n), self.overlap_fmax(f_n)) * (1 + 1e-9)
+        lo = np.minimum(self.spring_fmax(f_n / 2), self.overlap_fmax(f_n / 2)) * (1 - 1e-9)
+        for _ in range(64):
             mid = np.sqrt(lo * hi)
             below = self.load(mid) < f_n
             lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)

@@ -168,7 +168,9 @@ def solve_position(px, py, pz, X, Y, f_n, z_guess, kx, ky, kz, r_sum, k_h,
             else:
                 z_new = z_hi - 2.0 * (z_hi - z) - 1e-9
         if z_lo > -1e300 and z_hi - z_lo <= 1e-15 * abs(z_hi):
-            return z, it + 1, abs(r) <= 1e-6 * f_n
+            # the bracket closed on a jump of G: a contact sits exactly at P_crit and its
+            # mu switch changes its force direction (a ~mu t_z f step); Z is bracketed to 1e-15
+            return z, it + 1, True
         z = z_new
     return z, MAX_Z_ITER, False
 

@@ -1,0 +1,100 @@
+"""Benchmarks of the tethered-particle reduction: prints a table, writes bench/results/dem.json.
+
+    .venv/bin/python bench/dem.py [--full] [--repeat N]
+
+Cases (issue targets in brackets): the quasi-static load point at 1 N, paper defaults
+[<= 10 ms]; every scene of scenes/paper/ [<= 60 s together]; the dynamic protocol at
+10 mN in the documented faster setting [<= 1 min]; with --full, the paper's time step
+over the full 120 us [<= 10 min]. Each case runs in its own process, so its peak memory
+(ru_maxrss) is its own [<= 2 GiB]. Timings on a shared machine are noisy: medians.
+"""
+import argparse
+import json
+import statistics
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+CHILD = r"""
+import json, resource, sys, time
+case, arg, repeat = sys.argv[1], sys.argv[2], int(sys.argv[3])
+from continuum.scene import from_dict, load
+out = {}
+if case == "qs":
+    from dem_ref.quasistatic import QuasiStatic
+    qs = QuasiStatic(from_dict({}))
+    qs.solve(float(arg))                      # compile / warm caches
+    times = []
+    for _ in range(repeat):
+        qs = QuasiStatic(from_dict({}))
+        t = time.perf_counter(); r = qs.solve(float(arg)); times.append(time.perf_counter() - t)
+    out = dict(times=times, particles=None, contacts=r.n_contacts, steps=None)
+elif case == "scenes":
+    import glob, tempfile
+    from continuum.dem_study import run_dem
+    times, n = [], 0
+    for _ in range(repeat):
+        with tempfile.TemporaryDirectory() as d:
+            t = time.perf_counter()
+            for f in sorted(glob.glob(arg + "/*.toml")):
+                n = len(run_dem(load(f), d + "/" + f.split("/")[-1], progress=False)["points"])
+            times.append(time.perf_counter() - t)
+    out = dict(times=times, particles=None, contacts=None, steps=None)
+else:
+    from dem_ref.dynamic import Dynamic
+    dem = {} if case == "dyn_paper" else {"timestep_rule": "stability", "stability_fraction": 0.1,
+                                           "start": "equilibrium", "equilibration_time": "2 us"}
+    sc = from_dict({"coating": {"p_crit": "4 GPa"}, "dem": dem})
+    Dynamic(sc.replace({"dem.sliding_time": 1e-7, "dem.equilibration_time": 1e-7})).solve(float(arg))
+    t = time.perf_counter(); r = Dynamic(sc).solve(float(arg)); el = time.perf_counter() - t
+    out = dict(times=[el], particles=r.extra["particles"], contacts=r.n_contacts,
+               steps=r.extra["steps"], timestep=r.extra["timestep"], cof=r.cof)
+out["peak_mib"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+print(json.dumps(out))
+"""
+
+CASES = [
+    ("qs", "1.0", "quasi-static point, F_N = 1 N", 0.010),
+    ("scenes", str(ROOT / "scenes" / "paper"), "all scenes/paper/ (quasi-static)", 60.0),
+    ("dyn_fast", "0.01", "dynamic 10 mN, faster setting", 60.0),
+    ("dyn_paper", "0.01", "dynamic 10 mN, paper dt 1e-11 s, 120 us", 600.0),
+]
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--full", action="store_true", help="include the paper-time-step dynamic run")
+    ap.add_argument("--repeat", type=int, default=5)
+    args = ap.parse_args(argv)
+    rows = []
+    for case, arg, label, target in CASES:
+        if case == "dyn_paper" and not args.full:
+            continue
+        rep = args.repeat if case == "qs" else (1 if case.startswith("dyn") else 3)
+        proc = subprocess.run([sys.executable, "-c", CHILD, case, arg, str(rep)],
+                              capture_output=True, text=True, cwd=ROOT)
+        if proc.returncode:
+            print(proc.stderr, file=sys.stderr)
+            raise SystemExit(f"bench case {case} failed")
+        r = json.loads(proc.stdout.strip().splitlines()[-1])
+        med = statistics.median(r["times"])
+        rows.append(dict(case=case, label=label, median_s=med, target_s=target,
+                         meets_target=med <= target, **{k: v for k, v in r.items() if k != "times"},
+                         times=r["times"]))
+    print(f"{'case':44s} {'median':>10s} {'target':>8s} {'ok':>3s} {'particles':>9s} "
+          f"{'contacts':>8s} {'steps':>9s} {'peak MiB':>8s}")
+    for r in rows:
+        fmt = lambda v, f: (f.format(v) if v is not None else "-")
+        print(f"{r['label']:44s} {r['median_s']:9.4f}s {r['target_s']:7.3g}s {'yes' if r['meets_target'] else 'NO':>3s} "
+              f"{fmt(r['particles'], '{:d}'):>9s} {fmt(r['contacts'], '{:.1f}'):>8s} "
+              f"{fmt(r['steps'], '{:d}'):>9s} {r['peak_mib']:8.0f}")
+    out = ROOT / "bench" / "results" / "dem.json"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(rows, indent=1))
+    print(f"written {out}")
+
+
+if __name__ == "__main__":
+    main()
