@@ -27,10 +27,12 @@ def _label(params):
     return ", ".join(parts)
 
 
-def _groups(results):
+def _groups(results, drop=()):
+    """Points grouped by their swept parameters, leaving out the keys in ``drop``."""
     groups = {}
     for p in results["points"]:
-        groups.setdefault(tuple(sorted(p["params"].items())), []).append(p)
+        key = tuple(sorted((k, v) for k, v in p["params"].items() if k not in drop))
+        groups.setdefault(key, []).append(p)
     return groups
 
 
@@ -44,11 +46,10 @@ def plot_cof(results, out):
     """COF and friction force against F_N; swept seeds become mean and spread (error bars)."""
     plt = _pyplot()
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
-    by = {}
-    for p in results["points"]:
-        rest = tuple(sorted((k, v) for k, v in p["params"].items() if k != "pattern.seed"))
-        by.setdefault(rest, {}).setdefault(p["normal_load"], []).append(p)
-    for i, (params, loads) in enumerate(by.items()):
+    for i, (params, pts) in enumerate(_groups(results, drop=("pattern.seed",)).items()):
+        loads = {}
+        for p in pts:
+            loads.setdefault(p["normal_load"], []).append(p)
         f = sorted(loads)
         for ax, key in ((a1, "cof"), (a2, "friction_force")):
             vals = [[p[key] for p in loads[x]] for x in f]
@@ -58,10 +59,9 @@ def plot_cof(results, out):
             for ft in results["f_trans"]:
                 if ft["value"] and all(ft["params"].get(k) == v for k, v in params):
                     a1.axvline(ft["value"], ls=":", color=f"C{i % 10}")
-    a1.set_xscale("log")
-    a1.set_yscale("log")
-    a2.set_xscale("log")
-    a2.set_yscale("log")
+    for ax in (a1, a2):
+        ax.set_xscale("log")
+        ax.set_yscale("log")
     a1.set(xlabel="normal load F_N [N]", ylabel="COF",
            title="COF (dotted: F_trans; bars: spread over seeds)")
     a2.set(xlabel="normal load F_N [N]", ylabel="friction force [N]", title="friction force")

@@ -24,10 +24,9 @@ import time
 import numpy as np
 from numba import njit
 
-from .coating import friction_coefficient_jit
-from .contact import contact_constants
-from .errors import InputError
-from .hertz import contact_radius_jit, normal_force_jit, peak_pressure_jit
+from .coating import friction_coefficient, friction_coefficient_jit
+from . import hertz
+from .hertz import contact_radius_jit, damping_coefficient_jit, normal_force_jit, peak_pressure_jit
 from .lattice import Bumps
 from .mindlin import tangential_stiffness, tangential_stiffness_jit, update_history
 from .quasistatic import PointResult, QuasiStatic
@@ -76,11 +75,11 @@ def _forces(i0, i1, sx, sy, sz, u, v, xi, touching, fp, slider, vslider, y_s, pr
         rvx, rvy, rvz = v[i, 0] - vslider[0], v[i, 1], v[i, 2] - vslider[1]
         vn = rvx * n[0] + rvy * n[1] + rvz * n[2]
         vt[0], vt[1], vt[2] = rvx - vn * n[0], rvy - vn * n[1], rvz - vn * n[2]
-        fnd = f_n - eta_n0 * a * m_eff * vn
+        fnd = f_n - damping_coefficient_jit(eta_n0, a, m_eff) * vn
         p = peak_pressure_jit(f_n, e_eff, r_eff)
         mu = friction_coefficient_jit(p, mu_lo, mu_hi, p_crit)
         update_history(xi[i], n, vt, dt, tangential_stiffness_jit(g_eff, a), mu * f_n, ft)
-        eta_t = eta_t0 * a * m_eff
+        eta_t = damping_coefficient_jit(eta_t0, a, m_eff)
         cx = fnd * n[0] + ft[0] - eta_t * vt[0]
         cy = fnd * n[1] + ft[1] - eta_t * vt[1]
         cz = fnd * n[2] + ft[2] - eta_t * vt[2]
@@ -93,8 +92,7 @@ def _forces(i0, i1, sx, sy, sz, u, v, xi, touching, fp, slider, vslider, y_s, pr
         stats[1] += p
         stats[2] += p * p
         stats[3] = max(stats[3], p)
-        r = math.sqrt((sx[i] + u[i, 0] - slider[0]) ** 2 + (sy[i] + u[i, 1] - y_s) ** 2)
-        stats[4] = max(stats[4], r)
+        stats[4] = max(stats[4], math.sqrt(dx * dx + dy * dy))
         if abs(sx[i] - slider[0]) > reach:
             stats[5] += 1.0
     return fsx, fsz
@@ -109,6 +107,19 @@ def _advance(i0, i1, sx, x, half_width):
     while i0 < i1 and sx[i0] < x - half_width:
         i0 += 1
     return i0, i1
+
+
+@njit(cache=True)
+def _slider_force(fsx, fsz, t, t_eq, v_pull, k_pull, f_load, m_s, tau, slider, vslider, fs):
+    """Total force on the slider into fs = [x, z]: contacts, pulling spring, load, damping.
+
+    The support stands still until t_eq, then moves at v_pull. Returns the spring force.
+    """
+    x_sup = v_pull * (t - t_eq) if t > t_eq else 0.0
+    spring = k_pull * (x_sup - slider[0])
+    fs[0] = fsx + spring + viscous_force_jit(m_s, vslider[0], tau)
+    fs[1] = fsz - f_load + viscous_force_jit(m_s, vslider[1], tau)
+    return spring
 
 
 @njit(cache=True)
@@ -130,11 +141,9 @@ def run_steps(n_steps, t, dt, t_eq, v_pull, k_pull, f_load, m_s, sample_steps, s
     if near:
         i0, i1 = _advance(i0, i1, sx, slider[0], reach + 2.0 * prm[15])
     fsx, fsz = _forces(i0, i1, sx, sy, sz, u, v, xi, touching, fp, slider, vslider, y_s, prm, dt, stats)
-    x_sup = v_pull * (t - t_eq) if t > t_eq else 0.0
-    fs[0] = fsx + k_pull * (x_sup - slider[0]) + viscous_force_jit(m_s, vslider[0], tau)
-    fs[1] = fsz - f_load + viscous_force_jit(m_s, vslider[1], tau)
+    _slider_force(fsx, fsz, t, t_eq, v_pull, k_pull, f_load, m_s, tau, slider, vslider, fs)
+    h = 0.5 * dt / m_p
     for step in range(n_steps):
-        h = 0.5 * dt / m_p
         for i in range(i0, i1):
             for k in range(3):
                 v[i, k] += h * fp[i, k]
@@ -146,10 +155,7 @@ def run_steps(n_steps, t, dt, t_eq, v_pull, k_pull, f_load, m_s, sample_steps, s
         if near:
             i0, i1 = _advance(i0, i1, sx, slider[0], reach + 2.0 * prm[15])
         fsx, fsz = _forces(i0, i1, sx, sy, sz, u, v, xi, touching, fp, slider, vslider, y_s, prm, dt, stats)
-        x_sup = v_pull * (t - t_eq) if t > t_eq else 0.0
-        spring = k_pull * (x_sup - slider[0])
-        fs[0] = fsx + spring + viscous_force_jit(m_s, vslider[0], tau)
-        fs[1] = fsz - f_load + viscous_force_jit(m_s, vslider[1], tau)
+        spring = _slider_force(fsx, fsz, t, t_eq, v_pull, k_pull, f_load, m_s, tau, slider, vslider, fs)
         for i in range(i0, i1):
             for k in range(3):
                 v[i, k] += h * fp[i, k]
@@ -181,12 +187,9 @@ class Dynamic:
     """The dynamic protocol for one scene; ``solve(f_n)`` returns a quasistatic.PointResult."""
 
     def __init__(self, scene, progress=None):
-        if scene.pattern.lattice != "hex":
-            raise InputError("pattern.lattice = 'flat' has no bumps; the tethered-particle "
-                             "reduction needs lattice = 'hex'")
         self.scene = scene
-        self.c = contact_constants(scene.pattern, scene.material, scene.slider, scene.coating)
-        self.qs = QuasiStatic(scene)
+        self.qs = QuasiStatic(scene)     # refuses a flat lattice; gives the start state and reach
+        self.c = self.qs.c
         self.progress = progress
 
     def timestep(self, qs_state):
@@ -199,9 +202,9 @@ class Dynamic:
     def omega_max(self, st):
         """Fastest mode [rad/s]: slider on all contacts (normal, tangential) or one particle."""
         c, sc = self.c, self.scene
-        delta = (st["force"] / c.k_h) ** (2.0 / 3.0)
-        a = np.sqrt(c.r_eff * delta)
-        k_n = 2.0 * c.e_eff * a
+        delta = hertz.overlap(st["force"], c.e_eff, c.r_eff)
+        a = hertz.contact_radius(delta, c.r_eff)
+        k_n = hertz.normal_stiffness(delta, c.e_eff, c.r_eff)
         k_t = tangential_stiffness(c.g_eff, a)
         w_slider_z = math.sqrt(np.sum(k_n) / sc.slider.mass)
         w_slider_x = math.sqrt((np.sum(k_t) + sc.dem.pulling_stiffness) / sc.slider.mass)
@@ -282,12 +285,10 @@ class Dynamic:
 
     def _contact_state(self, sx, sy, sz, u, slider):
         """Normal force, P_max and mu of the final contacts (the per-contact arrays)."""
-        from .coating import friction_coefficient
-        from .hertz import normal_force, peak_pressure
         c, co = self.c, self.scene.coating
         d = np.column_stack([sx + u[:, 0] - slider[0], sy + u[:, 1], sz + u[:, 2] - slider[1]])
-        delta = c.r_sum - np.linalg.norm(d, axis=1)
-        f = normal_force(delta, c.e_eff, c.r_eff)
-        p = peak_pressure(f, c.e_eff, c.r_eff)
+        dist = np.linalg.norm(d, axis=1)
+        f = hertz.normal_force(c.r_sum - dist, c.e_eff, c.r_eff)
+        p = hertz.peak_pressure(f, c.e_eff, c.r_eff)
         return dict(force=f, pmax=p, mu=friction_coefficient(p, co.mu_low, co.mu_high, co.p_crit),
-                    normal=d / np.linalg.norm(d, axis=1)[:, None])
+                    normal=d / dist[:, None])

@@ -68,3 +68,4 @@ def reduced_mass(m1, m2):
 normal_force_jit = njit(cache=True)(normal_force)
 peak_pressure_jit = njit(cache=True)(peak_pressure)
 contact_radius_jit = njit(cache=True)(contact_radius)
+damping_coefficient_jit = njit(cache=True)(damping_coefficient)

@@ -10,7 +10,9 @@ the displaced particle centre. Friction and contact statistics are averaged over
 ``dem.qs_positions`` slider positions along one lattice period.
 
 Tolerances: each particle's overlap is solved to 1e-12 relative (safeguarded Newton
-on s = sqrt(delta), so delta to ~2e-12), the direction n to 1e-10 (its effect on f is ~1e-12), the load balance to 1e-10 F_N. These
+on s = sqrt(delta), so delta to ~2e-12), the direction n to 1e-10 (its effect on f is
+~1e-12), the load balance to 1e-10 F_N (1e-8 where the evaluation noise or a contact
+at P_crit stops it; each point records its largest residual as load_residual). These
 are 1e6 below the model's own scatter (a fraction of a per cent from the lattice).
 """
 import math
@@ -30,6 +32,8 @@ from .params import hex_period
 LOAD_TOL = 1e-10       # relative residual of sum f_z = F_N
 S_TOL = 1e-12          # relative step in s = sqrt(delta) that ends a particle's Newton
 N_TOL = 1e-10          # change of the contact normal that ends the direction iteration
+NOISE_TOL = 1e-8       # relative residual accepted once Z is bracketed to 1e-15: the
+                       # particle tolerances above leave ~1e-10 of noise in sum f_z
 MAX_Z_ITER = 200
 
 
@@ -141,7 +145,10 @@ def solve_position(px, py, pz, X, Y, f_n, z_guess, kx, ky, kz, r_sum, k_h,
                    mu_low, mu_high, f_crit, out, mu_out, sw, warm):
     """Slider height Z [m] at which the contacts carry f_n [N]: safeguarded Newton on Z.
 
-    Returns (Z, iterations, converged). ``out`` (n, 11) receives each particle's
+    Converged: residual below LOAD_TOL f_n, or Z bracketed to 1e-15 with a residual
+    below NOISE_TOL f_n plus the largest jump a mu switch can cause.
+
+    Returns (Z, iterations, converged, residual / f_n). ``out`` (n, 11) receives each particle's
     state as in _particle, ``mu_out`` its friction coefficient, ``sw`` whether its
     pressure reached P_crit; ``sw`` and ``warm`` (n, 4) also carry a starting guess in.
     """
@@ -153,7 +160,7 @@ def solve_position(px, py, pz, X, Y, f_n, z_guess, kx, ky, kz, r_sum, k_h,
                       out, mu_out, sw, warm)
         r = g - f_n
         if abs(r) <= LOAD_TOL * f_n:
-            return z, it + 1, True
+            return z, it + 1, True, r / f_n
         if r < 0.0:
             z_hi = z
         else:
@@ -169,10 +176,11 @@ def solve_position(px, py, pz, X, Y, f_n, z_guess, kx, ky, kz, r_sum, k_h,
                 z_new = z_hi - 2.0 * (z_hi - z) - 1e-9
         if z_lo > -1e300 and z_hi - z_lo <= 1e-15 * abs(z_hi):
             # the bracket closed on a jump of G: a contact sits exactly at P_crit and its
-            # mu switch changes its force direction (a ~mu t_z f step); Z is bracketed to 1e-15
-            return z, it + 1, True
+            # mu switch turns its force by at most (mu_high - mu_low) of its magnitude
+            jump = abs(mu_high - mu_low) * np.max(out[:, 0])
+            return z, it + 1, abs(r) <= NOISE_TOL * f_n + jump, r / f_n
         z = z_new
-    return z, MAX_Z_ITER, False
+    return z, MAX_Z_ITER, False, r / f_n
 
 
 @dataclass
@@ -258,7 +266,7 @@ class QuasiStatic:
             sw = self._sw[sel]
             warm = self._warm[sel]
             t = sc.tethers
-            z, its, ok = solve_position(px, py, pz, x, y, f_n, z_guess, t.k_xy, t.k_xy, t.k_z,
+            z, its, ok, resid = solve_position(px, py, pz, x, y, f_n, z_guess, t.k_xy, t.k_xy, t.k_z,
                                         self.c.r_sum, self.c.k_h, sc.coating.mu_low,
                                         sc.coating.mu_high, self.c.f_crit, out, mu, sw, warm)
             self._sw[sel], self._warm[sel] = sw, warm
@@ -271,7 +279,7 @@ class QuasiStatic:
         touch = out[:, 0] > 0.0
         idx = sel[touch]
         o = out[touch]
-        return dict(z=z, iterations=its, radius=radius, ids=b.ids[idx], site=b.xy[idx],
+        return dict(z=z, iterations=its, residual=resid, radius=radius, ids=b.ids[idx], site=b.xy[idx],
                     dz=b.dz[idx], force=o[:, 0], direction=o[:, 1:4], displacement=o[:, 4:7],
                     normal=o[:, 7:10], mu=mu[touch], switched=sw[touch],
                     pmax=peak_pressure(o[:, 0], self.c.e_eff, self.c.r_eff))
@@ -303,7 +311,7 @@ class QuasiStatic:
             friction_force=friction, cof=friction / f_n, friction_force_x=float(np.mean(fx)),
             approach=float(z_top - s0["z"]), switched=bool(any(s["switched"].any() for s in states)),
             wall_time=time.perf_counter() - t0, iterations=int(sum(s["iterations"] for s in states)),
-            contacts=contacts)
+            contacts=contacts, extra=dict(load_residual=float(max(abs(s["residual"]) for s in states))))
 
     def superlubric(self, f_n):
         """True when no contact reaches P_crit at any slider position along the period."""

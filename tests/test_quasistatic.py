@@ -53,6 +53,7 @@ def test_load_balance_and_force_equilibrium(scene_factory):
     st = qs.solve_at(0.05, 0.4e-6)
     fz = -np.sum(st["force"] * st["direction"][:, 2])
     assert fz == pytest.approx(0.05, rel=1e-9)
+    assert qs.solve(0.05).extra["load_residual"] <= 1e-8
     # each particle: tether force balances its contact force, component by component
     k = np.array([qs.scene.tethers.k_xy, qs.scene.tethers.k_xy, qs.scene.tethers.k_z])
     np.testing.assert_allclose(st["displacement"] * k, st["force"][:, None] * st["direction"],
