@@ -5,70 +5,14 @@ hashing the resolved scene variant, the load and the code version, so an interru
 or repeated run reuses what it finished. results.json is rewritten atomically after
 every point: a reader never sees half a file.
 """
-import hashlib
 import json
 import os
 import platform
 import sys
-import tempfile
 from importlib import metadata
 from pathlib import Path
 
-import numpy as np
-
-
-def atomic_write_text(path, text):
-    """Write ``text`` to ``path`` through a temporary file and an atomic rename."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
-    try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
-def write_json(path, data):
-    atomic_write_text(path, json.dumps(data, indent=1, default=_jsonable) + "\n")
-
-
-def write_npz(path, arrays):
-    """Atomically write a dict of arrays as .npz."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=".npz")
-    os.close(fd)
-    try:
-        np.savez_compressed(tmp, **arrays)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
-def _jsonable(o):
-    if isinstance(o, (np.floating, np.integer)):
-        return o.item()
-    if isinstance(o, np.bool_):
-        return bool(o)
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    raise TypeError(f"not JSON serialisable: {type(o).__name__}")
-
-
-def code_version():
-    """The package version plus a hash of the dem_ref/continuum sources (cache key part)."""
-    h = hashlib.sha256()
-    root = Path(__file__).resolve().parent.parent
-    for pkg in ("dem_ref", "meshes", "continuum"):
-        for f in sorted((root / pkg).rglob("*.py")):
-            h.update(f.read_bytes())
-    return f"{metadata.version('superlub')}+{h.hexdigest()[:12]}"
+from dem_ref.store import atomic_write_text, code_version, key_of, write_json, write_npz  # noqa: F401
 
 
 def versions():
@@ -84,12 +28,6 @@ def versions():
 def machine():
     return {"platform": platform.platform(), "processor": platform.machine(),
             "cpus": os.cpu_count(), "node": platform.node()}
-
-
-def key_of(*parts):
-    """A short stable hash of JSON-serialisable parts."""
-    blob = json.dumps(parts, sort_keys=True, default=_jsonable).encode()
-    return hashlib.sha256(blob).hexdigest()[:16]
 
 
 class PointCache:

@@ -1,8 +1,8 @@
 """Scene files: one validated TOML description drives the DEM, the mesher and the FE solver.
 
-    [pattern] [material] [tethers] [slider] [coating] [load] [dem] [sweep]
+    [pattern] [material] [tethers] [slider] [coating] [load] [dem] [mesh] [sweep]
 
-Every section is a dataclass of dem_ref.params (later: meshes, continuum) whose
+Every section is a dataclass (dem_ref.params, meshes.params; later continuum) whose
 fields carry their SI unit and allowed range; this module only reads TOML, converts
 units and checks. Any problem raises SceneError with one line naming the key, the
 value given and what is allowed. Sweeps: ``[sweep]`` maps dotted scalar keys
@@ -18,6 +18,7 @@ from pathlib import Path
 
 from dem_ref.errors import InputError
 from dem_ref.params import DEM_SECTIONS
+from meshes.params import Mesh
 
 from .units import describe, to_si
 
@@ -26,7 +27,7 @@ try:
 except ModuleNotFoundError:  # Python < 3.11
     import tomli as tomllib
 
-SECTIONS = dict(DEM_SECTIONS)
+SECTIONS = dict(DEM_SECTIONS, mesh=Mesh)
 
 
 class SceneError(InputError):

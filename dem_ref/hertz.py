@@ -45,6 +45,11 @@ def overlap(force, e_eff, r_eff):
     return (3.0 * np.maximum(force, 0.0) / (4.0 * e_eff * np.sqrt(r_eff))) ** (2.0 / 3.0)
 
 
+def radius_at_force(force, e_eff, r_eff):
+    """a [m] = (3 f R_eff / (4 E_eff))^(1/3): the Hertz contact radius under force f [N]."""
+    return (3.0 * np.maximum(force, 0.0) * r_eff / (4.0 * e_eff)) ** (1.0 / 3.0)
+
+
 def peak_pressure(force, e_eff, r_eff):
     """P_max [Pa] = 3 f/(2 pi a^2) = (6 f E_eff^2 / (pi^3 R_eff^2))^(1/3)."""
     return (6.0 * np.maximum(force, 0.0) * e_eff * e_eff / (math.pi ** 3 * r_eff * r_eff)) ** (1.0 / 3.0)

@@ -5,7 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-DEB_PKGS="python3-dolfinx python3-gmsh python3-meshio mpi-default-bin python3-venv python3-scipy python3-pip"
+DEB_PKGS="python3-dolfinx python3-gmsh python3-meshio mpi-default-bin python3-venv python3-scipy python3-pip python3-h5py"
 SUDO=""
 if [ "$(id -u)" != "0" ]; then SUDO="sudo"; fi
 

@@ -12,6 +12,7 @@ from dem_ref.errors import InputError
 
 SUBCOMMANDS = {
     "dem": ("continuum.cli.dem", "tethered-particle reduction: load sweep, F_trans, plots"),
+    "mesh": ("continuum.cli.mesh", "Gmsh mesh of the scene's patterned block (.msh, XDMF, PNG)"),
 }
 
 

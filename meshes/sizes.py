@@ -1,0 +1,115 @@
+"""The element-size field of a mesh and the node count it implies (docs/meshes.md, "Sizes").
+
+Each source k (a bump apex, or the flat block's centre and the slider's path) has a
+finest size h_k held over a plateau of radius rho_k (its predicted contact), growing
+linearly with slope g beyond it; the far field is capped at h_far; every size is
+scaled by 2^-L at refinement level L:
+
+    h(x) = 2^-L min( h_far, min_k [ h_k + g max(0, d_k(x) - rho_k) ] ),
+
+with d_k the distance to source k's segment (from its point along +x by its length).
+The node count of a tetrahedral mesh following h is close to NODES_PER_H3 * int dV / h^3,
+computed by an adaptive octree quadrature before any meshing (the budget check).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+NEAREST = 8          # sources looked at per point (the nearest ones set the minimum)
+NODES_PER_H3 = 1.3   # nodes per h^3 of volume for Gmsh's Delaunay tetrahedra (measured, docs)
+
+
+class SizeField:
+    """h(x) [m] for points x (m, 3) [m]; exact minimum over all sources on both paths."""
+
+    def __init__(self, points, h, rho, growth, h_far, level, length=0.0):
+        self.p = np.atleast_2d(np.asarray(points, dtype=float))
+        self.h = np.asarray(h, dtype=float)
+        self.rho = np.asarray(rho, dtype=float)
+        self.g, self.h_far, self.length = float(growth), float(h_far), float(length)
+        self.scale = 2.0 ** -int(level)
+        self.tree = cKDTree(self.p) if len(self.p) > NEAREST else None
+        self._floor = float(self.h.min()) - self.g * float(self.rho.max())
+        self._grid, self._cell = self._bins()
+
+    def _one(self, src, x):
+        """Unscaled, uncapped sizes of sources ``src`` (m, k) at points x (m, 3)."""
+        sp = self.p[src]
+        sx = np.clip(x[:, None, 0], sp[..., 0], sp[..., 0] + self.length)
+        d = np.sqrt((x[:, None, 0] - sx) ** 2 + (x[:, None, 1] - sp[..., 1]) ** 2
+                    + (x[:, None, 2] - sp[..., 2]) ** 2)
+        return (self.h[src] + self.g * np.maximum(0.0, d - self.rho[src])).min(axis=1)
+
+    def __call__(self, x):
+        x = np.atleast_2d(np.asarray(x, dtype=float))
+        if self.tree is None:
+            best = self._one(np.broadcast_to(np.arange(len(self.p)), (len(x), len(self.p))), x)
+        else:
+            dist, idx = self.tree.query(x, k=NEAREST + 1)
+            best = self._one(idx[:, :NEAREST], x)
+            # a source beyond the k nearest is at least dist[:, k] away: exact unless it could win
+            unsure = best > self._floor + self.g * dist[:, NEAREST]
+            for n in np.nonzero(unsure)[0]:
+                best[n] = self._one(np.arange(len(self.p))[None, :], x[n:n + 1])[0]
+        return self.scale * np.minimum(self.h_far, best)
+
+    def _bins(self):
+        """Sources binned on a square grid in (x, y) for the scalar path (Gmsh's callback)."""
+        if self.tree is None:
+            return None, None
+        d, _ = self.tree.query(self.p, k=2)
+        cell = 2.0 * float(np.median(d[:, 1]))
+        grid = {}
+        for n, (px, py, pz) in enumerate(self.p):
+            grid.setdefault((int(px // cell), int(py // cell)), []).append(
+                (px, py, pz, self.h[n], self.rho[n]))
+        return grid, cell
+
+    def at(self, x, y, z):
+        """Scalar h at one point (for Gmsh's size callback), equal to self([[x, y, z]])."""
+        if self._grid is not None:
+            ix, iy = int(x // self._cell), int(y // self._cell)
+            best = math.inf
+            for i in (ix - 1, ix, ix + 1):
+                for j in (iy - 1, iy, iy + 1):
+                    for px, py, pz, h, rho in self._grid.get((i, j), ()):
+                        d = math.sqrt((x - px) ** 2 + (y - py) ** 2 + (z - pz) ** 2)
+                        best = min(best, h + self.g * max(0.0, d - rho))
+            # sources outside the 3 x 3 block lie at least one cell away
+            if best <= self._floor + self.g * self._cell or self._floor + self.g * self._cell >= self.h_far:
+                return self.scale * min(self.h_far, best)
+        return float(self(np.array([[x, y, z]]))[0])
+
+    @property
+    def finest(self):
+        return self.scale * float(min(self.h.min(), self.h_far))
+
+
+def estimate_nodes(field, lo, hi, max_cells=4_000_000):
+    """NODES_PER_H3 * int dV / h^3 over the box lo..hi [m] (adaptive octree quadrature).
+
+    A cell is split in 8 while its edge exceeds twice the size at its centre, so the
+    quadrature resolves the size field where it varies; cost ~ nodes / 20 cells.
+    """
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    ext = hi - lo
+    n0 = np.maximum(1, np.round(ext / ext.min())).astype(int)
+    grid = np.stack(np.meshgrid(*[(np.arange(n) + 0.5) / n for n in n0], indexing="ij"), -1)
+    centres = lo + grid.reshape(-1, 3) * ext
+    half = np.tile(ext / n0 / 2.0, (len(centres), 1))
+    offs = np.array([[i, j, k] for i in (-1, 1) for j in (-1, 1) for k in (-1, 1)], float)
+    total = 0.0
+    while len(centres):
+        h = field(centres)
+        split = 2.0 * half.max(axis=1) > 2.0 * h
+        total += float(np.sum(np.prod(2.0 * half[~split], axis=1) / h[~split] ** 3))
+        centres, half = centres[split], half[split]
+        if 8 * len(centres) > max_cells:    # far beyond any budget: finish at this depth
+            total += float(np.sum(np.prod(2.0 * half, axis=1) / field(centres) ** 3))
+            break
+        centres = (centres[:, None, :] + offs[None] * half[:, None, :] / 2.0).reshape(-1, 3)
+        half = np.repeat(half / 2.0, 8, axis=0)
+    return NODES_PER_H3 * total
