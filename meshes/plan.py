@@ -19,7 +19,6 @@ from .sizes import SizeField, estimate_nodes
 from .zone import cap_height, predict
 
 PLATEAU = 1.2        # the finest size is held over 1.2 x the predicted contact radius
-CAP_GAP = 0.05       # auto base radius: the tallest caps keep 5% of p/2 apart (no cusps)
 MIN_CAP = 1e-3       # caps lower than this fraction of the nominal height are left out
 
 
@@ -83,7 +82,7 @@ def _caps(scene, zone, sym):
     h_touch = cap_height(r, min(pitch / 2.0, r))
     b0 = scene.mesh.cap_base_radius
     if b0 == 0.0:
-        h0 = cap_height(r, min((1.0 - CAP_GAP) * pitch / 2.0, r)) - dz_max
+        h0 = h_touch - dz_max
         if h0 <= 0.0:
             raise MeshError(f"[pattern] height_scatter = {dz_max:g} m: not below the height "
                             f"{h_touch:g} m of caps whose bases touch (p/2); lower it, or raise "
@@ -98,7 +97,7 @@ def _caps(scene, zone, sym):
         b_ok = math.sqrt(r * r - (r - (h_touch - dz_max)) ** 2) if h_touch > dz_max else 0.0
         raise MeshError(f"[mesh] cap_base_radius = {b0:g} m: caps up to dz = {dz_max:g} m would "
                         f"overlap their neighbours (base radius {b_top:g} m > p/2 = {pitch / 2:g} m); "
-                        f"allowed: cap_base_radius <= {b_ok:g} m (0 picks {1 - CAP_GAP:g} of that)")
+                        f"allowed: cap_base_radius <= {b_ok:g} m (0 picks it)")
     height = h0 + zone.dz
     keep = height > MIN_CAP * h0
     base = np.sqrt(np.maximum(r * r - (r - height) ** 2, 0.0))

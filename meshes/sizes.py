@@ -8,8 +8,8 @@ scaled by 2^-L at refinement level L:
     h(x) = 2^-L min( h_far, min_k [ h_k + g max(0, d_k(x) - rho_k) ] ),
 
 with d_k the distance to source k's segment (from its point along +x by its length).
-The node count of a tetrahedral mesh following h is close to NODES_PER_H3 * int dV / h^3,
-computed by an adaptive octree quadrature before any meshing (the budget check).
+The node count of a tetrahedral mesh following h is estimated from int dV / h^3 and
+int dA / h^2 over the top face (estimate_nodes) before any meshing: the budget check.
 """
 from __future__ import annotations
 
@@ -19,7 +19,8 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 NEAREST = 8          # sources looked at per point (the nearest ones set the minimum)
-NODES_PER_H3 = 1.3   # nodes per h^3 of volume for Gmsh's Delaunay tetrahedra (measured, docs)
+NODES_PER_H3 = 0.56  # nodes per h^3 of volume (Gmsh Delaunay; fitted, docs/meshes.md)
+NODES_PER_H2 = 4.96  # extra nodes per h^2 of top surface (fitted, docs/meshes.md)
 
 
 class SizeField:
@@ -88,28 +89,49 @@ class SizeField:
         return self.scale * float(min(self.h.min(), self.h_far))
 
 
-def estimate_nodes(field, lo, hi, max_cells=4_000_000):
-    """NODES_PER_H3 * int dV / h^3 over the box lo..hi [m] (adaptive octree quadrature).
+def size_integral(field, lo, hi, max_cells=4_000_000):
+    """int dV / h^d over the box lo..hi [m], d its number of non-flat axes (3: volume,
+    2: a face such as the top z = 0), by adaptive quadtree/octree quadrature.
 
-    A cell is split in 8 while its edge exceeds twice the size at its centre, so the
-    quadrature resolves the size field where it varies; cost ~ nodes / 20 cells.
+    A cell is split while its edge exceeds twice the size at its centre, so the
+    quadrature follows the size field where it varies; cost ~ nodes / 20 cells.
     """
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
     ext = hi - lo
-    n0 = np.maximum(1, np.round(ext / ext.min())).astype(int)
+    axes = ext > 0.0
+    dim = int(axes.sum())
+    n0 = np.where(axes, np.maximum(1, np.round(ext / ext[axes].min())), 1).astype(int)
     grid = np.stack(np.meshgrid(*[(np.arange(n) + 0.5) / n for n in n0], indexing="ij"), -1)
     centres = lo + grid.reshape(-1, 3) * ext
     half = np.tile(ext / n0 / 2.0, (len(centres), 1))
-    offs = np.array([[i, j, k] for i in (-1, 1) for j in (-1, 1) for k in (-1, 1)], float)
+    signs = [(-1, 1) if a else (0,) for a in axes]
+    offs = np.array([[i, j, k] for i in signs[0] for j in signs[1] for k in signs[2]], float)
+
+    def measure(hh):
+        return np.prod(np.where(axes, 2.0 * hh, 1.0), axis=1)
     total = 0.0
     while len(centres):
         h = field(centres)
         split = 2.0 * half.max(axis=1) > 2.0 * h
-        total += float(np.sum(np.prod(2.0 * half[~split], axis=1) / h[~split] ** 3))
+        total += float(np.sum(measure(half[~split]) / h[~split] ** dim))
         centres, half = centres[split], half[split]
-        if 8 * len(centres) > max_cells:    # far beyond any budget: finish at this depth
-            total += float(np.sum(np.prod(2.0 * half, axis=1) / field(centres) ** 3))
+        if len(offs) * len(centres) > max_cells:    # far beyond any budget: stop refining
+            total += float(np.sum(measure(half) / field(centres) ** dim))
             break
         centres = (centres[:, None, :] + offs[None] * half[:, None, :] / 2.0).reshape(-1, 3)
-        half = np.repeat(half / 2.0, 8, axis=0)
-    return NODES_PER_H3 * total
+        half = np.repeat(half / 2.0, len(offs), axis=0)
+    return total
+
+
+def estimate_nodes(field, lo, hi):
+    """Nodes of a Gmsh mesh of the block lo..hi following ``field``, before meshing:
+
+        N ~ NODES_PER_H3 int_V dV / h^3 + NODES_PER_H2 int_top dA / h^2,
+
+    the surface term counting the finer, denser surface meshes of the top face and
+    caps (coefficients fitted to meshes built here, docs/meshes.md).
+    """
+    top_lo = np.array([lo[0], lo[1], 0.0])
+    top_hi = np.array([hi[0], hi[1], 0.0])
+    return (NODES_PER_H3 * size_integral(field, lo, hi)
+            + NODES_PER_H2 * size_integral(field, top_lo, top_hi))

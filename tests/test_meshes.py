@@ -1,0 +1,201 @@
+"""The mesher against the scene it meshes: geometry measured from the written .msh nodes
+(read back with meshio, independently of the code that wrote it), the contact-zone rule
+recomputed here from the quasi-static reduction, refinement, determinism, bad input.
+"""
+import math
+
+import meshio
+import numpy as np
+import pytest
+
+from dem_ref.lattice import Bumps
+from dem_ref.quasistatic import QuasiStatic
+from meshes import tags
+from meshes.build import build_mesh, content_hash
+from meshes.plan import MeshError, plan
+from meshes.zone import cap_height
+
+SMALL = dict(load={"normal_load": "0.3 mN"}, mesh={"safety_factor": 1.2})
+
+
+def _read(res):
+    """Points [m] and per-tag triangle node sets of a written mesh, via meshio."""
+    m = meshio.read(res.msh_path)
+    phys = m.cell_data_dict["gmsh:physical"]
+    tri = m.cells_dict["triangle"]
+    return m.points, tri, phys["triangle"], m.cells_dict["tetra"]
+
+
+@pytest.fixture(scope="module")
+def scatter_mesh(tmp_path_factory):
+    """A full (unsymmetric) model: 50 nm height scatter breaks the mirror symmetries."""
+    from continuum.scene import from_dict
+    sc = from_dict(dict(SMALL, pattern={"height_scatter": "50 nm", "seed": 3}), name="scatter")
+    return sc, build_mesh(sc, 0, tmp_path_factory.mktemp("scatter"), render=False)
+
+
+@pytest.fixture(scope="module")
+def levels(tmp_path_factory):
+    """The small symmetric scene at levels 0 and 1."""
+    from continuum.scene import from_dict
+    sc = from_dict(SMALL, name="small")
+    return sc, [build_mesh(sc, lv, tmp_path_factory.mktemp(f"l{lv}"), render=lv == 0)
+                for lv in (0, 1)]
+
+
+def _fit_sphere(p):
+    """Least-squares sphere |x - c|^2 = R^2 through points p (n, 3): (centre, R)."""
+    a = np.column_stack([2 * p, np.ones(len(p))])
+    b = np.sum(p * p, axis=1)
+    sol, *_ = np.linalg.lstsq(a, b, rcond=None)
+    c = sol[:3]
+    return c, math.sqrt(sol[3] + c @ c)
+
+
+def test_caps_apex_radius_and_height_scatter_match_the_dem(scatter_mesh):
+    sc, res = scatter_mesh
+    x, tri, tri_tag, _ = _read(res)
+    s = res.summary
+    assert s["symmetry"] == "none"
+    h0 = cap_height(sc.pattern.bump_radius, s["cap_base_radius"])
+    # the DEM's bumps around the origin, by id (the shared lattice function)
+    r = 4 * s["rules"]["zone_radius"]
+    dem = Bumps(sc.pattern, -r, r, -r, r)
+    dz_of = dict(zip(dem.ids.tolist(), dem.dz.tolist()))
+    bump_tags = sorted(t for t in set(tri_tag.tolist()) if t >= tags.BUMP0)
+    assert len(bump_tags) == s["bumps_meshed"] > 5
+    for t in bump_tags:
+        nodes = np.unique(tri[tri_tag == t])
+        centre, radius = _fit_sphere(x[nodes])
+        # nodes lie on the exact sphere: 1e-3 leaves room only for Gmsh's projection
+        assert radius == pytest.approx(sc.pattern.bump_radius, rel=1e-3)
+        apex = x[nodes, 2].max()          # the sphere's pole is a geometric vertex, hence a node
+        dz = dz_of[tags.bump_id(t)]
+        assert apex == pytest.approx(h0 + dz, rel=1e-3)
+        assert centre[2] + radius == pytest.approx(h0 + dz, rel=1e-3)
+
+
+def test_meshed_bumps_are_exactly_those_of_the_contact_zone(levels):
+    sc, (res, _) = levels
+    _, _, tri_tag, _ = _read(res)
+    meshed = {tags.bump_id(t) for t in set(tri_tag.tolist()) if t >= tags.BUMP0}
+    # the rule, recomputed: the reduction's contact at the largest load, times the safety factor
+    st = QuasiStatic(sc).solve_at(max(sc.load.normal_load), 0.0)
+    a_c = max(np.hypot(st["site"][:, 0], st["site"][:, 1]).max(), sc.pattern.pitch / 2)
+    r_zone = sc.mesh.safety_factor * a_c
+    b = res.summary["cap_base_radius"]
+    dem = Bumps(sc.pattern, -2 * r_zone, 2 * r_zone, -2 * r_zone, 2 * r_zone)
+    # in the quarter model: caps reaching into x > 0, y > 0 (one touching a plane at a point is out)
+    cut = -b + 1e-6 * b
+    inside = (np.hypot(dem.xy[:, 0], dem.xy[:, 1]) <= r_zone) & (dem.xy[:, 0] > cut) & (dem.xy[:, 1] > cut)
+    assert meshed == set(dem.ids[inside].tolist())
+    assert set(st["ids"].tolist()) & set(dem.ids[(dem.xy[:, 0] >= 0) & (dem.xy[:, 1] >= 0)].tolist()) <= meshed
+
+
+def test_symmetry_planes_bottom_and_top_are_tagged(levels):
+    _, (res, _) = levels
+    x, tri, tri_tag, _ = _read(res)
+    s = res.summary
+    assert s["symmetry"] == "quarter"
+    for t, axis, value in ((tags.SYM_X, 0, 0.0), (tags.SYM_Y, 1, 0.0), (tags.BOTTOM, 2, -s["depth"])):
+        pts = x[np.unique(tri[tri_tag == t])]
+        assert len(pts) > 10 and np.allclose(pts[:, axis], value, atol=1e-12)
+    top = x[np.unique(tri[tri_tag == tags.TOP_FLAT])]
+    assert np.allclose(top[:, 2], 0.0, atol=1e-15)
+
+
+def test_refinement_multiplies_nodes_by_about_eight_and_halves_apex_sizes(levels):
+    _, (r0, r1) = levels
+    ratio = r1.summary["nodes"] / r0.summary["nodes"]
+    assert 5.0 < ratio < 10.0, ratio
+    sizes = []
+    for res in (r0, r1):
+        x, tri, tri_tag, _ = _read(res)
+        centre = np.argmin(np.linalg.norm(x - [0.0, 0.0, res.summary["cap_height"]], axis=1))
+        around = tri[(tri == centre).any(axis=1)]
+        sizes.append(np.mean(np.linalg.norm(x[around] - x[np.roll(around, 1, axis=1)], axis=2)))
+    assert sizes[1] / sizes[0] == pytest.approx(0.5, abs=0.12)
+
+
+def test_quality_and_orientation(levels, scatter_mesh):
+    for res in (*levels[1], scatter_mesh[1]):
+        s = res.summary
+        assert s["inverted"] == 0
+        # mean ratio; the worst elements sit in the narrow gaps between nearly touching caps
+        # (0.14 measured with 50 nm scatter, 0.21-0.33 without); 0.1 is docs/meshes.md's bound
+        assert s["quality_min"] > 0.1
+        assert s["quality_median"] > 0.7
+
+
+def test_same_scene_gives_the_same_mesh(tmp_path, scene_factory):
+    sc = scene_factory(pattern={"lattice": "flat"}, load={"normal_load": "1 mN"})
+    a = build_mesh(sc, 0, tmp_path / "a", render=False)
+    b = build_mesh(sc, 0, tmp_path / "b", render=False)
+    assert a.summary["key"] == b.summary["key"]
+    assert a.summary["mesh_hash"] == b.summary["mesh_hash"]
+    x, tri, tri_tag, tets = _read(b)
+    assert len(x) == b.summary["nodes"] and len(tets) == b.summary["cells"]
+    # a third call is served from the cache: same files, not rebuilt
+    mtime = (tmp_path / "a" / "mesh.msh").stat().st_mtime_ns
+    c = build_mesh(sc, 0, tmp_path / "a", render=False)
+    assert (tmp_path / "a" / "mesh.msh").stat().st_mtime_ns == mtime and c.summary == a.summary
+
+
+def test_png_is_not_blank(levels):
+    from matplotlib.image import imread
+    img = imread(levels[1][0].directory / "mesh.png")
+    assert img.shape[0] > 100 and img[..., :3].std() > 0.05
+
+
+@pytest.mark.parametrize("sections, needle", [
+    (dict(mesh={"cap_base_radius": "1.6 um"}), "overlap their neighbours"),
+    (dict(pattern={"height_scatter": "300 nm"}), "height_scatter"),
+    (dict(mesh={"block_depth": 0.005}), "block_depth"),
+    (dict(mesh={"block_width": 0.5}), "block_width"),
+    (dict(mesh={"max_nodes": 1000}), "max_nodes"),
+])
+def test_bad_geometry_is_refused_before_meshing(scene_factory, sections, needle):
+    sc = scene_factory(load={"normal_load": "1 mN"}, **sections)
+    with pytest.raises(MeshError) as err:
+        plan(sc, 0)
+    msg = str(err.value)
+    assert needle in msg and "\n" not in msg
+
+
+def test_budget_error_states_the_estimate(scene_factory):
+    sc = scene_factory(load={"normal_load": "1 mN"}, mesh={"max_nodes": 1000})
+    with pytest.raises(MeshError, match=r"estimated at [0-9.e+]+ nodes.*raise max_nodes"):
+        plan(sc, 0)
+
+
+def test_gmsh_failure_is_one_line(tmp_path, scene_factory, monkeypatch):
+    import gmsh
+
+    def broken(dim=3):
+        raise Exception("Invalid boundary mesh (overlapping facets) on surface 5 surface 6")
+    monkeypatch.setattr(gmsh.model.mesh, "generate", broken)
+    sc = scene_factory(pattern={"lattice": "flat"}, load={"normal_load": "1 mN"})
+    with pytest.raises(MeshError, match="Gmsh failed to mesh the block .*overlapping facets"):
+        build_mesh(sc, 0, tmp_path, render=False)
+
+
+def test_cli_mesh_and_its_errors(tmp_path, capsys):
+    from continuum.cli.main import main
+    f = tmp_path / "flat.toml"
+    f.write_text('[pattern]\nlattice = "flat"\n[load]\nnormal_load = "1 mN"\n')
+    assert main(["mesh", str(f), "--out", str(tmp_path / "m"), "--quiet", "--no-png"]) == 0
+    assert "nodes" in capsys.readouterr().out and (tmp_path / "m" / "mesh.xdmf").exists()
+    f.write_text('[load]\nnormal_load = "1 mN"\n[mesh]\nmax_nodes = 100\n')
+    assert main(["mesh", str(f), "--out", str(tmp_path / "m2"), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("superlub mesh: error:") and "max_nodes" in err and "\n" not in err
+
+
+def test_content_hash_sees_a_moved_node(levels):
+    res = levels[1][0]
+    x, tri, tri_tag, tets = _read(res)
+    arrays = dict(x=x, tets=tets, tris=tri, tri_tags=tri_tag)
+    h = content_hash(arrays)
+    x2 = x.copy()
+    x2[5, 0] += 1e-12
+    assert content_hash(dict(arrays, x=x2)) != h
