@@ -179,7 +179,6 @@ def _summary(scene, pl, arrays, key, timing, wall):
         cap_base_radius=pl.caps.nominal_base if pl.caps is not None else 0.0,
         nodes=int(len(x)), cells=int(len(tets)), facets=int(len(arrays["tris"])),
         bumps_meshed=len(bumps), bumps=bumps,
-        submerged=pl.caps.submerged if pl.caps is not None else [],
         inverted=int(np.sum(vol <= 0.0)), quality_min=float(q.min()),
         quality_median=float(np.median(q)), size_min=float(edges.min()),
         size_max=float(edges.max()), estimated_nodes=float(pl.estimated_nodes),

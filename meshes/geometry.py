@@ -1,10 +1,11 @@
 """The block and its caps in Gmsh's OpenCASCADE kernel, with the physical tags of meshes.tags.
 
-A cap is the part above z = 0 of the sphere of radius R centred at (x_k, y_k, h_k - R),
-h_k = h0 + dz_k its apex height (MODEL.md section 4). The caps are fused with the block
-and the result intersected with the model's box (the symmetry cut), then every surface
-is classified from its bounding box: bottom, symmetry planes, sides, flat top, or the
-cap of the nearest bump site.
+A cap is the part above its base plane z = base_z of the sphere of radius R centred at
+(x_k, y_k, h_k - R), h_k = h0 + dz_k its apex height (MODEL.md section 4; meshes.plan
+decides base_z: 0, or dz_k on a pedestal / in a well). Wells are cut from the block,
+caps and pedestals fused with it, the result intersected with the model's box (the
+symmetry cut); every surface is then classified from its bounding box and type:
+bottom, symmetry planes, sides, a sphere (the cap of the nearest site), or the top.
 
 Gmsh works in micrometres (UNIT): OpenCASCADE's absolute tolerance (1e-7 model units)
 would swallow sub-micrometre caps in metres. Sizes and coordinates cross this module's
@@ -29,21 +30,26 @@ def build(plan):
     lo, hi = np.array(plan.box_lo) / UNIT, np.array(plan.box_hi) / UNIT
     caps = plan.caps
     top = float(caps.height.max()) / UNIT if caps is not None and len(caps) else 0.0
-    full = occ.addBox(*lo, *(hi - lo))
+    block = [(3, occ.addBox(*lo, *(hi - lo)))]
     if caps is not None and len(caps):
-        solids = []
-        r = caps.radius / UNIT
-        for (x, y), h in zip(caps.xy / UNIT, caps.height / UNIT):
+        r, h0 = caps.radius / UNIT, caps.nominal_height / UNIT
+        parts, wells = [], []
+        for (x, y), h, z0, b in zip(caps.xy / UNIT, caps.height / UNIT, caps.base_z / UNIT,
+                                    caps.base / UNIT):
             zc = h - r
-            lat0 = math.asin(min(1.0, -zc / r))
-            solids.append((3, occ.addSphere(x, y, zc, r, -1, lat0, math.pi / 2)))
-        result, _ = occ.fuse([(3, full)], solids)
+            lat0 = math.asin(max(-1.0, min(1.0, (z0 - zc) / r)))
+            parts.append((3, occ.addSphere(x, y, zc, r, -1, lat0, math.pi / 2)))
+            if z0 > 0.0:
+                parts.append((3, occ.addCylinder(x, y, 0.0, 0.0, 0.0, z0, b)))
+            elif z0 < 0.0:
+                wells.append((3, occ.addCylinder(x, y, z0, 0.0, 0.0, h0 - z0, b)))
+        if wells:
+            block, _ = occ.cut(block, wells)
+        block, _ = occ.fuse(block, parts)
         if plan.symmetry != "none":
             box = occ.addBox(lo[0], lo[1], lo[2], hi[0] - lo[0], hi[1] - lo[1], 2.0 * top - lo[2])
-            result, _ = occ.intersect(result, [(3, box)])
-        volumes = [t for d, t in result if d == 3]
-    else:
-        volumes = [full]
+            block, _ = occ.intersect(block, [(3, box)])
+    volumes = [t for d, t in block if d == 3]
     occ.synchronize()
     _tag(plan, volumes, lo, hi)
 
@@ -73,13 +79,11 @@ def _tag(plan, volumes, lo, hi):
             t = tags.SIDES
         elif on(z0, z1, lo[2]):
             t = tags.BOTTOM
-        elif on(z0, z1, 0.0):
-            t = tags.TOP_FLAT
-        elif tree is not None:
+        elif tree is not None and gmsh.model.getType(2, s) == "Sphere":
             cx, cy, _ = gmsh.model.occ.getCenterOfMass(2, s)
             t = tags.bump_tag(caps.ids[tree.query([cx, cy])[1]])
         else:
-            raise RuntimeError(f"surface {s} matches no tag")
+            t = tags.TOP_FLAT           # the flat face, and pedestal / well walls
         groups.setdefault(t, []).append(s)
     for t, surfaces in sorted(groups.items()):
         gmsh.model.addPhysicalGroup(2, surfaces, t)

@@ -9,7 +9,7 @@ the [mesh] or [pattern] key to change).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -19,7 +19,9 @@ from .sizes import SizeField, estimate_nodes
 from .zone import cap_height, predict
 
 PLATEAU = 1.2        # the finest size is held over 1.2 x the predicted contact radius
-MIN_CAP = 1e-3       # caps lower than this fraction of the nominal height are left out
+WALL_GAP = 0.1       # with height scatter, pedestals and wells keep 10% of p/2 apart
+WALL_SIZE = 3.0      # elements along a pedestal / well wall: 3x its height
+SMALL_DZ = 0.2      # |dz| up to 0.2 h0: the sphere is cut at z = 0 (no pedestal or well)
 
 
 class MeshError(InputError):
@@ -36,12 +38,12 @@ class Caps:
     ij: np.ndarray
     xy: np.ndarray
     dz: np.ndarray
-    height: np.ndarray       # h0 + dz: apex above z = 0
-    base: np.ndarray         # sqrt(R^2 - (R - h)^2)
+    height: np.ndarray       # h0 + dz: apex height over z = 0
+    base: np.ndarray         # base radius of each cap
+    base_z: np.ndarray       # height of its base: 0, or dz on a pedestal / in a well
     fraction: np.ndarray     # share of the cap inside the model (1, 1/2, 1/4)
     force: np.ndarray        # predicted contact force [N]
     a_micro: np.ndarray      # predicted microcontact radius used for the size [m]
-    submerged: list = field(default_factory=list)
 
     def __len__(self):
         return len(self.ids)
@@ -76,43 +78,41 @@ def symmetry(scene, slide):
 
 
 def _caps(scene, zone, sym):
-    """Cap geometry of the zone's bumps, with the overlap and submersion checks."""
+    """Cap geometry of the zone's bumps (docs/meshes.md, "Geometry"), with the overlap check.
+
+    Every cap has apex radius R and its apex at z = h0 + dz_k, h0 = R - sqrt(R^2 - b0^2).
+    For |dz_k| <= SMALL_DZ h0 it is the sphere cut at z = 0 (base radius slightly off b0);
+    beyond, a cap of base radius b0 whose base sits at z = dz_k, on a cylindrical
+    pedestal (dz_k > 0) or in a well (dz_k < 0), so that no wall is thinner than
+    SMALL_DZ h0 (thin walls force slivers) and no cap grows into its neighbours.
+    """
     p = scene.pattern
-    r, pitch, dz_max = p.bump_radius, p.pitch, p.height_scatter
-    h_touch = cap_height(r, min(pitch / 2.0, r))
-    b0 = scene.mesh.cap_base_radius
-    if b0 == 0.0:
-        h0 = h_touch - dz_max
-        if h0 <= 0.0:
-            raise MeshError(f"[pattern] height_scatter = {dz_max:g} m: not below the height "
-                            f"{h_touch:g} m of caps whose bases touch (p/2); lower it, or raise "
-                            "pitch / bump_radius")
-        b0 = math.sqrt(r * r - (r - h0) ** 2)
-    else:
-        if b0 >= r:
-            raise MeshError(f"[mesh] cap_base_radius = {b0:g} m: not below bump_radius = {r:g} m")
-        h0 = cap_height(r, b0)
-    b_top = math.sqrt(max(r * r - (r - min(h0 + dz_max, r)) ** 2, 0.0))
-    if b_top > pitch / 2.0 * (1.0 + 1e-9):
-        b_ok = math.sqrt(r * r - (r - (h_touch - dz_max)) ** 2) if h_touch > dz_max else 0.0
-        raise MeshError(f"[mesh] cap_base_radius = {b0:g} m: caps up to dz = {dz_max:g} m would "
-                        f"overlap their neighbours (base radius {b_top:g} m > p/2 = {pitch / 2:g} m); "
-                        f"allowed: cap_base_radius <= {b_ok:g} m (0 picks it)")
-    height = h0 + zone.dz
-    keep = height > MIN_CAP * h0
-    base = np.sqrt(np.maximum(r * r - (r - height) ** 2, 0.0))
+    r, pitch, scatter = p.bump_radius, p.pitch, p.height_scatter > 0.0
+    b_max = pitch / 2.0 * (1.0 - WALL_GAP if scatter else 1.0)
+    b0 = scene.mesh.cap_base_radius or min(b_max, r)
+    if b0 > b_max * (1.0 + 1e-9) or b0 >= r:
+        why = (f"pedestals and wells of scattered bumps need a {WALL_GAP:g} gap: "
+               if scatter else "")
+        raise MeshError(f"[mesh] cap_base_radius = {b0:g} m: caps would overlap their neighbours "
+                        f"({why}allowed: cap_base_radius <= {min(b_max, r):g} m; 0 picks it)")
+    h0 = cap_height(r, b0)
     lo_x = 0.0 if sym == "quarter" else -np.inf
     lo_y = 0.0 if sym in ("quarter", "half") else -np.inf
-    inside = (zone.xy[:, 0] + base > lo_x + 1e-12 * r) & (zone.xy[:, 1] + base > lo_y + 1e-12 * r)
-    sel = keep & inside
+    sel = (zone.xy[:, 0] + b0 > lo_x + 1e-6 * b0) & (zone.xy[:, 1] + b0 > lo_y + 1e-6 * b0)
     frac = np.ones(len(zone.ids))
     if sym == "quarter":
         frac *= np.where(np.isclose(zone.xy[:, 0], 0.0, atol=1e-9 * pitch), 0.5, 1.0)
     if sym in ("quarter", "half"):
         frac *= np.where(np.isclose(zone.xy[:, 1], 0.0, atol=1e-9 * pitch), 0.5, 1.0)
-    submerged = [int(k) for k in zone.ids[inside & ~keep]]
-    return Caps(r, b0, h0, zone.ids[sel], zone.ij[sel], zone.xy[sel], zone.dz[sel], height[sel],
-                base[sel], frac[sel], zone.force[sel], zone.a_micro[sel], submerged)
+    dz = zone.dz[sel]
+    cut = np.abs(dz) <= SMALL_DZ * h0
+    base_z = np.where(cut, 0.0, dz)
+    base = np.where(cut, np.sqrt(np.maximum(r * r - (r - h0 - dz) ** 2, 0.0)), b0)
+    if base.size and base.max() > pitch / 2.0 * (1.0 + 1e-9):
+        raise MeshError(f"[mesh] cap_base_radius = {b0:g} m: caps raised by dz would overlap "
+                        f"their neighbours (base {base.max():g} m > p/2); lower cap_base_radius")
+    return Caps(r, b0, h0, zone.ids[sel], zone.ij[sel], zone.xy[sel], dz, h0 + dz, base,
+                base_z, frac[sel], zone.force[sel], zone.a_micro[sel])
 
 
 def plan(scene, level=None):
@@ -128,10 +128,10 @@ def plan(scene, level=None):
     a_c = zone.contact_radius
     half_w = m.block_width * a_c + zone.slide
     depth = m.block_depth * a_c
-    top = float(caps.height.max()) if caps is not None and len(caps) else 0.0
-    if depth <= 2.0 * top:
+    relief = float(np.ptp(np.r_[0.0, caps.height, caps.dz])) if caps is not None and len(caps) else 0.0
+    if depth <= 2.0 * relief:
         raise MeshError(f"[mesh] block_depth = {m.block_depth:g} contact radii = {depth:g} m: "
-                        f"not thicker than twice the caps ({top:g} m); raise block_depth")
+                        f"not thicker than twice the caps ({relief:g} m); raise block_depth")
     need = zone.zone_radius + zone.slide + (scene.pattern.pitch if not flat else 0.0)
     if half_w < need:
         raise MeshError(f"[mesh] block_width = {m.block_width:g} contact radii: the block "
@@ -145,12 +145,13 @@ def plan(scene, level=None):
                           h_far, level, length=zone.slide)
         pts = sizes.p
     else:
-        if len(caps) == 0:
-            raise MeshError("the contact zone holds no cap above the surface; raise "
-                            "[mesh] safety_factor or lower [pattern] height_scatter")
         pts = np.column_stack([caps.xy, caps.height])
+        wall = caps.base_z != 0.0
+        rings = dict(radius=caps.base, z0=np.minimum(caps.base_z, 0.0),
+                     z1=np.maximum(caps.base_z, 0.0),
+                     h=np.where(wall, WALL_SIZE * np.abs(caps.base_z), np.inf))
         sizes = SizeField(pts, m.apex_size * caps.a_micro, PLATEAU * caps.a_micro, m.growth,
-                          h_far, level)
+                          h_far, level, rings=rings)
     est = estimate_nodes(sizes, lo, hi)
     rules = dict(
         load=zone.load, contact_radius=a_c, safety_factor=m.safety_factor,
@@ -163,7 +164,7 @@ def plan(scene, level=None):
     if caps is not None:
         rules.update(cap_radius=caps.radius, cap_base_radius=caps.nominal_base,
                      cap_height=caps.nominal_height, bumps_in_zone=len(zone.ids),
-                     bumps_meshed=len(caps), bumps_submerged=len(caps.submerged))
+                     bumps_meshed=len(caps))
     if est > m.max_nodes:
         raise MeshError(f"the mesh at level {level} is estimated at {est:.3g} nodes, above "
                         f"[mesh] max_nodes = {m.max_nodes}; raise max_nodes, lower the level, "

@@ -21,26 +21,33 @@ def _surface(arrays):
 
 
 def render_png(path, arrays, summary, window=(1600, 800)):
-    """Write the two-panel PNG to ``path``."""
+    """Write the two-panel PNG to ``path``: the zone in 3D (relief x20), the centre from above."""
     import pyvista as pv
     from vtkmodules.vtkCommonCore import vtkObject
     vtkObject.GlobalWarningDisplayOff()      # no "bad X server" noise when falling back to OSMesa
     pv.OFF_SCREEN = True
     surf = _surface(arrays)
-    zoom_r = summary["rules"]["zone_radius"] + summary["rules"]["slide_distance"]
+    rules = summary["rules"]
+    zone_r = 1.3 * (rules["zone_radius"] + rules["slide_distance"])
     b = surf.bounds
-    near = surf.clip_box([-zoom_r, zoom_r, -zoom_r, zoom_r, b[4] - 1, b[5] + 1], invert=False)
+    zone = surf.clip_box([-zone_r, zone_r, -zone_r, zone_r, b[4] - 1, b[5] + 1], invert=False)
+    zone = zone if zone.n_cells else surf
+    relief = zone.copy()
+    relief.points[:, 2] *= 20.0
+    c = 1.2 * (rules.get("cap_base_radius", 0.0) * 2 or rules["contact_radius"])
+    centre = surf.clip_box([-c, c, -c, c, b[4] - 1, b[5] + 1], invert=False)
     pl = pv.Plotter(off_screen=True, shape=(1, 2), window_size=window)
     args = dict(scalars="log10 edge [m]", cmap="viridis", show_scalar_bar=True)
     pl.subplot(0, 0)
-    pl.add_mesh(surf, **args)
+    pl.add_mesh(relief, **args)
     pl.add_text(f"{summary['scene']} level {summary['level']}: {summary['nodes']} nodes, "
-                f"{summary['symmetry']} model", font_size=10)
-    pl.view_xy()
-    pl.subplot(0, 1)
-    pl.add_mesh(near if near.n_cells else surf, show_edges=True, **args)
-    pl.add_text(f"contact zone, r = {zoom_r * 1e6:.3g} um; {summary['bumps_meshed']} caps",
+                f"{summary['bumps_meshed']} caps, {summary['symmetry']} model (relief x20)",
                 font_size=10)
+    pl.camera_position = "xy"
+    pl.camera.elevation = -55.0
+    pl.subplot(0, 1)
+    pl.add_mesh(centre if centre.n_cells else zone, show_edges=True, **args)
+    pl.add_text(f"centre, {2 * c * 1e6:.3g} um across", font_size=10)
     pl.view_xy()
     pl.screenshot(str(path))
     pl.close()

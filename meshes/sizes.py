@@ -24,25 +24,48 @@ NODES_PER_H2 = 4.96  # extra nodes per h^2 of top surface (fitted, docs/meshes.m
 
 
 class SizeField:
-    """h(x) [m] for points x (m, 3) [m]; exact minimum over all sources on both paths."""
+    """h(x) [m] for points x (m, 3) [m]; exact minimum over all sources on both paths.
 
-    def __init__(self, points, h, rho, growth, h_far, level, length=0.0):
+    A source may carry a ring (a pedestal's or well's wall: radius b about the source's
+    vertical axis, from z0 to z1) of size h_r, adding h_r + g d_ring(x) to the minimum,
+    so that elements next to a wall are no larger than the wall is high.
+    """
+
+    def __init__(self, points, h, rho, growth, h_far, level, length=0.0, rings=None):
         self.p = np.atleast_2d(np.asarray(points, dtype=float))
         self.h = np.asarray(h, dtype=float)
         self.rho = np.asarray(rho, dtype=float)
         self.g, self.h_far, self.length = float(growth), float(h_far), float(length)
         self.scale = 2.0 ** -int(level)
-        self.tree = cKDTree(self.p) if len(self.p) > NEAREST else None
+        n = len(self.p)
+        r = rings or {}
+        self.rb = np.asarray(r.get("radius", np.zeros(n)), dtype=float)
+        self.rz0 = np.asarray(r.get("z0", np.zeros(n)), dtype=float)
+        self.rz1 = np.asarray(r.get("z1", np.zeros(n)), dtype=float)
+        self.rh = np.asarray(r.get("h", np.full(n, np.inf)), dtype=float)
+        self.tree = cKDTree(self.p) if n > NEAREST else None
         self._floor = float(self.h.min()) - self.g * float(self.rho.max())
+        reach = np.hypot(self.rb, np.maximum(np.abs(self.rz0 - self.p[:, 2]),
+                                             np.abs(self.rz1 - self.p[:, 2])))
+        self._reach = float(np.where(np.isfinite(self.rh), reach, 0.0).max())
+        self._rfloor = float(self.rh.min())
         self._grid, self._cell = self._bins()
+
+    def _beyond(self, dist):
+        """Lower bound of any source whose apex lies at least ``dist`` [m] away."""
+        return np.minimum(self._floor + self.g * dist,
+                          self._rfloor + self.g * np.maximum(0.0, dist - self._reach))
 
     def _one(self, src, x):
         """Unscaled, uncapped sizes of sources ``src`` (m, k) at points x (m, 3)."""
         sp = self.p[src]
         sx = np.clip(x[:, None, 0], sp[..., 0], sp[..., 0] + self.length)
-        d = np.sqrt((x[:, None, 0] - sx) ** 2 + (x[:, None, 1] - sp[..., 1]) ** 2
-                    + (x[:, None, 2] - sp[..., 2]) ** 2)
-        return (self.h[src] + self.g * np.maximum(0.0, d - self.rho[src])).min(axis=1)
+        dx, dy = x[:, None, 0] - sx, x[:, None, 1] - sp[..., 1]
+        d = np.sqrt(dx ** 2 + dy ** 2 + (x[:, None, 2] - sp[..., 2]) ** 2)
+        h = self.h[src] + self.g * np.maximum(0.0, d - self.rho[src])
+        zc = np.clip(x[:, None, 2], self.rz0[src], self.rz1[src])
+        ring = np.sqrt((np.hypot(dx, dy) - self.rb[src]) ** 2 + (x[:, None, 2] - zc) ** 2)
+        return np.minimum(h, self.rh[src] + self.g * ring).min(axis=1)
 
     def __call__(self, x):
         x = np.atleast_2d(np.asarray(x, dtype=float))
@@ -52,7 +75,7 @@ class SizeField:
             dist, idx = self.tree.query(x, k=NEAREST + 1)
             best = self._one(idx[:, :NEAREST], x)
             # a source beyond the k nearest is at least dist[:, k] away: exact unless it could win
-            unsure = best > self._floor + self.g * dist[:, NEAREST]
+            unsure = best > self._beyond(dist[:, NEAREST])
             for n in np.nonzero(unsure)[0]:
                 best[n] = self._one(np.arange(len(self.p))[None, :], x[n:n + 1])[0]
         return self.scale * np.minimum(self.h_far, best)
@@ -66,21 +89,26 @@ class SizeField:
         grid = {}
         for n, (px, py, pz) in enumerate(self.p):
             grid.setdefault((int(px // cell), int(py // cell)), []).append(
-                (px, py, pz, self.h[n], self.rho[n]))
+                (px, py, pz, self.h[n], self.rho[n], self.rb[n], self.rz0[n], self.rz1[n],
+                 self.rh[n]))
         return grid, cell
 
     def at(self, x, y, z):
         """Scalar h at one point (for Gmsh's size callback), equal to self([[x, y, z]])."""
         if self._grid is not None:
             ix, iy = int(x // self._cell), int(y // self._cell)
-            best = math.inf
+            best, g = math.inf, self.g
             for i in (ix - 1, ix, ix + 1):
                 for j in (iy - 1, iy, iy + 1):
-                    for px, py, pz, h, rho in self._grid.get((i, j), ()):
-                        d = math.sqrt((x - px) ** 2 + (y - py) ** 2 + (z - pz) ** 2)
-                        best = min(best, h + self.g * max(0.0, d - rho))
+                    for px, py, pz, h, rho, rb, z0, z1, rh in self._grid.get((i, j), ()):
+                        dxy = math.hypot(x - px, y - py)
+                        best = min(best, h + g * max(0.0, math.hypot(dxy, z - pz) - rho))
+                        if rh < best:
+                            zc = min(max(z, z0), z1)
+                            best = min(best, rh + g * math.hypot(dxy - rb, z - zc))
             # sources outside the 3 x 3 block lie at least one cell away
-            if best <= self._floor + self.g * self._cell or self._floor + self.g * self._cell >= self.h_far:
+            bound = float(self._beyond(self._cell))
+            if best <= bound or bound >= self.h_far:
                 return self.scale * min(self.h_far, best)
         return float(self(np.array([[x, y, z]]))[0])
 

@@ -149,7 +149,7 @@ def test_png_is_not_blank(levels):
 
 @pytest.mark.parametrize("sections, needle", [
     (dict(mesh={"cap_base_radius": "1.6 um"}), "overlap their neighbours"),
-    (dict(pattern={"height_scatter": "300 nm"}), "height_scatter"),
+    (dict(pattern={"height_scatter": "50 nm"}, mesh={"cap_base_radius": "1.45 um"}), "gap"),
     (dict(mesh={"block_depth": 0.005}), "block_depth"),
     (dict(mesh={"block_width": 0.5}), "block_width"),
     (dict(mesh={"max_nodes": 1000}), "max_nodes"),
@@ -199,3 +199,26 @@ def test_content_hash_sees_a_moved_node(levels):
     x2 = x.copy()
     x2[5, 0] += 1e-12
     assert content_hash(dict(arrays, x=x2)) != h
+
+
+def _paper_cases():
+    """Each scenes/paper/ file at its first and last sweep value, load 1 mN (one seed)."""
+    from pathlib import Path
+
+    from continuum.scene import load
+    out = []
+    for f in sorted((Path(__file__).parent.parent / "scenes" / "paper").glob("*.toml")):
+        variants = load(f).variants()
+        for params, sc in (variants[0], variants[-1]):
+            out.append(pytest.param(sc.replace({"load.normal_load": (1e-3,)}),
+                                    id=f"{f.stem}-" + "-".join(f"{v:g}" for v in params.values())))
+    return out
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("level", [0, 1])
+@pytest.mark.parametrize("scene", _paper_cases())
+def test_paper_scenes_mesh_with_quality(tmp_path, scene, level):
+    s = build_mesh(scene, level, tmp_path, render=False).summary
+    assert s["inverted"] == 0 and s["quality_min"] > 0.1 and s["quality_median"] > 0.7
+    assert s["bumps_meshed"] >= 7
