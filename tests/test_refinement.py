@@ -1,0 +1,44 @@
+"""The refinement analysis recovers a known order and limit from manufactured sequences."""
+import math
+
+import pytest
+
+from continuum.refinement import analyse, fit_slope, gci, observed_order, richardson
+
+
+@pytest.mark.parametrize("p, f0, c", [(1.0, 2.5, 0.7), (2.0, -1.0, 3.0), (1.37, 10.0, -0.2)])
+def test_manufactured_sequence_gives_order_and_limit(p, f0, c):
+    h = [0.8 / 2 ** k for k in range(4)]           # coarse to fine, ratio 2
+    values = [f0 + c * hk ** p for hk in h]
+    res = analyse(values)
+    assert res.kind == "monotone"
+    assert res.order == pytest.approx(p, rel=1e-10)          # exact for f0 + C h^p
+    assert res.extrapolated == pytest.approx(f0, rel=1e-10, abs=1e-12)
+    # GCI bounds the finest value's true error with the 1.25 safety factor
+    true_rel = abs((values[-1] - f0) / values[-1])
+    assert res.gci == pytest.approx(1.25 * true_rel, rel=1e-9)
+    assert fit_slope(h, [v - f0 for v in values]) == pytest.approx(p, rel=1e-10)
+
+
+def test_higher_order_terms_make_the_order_approximate_but_close():
+    h = [0.1 / 2 ** k for k in range(3)]
+    values = [1.0 + 0.5 * hk + 2.0 * hk ** 2 for hk in h]
+    res = analyse(values)
+    assert 1.0 < res.order < 1.4
+    assert abs(res.extrapolated - 1.0) < abs(values[-1] - 1.0) / 4    # extrapolation helps (5.2x here)
+
+
+def test_oscillatory_and_converged_sequences():
+    osc = analyse([1.0, 1.2, 1.1])
+    assert osc.kind == "oscillatory" and math.isnan(osc.order)
+    assert osc.gci == pytest.approx(1.25 * 0.2 / 1.1)
+    assert analyse([3.0, 3.0, 3.0]).kind == "converged"
+    assert analyse([1.0, 2.0]).kind == "too few levels"
+    assert math.isnan(observed_order(1.0, 1.0, 2.0))
+
+
+def test_formulas_against_hand_values():
+    # f = 1 + h with h = 4, 2, 1: p = 1, f_ext = 1, GCI = 1.25 * (1/2) / 1
+    assert observed_order(5.0, 3.0, 2.0) == pytest.approx(1.0)
+    assert richardson(3.0, 2.0, 1.0) == pytest.approx(1.0)
+    assert gci(3.0, 2.0, 1.0) == pytest.approx(0.625)
