@@ -8,17 +8,23 @@ import sys
 import time
 from pathlib import Path
 
-from dem_ref.quasistatic import QuasiStatic
+from dem_ref.halfspace import HalfSpace
+from dem_ref.quasistatic import PeriodSolver, QuasiStatic
 from dem_ref.transition import transition_load
 
 from .results import PointCache, code_version, key_of, machine, versions, write_json
 
 
 def _solver(scene, mode, progress):
+    """The solver of a scene variant: dynamic, or the quasi-static reduction of tethers.model."""
     if mode == "dynamic":
         from dem_ref.dynamic import Dynamic
         return Dynamic(scene, progress=_stderr if progress else None)
-    return QuasiStatic(scene)
+    return _quasistatic(scene)
+
+
+def _quasistatic(scene):
+    return HalfSpace(scene) if scene.tethers.model == "halfspace" else QuasiStatic(scene)
 
 
 def _stderr(msg):
@@ -29,21 +35,26 @@ def _format_params(params):
     return " ".join(f"{k.split('.')[-1]}={v:g}" for k, v in params.items())
 
 
-def run_dem(scene, out_dir, mode=None, progress=True):
-    """Run ``scene`` and write out_dir/results.json; returns the results dict."""
+def run_dem(scene, out_dir, mode=None, progress=True, model=None):
+    """Run ``scene`` and write out_dir/results.json; returns the results dict.
+
+    ``mode`` overrides dem.mode, ``model`` tethers.model ("independent" or "halfspace").
+    """
     out_dir = Path(out_dir)
     mode = mode or scene.dem.mode
+    model = model or scene.tethers.model
     cache = PointCache(out_dir)
     version = code_version()
     variants = scene.variants()
     results = {"kind": "dem", "mode": mode, "scene": scene.to_dict(), "points": [],
                "f_trans": [], "versions": versions(), "machine": machine(),
-               "command": f"superlub dem {scene.source or scene.name} --mode {mode}"}
+               "model": model,
+               "command": f"superlub dem {scene.source or scene.name} --mode {mode} --model {model}"}
     loads = scene.load.normal_load
     total, done = len(variants) * len(loads), 0
     t_start = time.perf_counter()
     for params, variant in variants:
-        variant = variant.replace({"dem.mode": mode})
+        variant = variant.replace({"dem.mode": mode, "tethers.model": model})
         solver = _solver(variant, mode, progress)
         vdict = variant.to_dict()
         for f_n in loads:
@@ -64,7 +75,7 @@ def run_dem(scene, out_dir, mode=None, progress=True):
         key = key_of("f_trans", dataclasses.asdict(variant.pattern), vdict, min(loads), version)
         rec = cache.get(key)
         if rec is None:
-            qs = solver if isinstance(solver, QuasiStatic) else QuasiStatic(variant)
+            qs = solver if isinstance(solver, PeriodSolver) else _quasistatic(variant)
             rec = cache.put(key, dict(params=params, **transition_load(qs, min(loads))))
         results["f_trans"].append(rec)
         write_json(out_dir / "results.json", results)

@@ -83,13 +83,15 @@ def _allowed(meta):
     if meta["hi"] is not None:
         parts.append(("< " if meta["hi_open"] else "<= ") + f"{meta['hi']:g}")
     what = "an integer" if meta["kind"] is int else describe(meta["unit"])
-    return what + (" " + " and ".join(parts) if parts else "")
+    return what + (" " + " and ".join(parts) if parts else "") + (' or "auto"' if meta.get("auto") else "")
 
 
 def _value(where, raw, meta):
     """Convert and check one scalar against the field's metadata."""
     def fail(reason):
         raise SceneError(f"{where} = {raw!r}: {reason}; allowed: {_allowed(meta)}")
+    if meta.get("auto") and raw == "auto":
+        return raw
     if meta["kind"] is str:
         if not isinstance(raw, str) or raw not in meta["choices"]:
             fail("not an allowed choice")

@@ -38,7 +38,8 @@ def describe(unit):
     """Words for what a field takes, e.g. 'a quantity in m, like \"5 um\"'."""
     examples = {"m": '"5 um"', "Pa": '"4 GPa"', "N": '"1 mN"', "N/m": '"1.1e5 N/m"',
                 "kg": '"9.2e-11 g"', "s": '"1e-5 us"', "m/s": '"1 m/s"', "kg/m^3": '"2.2 g/cm^3"',
-                "rad": '"0 deg"', "1/(m*s)": '"1e-3 1/(us*um)"'}
+                "rad": '"0 deg"', "1/(m*s)": '"1e-3 1/(us*um)"',
+                "m/N": '"1e-6 m/N"'}
     if not unit:
         return "a plain number"
     return f"a quantity in {unit} (like {examples.get(unit, unit)})"

@@ -29,6 +29,7 @@ from . import hertz
 from .hertz import contact_radius_jit, damping_coefficient_jit, normal_force_jit, peak_pressure_jit
 from .lattice import Bumps
 from .mindlin import tangential_stiffness, tangential_stiffness_jit, update_history
+from .errors import InputError
 from .quasistatic import PointResult, QuasiStatic
 from .tethers import tether_force_jit, viscous_force_jit
 
@@ -187,6 +188,10 @@ class Dynamic:
     """The dynamic protocol for one scene; ``solve(f_n)`` returns a quasistatic.PointResult."""
 
     def __init__(self, scene, progress=None):
+        if scene.tethers.model != "independent":
+            raise InputError(f"tethers.model = {scene.tethers.model!r} with dem.mode = 'dynamic': the "
+                             "dynamic protocol has independent tethers only; use mode = 'quasistatic' "
+                             "or model = 'independent'")
         self.scene = scene
         self.qs = QuasiStatic(scene)     # refuses a flat lattice; gives the start state and reach
         self.c = self.qs.c

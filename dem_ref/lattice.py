@@ -44,6 +44,14 @@ def height_offsets(ij, height_scatter, seed):
     return height_scatter * (2.0 * u - 1.0)
 
 
+def lattice_offsets(ij, pitch, orientation):
+    """Positions (n, 2) [m] of lattice offsets (i, j): i a1 + j a2, rotated by the orientation."""
+    c, s = math.cos(orientation), math.sin(orientation)
+    lx = pitch * (ij[..., 0] + 0.5 * ij[..., 1])
+    ly = pitch * (math.sqrt(3.0) / 2.0) * ij[..., 1]
+    return np.stack([c * lx - s * ly, s * lx + c * ly], axis=-1)
+
+
 def hex_sites(pitch, orientation, xmin, xmax, ymin, ymax):
     """Lattice indices (n, 2) and positions (n, 2) [m] of all sites in the rectangle."""
     c, s = math.cos(orientation), math.sin(orientation)
@@ -57,9 +65,7 @@ def hex_sites(pitch, orientation, xmin, xmax, ymin, ymax):
     i1 = int(math.ceil(i_all.max() + 0.5 * abs(j0) + 0.5 * abs(j1))) + 1
     ii, jj = np.meshgrid(np.arange(i0, i1 + 1), np.arange(j0, j1 + 1), indexing="ij")
     ij = np.column_stack([ii.ravel(), jj.ravel()])
-    lx = pitch * (ij[:, 0] + 0.5 * ij[:, 1])
-    ly = pitch * (math.sqrt(3.0) / 2.0) * ij[:, 1]
-    xy = np.column_stack([c * lx - s * ly, s * lx + c * ly])
+    xy = lattice_offsets(ij, pitch, orientation)
     keep = (xy[:, 0] >= xmin) & (xy[:, 0] <= xmax) & (xy[:, 1] >= ymin) & (xy[:, 1] <= ymax)
     return ij[keep], xy[keep]
 

@@ -11,10 +11,14 @@ from dataclasses import dataclass, field, fields
 
 
 def param(default, unit=None, lo=None, hi=None, lo_open=True, hi_open=True,
-          choices=None, kind=float, doc=""):
-    """A dataclass field with its SI unit (None: dimensionless) and allowed range."""
+          choices=None, kind=float, doc="", auto=False):
+    """A dataclass field with its SI unit (None: dimensionless) and allowed range.
+
+    ``auto``: the field also takes the string "auto", a value the solver derives from
+    other fields (its doc says how).
+    """
     meta = dict(unit=unit, lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open,
-                choices=choices, kind=kind, doc=doc)
+                choices=choices, kind=kind, doc=doc, auto=auto)
     if isinstance(default, (list, tuple)):
         return field(default=tuple(default), metadata=meta)
     return field(default=default, metadata=meta)
@@ -43,6 +47,13 @@ class Material:
 class Tethers:
     k_xy: float = param(1.27e4, "N/m", lo=0, doc="lateral tether stiffness K_x = K_y")
     k_z: float = param(1.1e5, "N/m", lo=0, doc="normal tether stiffness K_z")
+    model: str = param("independent", choices=("independent", "halfspace"), kind=str,
+                       doc="quasi-static reduction: bumps on independent tethers, or coupled "
+                           "through the elastic half-space (dem_ref.halfspace; K_x, K_z unused)")
+    body_compliance: float = param("auto", "m/N", lo=0, lo_open=False, auto=True,
+                                   doc="halfspace: extra normal compliance of a bump's cap beyond "
+                                       "the half-space Hertz contact; 'auto' = h / (pi b^2 E), "
+                                       "b = p/2 (dem_ref.influence.cap_compliance)")
 
 
 @dataclass(frozen=True)

@@ -210,13 +210,19 @@ class PointResult:
         return dict({k: getattr(self, k) for k in keys}, **self.extra)
 
 
-class QuasiStatic:
-    """The quasi-static solver of one scene (its pattern, material, tethers, slider, coating, dem)."""
+class PeriodSolver:
+    """What every quasi-static reduction of a scene shares: contact constants, the slider
+    positions along one lattice period, the bump region, and the period average.
+
+    A subclass provides ``solve_at(f_n, x, y, z_guess, radius)`` returning the dict of
+    per-contact arrays described in QuasiStatic.solve_at, and ``_new_bumps()`` for its
+    per-bump warm-start state.
+    """
 
     def __init__(self, scene):
         if scene.pattern.lattice != "hex":
-            raise InputError("pattern.lattice = 'flat' has no bumps; the tethered-particle "
-                             "reduction needs lattice = 'hex'")
+            raise InputError("pattern.lattice = 'flat' has no bumps; the bump reductions "
+                             "need lattice = 'hex'")
         self.scene = scene
         self.c = contact_constants(scene.pattern, scene.material, scene.slider, scene.coating)
         self.series = series_model(scene.pattern, scene.tethers, scene.slider, self.c)
@@ -227,62 +233,35 @@ class QuasiStatic:
         self._bumps = None
         self._radius = 0.0
 
-    # --- geometry ------------------------------------------------------------------
-    def _candidate_radius(self, f_n):
-        """Horizontal radius around the slider axis beyond which no bump can touch (estimate)."""
-        s = self.series
-        w0 = max(s.approach(s.central_force(f_n)), s.overlap_w0(f_n))
-        dz = self.scene.pattern.height_scatter
-        return math.sqrt(2.0 * self.scene.slider.radius * (1.5 * w0 + 2.0 * dz)) + 2.0 * self.scene.pattern.pitch
-
     def bumps(self, radius):
         """Bumps covering the slider's path over one period with a margin ``radius`` [m]."""
         if self._bumps is None or radius > self._radius:
             self._radius = radius * 1.25
             r = self._radius
             self._bumps = Bumps(self.scene.pattern, -r, self.period + r, -r, r)
-            b = self._bumps
-            self._pz = b.dz.copy()
-            self._sw = np.zeros(len(b), dtype=np.bool_)     # warm start of each bump
-            self._warm = np.zeros((len(b), 4))
+            self._pz = self._bumps.dz.copy()
+            self._new_bumps()
         return self._bumps
 
-    # --- solves --------------------------------------------------------------------
-    def solve_at(self, f_n, x, y=0.0, z_guess=None, radius=None):
-        """Equilibrium at slider position (x, y) under load f_n; returns a dict of arrays."""
-        sc = self.scene
+    def _new_bumps(self):
+        """Allocate per-bump warm-start state for a new self._bumps."""
+
+    def _in_disc(self, f_n, x, y, radius, solve):
+        """Run ``solve(bumps, sel) -> (Z, result)`` on the bumps ``sel`` of the candidate disc
+        around (x, y), enlarged until it provably holds every contact: no bump outside has a
+        rigid overlap at Z (outside, tethers and the half-space only push bumps away).
+        Returns (bumps, sel, radius, result)."""
         if not f_n > 0:
             raise InputError(f"load.normal_load = {f_n!r} N: must be > 0")
         radius = radius or self._candidate_radius(f_n)
         for _attempt in range(20):
             b = self.bumps(radius + abs(x))
             sel = np.nonzero((b.xy[:, 0] - x) ** 2 + (b.xy[:, 1] - y) ** 2 < radius ** 2)[0]
-            px, py, pz = b.xy[sel, 0], b.xy[sel, 1], self._pz[sel]
-            if z_guess is None:
-                w0 = self.series.approach(self.series.central_force(f_n))
-                z_guess = np.max(pz) + self.c.r_sum - w0
-            out = np.zeros((len(sel), 11))
-            mu = np.zeros(len(sel))
-            sw = self._sw[sel]
-            warm = self._warm[sel]
-            t = sc.tethers
-            z, its, ok, resid = solve_position(px, py, pz, x, y, f_n, z_guess, t.k_xy, t.k_xy, t.k_z,
-                                        self.c.r_sum, self.c.k_h, sc.coating.mu_low,
-                                        sc.coating.mu_high, self.c.f_crit, out, mu, sw, warm)
-            self._sw[sel], self._warm[sel] = sw, warm
-            if not ok:
-                raise RuntimeError(f"quasi-static load balance did not converge at F_N = {f_n} N")
-            # no bump outside the candidate disc may reach the slider (exact check, u = 0 there)
+            z, res = solve(b, sel)
             if self.c.r_sum ** 2 < radius ** 2 + (z - np.max(self._pz)) ** 2:
                 break
             radius *= 1.5
-        touch = out[:, 0] > 0.0
-        idx = sel[touch]
-        o = out[touch]
-        return dict(z=z, iterations=its, residual=resid, radius=radius, ids=b.ids[idx], site=b.xy[idx],
-                    dz=b.dz[idx], force=o[:, 0], direction=o[:, 1:4], displacement=o[:, 4:7],
-                    normal=o[:, 7:10], mu=mu[touch], switched=sw[touch],
-                    pmax=peak_pressure(o[:, 0], self.c.e_eff, self.c.r_eff))
+        return b, sel, radius, res
 
     def solve(self, f_n):
         """One load point: solve every slider position along the period and average."""
@@ -292,30 +271,86 @@ class QuasiStatic:
             st = self.solve_at(f_n, x, 0.0, z_guess, radius)
             z_guess, radius = st["z"], st["radius"]
             states.append(st)
-        n = np.array([len(s["force"]) for s in states], dtype=float)
-        pm = np.concatenate([s["pmax"] for s in states])
-        diss = [np.sum(s["mu"] * s["force"] * _tangent_x(s["normal"])) for s in states]
-        fx = [np.sum(s["force"] * s["direction"][:, 0]) for s in states]
-        rad = [np.max(np.hypot(s["site"][:, 0] + s["displacement"][:, 0] - x,
-                               s["site"][:, 1] + s["displacement"][:, 1]))
-               if len(s["force"]) else 0.0 for s, x in zip(states, self.positions)]
-        s0 = states[0]
-        z_top = np.max(s0["dz"]) + self.c.r_sum if len(s0["dz"]) else np.nan
-        friction = float(np.mean(diss))
-        contacts = {k: s0[k] for k in ("ids", "site", "dz", "force", "direction", "displacement",
-                                       "normal", "mu", "pmax")}
-        contacts["slider"] = np.array([self.positions[0], 0.0, s0["z"]])
-        return PointResult(
-            normal_load=float(f_n), n_contacts=float(n.mean()), contact_radius=float(np.mean(rad)),
-            pmax_mean=float(pm.mean()), pmax_std=float(pm.std()), pmax_max=float(pm.max()),
-            friction_force=friction, cof=friction / f_n, friction_force_x=float(np.mean(fx)),
-            approach=float(z_top - s0["z"]), switched=bool(any(s["switched"].any() for s in states)),
-            wall_time=time.perf_counter() - t0, iterations=int(sum(s["iterations"] for s in states)),
-            contacts=contacts, extra=dict(load_residual=float(max(abs(s["residual"]) for s in states))))
+        return period_average(f_n, states, self.positions, self.c.r_sum, t0)
 
     def superlubric(self, f_n):
         """True when no contact reaches P_crit at any slider position along the period."""
         return not self.solve(f_n).switched
+
+
+def period_average(f_n, states, positions, r_sum, t0, extra=None):
+    """The PointResult of the solve_at states at ``positions`` (started at time t0)."""
+    n = np.array([len(s["force"]) for s in states], dtype=float)
+    pm = np.concatenate([s["pmax"] for s in states])
+    diss = [np.sum(s["mu"] * s["force"] * _tangent_x(s["normal"])) for s in states]
+    fx = [np.sum(s["force"] * s["direction"][:, 0]) for s in states]
+    rad = [np.max(np.hypot(s["site"][:, 0] + s["displacement"][:, 0] - x,
+                           s["site"][:, 1] + s["displacement"][:, 1]))
+           if len(s["force"]) else 0.0 for s, x in zip(states, positions)]
+    s0 = states[0]
+    z_top = np.max(s0["dz"]) + r_sum if len(s0["dz"]) else np.nan
+    friction = float(np.mean(diss))
+    contacts = {k: s0[k] for k in ("ids", "site", "dz", "force", "direction", "displacement",
+                                   "normal", "mu", "pmax")}
+    contacts["slider"] = np.array([positions[0], 0.0, s0["z"]])
+    return PointResult(
+        normal_load=float(f_n), n_contacts=float(n.mean()), contact_radius=float(np.mean(rad)),
+        pmax_mean=float(pm.mean()), pmax_std=float(pm.std()), pmax_max=float(pm.max()),
+        friction_force=friction, cof=friction / f_n, friction_force_x=float(np.mean(fx)),
+        approach=float(z_top - s0["z"]), switched=bool(any(s["switched"].any() for s in states)),
+        wall_time=time.perf_counter() - t0, iterations=int(sum(s["iterations"] for s in states)),
+        contacts=contacts, extra=dict(load_residual=float(max(abs(s["residual"]) for s in states)),
+                                      **(extra or {})))
+
+
+class QuasiStatic(PeriodSolver):
+    """The quasi-static tethered solver of one scene (its pattern, material, tethers, slider, coating, dem)."""
+
+    # --- geometry ------------------------------------------------------------------
+    def _candidate_radius(self, f_n):
+        """Horizontal radius around the slider axis beyond which no bump can touch (estimate)."""
+        s = self.series
+        w0 = max(s.approach(s.central_force(f_n)), s.overlap_w0(f_n))
+        dz = self.scene.pattern.height_scatter
+        return math.sqrt(2.0 * self.scene.slider.radius * (1.5 * w0 + 2.0 * dz)) + 2.0 * self.scene.pattern.pitch
+
+    def _new_bumps(self):
+        n = len(self._bumps)
+        self._sw = np.zeros(n, dtype=np.bool_)     # warm start of each bump
+        self._warm = np.zeros((n, 4))
+
+    # --- solves --------------------------------------------------------------------
+    def solve_at(self, f_n, x, y=0.0, z_guess=None, radius=None):
+        """Equilibrium at slider position (x, y) under load f_n; returns a dict of arrays."""
+        sc = self.scene
+        t = sc.tethers
+        guess = [z_guess]
+
+        def solve(b, sel):
+            px, py, pz = b.xy[sel, 0], b.xy[sel, 1], self._pz[sel]
+            if guess[0] is None:
+                w0 = self.series.approach(self.series.central_force(f_n))
+                guess[0] = np.max(pz) + self.c.r_sum - w0
+            out = np.zeros((len(sel), 11))
+            mu = np.zeros(len(sel))
+            sw = self._sw[sel]
+            warm = self._warm[sel]
+            z, its, ok, resid = solve_position(px, py, pz, x, y, f_n, guess[0], t.k_xy, t.k_xy, t.k_z,
+                                               self.c.r_sum, self.c.k_h, sc.coating.mu_low,
+                                               sc.coating.mu_high, self.c.f_crit, out, mu, sw, warm)
+            self._sw[sel], self._warm[sel] = sw, warm
+            if not ok:
+                raise RuntimeError(f"quasi-static load balance did not converge at F_N = {f_n} N")
+            return z, (z, its, resid, out, mu, sw)
+
+        b, sel, radius, (z, its, resid, out, mu, sw) = self._in_disc(f_n, x, y, radius, solve)
+        touch = out[:, 0] > 0.0
+        idx = sel[touch]
+        o = out[touch]
+        return dict(z=z, iterations=its, residual=resid, radius=radius, ids=b.ids[idx], site=b.xy[idx],
+                    dz=b.dz[idx], force=o[:, 0], direction=o[:, 1:4], displacement=o[:, 4:7],
+                    normal=o[:, 7:10], mu=mu[touch], switched=sw[touch],
+                    pmax=peak_pressure(o[:, 0], self.c.e_eff, self.c.r_eff))
 
 
 def _tangent_x(normal):

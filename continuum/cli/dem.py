@@ -1,7 +1,8 @@
-"""superlub dem SCENE.toml [--mode quasistatic|dynamic] [--out DIR]
+"""superlub dem SCENE.toml [--mode quasistatic|dynamic] [--model independent|halfspace] [--out DIR]
 
 Runs the scene's load sweep (and its [sweep] combinations) through the tethered-particle
-reduction, finds F_trans for each combination, and writes DIR/results.json, per-contact
+reduction (or, with tethers.model = "halfspace", the reduction coupled through the
+elastic half-space), finds F_trans for each combination, and writes DIR/results.json, per-contact
 arrays DIR/points/*.npz and PNG plots. Default DIR: out/<scene name>/.
 """
 from pathlib import Path
@@ -11,6 +12,8 @@ def add_arguments(p):
     p.add_argument("scene", help="scene file (TOML)")
     p.add_argument("--mode", choices=("quasistatic", "dynamic"),
                    help="override [dem] mode of the scene")
+    p.add_argument("--model", choices=("independent", "halfspace"),
+                   help="override [tethers] model: independent tethers or the coupled half-space")
     p.add_argument("--out", type=Path, help="output directory (default: out/<scene name>)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
@@ -22,7 +25,7 @@ def run(args):
 
     scene = scene_mod.load(args.scene)
     out = args.out or Path("out") / scene.name
-    results = run_dem(scene, out, mode=args.mode, progress=not args.quiet)
+    results = run_dem(scene, out, mode=args.mode, progress=not args.quiet, model=args.model)
     if not args.no_plots:
         from continuum.dem_plots import plot_all
         plot_all(results, out)

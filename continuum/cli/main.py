@@ -11,7 +11,7 @@ import sys
 from dem_ref.errors import InputError
 
 SUBCOMMANDS = {
-    "dem": ("continuum.cli.dem", "tethered-particle reduction: load sweep, F_trans, plots"),
+    "dem": ("continuum.cli.dem", "bump reductions (tethered or half-space): load sweep, F_trans, plots"),
 }
 
 

@@ -1,0 +1,269 @@
+"""Quasi-static reduction with the bumps coupled through the elastic half-space (docs/halfspace.md).
+
+Same lattice, caps, Hertz microcontacts and friction law as the tethered reduction
+(quasistatic.py, MODEL.md section 2); the independent tethers are replaced by the two
+elastic bodies (MODEL.md section 4, influence.py). For bump i with local Hertz overlap
+delta_i >= 0 and force f_i = k_H delta_i^1.5 (hertz.normal_force), the separation left
+at its apex is
+
+    h_i = delta_i + c_b f_i + sum_j!=i f_j / (pi E_eff r_ij)
+                  + beta_c sum_j!=i mu_j f_j dx_ij / r_ij^2 - delta0_i(Z),
+
+delta0_i(Z) = R + R_s - |c_i - C| the rigid interference of the undeformed bodies (the
+tethered model's overlap before its springs give way), c_b the cap's self compliance
+(tethers.body_compliance). Complementarity on every candidate bump:
+delta_i >= 0, h_i >= 0, delta_i h_i = 0; normal-load control: sum_i f_i (-m_z,i) = F_N
+with m = n + mu t as in the tethered model (n the centre line of the undeformed bodies,
+t the tangent of +x, mu(P_max) per contact).
+
+Solver: semismooth Newton (primal-dual active set) on min(delta, h) = 0, the load a
+bordered equation for the slider height Z. A Newton step on the active set A solves
+J x = rhs, J = I + K diag(df/ddelta), through the symmetric system
+(I + S K S) y = S rhs, S^2 = df/ddelta = 2 E_eff a (hertz.normal_stiffness),
+x = rhs - K S y, by conjugate gradients whose product with K is the lattice FFT
+convolution (influence.LatticeGrid); the Cerruti term (zero for identical materials) is
+carried lagged. Tolerances: |h_i| on A and the penetration -h_i off A below
+H_TOL times the approach, the load to LOAD_TOL F_N (a contact whose mu flips back and
+forth at P_crit is fixed at mu_high, as in the tethered solver).
+"""
+import math
+
+import numpy as np
+
+from .hertz import contact_radius, normal_force, normal_stiffness, overlap, peak_pressure
+from .influence import LatticeInfluence, body_compliance, cap_height, cerruti_coefficient
+from .quasistatic import PeriodSolver
+
+H_TOL = 1e-10        # separation residual / rigid approach
+LOAD_TOL = 1e-10     # relative load residual
+MAX_NEWTON = 100
+MAX_CG = 500
+MAX_FLIPS = 3        # mu flips of one contact before it is fixed at mu_high
+DEBUG = False
+
+
+def contact_frame(d):
+    """Unit centre line n = d/|d| (slider -> bump) and tangent t of +x in its plane, for d (n, 3)."""
+    n = d / np.linalg.norm(d, axis=1)[:, None]
+    t = np.column_stack([1.0 - n[:, 0] ** 2, -n[:, 0] * n[:, 1], -n[:, 0] * n[:, 2]])
+    t /= np.linalg.norm(t, axis=1)[:, None]
+    return n, t
+
+
+def projected_cg(op, b, tol, c=None, e=0.0, maxit=MAX_CG):
+    """min 1/2 y.op(y) - b.y subject to c.y = e (c None: unconstrained), op SPD.
+
+    Conjugate gradients in the null space of c (Polonsky & Keer's load constraint);
+    stops at |projected residual| <= tol |b|. Returns (y, lam, iterations) with
+    op(y) = b + lam c (lam = 0 without c).
+    """
+    cc = float(np.dot(c, c)) if c is not None else 0.0
+    y = c * (e / cc) if cc > 0.0 else np.zeros_like(b)
+    ru = b - op(y) if cc > 0.0 else b.copy()       # unprojected residual b - op(y)
+    r = ru - c * (np.dot(c, ru) / cc) if cc > 0.0 else ru.copy()
+    p = r.copy()
+    rr = float(np.dot(r, r))
+    stop = (tol * float(np.linalg.norm(b))) ** 2
+    it = 0
+    for it in range(maxit):
+        if rr <= stop:
+            break
+        ap = op(p)
+        pap = float(np.dot(p, ap))
+        if pap <= 0.0:
+            raise RuntimeError("half-space Newton matrix not positive definite: the microcontacts "
+                               "are too large for the point-load coupling (a > p/2.4, docs/halfspace.md)")
+        alpha = rr / pap
+        y += alpha * p
+        ru -= alpha * ap
+        r = ru - c * (np.dot(c, ru) / cc) if cc > 0.0 else ru.copy()
+        rr_new = float(np.dot(r, r))
+        p = r + (rr_new / rr) * p
+        rr = rr_new
+    lam = -float(np.dot(c, ru)) / cc if cc > 0.0 else 0.0
+    return y, lam, it
+
+
+class HalfSpace(PeriodSolver):
+    """The coupled quasi-static solver of one scene; the interface of quasistatic.QuasiStatic.
+
+    ``coupling=False`` keeps only the self term: independent bumps with compliance c_b
+    (with isotropic tethers and mu = 0 this is the tethered model with K = 1/c_b; tests).
+    """
+
+    def __init__(self, scene, coupling=True):
+        super().__init__(scene)
+        m, s = scene.material, scene.slider
+        self.c_body = body_compliance(scene)
+        self.beta_c = cerruti_coefficient(m.youngs_modulus, m.poisson_ratio,
+                                          s.youngs_modulus, s.poisson_ratio)
+        self.influence = LatticeInfluence(scene.pattern.pitch, scene.pattern.orientation,
+                                          self.c.e_eff, self.c_body, self.beta_c, coupling)
+        p = scene.pattern
+        self.cap_height = cap_height(p.bump_radius, 0.5 * p.pitch) if p.bump_radius > 0.5 * p.pitch else p.bump_radius
+
+    # --- geometry ------------------------------------------------------------------
+    def approach_estimate(self, f_n):
+        """Rigid approach [m] at load f_n: the larger of the uncoupled overlap limit and the
+        smooth Hertz approach a^2/R_s plus the central bump's own overlap (an estimate)."""
+        c, rs = self.c, self.scene.slider.radius
+        a = (3.0 * f_n * rs / (4.0 * c.e_eff)) ** (1.0 / 3.0)
+        f_c = 3.0 * f_n / (2.0 * math.pi * a * a) * math.sqrt(3.0) / 2.0 * self.scene.pattern.pitch ** 2
+        smooth = a * a / rs + overlap(f_c, c.e_eff, c.r_eff) + self.c_body * f_c
+        return max(float(self.series.overlap_w0(f_n)), smooth)
+
+    def _candidate_radius(self, f_n):
+        w0 = self.approach_estimate(f_n)
+        dz = self.scene.pattern.height_scatter
+        return math.sqrt(2.0 * self.scene.slider.radius * (1.5 * w0 + 2.0 * dz)) + 2.0 * self.scene.pattern.pitch
+
+    def _new_bumps(self):
+        n = len(self._bumps)
+        self._delta = np.zeros(n)                  # warm start: local Hertz overlaps
+        self._hi = np.zeros(n, dtype=np.bool_)     # warm start: mu_high
+
+    def _initial_overlaps(self, f_n, dx, dy):
+        """Starting overlaps: F_N spread over a Hertz-like pressure profile whose radius is the
+        larger of the smooth Hertz and the uncoupled overlap-limit contact radius."""
+        c, rs = self.c, self.scene.slider.radius
+        a = max((3.0 * f_n * rs / (4.0 * c.e_eff)) ** (1.0 / 3.0),
+                math.sqrt(2.0 * rs * float(self.series.overlap_w0(f_n))))
+        prof = np.sqrt(np.maximum(1.0 - (dx * dx + dy * dy) / (a * a), 0.0))
+        if not prof.any():
+            return np.zeros(len(dx))
+        return overlap(f_n * prof / prof.sum(), c.e_eff, c.r_eff)
+
+    # --- solves --------------------------------------------------------------------
+    def solve_at(self, f_n, x, y=0.0, z_guess=None, radius=None):
+        """Equilibrium at slider position (x, y) under load f_n; the dict of QuasiStatic.solve_at.
+
+        ``displacement`` is the substrate's normal displacement at each site (its share of
+        the coupled and self terms; no tangential displacement is computed), ``overlap`` the
+        local Hertz overlap delta_i, ``separation_residual`` max |h_i| on the contacts [m].
+        """
+        guess = [z_guess]
+
+        def solve(b, sel):
+            if guess[0] is None:        # a new load: start from the smooth profile
+                guess[0] = np.max(self._pz[sel]) + self.c.r_sum - self.approach_estimate(f_n)
+                self._delta[sel] = self._initial_overlaps(f_n, b.xy[sel, 0] - x, b.xy[sel, 1] - y)
+            st = self._complementarity(f_n, x, y, guess[0], b, sel)
+            guess[0] = st["z"]
+            return st["z"], st
+
+        _b, _sel, radius, st = self._in_disc(f_n, x, y, radius, solve)
+        st["radius"] = radius
+        return st
+
+    def _complementarity(self, f_n, x, y, z, b, sel):
+        """Semismooth Newton on min(delta, h) = 0 with the bordered load equation (module doc)."""
+        c, co = self.c, self.scene.coating
+        grid = self.influence.grid(b.ij[sel])
+        # approach zeta from Z_ref (the top bump just touching), so that the rigid
+        # interference delta0 = R + R_s - |d| keeps its digits (|d| ~ 5 mm, delta0 ~ 10 nm)
+        pz = self._pz[sel]
+        z_ref = float(pz.max()) + c.r_sum
+        zeta = z_ref - z
+        rho2 = (b.xy[sel, 0] - x) ** 2 + (b.xy[sel, 1] - y) ** 2
+        d = np.column_stack([b.xy[sel, 0] - x, b.xy[sel, 1] - y, pz])
+        delta = self._delta[sel].copy()
+        hi = self._hi[sel].copy()
+        flips = np.zeros(len(sel), dtype=int)
+        it = 0
+        for it in range(1, MAX_NEWTON + 1):
+            e = pz - pz.max() + zeta
+            d[:, 2] = e - c.r_sum
+            n, t = contact_frame(d)
+            delta0 = (e * (2.0 * c.r_sum - e) - rho2) / (c.r_sum + np.linalg.norm(d, axis=1))
+            top = float(delta0.max())
+            scale = max(top, 1e-30)
+            f, h = self._separation(grid, delta, delta0, hi)
+            active = h < delta
+            if np.any(delta[~active] > 0.0):
+                delta[~active] = 0.0
+                f, h = self._separation(grid, delta, delta0, hi)
+            # the coefficient of each contact from its own force (reversible), fixed after flips
+            want = (f >= c.f_crit) & (f > 0.0)
+            flip = (want != hi) & (flips < MAX_FLIPS)
+            flips += flip
+            hi = np.where(flips >= MAX_FLIPS, f > 0.0, np.where(flip, want, hi))
+            mu = np.where(hi, co.mu_high, co.mu_low)
+            v = -(n[:, 2] + mu * t[:, 2])            # vertical force per unit f on the slider
+            w = -n[:, 2]                             # d delta0 / d(-Z)
+            err = f_n - float(np.dot(v, f))
+            res_h = float(np.max(np.abs(h[active]))) if active.any() else 0.0
+            pen = float(max(0.0, -np.min(h[~active]))) if (~active).any() else 0.0
+            if DEBUG: print(it, res_h / scale, pen / scale, err / f_n, flip.sum(), active.sum())
+            if (res_h <= H_TOL * scale and pen <= H_TOL * scale and abs(err) <= LOAD_TOL * f_n
+                    and not flip.any()):
+                break
+            idx = np.nonzero(active)[0]
+            if len(idx) == 0:                        # nothing touches: move the slider down
+                zeta += max(-top, 0.0) + 0.5 * self.approach_estimate(f_n)
+                continue
+            s = np.sqrt(normal_stiffness(delta[idx], c.e_eff, c.r_eff))
+            ga = self.influence.grid(b.ij[sel[idx]])     # the active set's own, smaller grid
+            eta = min(1e-2, max(1e-13, 0.1 * math.sqrt(res_h / scale)))
+            dz_, y = self._newton_step(ga, s, -h[idx], w[idx], err, eta)
+            lo, up = -0.5 * scale, max(scale, 1e-3 * self.approach_estimate(f_n))
+            if not lo <= dz_ <= up:                # safeguard: a bounded step at fixed Z
+                dz_ = min(max(dz_, lo), up)
+                y = self._newton_step(ga, s, -h[idx] + dz_ * w[idx], None, 0.0, eta)[1]
+            delta[idx] = np.maximum(delta[idx] - h[idx] + dz_ * w[idx] - ga.apply(s * y)[0], 0.0)
+            zeta += dz_
+        else:
+            raise RuntimeError(f"half-space complementarity did not converge at F_N = {f_n} N "
+                               f"(separation residual {res_h:.3g} m, load residual {err / f_n:.3g})")
+        self._delta[sel], self._hi[sel] = delta, hi
+        touch = f > 0.0
+        sub = (1.0 - self.scene.material.poisson_ratio ** 2) / self.scene.material.youngs_modulus * c.e_eff
+        u = grid.apply(f)[0]
+        disp = np.zeros((len(sel), 3))
+        disp[:, 2] = -(sub * (u - self.c_body * f) + self.c_body * f)
+        m = n + mu[:, None] * t
+        idx = sel[touch]
+        return dict(z=z_ref - zeta, iterations=it, residual=err / f_n, ids=b.ids[idx], site=b.xy[idx],
+                    dz=b.dz[idx], force=f[touch], direction=m[touch], displacement=disp[touch],
+                    normal=n[touch], mu=mu[touch], switched=hi[touch],
+                    pmax=peak_pressure(f[touch], c.e_eff, c.r_eff), overlap=delta[touch],
+                    separation_residual=res_h)
+
+    def _separation(self, grid, delta, delta0, hi):
+        """Forces f and separations h at the candidate bumps for overlaps delta."""
+        c, co = self.c, self.scene.coating
+        f = normal_force(delta, c.e_eff, c.r_eff)
+        u = grid.apply(f)[0]
+        if self.beta_c:
+            u = u + grid.apply_cerruti(np.where(hi, co.mu_high, co.mu_low) * f)[0]
+        return f, delta + u - delta0
+
+    def _newton_step(self, grid, s, r0, w, err, tol):
+        """Newton step on the active set with the load bordered (module doc).
+
+        Solves (I + S K S) y = S (r0 + w dZ) with the load row (S w).y = err for y = S x
+        and the approach increment dZ (w None: dZ = 0); x = r0 + w dZ - K S y.
+        The load row uses -n_z where the exact one has -m_z = -n_z - mu t_z (a relative
+        difference below mu a/R_s ~ 1e-2, corrected by the outer iteration).
+        """
+        def op(z):
+            return z + s * grid.apply(s * z)[0]
+        c = None if w is None else s * w
+        y, dz_, _ = projected_cg(op, s * r0, tol, c, err)
+        return dz_, y
+
+    def solve(self, f_n):
+        res = super().solve(f_n)
+        res.extra.update(self._ranges(res))
+        return res
+
+    def _ranges(self, res):
+        """Where the model holds: microcontact radius against p/2, local approach against the cap height."""
+        ct = res.contacts
+        c = self.c
+        if not len(ct["force"]):
+            return dict(model="halfspace", body_compliance=self.c_body)
+        a = contact_radius(overlap(ct["force"], c.e_eff, c.r_eff), c.r_eff)
+        local = overlap(ct["force"], c.e_eff, c.r_eff) + self.c_body * ct["force"]
+        return dict(model="halfspace", body_compliance=self.c_body,
+                    microcontact_ratio=float(a.max() / (0.5 * self.scene.pattern.pitch)),
+                    cap_approach_ratio=float(local.max() / self.cap_height))
