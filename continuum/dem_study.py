@@ -46,7 +46,9 @@ def run_dem(scene, out_dir, mode=None, progress=True, model=None):
     cache = PointCache(out_dir)
     version = code_version()
     variants = scene.variants()
-    results = {"kind": "dem", "mode": mode, "scene": scene.to_dict(), "points": [],
+    scene_dict = scene.to_dict()
+    scene_dict["tethers"]["model"] = model      # the --model override, as run
+    results = {"kind": "dem", "mode": mode, "scene": scene_dict, "points": [],
                "f_trans": [], "versions": versions(), "machine": machine(),
                "model": model,
                "command": f"superlub dem {scene.source or scene.name} --mode {mode} --model {model}"}

@@ -39,7 +39,6 @@ LOAD_TOL = 1e-10     # relative load residual
 MAX_NEWTON = 100
 MAX_CG = 500
 MAX_FLIPS = 3        # mu flips of one contact before it is fixed at mu_high
-DEBUG = False
 
 
 def contact_frame(d):
@@ -89,18 +88,19 @@ class HalfSpace(PeriodSolver):
 
     ``coupling=False`` keeps only the self term: independent bumps with compliance c_b
     (with isotropic tethers and mu = 0 this is the tethered model with K = 1/c_b; tests).
+    ``cerruti=False`` drops the tangential-load term (to measure it; docs/halfspace.md).
     """
 
-    def __init__(self, scene, coupling=True):
+    def __init__(self, scene, coupling=True, cerruti=True):
         super().__init__(scene)
         m, s = scene.material, scene.slider
         self.c_body = body_compliance(scene)
         self.beta_c = cerruti_coefficient(m.youngs_modulus, m.poisson_ratio,
-                                          s.youngs_modulus, s.poisson_ratio)
+                                          s.youngs_modulus, s.poisson_ratio) if cerruti else 0.0
         self.influence = LatticeInfluence(scene.pattern.pitch, scene.pattern.orientation,
                                           self.c.e_eff, self.c_body, self.beta_c, coupling)
         p = scene.pattern
-        self.cap_height = cap_height(p.bump_radius, 0.5 * p.pitch) if p.bump_radius > 0.5 * p.pitch else p.bump_radius
+        self.cap_height = cap_height(p.bump_radius, 0.5 * p.pitch)
 
     # --- geometry ------------------------------------------------------------------
     def approach_estimate(self, f_n):
@@ -117,17 +117,23 @@ class HalfSpace(PeriodSolver):
         dz = self.scene.pattern.height_scatter
         return math.sqrt(2.0 * self.scene.slider.radius * (1.5 * w0 + 2.0 * dz)) + 2.0 * self.scene.pattern.pitch
 
-    def _new_bumps(self):
+    def _new_bumps(self, old):
         n = len(self._bumps)
-        self._delta = np.zeros(n)                  # warm start: local Hertz overlaps
-        self._hi = np.zeros(n, dtype=np.bool_)     # warm start: mu_high
+        delta, hi = np.zeros(n), np.zeros(n, dtype=np.bool_)
+        if old is not None:                        # keep the warm start of the bumps kept
+            order = np.argsort(old.ids)
+            k = np.clip(np.searchsorted(old.ids, self._bumps.ids, sorter=order), 0, len(order) - 1)
+            same = old.ids[order[k]] == self._bumps.ids
+            delta[same], hi[same] = self._delta[order[k][same]], self._hi[order[k][same]]
+        self._delta = delta                        # warm start: local Hertz overlaps
+        self._hi = hi                              # warm start: mu_high
 
     def _initial_overlaps(self, f_n, dx, dy):
         """Starting overlaps: F_N spread over a Hertz-like pressure profile whose radius is the
-        larger of the smooth Hertz and the uncoupled overlap-limit contact radius."""
+        largest of the smooth Hertz and the uncoupled overlap-limit contact radius and p."""
         c, rs = self.c, self.scene.slider.radius
         a = max((3.0 * f_n * rs / (4.0 * c.e_eff)) ** (1.0 / 3.0),
-                math.sqrt(2.0 * rs * float(self.series.overlap_w0(f_n))))
+                math.sqrt(2.0 * rs * float(self.series.overlap_w0(f_n))), self.scene.pattern.pitch)
         prof = np.sqrt(np.maximum(1.0 - (dx * dx + dy * dy) / (a * a), 0.0))
         if not prof.any():
             return np.zeros(len(dx))
@@ -167,6 +173,8 @@ class HalfSpace(PeriodSolver):
         rho2 = (b.xy[sel, 0] - x) ** 2 + (b.xy[sel, 1] - y) ** 2
         d = np.column_stack([b.xy[sel, 0] - x, b.xy[sel, 1] - y, pz])
         delta = self._delta[sel].copy()
+        if not delta.any():                        # no warm start: the smooth profile
+            delta = self._initial_overlaps(f_n, b.xy[sel, 0] - x, b.xy[sel, 1] - y)
         hi = self._hi[sel].copy()
         flips = np.zeros(len(sel), dtype=int)
         it = 0
@@ -193,11 +201,13 @@ class HalfSpace(PeriodSolver):
             err = f_n - float(np.dot(v, f))
             res_h = float(np.max(np.abs(h[active]))) if active.any() else 0.0
             pen = float(max(0.0, -np.min(h[~active]))) if (~active).any() else 0.0
-            if DEBUG: print(it, res_h / scale, pen / scale, err / f_n, flip.sum(), active.sum())
             if (res_h <= H_TOL * scale and pen <= H_TOL * scale and abs(err) <= LOAD_TOL * f_n
                     and not flip.any()):
                 break
             idx = np.nonzero(active)[0]
+            if len(idx) and not delta[idx].any():   # all pushed off: restart from the profile
+                delta = self._initial_overlaps(f_n, b.xy[sel, 0] - x, b.xy[sel, 1] - y)
+                continue
             if len(idx) == 0:                        # nothing touches: move the slider down
                 zeta += max(-top, 0.0) + 0.5 * self.approach_estimate(f_n)
                 continue

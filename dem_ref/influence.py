@@ -46,8 +46,9 @@ def cerruti_coefficient(e_b, nu_b, e_s, nu_s):
 
 
 def cap_height(bump_radius, base_radius):
-    """h [m] = R - sqrt(R^2 - b^2) of a spherical cap of apex radius R and base radius b."""
-    return bump_radius - math.sqrt(bump_radius ** 2 - base_radius ** 2)
+    """h [m] = R - sqrt(R^2 - b^2) of a spherical cap of apex radius R and base radius b
+    (b is capped at R: a hemisphere when the caps are sparser than 2 R)."""
+    return bump_radius - math.sqrt(bump_radius ** 2 - min(base_radius, bump_radius) ** 2)
 
 
 def cap_compliance(pattern, material):
@@ -60,7 +61,7 @@ def cap_compliance(pattern, material):
     compliance delta/f of a bump at 1 mN. A single-bump continuum calibration replaces it
     (scene key tethers.body_compliance).
     """
-    b = 0.5 * pattern.pitch
+    b = min(0.5 * pattern.pitch, pattern.bump_radius)
     return cap_height(pattern.bump_radius, b) / (math.pi * b * b * material.youngs_modulus)
 
 

@@ -215,7 +215,7 @@ class PeriodSolver:
     positions along one lattice period, the bump region, and the period average.
 
     A subclass provides ``solve_at(f_n, x, y, z_guess, radius)`` returning the dict of
-    per-contact arrays described in QuasiStatic.solve_at, and ``_new_bumps()`` for its
+    per-contact arrays described in QuasiStatic.solve_at, and ``_new_bumps(old)`` for its
     per-bump warm-start state.
     """
 
@@ -238,13 +238,14 @@ class PeriodSolver:
         if self._bumps is None or radius > self._radius:
             self._radius = radius * 1.25
             r = self._radius
+            old = self._bumps
             self._bumps = Bumps(self.scene.pattern, -r, self.period + r, -r, r)
             self._pz = self._bumps.dz.copy()
-            self._new_bumps()
+            self._new_bumps(old)
         return self._bumps
 
-    def _new_bumps(self):
-        """Allocate per-bump warm-start state for a new self._bumps."""
+    def _new_bumps(self, old):
+        """Allocate per-bump warm-start state for a new self._bumps (``old``: the previous Bumps or None)."""
 
     def _in_disc(self, f_n, x, y, radius, solve):
         """Run ``solve(bumps, sel) -> (Z, result)`` on the bumps ``sel`` of the candidate disc
@@ -314,7 +315,7 @@ class QuasiStatic(PeriodSolver):
         dz = self.scene.pattern.height_scatter
         return math.sqrt(2.0 * self.scene.slider.radius * (1.5 * w0 + 2.0 * dz)) + 2.0 * self.scene.pattern.pitch
 
-    def _new_bumps(self):
+    def _new_bumps(self, old):
         n = len(self._bumps)
         self._sw = np.zeros(n, dtype=np.bool_)     # warm start of each bump
         self._warm = np.zeros((n, 4))

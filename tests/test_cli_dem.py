@@ -38,6 +38,26 @@ def test_dem_writes_results_arrays_and_plots(tmp_path, capsys):
         assert (out / png).stat().st_size > 1000
 
 
+def test_halfspace_model_writes_the_same_outputs(tmp_path, capsys):
+    """--model halfspace: the same results keys, per-contact arrays and plots as the tethers."""
+    scene = _write(tmp_path, SMALL)
+    runs = {}
+    for model in ("independent", "halfspace"):
+        out = tmp_path / model
+        assert main(["dem", str(scene), "--out", str(out), "--model", model]) == 0
+        runs[model] = (out, json.loads((out / "results.json").read_text()))
+    (oi, ri), (oh, rh) = runs["independent"], runs["halfspace"]
+    assert rh["model"] == "halfspace" and rh["scene"]["tethers"]["model"] == "halfspace"
+    assert set(ri["points"][0]) <= set(rh["points"][0])
+    assert rh["points"][0]["model"] == "halfspace" and len(rh["f_trans"]) == 2
+    a_i, a_h = np.load(oi / ri["points"][1]["arrays"]), np.load(oh / rh["points"][1]["arrays"])
+    assert set(a_i.files) == set(a_h.files)
+    for k in a_i.files:
+        assert a_i[k].shape[1:] == a_h[k].shape[1:] and a_i[k].dtype == a_h[k].dtype
+    for png in ("cof_vs_load.png", "contacts_vs_load.png", "pmax_map.png", "f_trans.png"):
+        assert (oh / png).stat().st_size > 1000
+
+
 def test_rerun_reuses_finished_points(tmp_path, capsys):
     out = tmp_path / "out"
     scene = _write(tmp_path, SMALL)
@@ -64,6 +84,9 @@ BAD = [
     ('[sweep]\n"coating.pcrit" = ["1 GPa"]\n', "coating.pcrit"),
     ('[sweep]\n"coating.p_crit" = ["-1 GPa"]\n', "p_crit"),
     ('[pattern]\nlattice = "flat"\n', "flat"),
+    ('[tethers]\nmodel = "coupled"\n', "model"),
+    ('[tethers]\nbody_compliance = "-1e-6 m/N"\n', "body_compliance"),
+    ('[tethers]\nmodel = "halfspace"\n[dem]\nmode = "dynamic"\n', "tethers.model"),
     ('[pattern\n', "not valid TOML"),
 ]
 

@@ -1,0 +1,214 @@
+"""The half-space reduction against closed forms, the tethered limit, smooth Hertz, symmetry.
+
+References are independent of the solver: dense direct sums of the kernels, scipy's
+root finder on the two-bump equations, the tethered solver, Hertz's smooth contact.
+"""
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import fsolve
+
+from dem_ref.errors import InputError
+from dem_ref.halfspace import H_TOL, HalfSpace
+from dem_ref.hertz import overlap
+from dem_ref.influence import LatticeInfluence, cerruti_coefficient
+from dem_ref.lattice import areal_density, hex_sites, lattice_offsets
+from dem_ref.quasistatic import QuasiStatic
+
+
+def _slope(x, y):
+    return np.polyfit(np.log(x), np.log(y), 1)[0]
+
+
+def _dense(inf, ij):
+    """Dense (K, C) influence matrices of the sites ij from the kernel at every pair offset."""
+    return inf.kernel(ij[:, None, 0] - ij[None, :, 0], ij[:, None, 1] - ij[None, :, 1])
+
+
+def test_fft_convolution_equals_the_dense_sum():
+    ij, xy = hex_sites(3e-6, 0.3, -40e-6, 40e-6, -30e-6, 30e-6)
+    keep = np.hypot(*xy.T) < 30e-6
+    ij = ij[keep]
+    inf = LatticeInfluence(3e-6, 0.3, 5.5e10, 3e-7, beta_c=cerruti_coefficient(2e11, 0.3, 1e11, 0.25))
+    f = np.random.default_rng(1).uniform(0, 1e-3, len(ij))
+    k, c = _dense(inf, ij)
+    g = inf.grid(ij)
+    np.testing.assert_allclose(g.apply(f)[0], k @ f, rtol=1e-12, atol=1e-12 * np.max(k @ f))
+    q = 0.5 * f
+    np.testing.assert_allclose(g.apply_cerruti(q)[0], c @ q, rtol=1e-10, atol=1e-12 * np.max(np.abs(c @ q)))
+    # the kernel is Boussinesq's 1/(pi E r) off the diagonal, the self compliance on it
+    r = np.hypot(*(lattice_offsets(np.array([[1, 0], [2, -1]]), 3e-6, 0.3)).T)
+    np.testing.assert_allclose(inf.kernel(np.array([1, 2]), np.array([0, -1]))[0], 1 / (math.pi * 5.5e10 * r))
+    assert inf.kernel(0, 0)[0] == 3e-7
+
+
+def _two_bumps(scene_factory, **over):
+    """A 20 um lattice under the 5 mm slider at x = p/2 + shift: two bumps touch."""
+    sec = {"pattern": {"pitch": "20 um"}, "tethers": {"model": "halfspace"},
+           "coating": {"mu_low": 0.0, "mu_high": 0.0}}
+    for k, v in over.items():
+        sec.setdefault(k, {}).update(v)
+    return HalfSpace(scene_factory(**sec))
+
+
+def _two_bump_reference(hs, f_n, x, mu):
+    """Solve the 2 x 2 complementarity with both bumps touching (scipy.fsolve), closed form."""
+    c, p = hs.c, hs.scene.pattern.pitch
+    xs = np.array([0.0, p]) - x
+    g = 1.0 / (math.pi * c.e_eff * p)
+    cer = hs.beta_c * mu / p              # (x_1 - x_2)/r^2 = -1/p at bump 1, +1/p at bump 2
+
+    def eqs(u):
+        f1, f2, z = u[0] * 1e-3, u[1] * 1e-3, u[2] * 1e-8
+        l0 = np.sqrt(xs ** 2 + (c.r_sum - z) ** 2)
+        d0 = (z * (2 * c.r_sum - z) - xs ** 2) / (c.r_sum + l0)   # = R + R_s - l0, in digits
+        nx, nz = xs / l0, -(c.r_sum - z) / l0
+        v = -nz - mu * nx                 # -m_z: the friction mu t tilts by t_z = n_x
+        h1 = overlap(f1, c.e_eff, c.r_eff) + hs.c_body * f1 + g * f2 - cer * f2 - d0[0]
+        h2 = overlap(f2, c.e_eff, c.r_eff) + hs.c_body * f2 + g * f1 + cer * f1 - d0[1]
+        return [h1 / 1e-8, h2 / 1e-8, (v[0] * f1 + v[1] * f2 - f_n) / f_n]
+    sol = fsolve(eqs, [f_n / 2e-3, f_n / 2e-3, 1.0], xtol=1e-10)
+    return sol[0] * 1e-3, sol[1] * 1e-3, sol[2] * 1e-8
+
+
+@pytest.mark.parametrize("shift", [0.0, 0.7e-6])
+def test_two_bumps_are_two_hertz_contacts_plus_boussinesq(scene_factory, shift):
+    f_n = 2e-4
+    hs = _two_bumps(scene_factory)
+    x = 10e-6 + shift
+    st = hs.solve_at(f_n, x)
+    assert len(st["force"]) == 2
+    order = np.argsort(st["site"][:, 0])
+    f1, f2, zeta = _two_bump_reference(hs, f_n, x, 0.0)
+    np.testing.assert_allclose(st["force"][order], [f1, f2], rtol=1e-8)
+    z_ref = hs.c.r_sum + np.max(st["dz"])
+    assert z_ref - st["z"] == pytest.approx(zeta, rel=1e-8)
+    # the coupling term is resolved: without it the approach is smaller by f/(pi E_eff r)
+    free = HalfSpace(hs.scene, coupling=False).solve_at(f_n, x)
+    if shift == 0.0:
+        f = st["force"][0]
+        assert st["force"][1] == pytest.approx(f, rel=1e-10)
+        d_app = (z_ref - st["z"]) - (z_ref - free["z"])
+        g = f / (math.pi * hs.c.e_eff * hs.scene.pattern.pitch)
+        assert d_app == pytest.approx(g, rel=1e-4)   # the forces' tilt differs by (p/2R_s)^2
+
+
+def test_two_bumps_cerruti_term_for_dissimilar_materials(scene_factory):
+    """E_b = 200 GPa on a 100 GPa slider, mu = 0.5: the tangential loads shift load backward."""
+    f_n = 2e-4
+    hs = _two_bumps(scene_factory, material={"youngs_modulus": "200 GPa"},
+                    coating={"mu_low": 0.5, "mu_high": 0.5})
+    assert hs.beta_c > 0
+    st = hs.solve_at(f_n, 10e-6)
+    order = np.argsort(st["site"][:, 0])
+    f1, f2, _ = _two_bump_reference(hs, f_n, 10e-6, 0.5)
+    np.testing.assert_allclose(st["force"][order], [f1, f2], rtol=1e-8)
+    # the bump behind carries more: by 5e-4 here, of which the friction tilt alone gives 1e-5
+    no_cerruti = HalfSpace(hs.scene, cerruti=False).solve_at(f_n, 10e-6)["force"][order]
+    assert st["force"][order][0] / st["force"][order][1] - 1 > 4e-4
+    assert abs(no_cerruti[0] / no_cerruti[1] - 1) < 5e-5
+    assert cerruti_coefficient(1e11, 0.3, 1e11, 0.3) == 0.0
+
+
+def test_uncoupled_limit_is_the_tethered_model(scene_factory):
+    """No coupling, c_b = 1/K, isotropic tethers, mu = 0: both reductions solve one problem."""
+    common = {"tethers": {"k_xy": "1e5 N/m", "k_z": "1e5 N/m", "body_compliance": "1e-5 m/N"},
+              "coating": {"mu_low": 0.0, "mu_high": 0.0}}
+    sc = scene_factory(**common)
+    hs = HalfSpace(sc, coupling=False).solve_at(0.05, 0.4e-6)
+    qs = QuasiStatic(sc).solve_at(0.05, 0.4e-6)
+    a, b = np.argsort(hs["ids"]), np.argsort(qs["ids"])
+    np.testing.assert_array_equal(hs["ids"][a], qs["ids"][b])
+    np.testing.assert_allclose(hs["force"][a], qs["force"][b], rtol=1e-7)
+    assert hs["z"] == pytest.approx(qs["z"], abs=1e-15)
+
+
+def test_complementarity_holds_by_an_independent_dense_check(scene_factory):
+    """Every candidate bump: no penetration, no tension, zero separation where loaded."""
+    hs = HalfSpace(scene_factory(tethers={"model": "halfspace"}, pattern={"height_scatter": "20 nm"}))
+    x = 0.3e-6
+    st = hs.solve_at(0.05, x)
+    b = hs.bumps(st["radius"])
+    sel = np.nonzero((b.xy[:, 0] - x) ** 2 + b.xy[:, 1] ** 2 < st["radius"] ** 2)[0]
+    f = np.zeros(len(sel))
+    pos = {i: k for k, i in enumerate(b.ids[sel])}
+    f[[pos[i] for i in st["ids"]]] = st["force"]
+    k, _ = _dense(hs.influence, b.ij[sel])
+    c = hs.c
+    d = np.column_stack([b.xy[sel, 0] - x, b.xy[sel, 1], b.dz[sel] - st["z"]])
+    delta0 = c.r_sum - np.linalg.norm(d, axis=1)
+    h = overlap(f, c.e_eff, c.r_eff) + k @ f - delta0
+    approach = delta0.max()
+    loaded = f > 0
+    assert loaded.sum() > 50
+    assert np.max(np.abs(h[loaded])) <= 1e-8 * approach     # 1e-18 m: float noise of delta0
+    assert np.min(h[~loaded]) >= -1e-8 * approach
+    assert st["separation_residual"] <= H_TOL * approach
+
+
+def test_load_is_conserved_and_symmetric_scenes_give_symmetric_maps(scene_factory):
+    hs = HalfSpace(scene_factory(tethers={"model": "halfspace"}))
+    st = hs.solve_at(0.3, 0.0)                     # slider over a site: six-fold symmetric
+    fz = -np.sum(st["force"] * st["direction"][:, 2])
+    assert fz == pytest.approx(0.3, rel=1e-10)
+    assert hs.solve(0.3).extra["load_residual"] <= 1e-10
+    force = {tuple(np.round(s * 1e9).astype(int)): f for s, f in zip(st["site"], st["force"])}
+    rot = np.array([[0.5, -math.sqrt(3) / 2], [math.sqrt(3) / 2, 0.5]])
+    for s, f in zip(st["site"], st["force"]):
+        for t in (rot @ s, np.array([s[0], -s[1]])):
+            assert force[tuple(np.round(t * 1e9).astype(int))] == pytest.approx(f, rel=1e-8)
+
+
+def test_dense_pattern_approaches_smooth_hertz(scene_factory):
+    """Under the 5 mm sphere the coupled lattice tends to Hertz's smooth contact at high load,
+    the closer the stiffer and shorter the bumps (R = 5 -> 20 um); N ∝ F^(2/3) is approached
+    from the independent-bump exponent (~0.4) at low load."""
+    low, high = np.array([1e-3, 2e-3, 5e-3, 1e-2]), np.array([1.0, 3.0])
+    errs = {}
+    for r in ("5 um", "20 um"):
+        sc = scene_factory(pattern={"bump_radius": r}, tethers={"model": "halfspace"},
+                           dem={"qs_positions": 4})
+        hs = HalfSpace(sc)
+        res = [hs.solve(f) for f in high]
+        n = np.array([p.n_contacts for p in res])
+        a_h = (3 * high * sc.slider.radius / (4 * hs.c.e_eff)) ** (1 / 3)
+        a_n = np.sqrt(n / (math.pi * areal_density(sc.pattern.pitch)))
+        p0 = 3 * high[-1] / (2 * math.pi * a_h[-1] ** 2)
+        cell = math.sqrt(3) / 2 * sc.pattern.pitch ** 2
+        errs[r] = (a_n[-1] / a_h[-1] - 1, 1 - res[-1].contacts["force"].max() / (p0 * cell))
+        if r == "5 um":
+            n_low = [hs.solve(f).n_contacts for f in low]
+            n_teth = [QuasiStatic(sc).solve(f).n_contacts for f in low]
+            assert _slope(low, n_low) == pytest.approx(_slope(low, n_teth), abs=0.05)
+            assert _slope(high, n) == pytest.approx(2 / 3, abs=0.08)
+            assert _slope(high, n) > _slope(low, n_low) + 0.1
+    # at 3 N, R = 20 um: contact radius within 7 %, central bump force within 2 % of Hertz's
+    # p0 times the cell area; both errors smaller than with R = 5 um
+    assert 0 < errs["20 um"][0] < 0.07 and abs(errs["20 um"][1]) < 0.02
+    assert errs["20 um"][0] < errs["5 um"][0] and abs(errs["20 um"][1]) < abs(errs["5 um"][1])
+
+
+def test_constant_mu_gives_cof_mu(scene_factory):
+    hs = HalfSpace(scene_factory(tethers={"model": "halfspace"}, coating={"mu_low": 0.2, "mu_high": 0.2}))
+    for f in (1e-3, 0.1):
+        r = hs.solve(f)
+        assert r.cof == pytest.approx(0.2, rel=1e-3)
+        assert r.friction_force_x / f == pytest.approx(0.2, rel=1e-3)
+
+
+def test_switch_is_reversible_and_coupling_lowers_peak_pressure(scene_factory):
+    sc = scene_factory(tethers={"model": "halfspace"})
+    hs = HalfSpace(sc)
+    low, high, again = hs.solve(5e-3), hs.solve(0.1), hs.solve(5e-3)
+    assert not low.switched and high.switched and not again.switched
+    assert again.cof == pytest.approx(low.cof, rel=1e-9)
+    # the substrate spreads the load: at 1 N more bumps and a lower peak than the tethers
+    h1, q1 = hs.solve(1.0), QuasiStatic(sc).solve(1.0)
+    assert h1.n_contacts > 1.3 * q1.n_contacts and h1.pmax_max < 0.9 * q1.pmax_max
+
+
+def test_dynamic_refuses_the_halfspace_model(scene_factory):
+    from dem_ref.dynamic import Dynamic
+    with pytest.raises(InputError, match="tethers.model"):
+        Dynamic(scene_factory(tethers={"model": "halfspace"}, dem={"mode": "dynamic"}))
