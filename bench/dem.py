@@ -3,7 +3,9 @@
     .venv/bin/python bench/dem.py [--full] [--repeat N]
 
 Cases (issue targets in brackets): the quasi-static load point at 1 N, paper defaults
-[<= 10 ms]; every scene of scenes/paper/ [<= 60 s together]; the dynamic protocol at
+[<= 10 ms]; every scene of scenes/paper/ [<= 60 s together]; the half-space reduction's
+load point (8 slider positions) from 1 mN (~30 contacts) to 8 N (~3000 contacts)
+[<= 50 ms at 1 N, <= 2 s at ~3000 contacts] and every paper scene with it [<= 5 min]; the dynamic protocol at
 10 mN in the documented faster setting [<= 1 min]; with --full, the paper's time step
 over the full 120 us [<= 10 min]. Each case runs in its own process, so its peak memory
 (ru_maxrss) is its own [<= 2 GiB]. Timings on a shared machine are noisy: medians.
@@ -31,15 +33,26 @@ if case == "qs":
         qs = QuasiStatic(from_dict({}))
         t = time.perf_counter(); r = qs.solve(float(arg)); times.append(time.perf_counter() - t)
     out = dict(times=times, particles=None, contacts=r.n_contacts, steps=None)
-elif case == "scenes":
+elif case == "hs":
+    from dem_ref.halfspace import HalfSpace
+    sc = from_dict({"tethers": {"model": "halfspace"}})
+    HalfSpace(sc).solve(float(arg))
+    times = []
+    for _ in range(repeat):
+        hs = HalfSpace(sc)
+        t = time.perf_counter(); r = hs.solve(float(arg)); times.append(time.perf_counter() - t)
+    out = dict(times=times, particles=None, contacts=r.n_contacts, steps=r.iterations)
+elif case.startswith("scenes"):
     import glob, tempfile
     from continuum.dem_study import run_dem
+    model = "halfspace" if case == "scenes_hs" else None
     times, n = [], 0
     for _ in range(repeat):
         with tempfile.TemporaryDirectory() as d:
             t = time.perf_counter()
             for f in sorted(glob.glob(arg + "/*.toml")):
-                n = len(run_dem(load(f), d + "/" + f.split("/")[-1], progress=False)["points"])
+                n = len(run_dem(load(f), d + "/" + f.split("/")[-1], progress=False,
+                                model=model)["points"])
             times.append(time.perf_counter() - t)
     out = dict(times=times, particles=None, contacts=None, steps=None)
 else:
@@ -58,6 +71,12 @@ print(json.dumps(out))
 CASES = [
     ("qs", "1.0", "quasi-static point, F_N = 1 N", 0.010),
     ("scenes", str(ROOT / "scenes" / "paper"), "all scenes/paper/ (quasi-static)", 60.0),
+    ("hs", "0.001", "half-space point, F_N = 1 mN", None),
+    ("hs", "0.1", "half-space point, F_N = 0.1 N", None),
+    ("hs", "1.0", "half-space point, F_N = 1 N", 0.050),
+    ("hs", "3.0", "half-space point, F_N = 3 N", None),
+    ("hs", "8.0", "half-space point, F_N = 8 N", 2.0),
+    ("scenes_hs", str(ROOT / "scenes" / "paper"), "all scenes/paper/ (half-space)", 300.0),
     ("dyn_fast", "0.01", "dynamic 10 mN, faster setting", 60.0),
     ("dyn_paper", "0.01", "dynamic 10 mN, paper dt 1e-11 s, 120 us", 600.0),
 ]
@@ -67,12 +86,15 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--full", action="store_true", help="include the paper-time-step dynamic run")
     ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--only", help="run only the cases whose name starts with this (e.g. hs)")
     args = ap.parse_args(argv)
     rows = []
     for case, arg, label, target in CASES:
         if case == "dyn_paper" and not args.full:
             continue
-        rep = args.repeat if case == "qs" else (1 if case.startswith("dyn") else 3)
+        if args.only and not case.startswith(args.only):
+            continue
+        rep = args.repeat if case in ("qs", "hs") else (1 if case.startswith("dyn") or case == "scenes_hs" else 3)
         proc = subprocess.run([sys.executable, "-c", CHILD, case, arg, str(rep)],
                               capture_output=True, text=True, cwd=ROOT)
         if proc.returncode:
@@ -81,13 +103,14 @@ def main(argv=None):
         r = json.loads(proc.stdout.strip().splitlines()[-1])
         med = statistics.median(r["times"])
         rows.append(dict(case=case, label=label, median_s=med, target_s=target,
-                         meets_target=med <= target, **{k: v for k, v in r.items() if k != "times"},
+                         meets_target=target is None or med <= target, **{k: v for k, v in r.items() if k != "times"},
                          times=r["times"]))
     print(f"{'case':44s} {'median':>10s} {'target':>8s} {'ok':>3s} {'particles':>9s} "
           f"{'contacts':>8s} {'steps':>9s} {'peak MiB':>8s}")
     for r in rows:
         fmt = lambda v, f: (f.format(v) if v is not None else "-")
-        print(f"{r['label']:44s} {r['median_s']:9.4f}s {r['target_s']:7.3g}s {'yes' if r['meets_target'] else 'NO':>3s} "
+        tgt = f"{r['target_s']:7.3g}s" if r["target_s"] is not None else "       -"
+        print(f"{r['label']:44s} {r['median_s']:9.4f}s {tgt} {'yes' if r['meets_target'] else 'NO':>3s} "
               f"{fmt(r['particles'], '{:d}'):>9s} {fmt(r['contacts'], '{:.1f}'):>8s} "
               f"{fmt(r['steps'], '{:d}'):>9s} {r['peak_mib']:8.0f}")
     out = ROOT / "bench" / "results" / "dem.json"

@@ -177,53 +177,86 @@ class HalfSpace(PeriodSolver):
             delta = self._initial_overlaps(f_n, b.xy[sel, 0] - x, b.xy[sel, 1] - y)
         hi = self._hi[sel].copy()
         flips = np.zeros(len(sel), dtype=int)
-        it = 0
-        for it in range(1, MAX_NEWTON + 1):
+        self.history = []
+        def geometry(zeta):
             e = pz - pz.max() + zeta
             d[:, 2] = e - c.r_sum
             n, t = contact_frame(d)
             delta0 = (e * (2.0 * c.r_sum - e) - rho2) / (c.r_sum + np.linalg.norm(d, axis=1))
+            return n, t, delta0
+
+        def merit(delta, h, err, scale):
+            return max(float(np.max(np.abs(np.minimum(delta, h)))) / scale, abs(err) / f_n)
+
+        n, t, delta0 = geometry(zeta)
+        f, h = self._separation(grid, delta, delta0, hi)
+        it, res_prev = 0, 1.0
+        for it in range(1, MAX_NEWTON + 1):
             top = float(delta0.max())
             scale = max(top, 1e-30)
-            f, h = self._separation(grid, delta, delta0, hi)
-            active = h < delta
-            if np.any(delta[~active] > 0.0):
-                delta[~active] = 0.0
-                f, h = self._separation(grid, delta, delta0, hi)
             # the coefficient of each contact from its own force (reversible), fixed after flips
+            # (flips count only once the state is close: res_h_prev below 1e-6 of the approach)
             want = (f >= c.f_crit) & (f > 0.0)
             flip = (want != hi) & (flips < MAX_FLIPS)
-            flips += flip
+            if res_prev <= 1e-6:
+                flips += flip
             hi = np.where(flips >= MAX_FLIPS, f > 0.0, np.where(flip, want, hi))
             mu = np.where(hi, co.mu_high, co.mu_low)
             v = -(n[:, 2] + mu * t[:, 2])            # vertical force per unit f on the slider
             w = -n[:, 2]                             # d delta0 / d(-Z)
             err = f_n - float(np.dot(v, f))
-            res_h = float(np.max(np.abs(h[active]))) if active.any() else 0.0
-            pen = float(max(0.0, -np.min(h[~active]))) if (~active).any() else 0.0
-            if (res_h <= H_TOL * scale and pen <= H_TOL * scale and abs(err) <= LOAD_TOL * f_n
-                    and not flip.any()):
+            active = h < delta
+            res_h = float(np.max(np.abs(np.minimum(delta, h))))
+            res_prev = res_h / scale
+            self.history.append((res_h / scale, err / f_n, int(flip.sum()), int(active.sum())))
+            if res_h <= H_TOL * scale and abs(err) <= LOAD_TOL * f_n and not flip.any():
                 break
             idx = np.nonzero(active)[0]
             if len(idx) and not delta[idx].any():   # all pushed off: restart from the profile
                 delta = self._initial_overlaps(f_n, b.xy[sel, 0] - x, b.xy[sel, 1] - y)
+                f, h = self._separation(grid, delta, delta0, hi)
                 continue
             if len(idx) == 0:                        # nothing touches: move the slider down
                 zeta += max(-top, 0.0) + 0.5 * self.approach_estimate(f_n)
+                n, t, delta0 = geometry(zeta)
+                f, h = self._separation(grid, delta, delta0, hi)
                 continue
+            # semismooth Newton direction: off A the overlap goes to zero, on A the Newton
+            # step from that projected state, with the load bordered
+            proj = np.where(active, delta, 0.0)
+            hp = self._separation(grid, proj, delta0, hi)[1] if np.any(delta[~active] > 0) else h
             s = np.sqrt(normal_stiffness(delta[idx], c.e_eff, c.r_eff))
             ga = self.influence.grid(b.ij[sel[idx]])     # the active set's own, smaller grid
             eta = min(1e-2, max(1e-13, 0.1 * math.sqrt(res_h / scale)))
-            dz_, y = self._newton_step(ga, s, -h[idx], w[idx], err, eta)
+            dz_, sy = self._newton_step(ga, s, -hp[idx], w[idx], err, eta)
             lo, up = -0.5 * scale, max(scale, 1e-3 * self.approach_estimate(f_n))
             if not lo <= dz_ <= up:                # safeguard: a bounded step at fixed Z
                 dz_ = min(max(dz_, lo), up)
-                y = self._newton_step(ga, s, -h[idx] + dz_ * w[idx], None, 0.0, eta)[1]
-            delta[idx] = np.maximum(delta[idx] - h[idx] + dz_ * w[idx] - ga.apply(s * y)[0], 0.0)
-            zeta += dz_
+                sy = self._newton_step(ga, s, -hp[idx] + dz_ * w[idx], None, 0.0, eta)[1]
+            step = -delta.copy()
+            step[idx] = -hp[idx] + dz_ * w[idx] - ga.apply(s * sy)[0]
+            # backtracking on the natural residual max(|min(delta, h)| / approach, |load| / F_N):
+            # the first step that lowers it, else the lowest of the trials
+            m0 = merit(delta, h, err, scale)
+            alpha, best = 1.0, None
+            for _ls in range(6):
+                d_t = np.maximum(delta + alpha * step, 0.0)
+                n_t, t_t, delta0_t = geometry(zeta + alpha * dz_)
+                f_t, h_t = self._separation(grid, d_t, delta0_t, hi)
+                err_t = f_n - float(np.dot(-(n_t[:, 2] + mu * t_t[:, 2]), f_t))
+                m_t = merit(d_t, h_t, err_t, scale)
+                if best is None or m_t < best[0]:
+                    best = (m_t, d_t, zeta + alpha * dz_, n_t, t_t, delta0_t, f_t, h_t)
+                if m_t <= (1.0 - 1e-4 * alpha) * m0:
+                    break
+                alpha *= 0.5
+            delta, zeta, n, t, delta0, f, h = best[1:]
         else:
             raise RuntimeError(f"half-space complementarity did not converge at F_N = {f_n} N "
                                f"(separation residual {res_h:.3g} m, load residual {err / f_n:.3g})")
+        if np.any(delta[~active] > 0.0):           # report the separated ones as separated
+            delta = np.where(active, delta, 0.0)
+            f, h = self._separation(grid, delta, delta0, hi)
         self._delta[sel], self._hi[sel] = delta, hi
         touch = f > 0.0
         sub = (1.0 - self.scene.material.poisson_ratio ** 2) / self.scene.material.youngs_modulus * c.e_eff

@@ -212,3 +212,15 @@ def test_dynamic_refuses_the_halfspace_model(scene_factory):
     from dem_ref.dynamic import Dynamic
     with pytest.raises(InputError, match="tethers.model"):
         Dynamic(scene_factory(tethers={"model": "halfspace"}, dem={"mode": "dynamic"}))
+
+
+def test_translation_by_lattice_vectors_off_the_axis(scene_factory):
+    hs = HalfSpace(scene_factory(tethers={"model": "halfspace"}))
+    p = hs.scene.pattern.pitch
+    base = hs.solve_at(0.03, 0.7e-6, 0.4e-6)
+    for dx, dy in [(p, 0.0), (0.5 * p, np.sqrt(3) / 2 * p)]:
+        moved = hs.solve_at(0.03, 0.7e-6 + dx, 0.4e-6 + dy)
+        assert moved["z"] == pytest.approx(base["z"], abs=1e-15)
+        np.testing.assert_allclose(np.sort(moved["force"]), np.sort(base["force"]), rtol=1e-8)
+    mirror = hs.solve_at(0.03, 0.7e-6, -0.4e-6)
+    np.testing.assert_allclose(np.sort(mirror["force"]), np.sort(base["force"]), rtol=1e-8)
