@@ -190,7 +190,7 @@ class HalfSpace(PeriodSolver):
 
         n, t, delta0 = geometry(zeta)
         f, h = self._separation(grid, delta, delta0, hi)
-        it, res_prev = 0, 1.0
+        it, res_prev, stalls = 0, 1.0, 0
         for it in range(1, MAX_NEWTON + 1):
             top = float(delta0.max())
             scale = max(top, 1e-30)
@@ -238,19 +238,26 @@ class HalfSpace(PeriodSolver):
             # backtracking on the natural residual max(|min(delta, h)| / approach, |load| / F_N):
             # the first step that lowers it, else the lowest of the trials
             m0 = merit(delta, h, err, scale)
-            alpha, best = 1.0, None
+            alpha, best, full, ok = 1.0, None, None, False
             for _ls in range(6):
                 d_t = np.maximum(delta + alpha * step, 0.0)
                 n_t, t_t, delta0_t = geometry(zeta + alpha * dz_)
                 f_t, h_t = self._separation(grid, d_t, delta0_t, hi)
                 err_t = f_n - float(np.dot(-(n_t[:, 2] + mu * t_t[:, 2]), f_t))
                 m_t = merit(d_t, h_t, err_t, scale)
+                trial = (m_t, d_t, zeta + alpha * dz_, n_t, t_t, delta0_t, f_t, h_t)
+                full = full or trial
                 if best is None or m_t < best[0]:
-                    best = (m_t, d_t, zeta + alpha * dz_, n_t, t_t, delta0_t, f_t, h_t)
+                    best = trial
                 if m_t <= (1.0 - 1e-4 * alpha) * m0:
+                    ok = True
                     break
                 alpha *= 0.5
-            delta, zeta, n, t, delta0, f, h = best[1:]
+            stalls = 0 if ok else stalls + 1
+            # two stalls in a row: take the full Newton step (non-monotone escape)
+            delta, zeta, n, t, delta0, f, h = (full if stalls >= 2 else best)[1:]
+            if stalls >= 2:
+                stalls = 0
         else:
             raise RuntimeError(f"half-space complementarity did not converge at F_N = {f_n} N "
                                f"(separation residual {res_h:.3g} m, load residual {err / f_n:.3g})")

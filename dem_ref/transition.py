@@ -37,7 +37,13 @@ def transition_load(solver, f_min, rtol=RTOL, f_cap=1e6):
         return dict(value=None, bracket=[None, f_min], evaluations=ok.n, rtol=rtol)
     guess = float(solver.series.transition_load(solver.scene.coating.p_crit))
     lo, hi = f_min, max(guess, 2.0 * f_min)
-    while ok(hi):
+    while True:
+        try:
+            if not ok(hi):
+                break
+        except RuntimeError as exc:      # a load beyond what the solver can solve
+            return dict(value=None, bracket=[lo, None], evaluations=ok.n, rtol=rtol,
+                        note=f"superlubric up to {lo:g} N; the solver failed at {hi:g} N ({exc})")
         lo, hi = hi, 2.0 * hi
         if hi > f_cap:
             return dict(value=None, bracket=[lo, None], evaluations=ok.n, rtol=rtol,
