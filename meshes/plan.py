@@ -154,7 +154,8 @@ def plan(scene, level=None):
                           h_far, level, rings=rings)
     est = estimate_nodes(sizes, lo, hi)
     rules = dict(
-        load=zone.load, contact_radius=a_c, safety_factor=m.safety_factor,
+        load=zone.load, contact_radius=a_c, zone_models=zone.models or {},
+        safety_factor=m.safety_factor,
         zone_radius=zone.zone_radius, slide_distance=zone.slide, symmetry=sym,
         symmetry_reason=why, block_half_width=half_w, block_depth=depth,
         block_width_factor=m.block_width, block_depth_factor=m.block_depth,

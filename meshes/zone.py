@@ -1,9 +1,11 @@
 """The predicted contact zone: which bumps a mesh must carry and how large their contacts get.
 
-Rule (docs/meshes.md, "Contact zone"): the tethered reduction (dem_ref.quasistatic) at
-the scene's largest load, slider over the lattice site at the origin, gives the
-macroscopic contact radius a_c (the farthest touching site) and each touching bump's
-Hertz microcontact radius a_k = (3 f_k R_eff / (4 E_eff))^(1/3). Bumps are meshed
+Rule (docs/meshes.md, "Contact zone"): both quasi-static reductions at the scene's
+largest load, slider over the lattice site at the origin, the tethered one
+(dem_ref.quasistatic) and the one coupled through the half-space (dem_ref.halfspace,
+which spreads the contact as the continuum does), give the macroscopic contact radius
+a_c (the farthest site either touches) and each bump's force f_k (the larger of the
+two), hence its Hertz microcontact radius a_k = (3 f_k R_eff / (4 E_eff))^(1/3). Bumps are meshed
 within r_zone = safety_factor * a_c of the slider's path (the segment from x = 0 to
 x = slide distance); a bump in the zone that the reduction leaves open gets the floor
 radius A_FLOOR * a_max so that it is resolved if the continuum closes it. A flat scene
@@ -19,6 +21,7 @@ import numpy as np
 
 from dem_ref import hertz
 from dem_ref.contact import contact_constants
+from dem_ref.errors import InputError
 from dem_ref.lattice import Bumps
 from dem_ref.quasistatic import QuasiStatic
 
@@ -38,6 +41,7 @@ class Zone:
     dz: np.ndarray          # (n,) m, height offsets (the DEM's)
     force: np.ndarray       # (n,) N, predicted contact force (0: open)
     a_micro: np.ndarray     # (n,) m, microcontact radius used for the mesh size
+    models: dict = None     # each reduction's a_c [m] (or its failure)
 
 
 def slide_distance(scene):
@@ -62,10 +66,7 @@ def predict(scene):
         empty = np.zeros(0)
         return Zone(f_max, a, safety * a, slide, np.zeros((0, 2), dtype=np.int64),
                     np.zeros(0, dtype=np.int64), np.zeros((0, 2)), empty, empty, empty)
-    qs = QuasiStatic(scene)
-    st = qs.solve_at(f_max, 0.0, 0.0)
-    if len(st["force"]) == 0:
-        raise RuntimeError("the quasi-static prediction found no contact")
+    st, c, models = _predictions(scene, f_max)
     r = np.hypot(st["site"][:, 0], st["site"][:, 1])
     a_c = max(float(r.max()), 0.5 * scene.pattern.pitch)
     r_zone = safety * a_c
@@ -77,12 +78,38 @@ def predict(scene):
     pos = {int(k): n for n, k in enumerate(ids)}
     for k, f in zip(st["ids"], st["force"]):
         if int(k) in pos:
-            force[pos[int(k)]] = f
-    a_k = hertz.radius_at_force(force, qs.c.e_eff, qs.c.r_eff)
+            force[pos[int(k)]] = max(force[pos[int(k)]], f)
+    a_k = hertz.radius_at_force(force, c.e_eff, c.r_eff)
     if slide > 0.0:
-        a_k = _along_path(a_k, force, xy, st, qs.c, slide)
+        a_k = _along_path(a_k, force, xy, st, c, slide)
     a_k = np.maximum(a_k, A_FLOOR * a_k.max())
-    return Zone(f_max, a_c, r_zone, slide, ij, ids, xy, dz, force, a_k)
+    return Zone(f_max, a_c, r_zone, slide, ij, ids, xy, dz, force, a_k, models)
+
+
+def _predictions(scene, f_max):
+    """Contacts of both reductions at f_max, slider over the origin, concatenated.
+
+    Returns (contacts {ids, site, force}, contact constants, {model: a_c or error}); a
+    reduction that fails is recorded and skipped, both failing is an error.
+    """
+    from dem_ref.halfspace import HalfSpace
+    parts, models, c = [], {}, None
+    for name, cls in (("independent", QuasiStatic), ("halfspace", HalfSpace)):
+        try:
+            solver = cls(scene)
+            st = solver.solve_at(f_max, 0.0, 0.0)
+        except (RuntimeError, InputError) as exc:
+            models[name] = f"failed: {exc}"
+            continue
+        c = solver.c
+        if len(st["force"]):
+            parts.append(st)
+            models[name] = float(np.hypot(st["site"][:, 0], st["site"][:, 1]).max())
+    if not parts:
+        raise InputError(f"no reduction predicts a contact at F_N = {f_max:g} N ({models}); "
+                         "the mesh's contact zone is unknown")
+    keys = ("ids", "site", "force")
+    return {k: np.concatenate([p[k] for p in parts]) for k in keys}, c, models
 
 
 def _along_path(a_k, force, xy, st, c, slide):

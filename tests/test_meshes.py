@@ -8,6 +8,7 @@ import meshio
 import numpy as np
 import pytest
 
+from dem_ref.halfspace import HalfSpace
 from dem_ref.lattice import Bumps
 from dem_ref.quasistatic import QuasiStatic
 from meshes import tags
@@ -79,9 +80,11 @@ def test_meshed_bumps_are_exactly_those_of_the_contact_zone(levels):
     sc, (res, _) = levels
     _, _, tri_tag, _ = _read(res)
     meshed = {tags.bump_id(t) for t in set(tri_tag.tolist()) if t >= tags.BUMP0}
-    # the rule, recomputed: the reduction's contact at the largest load, times the safety factor
-    st = QuasiStatic(sc).solve_at(max(sc.load.normal_load), 0.0)
-    a_c = max(np.hypot(st["site"][:, 0], st["site"][:, 1]).max(), sc.pattern.pitch / 2)
+    # the rule, recomputed: the farthest contact of either reduction at the largest load,
+    # times the safety factor
+    f = max(sc.load.normal_load)
+    sites = np.concatenate([cls(sc).solve_at(f, 0.0)["site"] for cls in (QuasiStatic, HalfSpace)])
+    a_c = max(np.hypot(sites[:, 0], sites[:, 1]).max(), sc.pattern.pitch / 2)
     r_zone = sc.mesh.safety_factor * a_c
     b = res.summary["cap_base_radius"]
     dem = Bumps(sc.pattern, -2 * r_zone, 2 * r_zone, -2 * r_zone, 2 * r_zone)
@@ -89,7 +92,6 @@ def test_meshed_bumps_are_exactly_those_of_the_contact_zone(levels):
     cut = -b + 1e-6 * b
     inside = (np.hypot(dem.xy[:, 0], dem.xy[:, 1]) <= r_zone) & (dem.xy[:, 0] > cut) & (dem.xy[:, 1] > cut)
     assert meshed == set(dem.ids[inside].tolist())
-    assert set(st["ids"].tolist()) & set(dem.ids[(dem.xy[:, 0] >= 0) & (dem.xy[:, 1] >= 0)].tolist()) <= meshed
 
 
 def test_symmetry_planes_bottom_and_top_are_tagged(levels):
