@@ -124,31 +124,33 @@ def plot_pmax_map(results, out, point=None):
 
 
 def plot_f_trans(results, out):
-    """F_trans against each swept parameter, with the fitted power-law exponent."""
-    plt = _pyplot()
+    """F_trans against each swept parameter, with the fitted power-law exponent.
+
+    Without a sweep there is nothing to plot (F_trans is one number, in results.json and
+    the report's table): no file is written, and a stale one is removed.
+    """
     fts = [ft for ft in results["f_trans"] if ft["value"]]
     keys = sorted({k for ft in fts for k in ft["params"]})
-    fig, ax = plt.subplots(figsize=(5.5, 4))
     if not keys or len(fts) < 2:
-        ax.text(0.5, 0.5, "F_trans: " + ", ".join(f"{ft['value']:.3g} N" for ft in fts) if fts
-                else "no superlubric load in range", ha="center", transform=ax.transAxes)
-        ax.set_axis_off()
-    else:
-        key = keys[0]
-        others = [k for k in keys if k != key]
-        series = {}
-        for ft in fts:
-            series.setdefault(tuple((k, ft["params"][k]) for k in others), []).append(
-                (ft["params"][key], ft["value"]))
-        for i, (rest, xy) in enumerate(series.items()):
-            xy = np.array(sorted(xy))
-            lab = _label(dict(rest)) if rest else ""
-            if len(xy) >= 2 and np.all(xy[:, 0] > 0):
-                slope = np.polyfit(np.log(xy[:, 0]), np.log(xy[:, 1]), 1)[0]
-                lab = f"{lab} slope {slope:.2f}".strip()
-            ax.loglog(xy[:, 0], xy[:, 1], "o-", color=f"C{i}", label=lab)
-        ax.set(xlabel=key, ylabel="F_trans [N]", title="transition load")
-        ax.legend(fontsize=7)
+        (Path(out) / "f_trans.png").unlink(missing_ok=True)
+        return
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    key = keys[0]
+    others = [k for k in keys if k != key]
+    series = {}
+    for ft in fts:
+        series.setdefault(tuple((k, ft["params"][k]) for k in others), []).append(
+            (ft["params"][key], ft["value"]))
+    for i, (rest, xy) in enumerate(series.items()):
+        xy = np.array(sorted(xy))
+        lab = _label(dict(rest)) if rest else ""
+        if len(xy) >= 2 and np.all(xy[:, 0] > 0):
+            slope = np.polyfit(np.log(xy[:, 0]), np.log(xy[:, 1]), 1)[0]
+            lab = f"{lab} slope {slope:.2f}".strip()
+        ax.loglog(xy[:, 0], xy[:, 1], "o-", color=f"C{i}", label=lab)
+    ax.set(xlabel=key, ylabel="F_trans [N]", title="transition load")
+    ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(out / "f_trans.png", dpi=110)
     plt.close(fig)

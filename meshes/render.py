@@ -20,12 +20,17 @@ def _surface(arrays):
     return surf.clean()
 
 
-def render_png(path, arrays, summary, window=(1600, 800)):
-    """Write the two-panel PNG to ``path``: the zone in 3D (relief x20), the centre from above."""
+def offscreen_plotter(window, shape=(1, 1)):
+    """A pyvista Plotter that renders off-screen (OSMesa when there is no display)."""
     import pyvista as pv
     from vtkmodules.vtkCommonCore import vtkObject
     vtkObject.GlobalWarningDisplayOff()      # no "bad X server" noise when falling back to OSMesa
     pv.OFF_SCREEN = True
+    return pv.Plotter(off_screen=True, shape=shape, window_size=window)
+
+
+def render_png(path, arrays, summary, window=(1600, 800)):
+    """Write the two-panel PNG to ``path``: the zone in 3D (relief x20), the centre from above."""
     surf = _surface(arrays)
     rules = summary["rules"]
     zone_r = 1.3 * (rules["zone_radius"] + rules["slide_distance"])
@@ -36,7 +41,7 @@ def render_png(path, arrays, summary, window=(1600, 800)):
     relief.points[:, 2] *= 20.0
     c = 1.2 * (rules.get("cap_base_radius", 0.0) * 2 or rules["contact_radius"])
     centre = surf.clip_box([-c, c, -c, c, b[4] - 1, b[5] + 1], invert=False)
-    pl = pv.Plotter(off_screen=True, shape=(1, 2), window_size=window)
+    pl = offscreen_plotter(window, shape=(1, 2))
     args = dict(scalars="log10 edge [m]", cmap="viridis", show_scalar_bar=True)
     pl.subplot(0, 0)
     pl.add_mesh(relief, **args)

@@ -1,0 +1,245 @@
+"""superlub report: any results directory as one self-contained HTML page and a Markdown file.
+
+The report walks DIR (and its subdirectories) for study outputs, each a JSON file with a
+``kind``: ``results.json`` of ``superlub dem`` / ``fe`` / ``compare`` / ``refine``, and
+``summary.json`` of ``superlub mesh``. Each becomes a section: its scene (once per
+distinct scene), its tables (per-point keys, F_trans, failed solves, verdicts,
+convergence), its PNG images (embedded in the HTML as data URIs, linked from the
+Markdown), the commands that reproduce it, and the software versions and machine. A
+3D view of the P_max map of the largest load is rendered off-screen with pyvista for
+reduction results that kept per-contact arrays.
+"""
+from __future__ import annotations
+
+import base64
+import html
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .results import atomic_write_text
+
+POINT_COLUMNS = (("params", "variant", None), ("normal_load", "F_N [N]", 1.0),
+                 ("n_contacts", "N", 1.0), ("pmax_max", "P_max [GPa]", 1e-9),
+                 ("pmax_mean", "mean P_max [GPa]", 1e-9), ("cof", "COF", 1.0),
+                 ("contact_radius", "a [um]", 1e6), ("dofs", "DOFs", 1.0),
+                 ("newton_iterations", "Newton its", 1.0), ("wall_time", "time [s]", 1.0))
+TITLES = {"dem": "Reduction sweep (superlub dem)", "fe": "Continuum model (superlub fe)",
+          "mesh": "Mesh (superlub mesh)", "compare": "Reduction against continuum (superlub compare)",
+          "refine": "Mesh refinement (superlub refine)", "work_precision": "Speed against error"}
+
+
+def find_results(root):
+    """[(path, data)] of every study output under ``root``, sorted by path."""
+    out = []
+    for f in sorted(Path(root).rglob("*.json")):
+        if f.name not in ("results.json", "summary.json") or "points" in f.parts:
+            continue
+        try:
+            data = json.loads(f.read_text())
+        except (OSError, json.JSONDecodeError):
+            continue
+        if isinstance(data, dict) and "kind" in data:
+            out.append((f, data))
+    return out
+
+
+class Doc:
+    """Builds the HTML and the Markdown side by side."""
+
+    def __init__(self, root):
+        self.root = Path(root)
+        self.html, self.md = [], []
+
+    def heading(self, text, level=2):
+        self.html.append(f"<h{level}>{html.escape(text)}</h{level}>")
+        self.md.append("#" * level + " " + text + "\n")
+
+    def para(self, text):
+        self.html.append(f"<p>{html.escape(text)}</p>")
+        self.md.append(text + "\n")
+
+    def code(self, lines):
+        self.html.append("<pre>" + html.escape("\n".join(lines)) + "</pre>")
+        self.md.append("```\n" + "\n".join(lines) + "\n```\n")
+
+    def table(self, header, rows):
+        if not rows:
+            return
+        h = "".join(f"<th>{html.escape(str(c))}</th>" for c in header)
+        body = "".join("<tr>" + "".join(f"<td>{html.escape(str(c))}</td>" for c in r) + "</tr>"
+                       for r in rows)
+        self.html.append(f"<table><thead><tr>{h}</tr></thead><tbody>{body}</tbody></table>")
+        self.md.append("| " + " | ".join(str(c) for c in header) + " |")
+        self.md.append("|" + "---|" * len(header))
+        self.md.extend("| " + " | ".join(str(c) for c in r) + " |" for r in rows)
+        self.md.append("")
+
+    def image(self, path, caption):
+        data = base64.b64encode(Path(path).read_bytes()).decode()
+        self.html.append(f'<figure><img src="data:image/png;base64,{data}" alt="{html.escape(caption)}">'
+                         f"<figcaption>{html.escape(caption)}</figcaption></figure>")
+        rel = Path(path).resolve().relative_to(self.root.resolve())
+        self.md.append(f"![{caption}]({rel.as_posix()})\n")
+
+    def page(self, title):
+        style = ("body{font-family:sans-serif;max-width:1100px;margin:auto;padding:1em}"
+                 "table{border-collapse:collapse;margin:0.5em 0}td,th{border:1px solid #bbb;"
+                 "padding:2px 6px;text-align:right}img{max-width:100%}pre{background:#f4f4f4;"
+                 "padding:0.5em;overflow-x:auto}.fail{color:#b00}.pass{color:#070}")
+        return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+                f"<title>{html.escape(title)}</title><style>{style}</style></head><body>"
+                f"<h1>{html.escape(title)}</h1>" + "\n".join(self.html) + "</body></html>\n",
+                f"# {title}\n\n" + "\n".join(self.md) + "\n")
+
+
+def fmt(v):
+    """A table cell: numbers to 4 significant digits, dicts as k=v."""
+    if v is None:
+        return "-"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    if isinstance(v, float):
+        return "nan" if math.isnan(v) else f"{v:.4g}"
+    if isinstance(v, dict):
+        return " ".join(f"{k.split('.')[-1]}={fmt(x)}" for k, x in v.items()) or "-"
+    return str(v)
+
+
+def _scene_section(doc, scene):
+    doc.heading(f"Scene {scene.get('name', '')}", 3)
+    rows = []
+    for sec, values in scene.items():
+        if isinstance(values, dict):
+            rows.extend((f"[{sec}]", k, fmt(v)) for k, v in values.items())
+    doc.table(("section", "key", "value (SI)"), rows)
+
+
+def _points(doc, points):
+    cols = [(k, title, s) for k, title, s in POINT_COLUMNS if any(k in p for p in points)]
+    ok = [p for p in points if "error" not in p]
+    doc.table([c[1] for c in cols],
+              [[fmt(p.get(k)) if s in (None, 1.0) or p.get(k) is None else fmt(p[k] * s)
+                for k, _, s in cols] for p in ok])
+    failed = [p for p in points if "error" in p]
+    if failed:
+        doc.heading("Failed solves", 4)
+        doc.table(("variant", "F_N [N]", "error"),
+                  [(fmt(p.get("params")), fmt(p.get("normal_load")), p["error"]) for p in failed])
+
+
+def _study_section(doc, path, data, seen_scenes, pyvista_ok):
+    kind = data["kind"]
+    rel = path.parent.resolve().relative_to(doc.root.resolve()).as_posix() or "."
+    doc.heading(f"{TITLES.get(kind, kind)}: {rel}")
+    scene = data.get("scene")
+    if isinstance(scene, dict):
+        key = json.dumps(scene, sort_keys=True)
+        if key not in seen_scenes:
+            seen_scenes.add(key)
+            _scene_section(doc, scene)
+    if kind == "mesh":
+        doc.table(("nodes", "cells", "bumps", "symmetry", "min quality", "median quality",
+                   "smallest edge [m]", "largest edge [m]", "time [s]"),
+                  [[fmt(data.get(k)) for k in ("nodes", "cells", "bumps_meshed", "symmetry",
+                                               "quality_min", "quality_median", "size_min",
+                                               "size_max", "time")]])
+        doc.table(("rule", "value"), [(k, fmt(v)) for k, v in data.get("rules", {}).items()])
+    if data.get("points"):
+        doc.heading("Load points", 3)
+        _points(doc, data["points"])
+    if data.get("f_trans"):
+        doc.heading("Transition load F_trans", 3)
+        doc.table(("variant", "F_trans [N]", "bracket [N]"),
+                  [(fmt(r.get("params")), fmt(r.get("value")), fmt(r.get("bracket")))
+                   for r in data["f_trans"]])
+    if data.get("verdicts"):
+        doc.heading("Verdicts", 3)
+        doc.table(("quantity", "reduction", "continuum", "difference", "tolerance", "verdict"),
+                  [(v["quantity"], fmt(v.get("reduction")), fmt(v.get("continuum")),
+                    fmt(v.get("difference")), fmt(v.get("tolerance")),
+                    "pass" if v.get("passed") else "FAIL") for v in data["verdicts"]])
+    if data.get("convergence"):
+        doc.heading("Convergence", 3)
+        doc.table(("quantity", "values (coarse to fine)", "observed order", "extrapolated",
+                   "GCI", "kind"),
+                  [(q, " ".join(fmt(x) for x in c["values"]), fmt(c["order"]),
+                    fmt(c["extrapolated"]), fmt(c["gci"]), c["kind"])
+                   for q, c in data["convergence"].items()])
+    if kind == "dem" and pyvista_ok:
+        view = _pmax_view(path.parent, data)
+        if view is not None:
+            doc.image(view, "P_max of every contact at the largest load, 3D (pyvista)")
+    for png in sorted(path.parent.glob("*.png")):
+        doc.image(png, png.stem.replace("_", " "))
+    cmds = [c for c in (data.get("command"),) if c]
+    if cmds:
+        doc.heading("Reproduce", 4)
+        doc.code(cmds)
+
+
+def _pmax_view(directory, data):
+    """Render report_pmax_3d.png: contacts of the largest load as spheres coloured by P_max."""
+    pts = [p for p in data.get("points", []) if p.get("arrays") and "error" not in p]
+    if not pts:
+        return None
+    p = max(pts, key=lambda r: r["normal_load"])
+    arrays = directory / p["arrays"]
+    if not arrays.exists():
+        return None
+    a = np.load(arrays)
+    if len(a["force"]) == 0:
+        return None
+    from meshes.render import offscreen_plotter
+    import pyvista as pv
+    xyz = np.column_stack([a["site"], np.zeros(len(a["force"]))]) * 1e6
+    cloud = pv.PolyData(xyz)
+    cloud["P_max [GPa]"] = a["pmax"] / 1e9
+    pitch = np.min(np.linalg.norm(xyz[1:] - xyz[0], axis=1)) if len(xyz) > 1 else 1.0
+    glyphs = cloud.glyph(geom=pv.Sphere(radius=0.35 * pitch), scale=False, orient=False)
+    pl = offscreen_plotter((1000, 800))
+    pl.add_mesh(glyphs, scalars="P_max [GPa]", cmap="inferno")
+    pl.add_text(f"F_N = {p['normal_load']:g} N: {len(xyz)} contacts (um)", font_size=10)
+    pl.show_bounds(xtitle="x [um]", ytitle="y [um]", ztitle="")
+    pl.camera_position = "xy"
+    pl.camera.elevation = -35.0
+    out = directory / "report_pmax_3d.png"
+    pl.screenshot(str(out))
+    pl.close()
+    return out
+
+
+def build_report(root, title=None):
+    """Write root/report.html and root/report.md; returns their paths."""
+    root = Path(root)
+    found = find_results(root)
+    if not found:
+        from dem_ref.errors import InputError
+        raise InputError(f"{root}: no results.json or summary.json with a 'kind' below it; "
+                         "run superlub dem / mesh / fe / compare / refine first")
+    doc = Doc(root)
+    try:
+        import pyvista  # noqa: F401
+        pyvista_ok = True
+    except ImportError:
+        pyvista_ok = False
+    seen = set()
+    for path, data in found:
+        _study_section(doc, path, data, seen, pyvista_ok)
+    doc.heading("Software and machine")
+    versions, machine = {}, {}
+    for _, data in found:
+        versions.update(data.get("versions", {}))
+        machine.update(data.get("machine", {}))
+    doc.table(("package", "version"), sorted((k, fmt(v)) for k, v in versions.items()))
+    doc.table(("machine", ""), sorted((k, fmt(v)) for k, v in machine.items()))
+    doc.heading("Commands")
+    doc.code([d["command"] for _, d in found if d.get("command")] + [f"superlub report {root}"])
+    page, md = doc.page(title or f"superlub report: {root.name}")
+    atomic_write_text(root / "report.html", page)
+    atomic_write_text(root / "report.md", md)
+    return root / "report.html", root / "report.md"

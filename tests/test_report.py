@@ -1,0 +1,86 @@
+"""superlub report on small results: every section, non-blank images, well-formed HTML."""
+import base64
+import io
+import re
+from html.parser import HTMLParser
+
+import numpy as np
+import pytest
+
+from continuum.cli.main import main
+
+VOID = {"meta", "img", "br", "hr", "link", "input"}
+
+
+class Checker(HTMLParser):
+    """Fails on a closing tag that does not match the innermost open one."""
+
+    def __init__(self):
+        super().__init__()
+        self.stack, self.images, self.headings = [], [], []
+        self._in_h = False
+
+    def handle_starttag(self, tag, attrs):
+        if tag == "img":
+            self.images.append(dict(attrs)["src"])
+        if tag not in VOID:
+            self.stack.append(tag)
+        self._in_h = tag in ("h1", "h2", "h3", "h4")
+
+    def handle_endtag(self, tag):
+        assert self.stack and self.stack[-1] == tag, (tag, self.stack[-3:])
+        self.stack.pop()
+        self._in_h = False
+
+    def handle_data(self, data):
+        if self._in_h:
+            self.headings.append(data)
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    root = tmp_path_factory.mktemp("rep")
+    scene = root / "s.toml"
+    scene.write_text('[load]\nnormal_load = ["1 mN", "3 mN"]\n'
+                     '[sweep]\n"coating.p_crit" = ["2 GPa", "4 GPa"]\n')
+    assert main(["dem", str(scene), "--out", str(root / "dem"), "--quiet"]) == 0
+    flat = root / "flat.toml"
+    flat.write_text('[pattern]\nlattice = "flat"\n[load]\nnormal_load = "1 mN"\n')
+    assert main(["mesh", str(flat), "--out", str(root / "mesh"), "--quiet"]) == 0
+    assert main(["report", str(root)]) == 0
+    return root
+
+
+def test_report_has_every_section(report):
+    page = (report / "report.html").read_text()
+    checker = Checker()
+    checker.feed(page)
+    checker.close()
+    assert checker.stack == []                                  # every tag closed
+    heads = " | ".join(checker.headings)
+    for needle in ("Reduction sweep", "Mesh (superlub mesh)", "Scene", "Load points",
+                   "Transition load F_trans", "Software and machine", "Commands"):
+        assert needle in heads, needle
+    assert "superlub dem" in page and "superlub report" in page and "numpy" in page
+    md = (report / "report.md").read_text()
+    for rel in re.findall(r"!\[[^]]*\]\(([^)]+)\)", md):
+        assert (report / rel).exists(), rel
+
+
+def test_every_image_is_non_blank(report):
+    from matplotlib.image import imread
+    checker = Checker()
+    checker.feed((report / "report.html").read_text())
+    # cof, contacts, pmax map, f_trans, the pyvista P_max view, the mesh
+    assert len(checker.images) >= 6
+    for src in checker.images:
+        assert src.startswith("data:image/png;base64,")
+        img = imread(io.BytesIO(base64.b64decode(src.split(",", 1)[1])), format="png")
+        # a blank or single-colour image has a pixel standard deviation ~0; plots are > 0.05
+        assert np.asarray(img)[..., :3].std() > 0.03
+
+
+def test_report_of_an_empty_directory_is_one_line(tmp_path, capsys):
+    assert main(["report", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "no results.json" in err and "\n" not in err
