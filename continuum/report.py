@@ -2,7 +2,7 @@
 
 The report walks DIR (and its subdirectories) for study outputs, each a JSON file with a
 ``kind``: ``results.json`` of ``superlub dem`` / ``fe`` / ``compare`` / ``refine``, and
-``summary.json`` of ``superlub mesh``. Each becomes a section: its scene (once per
+``summary.json`` of ``superlub mesh``, ``work_precision.json`` of ``superlub speed``. Each becomes a section: its scene (once per
 distinct scene), its tables (per-point keys, F_trans, failed solves, verdicts,
 convergence), its PNG images (embedded in the HTML as data URIs, linked from the
 Markdown), the commands that reproduce it, and the software versions and machine. A
@@ -35,7 +35,7 @@ def find_results(root):
     """[(path, data)] of every study output under ``root``, sorted by path."""
     out = []
     for f in sorted(Path(root).rglob("*.json")):
-        if f.name not in ("results.json", "summary.json") or "points" in f.parts:
+        if f.name not in ("results.json", "summary.json", "work_precision.json") or "points" in f.parts:
             continue
         try:
             data = json.loads(f.read_text())
@@ -170,6 +170,13 @@ def _study_section(doc, path, data, seen_scenes, pyvista_ok):
                   [(q, " ".join(fmt(x) for x in c["values"]), fmt(c["order"]),
                     fmt(c["extrapolated"]), fmt(c["gci"]), c["kind"])
                    for q, c in data["convergence"].items()])
+    if data.get("entries"):
+        doc.heading(f"Work and precision at F_N = {fmt(data.get('normal_load'))} N", 3)
+        doc.table(("family", "setting", "time [s]", "COF error", "N error", "P_max error",
+                   "reference"),
+                  [(e["family"], e["setting"], fmt(e["wall_time"]), fmt(e["errors"]["cof"]),
+                    fmt(e["errors"]["n_contacts"]), fmt(e["errors"]["pmax_max"]), e["reference"])
+                   for e in data["entries"]])
     if kind == "dem" and pyvista_ok:
         view = _pmax_view(path.parent, data)
         if view is not None:

@@ -47,6 +47,7 @@ def report(tmp_path_factory):
     flat = root / "flat.toml"
     flat.write_text('[pattern]\nlattice = "flat"\n[load]\nnormal_load = "1 mN"\n')
     assert main(["mesh", str(flat), "--out", str(root / "mesh"), "--quiet"]) == 0
+    assert main(["speed", str(scene), "--load", "3 mN", "--out", str(root / "speed"), "--quiet"]) == 0
     assert main(["report", str(root)]) == 0
     return root
 
@@ -59,7 +60,8 @@ def test_report_has_every_section(report):
     assert checker.stack == []                                  # every tag closed
     heads = " | ".join(checker.headings)
     for needle in ("Reduction sweep", "Mesh (superlub mesh)", "Scene", "Load points",
-                   "Transition load F_trans", "Software and machine", "Commands"):
+                   "Transition load F_trans", "Work and precision", "Software and machine",
+                   "Commands"):
         assert needle in heads, needle
     assert "superlub dem" in page and "superlub report" in page and "numpy" in page
     md = (report / "report.md").read_text()
@@ -71,8 +73,8 @@ def test_every_image_is_non_blank(report):
     from matplotlib.image import imread
     checker = Checker()
     checker.feed((report / "report.html").read_text())
-    # cof, contacts, pmax map, f_trans, the pyvista P_max view, the mesh
-    assert len(checker.images) >= 6
+    # cof, contacts, pmax map, f_trans, the pyvista P_max view, the mesh, work-precision
+    assert len(checker.images) >= 7
     for src in checker.images:
         assert src.startswith("data:image/png;base64,")
         img = imread(io.BytesIO(base64.b64decode(src.split(",", 1)[1])), format="png")
@@ -84,3 +86,13 @@ def test_report_of_an_empty_directory_is_one_line(tmp_path, capsys):
     assert main(["report", str(tmp_path)]) == 2
     err = capsys.readouterr().err.strip()
     assert "no results.json" in err and "\n" not in err
+
+
+def test_work_precision_converges_to_its_reference(report):
+    import json
+    wp = json.loads((report / "speed" / "work_precision.json").read_text())
+    for e in wp["entries"]:
+        assert e["errors"]["worst"] == max(v for k, v in e["errors"].items() if k != "worst")
+    tethered = [e for e in wp["entries"] if e["family"].startswith("tethered")]
+    # more slider positions per period approach the 64-position reference
+    assert tethered[-1]["errors"]["worst"] <= tethered[0]["errors"]["worst"] + 1e-12
