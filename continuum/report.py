@@ -172,11 +172,10 @@ def _study_section(doc, path, data, seen_scenes, pyvista_ok):
                    for q, c in data["convergence"].items()])
     if data.get("entries"):
         doc.heading(f"Work and precision at F_N = {fmt(data.get('normal_load'))} N", 3)
-        doc.table(("family", "setting", "time [s]", "COF error", "N error", "P_max error",
-                   "reference"),
-                  [(e["family"], e["setting"], fmt(e["wall_time"]), fmt(e["errors"]["cof"]),
-                    fmt(e["errors"]["n_contacts"]), fmt(e["errors"]["pmax_max"]), e["reference"])
-                   for e in data["entries"]])
+        doc.table(("family", "setting", "time [s]", "errors", "largest", "reference"),
+                  [(e["family"], e["setting"], fmt(e["wall_time"]),
+                    fmt({k: v for k, v in e["errors"].items() if k != "worst"}),
+                    fmt(e["errors"]["worst"]), e["reference"]) for e in data["entries"]])
     if kind == "dem" and pyvista_ok:
         view = _pmax_view(path.parent, data)
         if view is not None:

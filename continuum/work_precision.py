@@ -15,7 +15,7 @@ from pathlib import Path
 
 from .results import machine, versions, write_json
 
-QUANTITIES = ("cof", "n_contacts", "pmax_mean", "pmax_max")
+QUANTITIES = ("cof", "n_contacts", "pmax_mean", "pmax_max", "approach", "contact_radius")
 QS_POSITIONS = (1, 2, 4, 8, 16)
 QS_REFERENCE = 64
 DYN_FRACTIONS = (0.4, 0.2, 0.1)
@@ -29,11 +29,12 @@ def rel_error(value, reference):
 
 def entry(family, setting, wall, values, reference, ref_name):
     """One point of the diagram: errors of ``values`` against ``reference`` per quantity."""
-    errors = {q: rel_error(values.get(q), reference.get(q)) for q in QUANTITIES}
+    keys = [q for q in QUANTITIES if q in values and q in reference]
+    errors = {q: rel_error(values[q], reference[q]) for q in keys}
     finite = [e for e in errors.values() if math.isfinite(e)]
     errors["worst"] = max(finite) if finite else math.nan
     return dict(family=family, setting=setting, wall_time=wall, reference=ref_name,
-                values={q: values.get(q) for q in QUANTITIES}, errors=errors)
+                values={q: values[q] for q in keys}, errors=errors)
 
 
 def _timed(solver, f_n):
@@ -85,7 +86,7 @@ def plot(entries, path, quantity="worst"):
         if pts:
             t, err = zip(*sorted(pts))
             ax.loglog(t, err, "o-", color=f"C{i}", label=fam)
-    label = "largest relative error (COF, N, P_max)" if quantity == "worst" else f"relative error in {quantity}"
+    label = "largest relative error" if quantity == "worst" else f"relative error in {quantity}"
     ax.set(xlabel="wall time [s]", ylabel=label,
            title="speed against error")
     ax.grid(True, which="both", alpha=0.3)

@@ -13,6 +13,8 @@ from dem_ref.errors import InputError
 SUBCOMMANDS = {
     "dem": ("continuum.cli.dem", "bump reductions (tethered or half-space): load sweep, F_trans, plots"),
     "mesh": ("continuum.cli.mesh", "Gmsh mesh of the scene's patterned block (.msh, XDMF, PNG)"),
+    "compare": ("continuum.cli.compare", "reductions against the continuum: tables, K_z, verdicts"),
+    "refine": ("continuum.cli.refine", "mesh refinement study: observed order, Richardson, GCI"),
     "speed": ("continuum.cli.speed", "speed against error (work-precision diagram) at one load"),
     "report": ("continuum.cli.report", "HTML + Markdown report of a results directory"),
 }

@@ -1,0 +1,32 @@
+"""superlub compare SCENE.toml [--level L] [--out DIR]
+
+The scene through the tethered reduction, the half-space reduction and the continuum
+model (plus a single-bump continuum study for the bump compliance): side-by-side
+tables, per-bump forces, exponents against the S and O limits, F_trans, the calibrated
+K_z, the neighbours' share of each bump's deflection, and a verdict table. Writes
+DIR/results.json, compare_forces.png, compare_scaling.png; the runs in DIR/tethered,
+DIR/halfspace, DIR/fe, DIR/fe_single are cached. Default DIR: out/<scene>/compare/.
+"""
+from pathlib import Path
+
+
+def add_arguments(p):
+    p.add_argument("scene", help="scene file (TOML)")
+    p.add_argument("--level", type=int, help="mesh refinement level (default: [mesh] refinement)")
+    p.add_argument("--out", type=Path, help="output directory (default: out/<scene>/compare)")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+
+
+def run(args):
+    from continuum import scene as scene_mod
+    from continuum.compare import run_compare
+
+    scene = scene_mod.load(args.scene)
+    out = args.out or Path("out") / scene.name / "compare"
+    res = run_compare(scene, out, level=args.level, progress=not args.quiet)
+    passed = sum(v["passed"] for v in res["verdicts"])
+    rng = res["holds"]["range"]
+    print(f"superlub compare: {passed}/{len(res['verdicts'])} checks pass; the tethered reduction "
+          f"holds {'nowhere in the load range' if rng is None else f'from {rng[0]:g} N to {rng[1]:g} N'}; "
+          f"{out / 'results.json'}")
+    return 0

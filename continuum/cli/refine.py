@@ -1,0 +1,31 @@
+"""superlub refine SCENE.toml [--levels 0..L] [--out DIR]
+
+The continuum model at each mesh level (every size halved per level): per load and
+quantity the values with their DOFs and time, the observed order, the Richardson-
+extrapolated value and the grid convergence index; for a flat scene the error against
+Hertz. Writes DIR/results.json, refine.png, work_precision.json/.png; each level's run
+is cached in DIR/level-L. Default DIR: out/<scene>/refine/.
+"""
+from pathlib import Path
+
+
+def add_arguments(p):
+    p.add_argument("scene", help="scene file (TOML)")
+    p.add_argument("--levels", default="0..2", help="levels, '0..2' or '0,1,2' (default 0..2)")
+    p.add_argument("--out", type=Path, help="output directory (default: out/<scene>/refine)")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+
+
+def run(args):
+    from continuum import scene as scene_mod
+    from continuum.refine_study import parse_levels, run_refine
+
+    scene = scene_mod.load(args.scene)
+    levels = parse_levels(args.levels)
+    out = args.out or Path("out") / scene.name / "refine"
+    res = run_refine(scene, out, levels, progress=not args.quiet)
+    for key, c in res["convergence"].items():
+        print(f"  {key}: order {c['order']:.2f}, extrapolated {c['extrapolated']:.6g}, "
+              f"GCI {c['gci']:.2%} ({c['kind']})")
+    print(f"superlub refine: levels {levels}, {out / 'results.json'}")
+    return 0

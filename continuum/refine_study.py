@@ -1,0 +1,136 @@
+"""superlub refine: a scene's continuum solution over mesh levels, with its convergence.
+
+Each level L (every element size halved per level, meshes/) is one ``superlub fe`` run,
+cached under DIR/level-L, so an interrupted study resumes and a repeated one costs
+nothing. For each load and quantity of interest the three finest levels give the
+observed order, the Richardson-extrapolated value and the grid convergence index
+(continuum.refinement). For a flat scene the Hertz solution is the reference as well.
+Writes DIR/results.json (kind "refine"), refine.png (log-log error against DOFs with
+fitted slopes) and work_precision.json / .png (error against wall time over the levels).
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .refinement import analyse, fit_slope
+from .results import machine, versions, write_json
+from .work_precision import entry, plot as plot_wp
+
+QUANTITIES = ("approach", "pmax_max", "contact_radius", "n_contacts", "cof")
+HERTZ = {"approach": "approach", "pmax_max": "peak_pressure", "contact_radius": "contact_radius"}
+
+
+def parse_levels(text):
+    """'0..2' or '0,1,2' -> [0, 1, 2]."""
+    try:
+        if ".." in text:
+            a, b = text.split("..")
+            levels = list(range(int(a), int(b) + 1))
+        else:
+            levels = [int(v) for v in text.split(",")]
+    except ValueError:
+        levels = []
+    if len(levels) < 1 or min(levels) < 0:
+        from dem_ref.errors import InputError
+        raise InputError(f"--levels {text!r}: expected e.g. '0..2' or '0,1,2' (levels >= 0)")
+    return levels
+
+
+def _by_load(results):
+    return {p.get("target_load", p["normal_load"]): p for p in results["points"] if "error" not in p}
+
+
+def analyse_levels(levels, per_level, flat):
+    """Convergence per load and quantity from {level: results dict}."""
+    loads = sorted(set.intersection(*(set(_by_load(per_level[lv])) for lv in levels)))
+    table = {}
+    for f in loads:
+        pts = [_by_load(per_level[lv])[f] for lv in levels]
+        conv = {}
+        for q in QUANTITIES:
+            vals = [p.get(q) for p in pts]
+            if any(v is None or not math.isfinite(v) for v in vals):
+                continue
+            c = analyse(vals).to_dict()
+            c["dofs"] = [p.get("dofs") for p in pts]
+            c["wall_time"] = [p.get("wall_time") for p in pts]
+            if flat and q in HERTZ:
+                ref = pts[-1]["hertz_reference"][HERTZ[q]]
+                c["hertz"] = ref
+                c["hertz_error"] = [abs(v - ref) / abs(ref) for v in vals]
+                h = [2.0 ** -lv for lv in levels]
+                c["hertz_order"] = fit_slope(h, [v - ref for v in vals])
+            table[f"{q} @ {f:g} N"] = c
+    return loads, table
+
+
+def work_precision(levels, per_level, convergence):
+    """Continuum entries: each level's error against Hertz (flat) or the extrapolation."""
+    out = []
+    for key, c in convergence.items():
+        q, load = key.split(" @ ")
+        if q not in ("pmax_max", "approach"):
+            continue
+        ref = c.get("hertz", c["extrapolated"])
+        name = "Hertz" if "hertz" in c else "Richardson extrapolation"
+        if ref is None or not math.isfinite(ref):
+            continue
+        for lv, v, t in zip(levels, c["values"], c["wall_time"]):
+            out.append(entry(f"continuum: mesh level ({q}, {load})", f"level {lv}", t,
+                             {q: v}, {q: ref}, name))
+    return out
+
+
+def plot(levels, convergence, path):
+    """Log-log |value - reference| against DOFs, one line per quantity, fitted slope."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    for i, (key, c) in enumerate(convergence.items()):
+        ref = c.get("hertz", c["extrapolated"])
+        if ref is None or not math.isfinite(ref) or ref == 0:
+            continue
+        dofs = np.asarray(c["dofs"], float)
+        err = np.abs(np.asarray(c["values"]) - ref) / abs(ref)
+        keep = err > 0
+        if keep.sum() < 2:
+            continue
+        slope = np.polyfit(np.log(dofs[keep]), np.log(err[keep]), 1)[0]
+        ax.loglog(dofs[keep], err[keep], "o-", color=f"C{i % 10}",
+                  label=f"{key} vs {'Hertz' if 'hertz' in c else 'extrapolated'}: slope {slope:.2f}")
+    ax.set(xlabel="DOFs", ylabel="relative error", title=f"mesh refinement, levels {levels}")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def run_refine(scene, out_dir, levels, progress=True):
+    """Run ``scene`` at every level (cached) and write the refinement study."""
+    from .fe_study import run_fe
+    out_dir = Path(out_dir)
+    per_level = {lv: run_fe(scene, out_dir / f"level-{lv}", level=lv, progress=progress,
+                            fields=False) for lv in levels}
+    flat = scene.pattern.lattice == "flat"
+    loads, conv = analyse_levels(levels, per_level, flat)
+    res = dict(kind="refine", scene=scene.to_dict(), levels=levels, loads=loads,
+               convergence=conv,
+               points=[dict(p, level=lv) for lv in levels for p in per_level[lv]["points"]],
+               versions=versions(), machine=machine(),
+               command=f"superlub refine {scene.source or scene.name} --levels "
+                       + ",".join(str(lv) for lv in levels))
+    write_json(out_dir / "results.json", res)
+    plot(levels, conv, out_dir / "refine.png")
+    wp = work_precision(levels, per_level, conv)
+    if wp:
+        write_json(out_dir / "work_precision.json",
+                   dict(kind="work_precision", scene=scene.to_dict(), entries=wp,
+                        normal_load=loads[0] if loads else None, versions=versions(),
+                        machine=machine(), command=res["command"]))
+        plot_wp(wp, out_dir / "work_precision.png")
+    return res
