@@ -19,6 +19,7 @@ from pathlib import Path
 from dem_ref.errors import InputError
 from dem_ref.params import DEM_SECTIONS
 
+from .fe.params import Continuum
 from .units import describe, to_si
 
 try:
@@ -27,6 +28,7 @@ except ModuleNotFoundError:  # Python < 3.11
     import tomli as tomllib
 
 SECTIONS = dict(DEM_SECTIONS)
+SECTIONS["continuum"] = Continuum
 
 
 class SceneError(InputError):

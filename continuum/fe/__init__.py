@@ -1,0 +1,1 @@
+"""The continuum cross-check (MODEL.md section 4): dolfinx frictional penalty contact."""

@@ -1,0 +1,241 @@
+"""One FE load point: frictionless normal loading, then sliding (MODEL.md section 4).
+
+Normal phase: the slider approach d is ramped (Stepper) to a Hertz estimate, then, under
+``control = 'force'``, corrected by a log-secant iteration d <- d (F_target / F)^(1/m)
+(m the measured local exponent, 1.5 for Hertz) until |F_N / F_target - 1| <=
+load_tolerance. Sliding phase: the slip reference u_ref is the normal state, eps =
+slip_regularisation * d, and the slider travels X = 0 -> slide_distance along x (with
+0: three Cattaneo-Mindlin full-slip distances 3 mu F (2 - nu) / (16 G a), the largest of
+the macroscopic contact and the bumps'); then F_N is restored to its target by the same
+secant iteration at fixed X, friction on. The per-bump mu rule is a fixed point per
+increment: solve, recompute every bump's peak pressure, reset mu, until no bump's mu
+changes.
+"""
+import math
+import time
+
+import numpy as np
+
+from dem_ref import hertz
+from dem_ref.coating import friction_coefficient
+from dem_ref.contact import contact_constants
+
+from .. import compat
+from .newton import ConvergenceError, Snes, Stepper, rigid_body_modes
+from .postprocess import PostProcess
+from .problem import ContactProblem
+
+MAX_LOAD_ITERATIONS = 25
+
+
+def substrate_modulus(scene):
+    """(E' [Pa], label): the substrate's modulus under [continuum] modulus."""
+    m = scene.material
+    if scene.continuum.modulus == "substrate":
+        return m.youngs_modulus, "substrate"
+    c = contact_constants(scene.pattern, m, scene.slider, scene.coating)
+    return c.e_eff * (1.0 - m.poisson_ratio ** 2), "composite"
+
+
+class FeModel:
+    """The continuum model of ``scene`` on a mesh (dolfinx mesh, facet tags, mesher summary)."""
+
+    def __init__(self, scene, mesh, facet_tags, summary):
+        self.scene, self.cont, self.summary = scene, scene.continuum, summary
+        self.e_sub, self.modulus = substrate_modulus(scene)
+        nu = scene.material.poisson_ratio
+        self.e_star = self.e_sub / (1.0 - nu * nu)
+        bumps = summary.get("bumps") or []
+        z_top = max([b["apex_z"] for b in bumps], default=0.0)
+        self.pb = ContactProblem(mesh, facet_tags, youngs=self.e_sub, poisson=nu,
+                                 order=self.cont.element_order, penalty=self.cont.penalty,
+                                 slider_radius=scene.slider.radius, z_top=z_top,
+                                 coating=scene.coating, friction_rule=self.cont.friction_rule,
+                                 smoothing=self.cont.smoothing)
+        self.post = PostProcess(self.pb, summary["symmetry"], bumps)
+        self.nullspace = rigid_body_modes(self.pb.V)
+        self._snes = {}
+        self.counters = dict(newton=0, linear=0, solves=0, failed_solves=0)
+        self._saved = self.pb.u.x.array.copy()
+        self.log = []
+
+    # --- solver plumbing ------------------------------------------------------------
+    def snes(self, phase):
+        if phase not in self._snes:
+            pb, c = self.pb, self.cont
+            res, jac = ((pb.residual_normal, pb.jacobian_normal) if phase == "normal"
+                        else (pb.residual_slide, pb.jacobian_slide))
+            problem = compat.nonlinear_problem(res, pb.u, pb.bcs, jac, {})
+            self._snes[phase] = Snes(problem, pb.u, symmetric=(phase == "normal"), rtol=c.snes_rtol,
+                                     atol=1.0, max_it=c.snes_max_it, linear_solver=c.linear_solver,
+                                     ksp_rtol=c.ksp_rtol, nullspace=self.nullspace, lag_pc=3)
+        return self._snes[phase]
+
+    def _solve(self, phase):
+        snes = self.snes(phase)
+        snes.set_atol(self.cont.snes_atol * self._force_scale / self.post.factor)
+        kappa = self.cont.penalty
+        stats = None
+        for k in range(self.cont.penalty_continuation, -1, -1):
+            self.pb.kappa0.value = kappa / 10.0 ** k
+            stats = snes.solve()
+            self._count(stats)
+        return stats
+
+    def _count(self, stats):
+        self.counters["newton"] += stats.newton
+        self.counters["linear"] += stats.linear
+        self.counters["solves"] += 1
+        self.counters["failed_solves"] += 0 if stats.converged else 1
+
+    def _save(self):
+        self._saved[:] = self.pb.u.x.array
+        self._history = (self._history + [(self._value, self._saved.copy())])[-2:]
+
+    def _restore(self):
+        self.pb.u.x.array[:] = self._saved
+
+    def _stepper(self, constant, phase, what):
+        """A Stepper on ``constant`` (the approach or the offset) with a secant predictor."""
+        self._history = [(float(constant.value), self.pb.u.x.array.copy())]
+
+        def apply(value):
+            constant.value = value
+            self._value = value
+            (v0, u0), (v1, u1) = ([self._history[0]] * 2 + self._history)[-2:]
+            if v1 != v0 and value != v1:
+                self.pb.u.x.array[:] = u1 + (u1 - u0) * ((value - v1) / (v1 - v0))
+        return Stepper(apply, lambda: self._solve(phase), self._save, self._restore,
+                       self.cont.max_step_cuts, what)
+
+    # --- phases ---------------------------------------------------------------------
+    def normal(self, target):
+        """Frictionless normal loading to F_N = target [N] (or the [continuum] indentation)."""
+        c = self.cont
+        self._force_scale = target
+        self.steppers = {"normal": self._stepper(self.pb.slider.approach, "normal", "normal loading")}
+        if c.control == "indentation":
+            d = c.indentation
+        else:
+            d = hertz.overlap(target, self.e_star, self.scene.slider.radius)
+        st = self.steppers["normal"]
+        st.march(0.0, d, c.load_steps)
+        self.load_iterations = 0
+        if c.control == "force":
+            self._balance(target, st, "normal")
+        return self.post.evaluate()
+
+    def _balance(self, target, stepper, phase):
+        """Secant iteration on the approach until F_N = target within load_tolerance."""
+        d = float(self.pb.slider.approach.value)
+        f = self.post.evaluate()["normal_force"]
+        m, prev = 1.5, None
+        for it in range(MAX_LOAD_ITERATIONS):
+            if f > 0 and abs(f / target - 1.0) <= self.cont.load_tolerance:
+                self.load_iterations += it
+                return
+            if f <= 0:
+                d_new = 2.0 * d if d > 0 else hertz.overlap(target, self.e_star, self.scene.slider.radius)
+            else:
+                if prev is not None and prev[1] > 0 and prev[0] != d:
+                    m = min(3.0, max(1.0, math.log(f / prev[1]) / math.log(d / prev[0])))
+                d_new = d * (target / f) ** (1.0 / m)
+            prev = (d, f)
+            stepper.march(d, d_new, 1)
+            d = d_new
+            f = self.post.evaluate()["normal_force"]
+        raise ConvergenceError(f"{phase}: normal load {target:g} N not reached within "
+                               f"{MAX_LOAD_ITERATIONS} approach corrections (F_N = {f:g} N); "
+                               "allowed fixes: [continuum] load_tolerance, penalty")
+
+    def slide(self, target, normal_state):
+        """Slide along x until full sliding; returns the final evaluation and the curve."""
+        c, pb = self.cont, self.pb
+        pb.u_ref.x.array[:] = pb.u.x.array
+        d = float(pb.slider.approach.value)
+        pb.eps_slip.value = c.slip_regularisation * d
+        distance = c.slide_distance or self._slip_distance(normal_state)
+        curve = []
+        stepper = self._stepper(self.pb.slider.offset, "slide", "sliding")
+        self.steppers["slide"] = stepper
+        if c.friction_rule == "per_bump":
+            self._update_mu(normal_state)
+        x, n_steps = 0.0, c.slide_steps
+        for _extension in range(4):
+            start = x
+            for k in range(1, n_steps + 1):
+                x_next = start + distance * k / n_steps
+                stepper.march(x, x_next, 1)
+                x = x_next
+                if c.friction_rule == "per_bump":
+                    self._per_bump_fixed_point("slide")
+                ev = self.post.evaluate()
+                curve.append(dict(offset=x, friction_force=ev["friction_force"],
+                                  normal_force=ev["normal_force"], slip_fraction=ev["slip_fraction"]))
+            if curve[-1]["slip_fraction"] >= 0.999:
+                break
+            n_steps = max(1, n_steps // 2)
+        if c.control == "force":
+            self._balance(target, stepper, "sliding")
+            if c.friction_rule == "per_bump":
+                self._per_bump_fixed_point("slide")
+        return self.post.evaluate(), curve, distance
+
+    def _slip_distance(self, state):
+        """Three Cattaneo-Mindlin full-slip distances [m] (module docstring)."""
+        co, nu = self.scene.coating, self.scene.material.poisson_ratio
+        g = self.e_sub / (2.0 * (1.0 + nu))
+        mu = max(co.mu_low, co.mu_high)
+        dist = []
+        pairs = [(state["normal_force"], state["contact_radius_area"])]
+        if "bumps" in state:
+            b = state["bumps"]
+            pairs += [(f / m, a) for f, a, m in zip(b["force"], b["contact_radius"], b["multiplicity"]) if f > 0]
+        for f, a in pairs:
+            if a > 0:
+                dist.append(3.0 * mu * f * (2.0 - nu) / (16.0 * g * a))
+        return 3.0 * max(dist)
+
+    def _bump_mu(self, state):
+        co = self.scene.coating
+        if "bumps" in state:
+            return friction_coefficient(state["bumps"]["pmax"], co.mu_low, co.mu_high, co.p_crit)
+        return friction_coefficient(np.array([state["pmax_max"]]), co.mu_low, co.mu_high, co.p_crit)
+
+    def _update_mu(self, state):
+        """Set the DG0 mu from the per-bump rule; returns True when any value changed."""
+        mu_b = self._bump_mu(state)
+        arr = self.pb.mu_cell.x.array
+        old = arr.copy()
+        if "bumps" in state:
+            cb = self.post.cell_bump
+            sel = cb >= 0
+            arr[:len(cb)][sel] = mu_b[cb[sel]]
+        else:
+            arr[:] = mu_b[0]
+        self.pb.mu_cell.x.scatter_forward()
+        changed = bool(np.any(old != arr))
+        return self.pb.mesh.comm.allreduce(changed)
+
+    def _per_bump_fixed_point(self, phase):
+        for it in range(self.cont.per_bump_iterations):
+            if not self._update_mu(self.post.evaluate()):
+                self.counters["per_bump_iterations"] = self.counters.get("per_bump_iterations", 0) + it
+                return
+            stats = self._solve(phase)
+            if not stats.converged:
+                raise ConvergenceError(f"{phase}: Newton failed after a per-bump mu update; allowed "
+                                       "fixes: [continuum] slide_steps, snes_max_it")
+            self._save()
+        raise ConvergenceError(f"{phase}: per-bump mu rule did not settle in "
+                               f"{self.cont.per_bump_iterations} fixed-point iterations (a bump "
+                               "cycles across p_crit); allowed fixes: [continuum] "
+                               "per_bump_iterations, or friction_rule = 'pointwise'")
+
+    def dofs(self):
+        V = self.pb.V
+        return V.dofmap.index_map.size_global * V.dofmap.index_map_bs
+
+    def destroy(self):
+        for s in self._snes.values():
+            s.destroy()

@@ -1,0 +1,144 @@
+"""Contact results of a solved state (MODEL.md section 4, "Per-bump results").
+
+Global: the force on the slider F = int (p N - t_T) ds (slider.py, friction.py) times the
+symmetry factor (4 quarter, 2 half), F_N its z and F_t its -x component (friction resists
+the slider's motion along +x), the contact area A = int [g > 0] ds and its radius
+sqrt(A / pi), the peak nodal pressure. Per bump (facet tags BUMP0 + id): the same
+integrals over the cap, through one assembly against a DG0 test function (the cells
+carrying a cap facet), the bump's symmetry factor 2^(number of symmetry planes through
+its apex), peak pressure over the cap's nodes, the equivalent contact radius
+sqrt(A_i / pi) and the slipping fraction of its normal force: where |s_T| > 10 eps,
+|t_T| > 0.995 mu p.
+"""
+import numpy as np
+import ufl
+from dolfinx import fem
+from mpi4py import MPI
+
+from meshes import tags
+
+from .. import compat
+
+SLIP_FACTOR = 10.0
+
+
+def symmetry_factor(symmetry):
+    return {"quarter": 4.0, "half": 2.0, "none": 1.0}[symmetry]
+
+
+class PostProcess:
+    """Compiled functionals of a ContactProblem, evaluated on its current state."""
+
+    def __init__(self, problem, symmetry, bumps=()):
+        self.pb, self.symmetry = problem, symmetry
+        self.factor = symmetry_factor(symmetry)
+        ds = problem.ds_c
+        self._owned = compat.scalar_space(problem.mesh, "Lagrange", 1).dofmap.index_map.size_local
+        t = problem.slider_traction
+        t_n = problem.slider_traction_normal
+        area = ufl.conditional(ufl.gt(problem.gap, 0.0), 1.0, 0.0)
+        slipping = ufl.conditional(ufl.gt(ufl.dot(problem.slip, problem.slip),
+                                          (SLIP_FACTOR * problem.eps_slip) ** 2), 1.0, 0.0)
+        self._global = {k: fem.form(e * ds) for k, e in dict(
+            fx=t[0], fz=t[2], fx_normal=t_n[0], area=area, fz_slip=slipping * t_n[2]).items()}
+        self.Q = compat.scalar_space(problem.mesh, "Lagrange", 1)
+        self.p_nodal = fem.Function(self.Q, name="pressure")
+        self.s_nodal = fem.Function(self.Q, name="slip")
+        phi = ufl.TestFunction(self.Q)
+        self._p_weighted = fem.form(problem.pressure * phi * ds)
+        weight = self._assemble(fem.form(phi * ds))
+        self._inv_weight = np.where(weight > 0, 1.0 / np.where(weight > 0, weight, 1.0), 0.0)
+        self._slip_mag = ufl.sqrt(ufl.dot(problem.slip, problem.slip))
+        fdim = problem.mesh.topology.dim - 1
+        self.contact_dofs = fem.locate_dofs_topological(self.Q, fdim, problem.contact_facets)
+        self.bumps = list(bumps)
+        if self.bumps:
+            self._setup_bumps(fdim, area, slipping)
+
+    def _setup_bumps(self, fdim, area, slipping):
+        pb = self.pb
+        W = compat.scalar_space(pb.mesh, "DG", 0)
+        w = ufl.TestFunction(W)
+        t = pb.slider_traction_normal
+        self._cellwise = {k: fem.form(e * w * pb.ds_c) for k, e in dict(
+            fz=t[2], area=area, fz_slip=slipping * t[2]).items()}
+        self._W = W
+        conn = pb.mesh.topology.connectivity(fdim, fdim + 1)
+        n_cells = W.dofmap.index_map.size_local
+        self.cell_bump = np.full(n_cells + W.dofmap.index_map.num_ghosts, -1, dtype=np.int64)
+        self.bump_dofs, self.bump_factor = [], []
+        for k, b in enumerate(self.bumps):
+            facets = compat.tagged(pb.facet_tags, tags.bump_tag(b["id"]))
+            for f in facets:
+                self.cell_bump[conn.links(f)[0]] = k
+            self.bump_dofs.append(fem.locate_dofs_topological(self.Q, fdim, facets))
+            planes = 0
+            if self.symmetry in ("quarter", "half") and abs(b["y"]) < 1e-9 * max(1e-30, abs(b["x"]) + 1e-12):
+                planes += 1
+            if self.symmetry == "quarter" and abs(b["x"]) < 1e-12:
+                planes += 1
+            self.bump_factor.append(2.0 ** planes)
+        self.cell_bump = self.cell_bump[:n_cells]
+        self.bump_factor = np.array(self.bump_factor)
+
+    def _assemble(self, form):
+        """Owned values of an assembled linear form (summed over ranks)."""
+        vec = fem.petsc.assemble_vector(form)
+        vec.ghostUpdate(addv=compat.PETSc.InsertMode.ADD, mode=compat.PETSc.ScatterMode.REVERSE)
+        arr = vec.array_r.copy()
+        vec.destroy()
+        return arr
+
+    def nodal_fields(self):
+        """Nodal (P1) pressure as the lumped average int p phi_i ds / int phi_i ds, and |s_T|.
+
+        Point values of p = kappa <g>_+ are no measure of the pressure: with a stiff
+        penalty the nodes of a P1 facet under the curved slider sit just outside it
+        (h^2 / 8 R_s > p / kappa) while its quadrature points penetrate."""
+        n = self._owned
+        self.p_nodal.x.array[:n] = self._assemble(self._p_weighted)[:n] * self._inv_weight[:n]
+        self.p_nodal.x.scatter_forward()
+        compat.interpolate_expression(self.s_nodal, self._slip_mag)
+
+    def _max_over(self, dofs):
+        dofs = dofs[dofs < self._owned]
+        local = float(np.max(self.p_nodal.x.array[dofs])) if len(dofs) else 0.0
+        return self.pb.mesh.comm.allreduce(local, op=MPI.MAX)
+
+    def evaluate(self):
+        """A dict of global results (SI) and, for patterned meshes, per-bump arrays."""
+        comm = self.pb.mesh.comm
+        self.nodal_fields()
+        g = {k: compat.assemble_scalar(f, comm) for k, f in self._global.items()}
+        f = self.factor
+        f_n = f * g["fz"]
+        area = f * g["area"]
+        out = dict(normal_force=f_n, friction_force=-f * g["fx"],
+                   friction_force_normal_part=-f * g["fx_normal"],
+                   contact_area=area, contact_radius_area=float(np.sqrt(area / np.pi)),
+                   pmax_max=self._max_over(self.contact_dofs),
+                   slip_fraction=(g["fz_slip"] / g["fz"]) if g["fz"] > 0 else 0.0)
+        if self.bumps:
+            out["bumps"] = self._per_bump()
+        return out
+
+    def _per_bump(self):
+        comm = self.pb.mesh.comm
+        sums = {}
+        n = len(self.bumps)
+        for k, form in self._cellwise.items():
+            vec = fem.petsc.assemble_vector(form)
+            vec.ghostUpdate(addv=compat.PETSc.InsertMode.ADD, mode=compat.PETSc.ScatterMode.REVERSE)
+            arr = vec.array_r[:len(self.cell_bump)]
+            sel = self.cell_bump >= 0
+            local = np.bincount(self.cell_bump[sel], weights=arr[sel], minlength=n)
+            sums[k] = comm.allreduce(local, op=MPI.SUM)
+            vec.destroy()
+        force = sums["fz"] * self.bump_factor
+        area = sums["area"] * self.bump_factor
+        pmax = np.array([self._max_over(d) for d in self.bump_dofs])
+        slip = np.where(sums["fz"] > 0, sums["fz_slip"] / np.where(sums["fz"] > 0, sums["fz"], 1.0), 0.0)
+        return dict(ids=np.array([b["id"] for b in self.bumps]),
+                    x=np.array([b["x"] for b in self.bumps]), y=np.array([b["y"] for b in self.bumps]),
+                    force=force, pmax=pmax, contact_radius=np.sqrt(area / np.pi),
+                    slip_fraction=slip, multiplicity=self.bump_factor)
