@@ -13,6 +13,7 @@ from dem_ref.errors import InputError
 SUBCOMMANDS = {
     "dem": ("continuum.cli.dem", "tethered-particle reduction: load sweep, F_trans, plots"),
     "mesh": ("continuum.cli.mesh", "Gmsh mesh of the scene's patterned block (.msh, XDMF, PNG)"),
+    "fe": ("continuum.cli.fe", "continuum model (dolfinx): normal load and sliding on the mesh"),
 }
 
 

@@ -113,8 +113,9 @@ class PostProcess:
         f = self.factor
         f_n = f * g["fz"]
         area = f * g["area"]
-        out = dict(normal_force=f_n, friction_force=-f * g["fx"],
-                   friction_force_normal_part=-f * g["fx_normal"],
+        fx = 0.0 if self.symmetry == "quarter" else f   # x forces cancel across x = 0
+        out = dict(normal_force=f_n, friction_force=-fx * g["fx"],
+                   friction_force_normal_part=-fx * g["fx_normal"],
                    contact_area=area, contact_radius_area=float(np.sqrt(area / np.pi)),
                    pmax_max=self._max_over(self.contact_dofs),
                    slip_fraction=(g["fz_slip"] / g["fz"]) if g["fz"] > 0 else 0.0)

@@ -1,0 +1,176 @@
+"""A scene through the continuum model: every sweep combination and load (like dem_study).
+
+For each variant the mesher (meshes.build.build_mesh, rank 0) builds or reuses the mesh;
+every load point is a fresh FeModel (normal loading, then sliding unless [continuum]
+sliding = "no"), cached on disk under a key of the resolved scene, load, level and code
+version; results.json is rewritten atomically after each point, with the per-point keys
+of ``superlub dem`` (dem_ref.quasistatic.PointResult.summary) plus the FE's own.
+"""
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from dem_ref import hertz
+
+from .results import PointCache, code_version, key_of, machine, versions, write_json
+
+
+def _say(comm, msg):
+    if comm.rank == 0:
+        print(msg, file=sys.stderr, flush=True)
+
+
+def resolve_slide(scene):
+    """The scene with an explicit slide distance when sliding is asked and it is 0 (auto):
+    three Cattaneo-Mindlin full-slip distances 3 mu F (2 - nu) / (16 G a) of a Hertz contact
+    of the slider on a flat of the same material at the largest load, so the mesher cuts a
+    half model and crops to the path. The solver extends the slide if full sliding needs it."""
+    c = scene.continuum
+    if c.sliding != "yes" or c.slide_distance > 0:
+        return scene
+    from .fe.model import substrate_modulus
+    e_sub, _ = substrate_modulus(scene)
+    nu = scene.material.poisson_ratio
+    e_star, g = e_sub / (1 - nu * nu), e_sub / (2 * (1 + nu))
+    f = max(scene.load.normal_load)
+    a = (3 * f * scene.slider.radius / (4 * e_star)) ** (1 / 3)
+    mu = max(scene.coating.mu_low, scene.coating.mu_high)
+    return scene.replace({"continuum.slide_distance": 3 * 3 * mu * f * (2 - nu) / (16 * g * a)})
+
+
+def mesh_for(scene, level, comm, progress):
+    """(dolfinx mesh, facet tags, mesher summary) of the scene, built on rank 0 (no mesh PNG:
+    VTK crashes in a process that has loaded dolfinx, see continuum/fe/render.py)."""
+    from meshes.build import build_mesh
+    from . import compat
+    res = None
+    if comm.rank == 0:
+        res = build_mesh(scene, level=level, render=False,
+                         progress=(lambda m: _say(comm, "      " + m)) if progress else None)
+    path, summary = comm.bcast((str(res.msh_path), res.summary) if res else None, root=0)
+    mesh, _cells, facets = compat.read_msh(path, comm)
+    return mesh, facets, summary
+
+
+def point_record(model, state, curve, distance, target, wall):
+    """The per-point dict (SI) and per-bump arrays of a solved FeModel."""
+    sc, c = model.scene, model.cont
+    f_n = state["normal_force"]
+    bumps = state.get("bumps")
+    x_s = float(model.pb.slider.offset.value)
+    arrays = {}
+    if bumps is not None:
+        images = np.array([b["fraction"] for b in model.summary["bumps"]]) * model.post.factor
+        touching = bumps["force"] > 0
+        n_contacts = float(np.sum(images[touching]))
+        pm = np.repeat(bumps["pmax"][touching], np.rint(images[touching]).astype(int))
+        radius = float(np.max(np.hypot(bumps["x"][touching] - x_s, bumps["y"][touching]))) if touching.any() else 0.0
+        arrays = {k: np.asarray(v) for k, v in bumps.items()}
+        switched = bool(np.any(bumps["pmax"][touching] >= sc.coating.p_crit))
+    else:
+        n_contacts = 1.0 if f_n > 0 else 0.0
+        pm = np.array([state["pmax_max"]])
+        radius = state["contact_radius_area"]
+        switched = bool(state["pmax_max"] >= sc.coating.p_crit)
+    st = model.steppers
+    rec = dict(
+        normal_load=f_n, n_contacts=n_contacts, contact_radius=radius,
+        pmax_mean=float(pm.mean()) if len(pm) else 0.0, pmax_std=float(pm.std()) if len(pm) else 0.0,
+        pmax_max=state["pmax_max"], friction_force=state["friction_force"] - state["friction_force_normal_part"],
+        cof=(state["friction_force"] - state["friction_force_normal_part"]) / f_n if f_n > 0 else math.nan,
+        friction_force_x=state["friction_force"], approach=float(model.pb.slider.approach.value),
+        switched=switched, wall_time=wall, iterations=model.counters["newton"],
+        target_load=target, modulus=model.modulus, substrate_modulus=model.e_sub,
+        element_order=c.element_order, dofs=model.dofs(), cells=model.summary.get("cells"),
+        mesh_size_min=model.summary.get("size_min"), level=model.summary.get("level"),
+        symmetry=model.summary["symmetry"], newton_iterations=model.counters["newton"],
+        linear_iterations=model.counters["linear"], solves=model.counters["solves"],
+        failed_solves=model.counters["failed_solves"],
+        load_steps={k: len(s.steps) for k, s in st.items()},
+        step_cuts={k: s.total_cuts for k, s in st.items()},
+        load_iterations=model.load_iterations, slide_distance=distance,
+        slip_fraction=state["slip_fraction"], contact_area=state["contact_area"],
+        hertz_reference=_hertz(model, f_n), slide_curve=curve)
+    return rec, arrays
+
+
+def _hertz(model, f_n):
+    """Hertz of the slider on a flat of the FE's E* (context for a flat scene)."""
+    r = model.scene.slider.radius
+    return dict(contact_radius=float((3 * f_n * r / (4 * model.e_star)) ** (1 / 3)),
+                peak_pressure=float(hertz.peak_pressure(f_n, model.e_star, r)),
+                approach=float(hertz.overlap(f_n, model.e_star, r)))
+
+
+def solve_point(scene, mesh, facets, summary, f_n):
+    """One load point on a mesh; returns (FeModel, record, arrays)."""
+    from .fe.model import FeModel
+    t0 = time.perf_counter()
+    model = FeModel(scene, mesh, facets, summary)
+    state = model.normal(f_n)
+    curve, distance = [], 0.0
+    model.normal_state = state
+    if scene.continuum.sliding == "yes":
+        state, curve, distance = model.slide(f_n, state)
+    rec, arrays = point_record(model, state, curve, distance, f_n, time.perf_counter() - t0)
+    rec["normal_phase"] = {k: model.normal_state[k] for k in ("normal_force", "pmax_max",
+                                                              "contact_radius_area", "contact_area")}
+    return model, rec, arrays
+
+
+def run_fe(scene, out_dir, level=None, progress=True, fields=True):
+    """Run ``scene`` through the continuum model; writes out_dir/results.json (rank 0)."""
+    from mpi4py import MPI
+    comm = MPI.COMM_WORLD
+    out_dir = Path(out_dir)
+    cache = PointCache(out_dir)
+    version = code_version()
+    results = {"kind": "fe", "scene": scene.to_dict(), "points": [], "versions": versions(),
+               "machine": machine(), "ranks": comm.size, "level": level,
+               "command": f"superlub fe {scene.source or scene.name}"
+                          + (f" --level {level}" if level is not None else "")}
+    variants = scene.variants()
+    loads = scene.load.normal_load
+    total, done = len(variants) * len(loads), 0
+    t_start = time.perf_counter()
+    for params, variant in variants:
+        variant = resolve_slide(variant)
+        mesh = None
+        vdict = variant.to_dict()
+        for f_n in loads:
+            done += 1
+            key = key_of("fe-point", vdict, f_n, level, version)
+            rec = cache.get(key) if comm.rank == 0 else None
+            rec = comm.bcast(rec, root=0)
+            reused = rec is not None
+            if rec is None:
+                if mesh is None:
+                    mesh = mesh_for(variant, level, comm, progress)
+                model, rec, arrays = solve_point(variant, *mesh, f_n)
+                rec = dict(params=params, **rec)
+                if fields:
+                    from .fe.output import write_fields
+                    rec["fields"] = [f"fields/{key}/{f}" for f in write_fields(model, out_dir / "fields" / key)]
+                model.destroy()
+                if comm.rank == 0:
+                    rec = cache.put(key, rec, arrays or None)
+            results["points"].append(rec)
+            if comm.rank == 0:
+                write_json(out_dir / "results.json", results)
+            if progress:
+                cost = "cached" if reused else f"{rec['wall_time']:.1f} s"
+                _say(comm, f"[{done}/{total}] {_fmt(params)} F_N={f_n:g} N: N={rec['n_contacts']:.0f} "
+                           f"Pmax={rec['pmax_max'] / 1e9:.3f} GPa a={rec['contact_radius'] * 1e6:.2f} um "
+                           f"COF={rec['cof']:.4f} dofs={rec['dofs']} newton={rec['newton_iterations']} "
+                           f"({cost})")
+    results["wall_time"] = time.perf_counter() - t_start
+    if comm.rank == 0:
+        write_json(out_dir / "results.json", results)
+    return results
+
+
+def _fmt(params):
+    return " ".join(f"{k.split('.')[-1]}={v:g}" for k, v in params.items())
