@@ -57,3 +57,43 @@ def flat_block(path, width, depth, h0, r0, growth, h_max=None, symmetry="quarter
     gmsh.write(str(path))
     gmsh.finalize()
     return path
+
+
+def hertz_scene(continuum=None, coating=None, material=None):
+    """A flat-block scene (composite modulus by default) with [continuum] overrides."""
+    from continuum.scene import from_dict
+    return from_dict({"pattern": {"lattice": "flat"}, "continuum": dict(continuum or {}),
+                      "coating": dict(coating or {}), "material": dict(material or {})},
+                     name="fe-test")
+
+
+def hertz_reference(scene, force):
+    """(a, p0, delta) of Hertz for the FE's E* = E'/(1 - nu^2) and the slider radius."""
+    import math
+    from continuum.fe.model import substrate_modulus
+    e_sub, _ = substrate_modulus(scene)
+    nu = scene.material.poisson_ratio
+    e_star, r = e_sub / (1 - nu * nu), scene.slider.radius
+    a = (3 * force * r / (4 * e_star)) ** (1 / 3)
+    return a, 3 * force / (2 * math.pi * a * a), a * a / r
+
+
+def solve_flat(path, scene, force, n_a, width, symmetry="quarter", growth=0.3):
+    """Mesh a graded block (contact radius / element size = n_a at the centre, block
+    width = depth = ``width`` contact radii), run normal loading (and sliding if the
+    scene asks); returns (model, final state, slide curve)."""
+    from continuum import compat
+    from continuum.fe.model import FeModel
+    a, _p0, _d = hertz_reference(scene, force)
+    comm = MPI.COMM_WORLD
+    path = comm.bcast(str(path), root=0)
+    flat_block(path, width * a, width * a, a / n_a, 1.1 * a, growth, symmetry=symmetry)
+    comm.barrier()
+    mesh, _ct, ft = compat.read_msh(path, comm)
+    model = FeModel(scene, mesh, ft, {"symmetry": symmetry})
+    state = model.normal(force)
+    model.normal_state = state
+    curve = []
+    if scene.continuum.sliding == "yes":
+        state, curve, _dist = model.slide(force, state)
+    return model, state, curve
