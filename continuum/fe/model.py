@@ -176,7 +176,9 @@ class FeModel:
                 break
             n_steps = max(1, n_steps // 2)
         if c.control == "force":
-            self._balance(target, stepper, "sliding")
+            balance = self._stepper(pb.slider.approach, "slide", "sliding: load balance")
+            self.steppers["slide_balance"] = balance
+            self._balance(target, balance, "sliding")
             if c.friction_rule == "per_bump":
                 self._per_bump_fixed_point("slide")
         return self.post.evaluate(), curve, distance

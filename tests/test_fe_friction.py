@@ -1,0 +1,68 @@
+"""Sliding on a Hertz contact (MODEL.md section 4 cross-checks), half model, P2.
+
+References: Cattaneo-Mindlin for a rigid sphere on an elastic half-space,
+    Q(dx) = mu F [1 - (1 - dx / dx_full)^(3/2)],  dx_full = 3 mu F (2 - nu) / (16 G a),
+full sliding at Q = mu F; the pressure-switched integral of a Hertz contact,
+    F_t = mu_low F + (mu_high - mu_low) F (1 - (p_crit / p0)^3)
+(the load carried where p > p_crit). Tolerances: the issue's; the Coulomb regularisation
+(eps = 1e-3 of the approach) moves full-sliding traction by (eps / s)^2 / 2 < 1e-5, the
+rigid-on-elastic normal-tangential coupling (Dundurs beta = 0.29 at nu = 0.3) shifts the
+pressure antisymmetrically, which leaves F and the p > p_crit integral unchanged to first
+order.
+"""
+import numpy as np
+import pytest
+
+from fe_mesh import hertz_reference, hertz_scene, solve_flat
+
+F = 1e-3
+MU = 0.3
+
+
+@pytest.fixture(scope="module")
+def constant_mu(tmp_path_factory):
+    sc = hertz_scene(dict(slide_steps=8), coating=dict(mu_low=MU, mu_high=MU))
+    model, state, curve = solve_flat(tmp_path_factory.mktemp("cm") / "m.msh", sc, F, n_a=2.5,
+                                     width=300, symmetry="half")
+    return sc, model, state, curve
+
+
+def test_full_sliding_cof_equals_mu(constant_mu):
+    _sc, _model, state, _curve = constant_mu
+    cof = (state["friction_force"] - state["friction_force_normal_part"]) / state["normal_force"]
+    assert state["slip_fraction"] > 0.999
+    assert cof == pytest.approx(MU, rel=1e-3)
+
+
+def test_cattaneo_mindlin_force_displacement(constant_mu):
+    sc, model, _state, curve = constant_mu
+    nu = sc.material.poisson_ratio
+    g = model.e_sub / (2 * (1 + nu))
+    a, _p0, _d = hertz_reference(sc, F)
+    dx_full = 3 * MU * F * (2 - nu) / (16 * g * a)
+    x = np.array([c["offset"] for c in curve])
+    q = np.array([c["friction_force"] for c in curve])
+    f_n = np.array([c["normal_force"] for c in curve])
+    partial = x < 0.9 * dx_full
+    assert partial.sum() >= 2, "the slide increments must sample the partial-slip branch"
+    q_cm = MU * f_n * (1 - np.clip(1 - x / dx_full, 0, 1) ** 1.5)
+    np.testing.assert_allclose(q[partial], q_cm[partial], rtol=0.05)
+    full = x > 1.5 * dx_full
+    assert full.any()
+    np.testing.assert_allclose(q[full], MU * f_n[full], rtol=0.01)
+
+
+@pytest.mark.slow
+def test_pressure_switched_mu_matches_hertz_integral(tmp_path):
+    mu1, mu2 = 0.01, 0.5
+    sc0 = hertz_scene()
+    _a, p0, _d = hertz_reference(sc0, F)
+    pc = 0.7 * p0
+    sc = hertz_scene(dict(friction_rule="pointwise", smoothing=0.02),
+                     coating=dict(mu_low=mu1, mu_high=mu2, p_crit=pc))
+    _m, state, _curve = solve_flat(tmp_path / "m.msh", sc, F, n_a=2.5, width=300, symmetry="half")
+    f_n = state["normal_force"]
+    expected = mu1 * f_n + (mu2 - mu1) * f_n * (1 - (pc / p0) ** 3)
+    ft = state["friction_force"] - state["friction_force_normal_part"]
+    print("F_t", ft, "expected", expected)
+    assert ft == pytest.approx(expected, rel=0.02)
