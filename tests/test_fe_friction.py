@@ -17,6 +17,7 @@ from fe_mesh import hertz_reference, hertz_scene, solve_flat
 
 F = 1e-3
 MU = 0.3
+N_A_SWITCH = 5
 
 
 @pytest.fixture(scope="module")
@@ -60,7 +61,7 @@ def test_pressure_switched_mu_matches_hertz_integral(tmp_path):
     pc = 0.7 * p0
     sc = hertz_scene(dict(friction_rule="pointwise", smoothing=0.02),
                      coating=dict(mu_low=mu1, mu_high=mu2, p_crit=pc))
-    _m, state, _curve = solve_flat(tmp_path / "m.msh", sc, F, n_a=2.5, width=300, symmetry="half")
+    _m, state, _curve = solve_flat(tmp_path / "m.msh", sc, F, n_a=N_A_SWITCH, width=300, symmetry="half")
     f_n = state["normal_force"]
     expected = mu1 * f_n + (mu2 - mu1) * f_n * (1 - (pc / p0) ** 3)
     ft = state["friction_force"] - state["friction_force_normal_part"]

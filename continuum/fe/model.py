@@ -68,7 +68,7 @@ class FeModel:
             problem = compat.nonlinear_problem(res, pb.u, pb.bcs, jac, {})
             self._snes[phase] = Snes(problem, pb.u, symmetric=(phase == "normal"), rtol=c.snes_rtol,
                                      atol=1.0, max_it=c.snes_max_it, linear_solver=c.linear_solver,
-                                     ksp_rtol=c.ksp_rtol, nullspace=self.nullspace, lag_pc=3)
+                                     ksp_rtol=c.ksp_rtol, nullspace=self.nullspace)
         return self._snes[phase]
 
     def _solve(self, phase):

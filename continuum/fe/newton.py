@@ -50,7 +50,7 @@ class Snes:
     """SNES on a compat.nonlinear_problem; ``solve()`` returns a SolveStats."""
 
     def __init__(self, problem, u, *, symmetric, rtol, atol, max_it, linear_solver, ksp_rtol,
-                 nullspace, lag_pc=1):
+                 nullspace, lag_pc=3):
         self.problem, self.u = problem, u
         comm = u.function_space.mesh.comm
         self.b = compat.create_vector(problem.L)
@@ -79,6 +79,7 @@ class Snes:
             # Chebyshev-smoothed GAMG can turn indefinite (CG: DIVERGED_INDEFINITE_PC)
             opts[p + "ksp_type"] = "gmres"
             opts[p + "ksp_gmres_restart"] = 100
+            # rebuild GAMG every 3rd Newton iteration: the contact changes few rows
             opts[p + "snes_lag_preconditioner"] = lag_pc
             opts[p + "ksp_rtol"] = ksp_rtol
             opts[p + "ksp_max_it"] = 1000
