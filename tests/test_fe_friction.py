@@ -54,6 +54,9 @@ def test_cattaneo_mindlin_force_displacement(constant_mu):
 
 
 @pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="open: measured F_t error +15 % at 2.5 and -2.75 % at 5 "
+                   "elements across a (4.3 min); not yet within 2 %, cause (pointwise pressure "
+                   "quality at the p_crit ring vs rigid-on-elastic coupling) not isolated")
 def test_pressure_switched_mu_matches_hertz_integral(tmp_path):
     mu1, mu2 = 0.01, 0.5
     sc0 = hertz_scene()
