@@ -20,6 +20,7 @@ from dem_ref.errors import InputError
 from dem_ref.params import DEM_SECTIONS
 from meshes.params import Mesh
 
+from .fe.params import Continuum
 from .units import describe, to_si
 
 try:
@@ -28,6 +29,7 @@ except ModuleNotFoundError:  # Python < 3.11
     import tomli as tomllib
 
 SECTIONS = dict(DEM_SECTIONS, mesh=Mesh)
+SECTIONS["continuum"] = Continuum
 
 
 class SceneError(InputError):
