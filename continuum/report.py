@@ -15,6 +15,8 @@ import base64
 import html
 import json
 import math
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -189,7 +191,7 @@ def _study_section(doc, path, data, seen_scenes, pyvista_ok):
 
 
 def _pmax_view(directory, data):
-    """Render report_pmax_3d.png: contacts of the largest load as spheres coloured by P_max."""
+    """report_pmax_3d.png of the largest load's contacts (continuum.views, own process)."""
     pts = [p for p in data.get("points", []) if p.get("arrays") and "error" not in p]
     if not pts:
         return None
@@ -197,26 +199,10 @@ def _pmax_view(directory, data):
     arrays = directory / p["arrays"]
     if not arrays.exists():
         return None
-    a = np.load(arrays)
-    if len(a["force"]) == 0:
-        return None
-    from meshes.render import offscreen_plotter
-    import pyvista as pv
-    xyz = np.column_stack([a["site"], np.zeros(len(a["force"]))]) * 1e6
-    cloud = pv.PolyData(xyz)
-    cloud["P_max [GPa]"] = a["pmax"] / 1e9
-    pitch = np.min(np.linalg.norm(xyz[1:] - xyz[0], axis=1)) if len(xyz) > 1 else 1.0
-    glyphs = cloud.glyph(geom=pv.Sphere(radius=0.35 * pitch), scale=False, orient=False)
-    pl = offscreen_plotter((1000, 800))
-    pl.add_mesh(glyphs, scalars="P_max [GPa]", cmap="inferno")
-    pl.add_text(f"F_N = {p['normal_load']:g} N: {len(xyz)} contacts (um)", font_size=10)
-    pl.show_bounds(xtitle="x [um]", ytitle="y [um]", ztitle="")
-    pl.camera_position = "xy"
-    pl.camera.elevation = -35.0
     out = directory / "report_pmax_3d.png"
-    pl.screenshot(str(out))
-    pl.close()
-    return out
+    proc = subprocess.run([sys.executable, "-m", "continuum.views", "pmax", str(arrays), str(out),
+                           f"F_N = {p['normal_load']:g} N"], capture_output=True, text=True)
+    return out if proc.returncode == 0 and out.exists() else None
 
 
 def build_report(root, title=None):

@@ -63,11 +63,12 @@ def build_mesh(scene, level=None, out_dir=None, progress=None, render=True):
     arrays, timing = _run_gmsh(pl, out, say)
     summary = _summary(scene, pl, arrays, key, timing, time.perf_counter() - t0)
     _write_xdmf(out, arrays)
-    if render:
-        from .render import render_png
-        render_png(out / "mesh.png", arrays, summary)
-        summary["files"].append("mesh.png")
     write_json(out / "summary.json", summary)
+    if render:
+        from .render import render_isolated
+        render_isolated(out)
+        summary["files"].append("mesh.png")
+        write_json(out / "summary.json", summary)
     say(f"mesh: {summary['nodes']} nodes, {summary['cells']} cells in {summary['time']:.1f} s")
     return MeshResult(out, summary)
 

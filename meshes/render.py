@@ -1,9 +1,17 @@
 """A PNG of a mesh's contact surface and its refinement, rendered off-screen with pyvista.
 
-Left: the whole top surface seen from above, coloured by log10 of the local edge
-length; right: the central contact zone, with element edges. VTK renders off-screen
-(OSMesa when no display exists), set up here rather than by the user.
+Left: the contact zone in 3D (relief x20), coloured by log10 of the local edge length;
+right: the centre from above, with element edges. VTK renders off-screen (OSMesa when
+no display exists), set up here rather than by the user. Rendering runs in its own
+process (``python -m meshes.render DIR``, render_isolated): VTK aborts inside a process
+that has loaded dolfinx and PETSc (continuum/fe/render.py), and a mesh may be built from
+one.
 """
+import json
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
 
 from . import tags
@@ -56,3 +64,25 @@ def render_png(path, arrays, summary, window=(1600, 800)):
     pl.view_xy()
     pl.screenshot(str(path))
     pl.close()
+
+
+def render_isolated(directory):
+    """Render DIR/mesh.png from DIR/mesh.msh and DIR/summary.json in a fresh process."""
+    p = subprocess.run([sys.executable, "-m", "meshes.render", str(directory)],
+                       capture_output=True, text=True)
+    if p.returncode != 0:
+        last = (p.stderr.strip().splitlines() or ["no output"])[-1]
+        raise RuntimeError(f"rendering {directory}/mesh.png failed: {last}")
+
+
+def main(argv=None):
+    import meshio
+    directory = Path((argv or sys.argv[1:])[0])
+    m = meshio.read(directory / "mesh.msh")
+    arrays = dict(x=m.points, tris=m.cells_dict["triangle"],
+                  tri_tags=m.cell_data_dict["gmsh:physical"]["triangle"])
+    render_png(directory / "mesh.png", arrays, json.loads((directory / "summary.json").read_text()))
+
+
+if __name__ == "__main__":
+    main()

@@ -12,9 +12,8 @@ import numpy as np
 
 def render(npz_path, png_path):
     import pyvista
-    from vtkmodules.vtkCommonCore import vtkObject
-    vtkObject.GlobalWarningDisplayOff()
-    pyvista.OFF_SCREEN = True
+
+    from meshes.render import offscreen_plotter
     d = np.load(npz_path)
     x, disp = d["x"], d["displacement"]
     grid = pyvista.UnstructuredGrid(d["topology"], d["cell_types"], x)
@@ -30,7 +29,7 @@ def render(npz_path, png_path):
         b = surf.bounds
         near = surf.clip_box([-zoom, zoom, -zoom, zoom, b[4] - 1, b[5] + 1], invert=False)
         surf = near if near.n_cells else surf
-    plotter = pyvista.Plotter(off_screen=True, window_size=(1200, 800))
+    plotter = offscreen_plotter((1200, 800))
     plotter.add_mesh(surf, scalars="pressure [GPa]", cmap="viridis")
     plotter.add_text(f"{d['title']}: contact surface, displacement x{magnify:.3g}", font_size=10)
     plotter.view_isometric()
