@@ -155,7 +155,12 @@ def plot_f_trans(results, out):
 
 
 def plot_all(results, out):
+    """Every plot of a results dict into out/ (failed points, which carry ``error``, left out)."""
+    from continuum.dem_study import ok_points
     out = Path(out)
+    results = dict(results, points=ok_points(results))
+    if not results["points"]:
+        return
     plot_cof(results, out)
     plot_contacts(results, out)
     plot_pmax_map(results, out)

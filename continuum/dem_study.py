@@ -2,6 +2,9 @@
 
 Each finished point is cached on disk (continuum.results.PointCache), results.json is
 rewritten atomically after each, so an interrupted sweep resumes where it stopped.
+A solve that fails (RuntimeError: a non-convergence) does not end the study: the point or
+F_trans search is recorded with ``error`` naming the variant and the load, its numbers
+left out, and results.json counts them under ``failed`` (never cached, so it is retried).
 """
 import dataclasses
 import sys
@@ -65,29 +68,55 @@ def run_dem(scene, out_dir, mode=None, progress=True, model=None):
             rec = cache.get(key)
             reused = rec is not None
             if rec is None:
-                res = solver.solve(f_n)
-                rec = cache.put(key, dict(params=params, **res.summary()), res.contacts)
+                try:
+                    res = solver.solve(f_n)
+                except RuntimeError as exc:
+                    rec = _failure(params, f"F_N = {f_n:g} N", exc, normal_load=f_n)
+                else:
+                    rec = cache.put(key, dict(params=params, **res.summary()), res.contacts)
             results["points"].append(rec)
+            _count_failed(results)
             write_json(out_dir / "results.json", results)
             if progress:
-                print(f"[{done}/{total}] {_format_params(params)} F_N={f_n:g} N: "
+                print(f"[{done}/{total}] " + (f"FAILED {rec['error']}" if "error" in rec else
+                      f"{_format_params(params)} F_N={f_n:g} N: "
                       f"N={rec['n_contacts']:.1f} Pmax={rec['pmax_max'] / 1e9:.2f} GPa "
-                      f"COF={rec['cof']:.4f} ({_cost(rec, reused)})",
+                      f"COF={rec['cof']:.4f} ({_cost(rec, reused)})"),
                       file=sys.stderr, flush=True)
         key = key_of("f_trans", dataclasses.asdict(variant.pattern), vdict, min(loads), version)
         rec = cache.get(key)
         if rec is None:
             qs = solver if isinstance(solver, PeriodSolver) else _quasistatic(variant)
-            rec = cache.put(key, dict(params=params, **transition_load(qs, min(loads))))
+            try:
+                rec = cache.put(key, dict(params=params, **transition_load(qs, min(loads))))
+            except RuntimeError as exc:
+                rec = _failure(params, "the F_trans search", exc, value=None)
         results["f_trans"].append(rec)
+        _count_failed(results)
         write_json(out_dir / "results.json", results)
         if progress:
             v = rec["value"]
-            print(f"      {_format_params(params) or 'F_trans'}: F_trans = "
-                  f"{'none in range' if v is None else f'{v:.4g} N'}", file=sys.stderr, flush=True)
+            print(f"      {_format_params(params) or 'F_trans'}: " + (
+                  f"FAILED {rec['error']}" if "error" in rec else
+                  f"F_trans = {'none in range' if v is None else f'{v:.4g} N'}"),
+                  file=sys.stderr, flush=True)
     results["wall_time"] = time.perf_counter() - t_start
     write_json(out_dir / "results.json", results)
     return results
+
+
+def _failure(params, what, exc, **fields):
+    """The record of a failed solve: the variant, what failed and the solver's message."""
+    return dict(params=params, error=f"{_format_params(params) or 'scene'}, {what}: {exc}", **fields)
+
+
+def _count_failed(results):
+    results["failed"] = sum("error" in r for r in results["points"] + results["f_trans"])
+
+
+def ok_points(results):
+    """The points of a results dict that were solved (failed ones carry ``error``)."""
+    return [p for p in results["points"] if "error" not in p]
 
 
 def _cost(rec, reused):

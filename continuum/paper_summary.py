@@ -17,8 +17,18 @@ import numpy as np
 
 
 def _load(d, name):
+    """results.json of a study with its failed points (``error``) moved to r["errors"]."""
     f = Path(d) / name / "results.json"
-    return json.loads(f.read_text()) if f.exists() else None
+    if not f.exists():
+        return None
+    r = json.loads(f.read_text())
+    r["errors"] = [p["error"] for p in r["points"] + r["f_trans"] if "error" in p]
+    r["points"] = [p for p in r["points"] if "error" not in p]
+    return r
+
+
+def _failures(*results):
+    return [f"FAILED: {e}" for r in results for e in r["errors"]]
 
 
 def _fmt(v, f="{:.4g}"):
@@ -164,6 +174,7 @@ def compare(root_a, root_b):
             out.append("(missing results)\n")
             continue
         out += compare_f_trans(ra, rb) + [""] + compare_points(ra, rb, COMPARE_LOADS[name]) + [""]
+        out += _failures(ra, rb)
     return "\n".join(out)
 
 
@@ -176,7 +187,8 @@ def main(argv=None):
     for name, fn in STUDIES.items():
         r = _load(root, name)
         print(f"### {name}\n")
-        print("\n".join(fn(r)) if r else f"(no results: run superlub dem scenes/paper/{name}.toml --out {root}/{name})")
+        print("\n".join(fn(r) + _failures(r)) if r else
+              f"(no results: run superlub dem scenes/paper/{name}.toml --out {root}/{name})")
         print()
 
 

@@ -31,13 +31,13 @@ import math
 import numpy as np
 
 from .hertz import contact_radius, normal_force, normal_stiffness, overlap, peak_pressure
+from .hs_linear import newton_step
 from .influence import LatticeInfluence, body_compliance, cap_height, cerruti_coefficient
 from .quasistatic import PeriodSolver
 
 H_TOL = 1e-10        # separation residual / rigid approach
 LOAD_TOL = 1e-10     # relative load residual
 MAX_NEWTON = 100
-MAX_CG = 500
 MAX_FLIPS = 3        # mu flips of one contact before it is fixed at mu_high
 
 
@@ -49,38 +49,47 @@ def contact_frame(d):
     return n, t
 
 
-def projected_cg(op, b, tol, c=None, e=0.0, maxit=MAX_CG):
-    """min 1/2 y.op(y) - b.y subject to c.y = e (c None: unconstrained), op SPD.
+class Switches:
+    """The friction-coefficient state of the candidate bumps of one solve (MODEL.md section 2).
 
-    Conjugate gradients in the null space of c (Polonsky & Keer's load constraint);
-    stops at |projected residual| <= tol |b|. Returns (y, lam, iterations) with
-    op(y) = b + lam c (lam = 0 without c).
+    A contact carries mu_high when its force reaches f_crit (P_max >= P_crit), reversibly.
+    Through the coupling (the load tilt mu t_z, the Cerruti term) a contact at P_crit can
+    contradict both states and flip between Newton iterations; after MAX_FLIPS flips it is
+    pinned at mu_high, the tethered solver's rule for a contact at P_crit. A pin is
+    confirmed at convergence: a pinned contact below f_crit is released to mu_low once;
+    only if it flips back is it left at mu_high (it then sits at P_crit both ways).
     """
-    cc = float(np.dot(c, c)) if c is not None else 0.0
-    y = c * (e / cc) if cc > 0.0 else np.zeros_like(b)
-    ru = b - op(y) if cc > 0.0 else b.copy()       # unprojected residual b - op(y)
-    r = ru - c * (np.dot(c, ru) / cc) if cc > 0.0 else ru.copy()
-    p = r.copy()
-    rr = float(np.dot(r, r))
-    stop = (tol * float(np.linalg.norm(b))) ** 2
-    it = 0
-    for it in range(maxit):
-        if rr <= stop:
-            break
-        ap = op(p)
-        pap = float(np.dot(p, ap))
-        if pap <= 0.0:
-            raise RuntimeError("half-space Newton matrix not positive definite: the microcontacts "
-                               "are too large for the point-load coupling (a > p/2.4, docs/halfspace.md)")
-        alpha = rr / pap
-        y += alpha * p
-        ru -= alpha * ap
-        r = ru - c * (np.dot(c, ru) / cc) if cc > 0.0 else ru.copy()
-        rr_new = float(np.dot(r, r))
-        p = r + (rr_new / rr) * p
-        rr = rr_new
-    lam = -float(np.dot(c, ru)) / cc if cc > 0.0 else 0.0
-    return y, lam, it
+
+    def __init__(self, hi, f_crit):
+        self.hi, self.f_crit = hi, f_crit
+        self.flips = np.zeros(len(hi), dtype=int)
+        self.pinned = np.zeros(len(hi), dtype=np.bool_)
+        self.released = np.zeros(len(hi), dtype=np.bool_)
+
+    def update(self, f):
+        """Set each contact's state from its force f [N]; returns how many states changed."""
+        want = (f >= self.f_crit) & (f > 0.0)
+        flip = (want != self.hi) & ~self.pinned
+        self.flips += flip
+        self.pinned |= self.flips >= MAX_FLIPS
+        new = np.where(self.pinned, f > 0.0, np.where(flip, want, self.hi))
+        changed = int(np.count_nonzero(new != self.hi))
+        self.hi = new
+        return changed
+
+    def release_unconfirmed(self, f):
+        """Release the pinned contacts below f_crit that were never released; True if any."""
+        sus = self.pinned & (f > 0.0) & (f < self.f_crit) & ~self.released
+        if sus.any():
+            self.hi = self.hi & ~sus
+            self.pinned &= ~sus
+            self.flips[sus] = MAX_FLIPS - 1
+            self.released |= sus
+        return bool(sus.any())
+
+    def mu(self, coating):
+        """Friction coefficient of every contact."""
+        return np.where(self.hi, coating.mu_high, coating.mu_low)
 
 
 class HalfSpace(PeriodSolver):
@@ -163,7 +172,7 @@ class HalfSpace(PeriodSolver):
 
     def _complementarity(self, f_n, x, y, z, b, sel):
         """Semismooth Newton on min(delta, h) = 0 with the bordered load equation (module doc)."""
-        c, co = self.c, self.scene.coating
+        c = self.c
         grid = self.influence.grid(b.ij[sel])
         # approach zeta from Z_ref (the top bump just touching), so that the rigid
         # interference delta0 = R + R_s - |d| keeps its digits (|d| ~ 5 mm, delta0 ~ 10 nm)
@@ -175,9 +184,9 @@ class HalfSpace(PeriodSolver):
         delta = self._delta[sel].copy()
         if not delta.any():                        # no warm start: the smooth profile
             delta = self._initial_overlaps(f_n, b.xy[sel, 0] - x, b.xy[sel, 1] - y)
-        hi = self._hi[sel].copy()
-        flips = np.zeros(len(sel), dtype=int)
+        sw = Switches(self._hi[sel].copy(), c.f_crit)
         self.history = []
+
         def geometry(zeta):
             e = pz - pz.max() + zeta
             d[:, 2] = e - c.r_sum
@@ -189,52 +198,54 @@ class HalfSpace(PeriodSolver):
             return max(float(np.max(np.abs(np.minimum(delta, h)))) / scale, abs(err) / f_n)
 
         n, t, delta0 = geometry(zeta)
-        f, h = self._separation(grid, delta, delta0, hi)
-        it, res_prev, stalls = 0, 1.0, 0
+        f, h = self._separation(grid, delta, delta0, sw.hi)
+        it, stalls = 0, 0
         for it in range(1, MAX_NEWTON + 1):
             top = float(delta0.max())
             scale = max(top, 1e-30)
-            # the coefficient of each contact from its own force (reversible), fixed after flips
-            # (flips count only once the state is close: res_h_prev below 1e-6 of the approach)
-            want = (f >= c.f_crit) & (f > 0.0)
-            flip = (want != hi) & (flips < MAX_FLIPS)
-            if res_prev <= 1e-6:
-                flips += flip
-            hi = np.where(flips >= MAX_FLIPS, f > 0.0, np.where(flip, want, hi))
-            mu = np.where(hi, co.mu_high, co.mu_low)
+            res_h = float(np.max(np.abs(np.minimum(delta, h))))
+            flipped = sw.update(f)
+            if flipped and self.beta_c:              # the Cerruti load follows mu
+                f, h = self._separation(grid, delta, delta0, sw.hi)
+                res_h = float(np.max(np.abs(np.minimum(delta, h))))
+            mu = sw.mu(self.scene.coating)
             v = -(n[:, 2] + mu * t[:, 2])            # vertical force per unit f on the slider
             w = -n[:, 2]                             # d delta0 / d(-Z)
             err = f_n - float(np.dot(v, f))
             active = h < delta
-            res_h = float(np.max(np.abs(np.minimum(delta, h))))
-            res_prev = res_h / scale
-            self.history.append((res_h / scale, err / f_n, int(flip.sum()), int(active.sum())))
-            if res_h <= H_TOL * scale and abs(err) <= LOAD_TOL * f_n and not flip.any():
-                break
-            idx = np.nonzero(active)[0]
-            if len(idx) and not delta[idx].any():   # all pushed off: restart from the profile
-                delta = self._initial_overlaps(f_n, b.xy[sel, 0] - x, b.xy[sel, 1] - y)
-                f, h = self._separation(grid, delta, delta0, hi)
+            self.history.append((res_h / scale, err / f_n, int(flipped), int(active.sum())))
+            if res_h <= H_TOL * scale and abs(err) <= LOAD_TOL * f_n and not flipped:
+                if not sw.release_unconfirmed(f):
+                    break
+                f, h = self._separation(grid, delta, delta0, sw.hi)
                 continue
+            idx = np.nonzero(active)[0]
             if len(idx) == 0:                        # nothing touches: move the slider down
                 zeta += max(-top, 0.0) + 0.5 * self.approach_estimate(f_n)
                 n, t, delta0 = geometry(zeta)
-                f, h = self._separation(grid, delta, delta0, hi)
+                f, h = self._separation(grid, delta, delta0, sw.hi)
+                continue
+            if not delta[idx].any():
+                # every penetrating bump is unloaded: the Newton matrix has no load row
+                # (df/ddelta = 0); take the uncoupled step, each closes its own penetration
+                delta[idx] = -h[idx]
+                f, h = self._separation(grid, delta, delta0, sw.hi)
                 continue
             # semismooth Newton direction: off A the overlap goes to zero, on A the Newton
             # step from that projected state, with the load bordered
             proj = np.where(active, delta, 0.0)
-            hp = self._separation(grid, proj, delta0, hi)[1] if np.any(delta[~active] > 0) else h
+            hp = self._separation(grid, proj, delta0, sw.hi)[1] if np.any(delta[~active] > 0) else h
             s = np.sqrt(normal_stiffness(delta[idx], c.e_eff, c.r_eff))
             ga = self.influence.grid(b.ij[sel[idx]])     # the active set's own, smaller grid
             eta = min(1e-2, max(1e-13, 0.1 * math.sqrt(res_h / scale)))
-            dz_, sy = self._newton_step(ga, s, -hp[idx], w[idx], err, eta)
+            mu_a = mu[idx] if self.beta_c else None
+            dz_, x_a, _ = newton_step(ga, s, -hp[idx], w[idx], err, eta, mu_a)
             lo, up = -0.5 * scale, max(scale, 1e-3 * self.approach_estimate(f_n))
             if not lo <= dz_ <= up:                # safeguard: a bounded step at fixed Z
                 dz_ = min(max(dz_, lo), up)
-                sy = self._newton_step(ga, s, -hp[idx] + dz_ * w[idx], None, 0.0, eta)[1]
+                x_a = newton_step(ga, s, -hp[idx] + dz_ * w[idx], None, 0.0, eta, mu_a)[1]
             step = -delta.copy()
-            step[idx] = -hp[idx] + dz_ * w[idx] - ga.apply(s * sy)[0]
+            step[idx] = x_a
             # backtracking on the natural residual max(|min(delta, h)| / approach, |load| / F_N):
             # the first step that lowers it, else the lowest of the trials
             m0 = merit(delta, h, err, scale)
@@ -242,7 +253,7 @@ class HalfSpace(PeriodSolver):
             for _ls in range(6):
                 d_t = np.maximum(delta + alpha * step, 0.0)
                 n_t, t_t, delta0_t = geometry(zeta + alpha * dz_)
-                f_t, h_t = self._separation(grid, d_t, delta0_t, hi)
+                f_t, h_t = self._separation(grid, d_t, delta0_t, sw.hi)
                 err_t = f_n - float(np.dot(-(n_t[:, 2] + mu * t_t[:, 2]), f_t))
                 m_t = merit(d_t, h_t, err_t, scale)
                 trial = (m_t, d_t, zeta + alpha * dz_, n_t, t_t, delta0_t, f_t, h_t)
@@ -259,11 +270,13 @@ class HalfSpace(PeriodSolver):
             if stalls >= 2:
                 stalls = 0
         else:
-            raise RuntimeError(f"half-space complementarity did not converge at F_N = {f_n} N "
-                               f"(separation residual {res_h:.3g} m, load residual {err / f_n:.3g})")
+            raise RuntimeError(f"half-space complementarity did not converge at F_N = {f_n:g} N, "
+                               f"slider at x = {x:.4g} m (separation residual {res_h:.3g} m, "
+                               f"load residual {err / f_n:.3g})")
         if np.any(delta[~active] > 0.0):           # report the separated ones as separated
             delta = np.where(active, delta, 0.0)
-            f, h = self._separation(grid, delta, delta0, hi)
+            f, h = self._separation(grid, delta, delta0, sw.hi)
+        hi = sw.hi
         self._delta[sel], self._hi[sel] = delta, hi
         touch = f > 0.0
         sub = (1.0 - self.scene.material.poisson_ratio ** 2) / self.scene.material.youngs_modulus * c.e_eff
@@ -286,20 +299,6 @@ class HalfSpace(PeriodSolver):
         if self.beta_c:
             u = u + grid.apply_cerruti(np.where(hi, co.mu_high, co.mu_low) * f)[0]
         return f, delta + u - delta0
-
-    def _newton_step(self, grid, s, r0, w, err, tol):
-        """Newton step on the active set with the load bordered (module doc).
-
-        Solves (I + S K S) y = S (r0 + w dZ) with the load row (S w).y = err for y = S x
-        and the approach increment dZ (w None: dZ = 0); x = r0 + w dZ - K S y.
-        The load row uses -n_z where the exact one has -m_z = -n_z - mu t_z (a relative
-        difference below mu a/R_s ~ 1e-2, corrected by the outer iteration).
-        """
-        def op(z):
-            return z + s * grid.apply(s * z)[0]
-        c = None if w is None else s * w
-        y, dz_, _ = projected_cg(op, s * r0, tol, c, err)
-        return dz_, y
 
     def solve(self, f_n):
         res = super().solve(f_n)

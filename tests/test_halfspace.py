@@ -224,3 +224,60 @@ def test_translation_by_lattice_vectors_off_the_axis(scene_factory):
         np.testing.assert_allclose(np.sort(moved["force"]), np.sort(base["force"]), rtol=1e-8)
     mirror = hs.solve_at(0.03, 0.7e-6, -0.4e-6)
     np.testing.assert_allclose(np.sort(mirror["force"]), np.sort(base["force"]), rtol=1e-8)
+
+
+def _paper_variant(name, **params):
+    from continuum.scene import load
+    for p, v in load(f"scenes/paper/{name}.toml").variants():
+        if all(p.get(k) == val for k, val in params.items()):
+            return v.replace({"tethers.model": "halfspace"})
+    raise AssertionError(f"no variant {params} in {name}")
+
+
+def _assert_equilibrium(hs, f_n, st):
+    """Load balance, no tension, and complementarity by an independent dense sum."""
+    assert -np.sum(st["force"] * st["direction"][:, 2]) == pytest.approx(f_n, rel=1e-9)
+    assert np.all(st["force"] > 0)
+    b = hs.bumps(st["radius"])
+    x, y = st["slider_xy"]
+    sel = np.nonzero((b.xy[:, 0] - x) ** 2 + (b.xy[:, 1] - y) ** 2 < st["radius"] ** 2)[0]
+    pos = {i: k for k, i in enumerate(b.ids[sel])}
+    f = np.zeros(len(sel))
+    mu = np.zeros(len(sel))
+    f[[pos[i] for i in st["ids"]]] = st["force"]
+    mu[[pos[i] for i in st["ids"]]] = st["mu"]
+    k, cer = _dense(hs.influence, b.ij[sel])
+    c = hs.c
+    d = np.column_stack([b.xy[sel, 0] - x, b.xy[sel, 1] - y, b.dz[sel] - st["z"]])
+    h = overlap(f, c.e_eff, c.r_eff) + k @ f + cer @ (mu * f) - (c.r_sum - np.linalg.norm(d, axis=1))
+    approach = np.max(c.r_sum - np.linalg.norm(d, axis=1))
+    loaded = f > 0
+    assert np.max(np.abs(h[loaded])) <= 1e-8 * approach
+    assert np.min(h[~loaded]) >= -1e-8 * approach
+
+
+def test_height_scatter_point_that_cycled_converges(scene_factory):
+    """Dz = 250 nm, seed 2, 1 mN (scenes/paper/height_scatter.toml): the smooth starting profile
+    left every penetrating bump unloaded, a step the bordered Newton matrix cannot take."""
+    hs = HalfSpace(_paper_variant("height_scatter", **{"pattern.height_scatter": 2.5e-7, "pattern.seed": 2}))
+    st = hs.solve_at(1e-3, 0.0)
+    st["slider_xy"] = (0.0, 0.0)
+    assert st["iterations"] < 30
+    _assert_equilibrium(hs, 1e-3, st)
+
+
+def test_cerruti_point_at_p_crit_converges_with_consistent_mu(scene_factory):
+    """E = 200 GPa on 100 GPa (Cerruti term on), 0.5 N, second slider position: contacts at
+    P_crit flipped mu every iteration. Converged with the Cerruti term in the Newton step, each
+    contact's mu consistent with its own pressure unless it sits at P_crit both ways."""
+    hs = HalfSpace(_paper_variant("youngs_modulus", **{"material.youngs_modulus": 2e11}))
+    assert hs.beta_c > 0
+    x = hs.positions[1]
+    st = hs.solve_at(0.5, x)
+    st["slider_xy"] = (x, 0.0)
+    assert st["iterations"] < 40
+    _assert_equilibrium(hs, 0.5, st)
+    f_crit = hs.c.f_crit
+    wrong = (st["force"] >= f_crit) != st["switched"]
+    assert np.all(st["force"][wrong] < f_crit)        # only contacts pinned at mu_high ...
+    assert np.all(np.abs(st["force"][wrong] / f_crit - 1) < 2e-2)   # ... and those at P_crit

@@ -3,8 +3,11 @@
 Runs the scene's load sweep (and its [sweep] combinations) through the tethered-particle
 reduction (or, with tethers.model = "halfspace", the reduction coupled through the
 elastic half-space), finds F_trans for each combination, and writes DIR/results.json, per-contact
-arrays DIR/points/*.npz and PNG plots. Default DIR: out/<scene name>/.
+arrays DIR/points/*.npz and PNG plots. Default DIR: out/<scene name>/. A solve that does not
+converge is recorded in results.json with its error (the study goes on); each is printed at
+the end and the exit status is then 1.
 """
+import sys
 from pathlib import Path
 
 
@@ -30,4 +33,7 @@ def run(args):
         from continuum.dem_plots import plot_all
         plot_all(results, out)
     print(f"superlub dem: {len(results['points'])} points, results in {out / 'results.json'}")
-    return 0
+    failed = [r["error"] for r in results["points"] + results["f_trans"] if "error" in r]
+    for msg in failed:
+        print(f"superlub dem: FAILED {msg}", file=sys.stderr)
+    return 1 if failed else 0
