@@ -122,9 +122,44 @@ class HalfSpace(PeriodSolver):
         return max(float(self.series.overlap_w0(f_n)), smooth)
 
     def _candidate_radius(self, f_n):
-        w0 = self.approach_estimate(f_n)
+        """Starting disc radius [m]: 1.3 times the larger of the smooth Hertz and the uncoupled
+        contact radius, widened for the height scatter Dz (a bump Dz higher touches out to
+        sqrt(2 R_s (w0 + Dz))), plus two pitches; _disc_short enlarges it where needed."""
+        c, rs = self.c, self.scene.slider.radius
+        a = max((3.0 * f_n * rs / (4.0 * c.e_eff)) ** (1.0 / 3.0),
+                math.sqrt(2.0 * rs * float(self.series.overlap_w0(f_n))))
         dz = self.scene.pattern.height_scatter
-        return math.sqrt(2.0 * self.scene.slider.radius * (1.5 * w0 + 2.0 * dz)) + 2.0 * self.scene.pattern.pitch
+        return math.sqrt(1.7 * a * a + 4.0 * rs * dz) + 2.0 * self.scene.pattern.pitch
+
+    def _disc_short(self, radius, z, st, x, y):
+        """None when no bump outside the disc of ``radius`` [m] can touch; else a larger radius.
+
+        A bump at distance rho >= radius from the slider axis separates by
+        h = u - delta0 with u >= F/(pi E_eff (rho + rho_f)) - |beta_c| mu_high F/(rho - rho_c)
+        (F the contact load, rho_f its force-weighted mean distance: Jensen on 1/r_ij,
+        r_ij <= rho + rho_j; rho_c the farthest contact), and delta0 <= the rigid
+        interference of the highest bump at rho. Checked on 256 radii out to where that
+        interference ends; it touches nowhere if h > 0 on all of them.
+        """
+        c, p = self.c, self.scene.pattern.pitch
+        dzt = float(np.max(self._pz)) - z
+        if c.r_sum ** 2 <= radius ** 2 + dzt ** 2:
+            return None
+        rho_end = math.sqrt(c.r_sum ** 2 - dzt ** 2)
+        f = st["force"]
+        if not len(f):
+            return 1.5 * radius
+        rj = np.hypot(st["site"][:, 0] - x, st["site"][:, 1] - y)
+        fs = float(f.sum())
+        rho_f, rho_c = float(np.dot(f, rj)) / fs, float(rj.max())
+        if rho_c >= radius:
+            return 1.5 * radius
+        rho = np.linspace(radius, rho_end, 256)
+        delta0 = (c.r_sum ** 2 - rho ** 2 - dzt ** 2) / (c.r_sum + np.sqrt(rho ** 2 + dzt ** 2))
+        mu = self.scene.coating.mu_high
+        u = fs / (math.pi * c.e_eff * (rho + rho_f)) - abs(self.beta_c) * mu * fs / (rho - rho_c)
+        bad = delta0 >= u
+        return float(rho[bad].max()) + 2.0 * p if bad.any() else None
 
     def _new_bumps(self, old):
         n = len(self._bumps)
@@ -136,6 +171,7 @@ class HalfSpace(PeriodSolver):
             delta[same], hi[same] = self._delta[order[k][same]], self._hi[order[k][same]]
         self._delta = delta                        # warm start: local Hertz overlaps
         self._hi = hi                              # warm start: mu_high
+        self._trail = None                         # overlaps of the position before
 
     def _initial_overlaps(self, f_n, dx, dy):
         """Starting overlaps: F_N spread over a Hertz-like pressure profile whose radius is the
@@ -166,7 +202,11 @@ class HalfSpace(PeriodSolver):
             guess[0] = st["z"]
             return st["z"], st
 
+        if z_guess is None:
+            self._trail = None
+        prev = self._delta.copy() if z_guess is not None else None
         _b, _sel, radius, st = self._in_disc(f_n, x, y, radius, solve)
+        self._trail = prev if prev is not None and len(prev) == len(self._delta) else None
         st["radius"] = radius
         return st
 
@@ -182,6 +222,8 @@ class HalfSpace(PeriodSolver):
         rho2 = (b.xy[sel, 0] - x) ** 2 + (b.xy[sel, 1] - y) ** 2
         d = np.column_stack([b.xy[sel, 0] - x, b.xy[sel, 1] - y, pz])
         delta = self._delta[sel].copy()
+        if self._trail is not None:                # the slider moves in equal steps: extrapolate
+            delta = np.maximum(2.0 * delta - self._trail[sel], 0.0)
         if not delta.any():                        # no warm start: the smooth profile
             delta = self._initial_overlaps(f_n, b.xy[sel, 0] - x, b.xy[sel, 1] - y)
         sw = Switches(self._hi[sel].copy(), c.f_crit)
@@ -198,7 +240,7 @@ class HalfSpace(PeriodSolver):
             return max(float(np.max(np.abs(np.minimum(delta, h)))) / scale, abs(err) / f_n)
 
         n, t, delta0 = geometry(zeta)
-        f, h = self._separation(grid, delta, delta0, sw.hi)
+        f, h, u = self._separation(grid, delta, delta0, sw.hi)
         it, stalls = 0, 0
         for it in range(1, MAX_NEWTON + 1):
             top = float(delta0.max())
@@ -206,7 +248,7 @@ class HalfSpace(PeriodSolver):
             res_h = float(np.max(np.abs(np.minimum(delta, h))))
             flipped = sw.update(f)
             if flipped and self.beta_c:              # the Cerruti load follows mu
-                f, h = self._separation(grid, delta, delta0, sw.hi)
+                f, h, u = self._separation(grid, delta, delta0, sw.hi)
                 res_h = float(np.max(np.abs(np.minimum(delta, h))))
             mu = sw.mu(self.scene.coating)
             v = -(n[:, 2] + mu * t[:, 2])            # vertical force per unit f on the slider
@@ -217,19 +259,19 @@ class HalfSpace(PeriodSolver):
             if res_h <= H_TOL * scale and abs(err) <= LOAD_TOL * f_n and not flipped:
                 if not sw.release_unconfirmed(f):
                     break
-                f, h = self._separation(grid, delta, delta0, sw.hi)
+                f, h, u = self._separation(grid, delta, delta0, sw.hi)
                 continue
             idx = np.nonzero(active)[0]
             if len(idx) == 0:                        # nothing touches: move the slider down
                 zeta += max(-top, 0.0) + 0.5 * self.approach_estimate(f_n)
                 n, t, delta0 = geometry(zeta)
-                f, h = self._separation(grid, delta, delta0, sw.hi)
+                f, h, u = self._separation(grid, delta, delta0, sw.hi)
                 continue
             if not delta[idx].any():
                 # every penetrating bump is unloaded: the Newton matrix has no load row
                 # (df/ddelta = 0); take the uncoupled step, each closes its own penetration
                 delta[idx] = -h[idx]
-                f, h = self._separation(grid, delta, delta0, sw.hi)
+                f, h, u = self._separation(grid, delta, delta0, sw.hi)
                 continue
             # semismooth Newton direction: off A the overlap goes to zero, on A the Newton
             # step from that projected state, with the load bordered
@@ -253,10 +295,10 @@ class HalfSpace(PeriodSolver):
             for _ls in range(6):
                 d_t = np.maximum(delta + alpha * step, 0.0)
                 n_t, t_t, delta0_t = geometry(zeta + alpha * dz_)
-                f_t, h_t = self._separation(grid, d_t, delta0_t, sw.hi)
+                f_t, h_t, u_t = self._separation(grid, d_t, delta0_t, sw.hi)
                 err_t = f_n - float(np.dot(-(n_t[:, 2] + mu * t_t[:, 2]), f_t))
                 m_t = merit(d_t, h_t, err_t, scale)
-                trial = (m_t, d_t, zeta + alpha * dz_, n_t, t_t, delta0_t, f_t, h_t)
+                trial = (m_t, d_t, zeta + alpha * dz_, n_t, t_t, delta0_t, f_t, h_t, u_t)
                 full = full or trial
                 if best is None or m_t < best[0]:
                     best = trial
@@ -266,7 +308,7 @@ class HalfSpace(PeriodSolver):
                 alpha *= 0.5
             stalls = 0 if ok else stalls + 1
             # two stalls in a row: take the full Newton step (non-monotone escape)
-            delta, zeta, n, t, delta0, f, h = (full if stalls >= 2 else best)[1:]
+            delta, zeta, n, t, delta0, f, h, u = (full if stalls >= 2 else best)[1:]
             if stalls >= 2:
                 stalls = 0
         else:
@@ -275,12 +317,11 @@ class HalfSpace(PeriodSolver):
                                f"load residual {err / f_n:.3g})")
         if np.any(delta[~active] > 0.0):           # report the separated ones as separated
             delta = np.where(active, delta, 0.0)
-            f, h = self._separation(grid, delta, delta0, sw.hi)
+            f, h, u = self._separation(grid, delta, delta0, sw.hi)
         hi = sw.hi
         self._delta[sel], self._hi[sel] = delta, hi
         touch = f > 0.0
         sub = (1.0 - self.scene.material.poisson_ratio ** 2) / self.scene.material.youngs_modulus * c.e_eff
-        u = grid.apply(f)[0]
         disp = np.zeros((len(sel), 3))
         disp[:, 2] = -(sub * (u - self.c_body * f) + self.c_body * f)
         m = n + mu[:, None] * t
@@ -292,13 +333,15 @@ class HalfSpace(PeriodSolver):
                     separation_residual=res_h)
 
     def _separation(self, grid, delta, delta0, hi):
-        """Forces f and separations h at the candidate bumps for overlaps delta."""
+        """Forces f [N], separations h [m] and the normal-load displacements u [m] (the
+        Boussinesq and self terms, without Cerruti's) at the candidate bumps for overlaps delta."""
         c, co = self.c, self.scene.coating
         f = normal_force(delta, c.e_eff, c.r_eff)
         u = grid.apply(f)[0]
+        h = delta + u - delta0
         if self.beta_c:
-            u = u + grid.apply_cerruti(np.where(hi, co.mu_high, co.mu_low) * f)[0]
-        return f, delta + u - delta0
+            h += grid.apply_cerruti(np.where(hi, co.mu_high, co.mu_low) * f)[0]
+        return f, h, u
 
     def solve(self, f_n):
         res = super().solve(f_n)

@@ -133,8 +133,13 @@ class LatticeGrid:
         self.k_hat, self.c_hat = k_hat, c_hat
 
     def _conv(self, vals, spec, sel=None):
-        vals = np.atleast_2d(vals)
+        vals = np.asarray(vals)
         flat = self.flat if sel is None else self.flat[sel]
+        if vals.ndim == 1:                       # the solver's case: one load vector
+            buf = np.zeros(self.shape)
+            buf.flat[flat] = vals
+            out = sfft.irfft2(sfft.rfft2(buf) * spec, s=self.shape)
+            return out.ravel()[flat][None, :]
         buf = np.zeros((vals.shape[0], self.shape[0] * self.shape[1]))
         buf[:, flat] = vals
         out = sfft.irfft2(sfft.rfft2(buf.reshape(-1, *self.shape)) * spec, s=self.shape)

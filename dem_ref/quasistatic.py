@@ -249,8 +249,7 @@ class PeriodSolver:
 
     def _in_disc(self, f_n, x, y, radius, solve):
         """Run ``solve(bumps, sel) -> (Z, result)`` on the bumps ``sel`` of the candidate disc
-        around (x, y), enlarged until it provably holds every contact: no bump outside has a
-        rigid overlap at Z (outside, tethers and the half-space only push bumps away).
+        around (x, y), enlarged until it provably holds every contact (``_disc_short``).
         Returns (bumps, sel, radius, result)."""
         if not f_n > 0:
             raise InputError(f"load.normal_load = {f_n!r} N: must be > 0")
@@ -259,10 +258,19 @@ class PeriodSolver:
             b = self.bumps(radius + abs(x))
             sel = np.nonzero((b.xy[:, 0] - x) ** 2 + (b.xy[:, 1] - y) ** 2 < radius ** 2)[0]
             z, res = solve(b, sel)
-            if self.c.r_sum ** 2 < radius ** 2 + (z - np.max(self._pz)) ** 2:
+            grow = self._disc_short(radius, z, res, x, y)
+            if grow is None:
                 break
-            radius *= 1.5
+            radius = max(grow, 1.25 * radius)
         return b, sel, radius, res
+
+    def _disc_short(self, radius, z, res, x, y):
+        """None when no bump outside the disc of ``radius`` [m] can touch at slider height z
+        [m]: none has a rigid overlap (outside, tethers only push bumps away); else a larger
+        radius to try."""
+        if self.c.r_sum ** 2 < radius ** 2 + (z - np.max(self._pz)) ** 2:
+            return None
+        return 1.5 * radius
 
     def solve(self, f_n):
         """One load point: solve every slider position along the period and average."""

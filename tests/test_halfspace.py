@@ -235,25 +235,31 @@ def _paper_variant(name, **params):
 
 
 def _assert_equilibrium(hs, f_n, st):
-    """Load balance, no tension, and complementarity by an independent dense sum."""
+    """Load balance, no tension, and complementarity by an independent dense sum over the
+    candidate bumps with a rigid overlap (the others cannot touch: u >= 0 without Cerruti's
+    term, all are checked with it)."""
     assert -np.sum(st["force"] * st["direction"][:, 2]) == pytest.approx(f_n, rel=1e-9)
     assert np.all(st["force"] > 0)
     b = hs.bumps(st["radius"])
     x, y = st["slider_xy"]
-    sel = np.nonzero((b.xy[:, 0] - x) ** 2 + (b.xy[:, 1] - y) ** 2 < st["radius"] ** 2)[0]
-    pos = {i: k for k, i in enumerate(b.ids[sel])}
-    f = np.zeros(len(sel))
-    mu = np.zeros(len(sel))
-    f[[pos[i] for i in st["ids"]]] = st["force"]
-    mu[[pos[i] for i in st["ids"]]] = st["mu"]
-    k, cer = _dense(hs.influence, b.ij[sel])
     c = hs.c
-    d = np.column_stack([b.xy[sel, 0] - x, b.xy[sel, 1] - y, b.dz[sel] - st["z"]])
-    h = overlap(f, c.e_eff, c.r_eff) + k @ f + cer @ (mu * f) - (c.r_sum - np.linalg.norm(d, axis=1))
-    approach = np.max(c.r_sum - np.linalg.norm(d, axis=1))
-    loaded = f > 0
+    d = np.column_stack([b.xy[:, 0] - x, b.xy[:, 1] - y, b.dz - st["z"]])
+    delta0 = c.r_sum - np.linalg.norm(d, axis=1)
+    inside = (b.xy[:, 0] - x) ** 2 + (b.xy[:, 1] - y) ** 2 < st["radius"] ** 2
+    rows = np.nonzero(inside & ((delta0 > 0) | (hs.beta_c != 0)))[0]
+    pos = {i: k for k, i in enumerate(b.ids)}
+    cols = np.array([pos[i] for i in st["ids"]])
+    f = np.zeros(len(b.ids))
+    mu = np.zeros(len(b.ids))
+    f[cols], mu[cols] = st["force"], st["mu"]
+    ij = b.ij
+    k, cer = hs.influence.kernel(ij[rows, None, 0] - ij[None, cols, 0], ij[rows, None, 1] - ij[None, cols, 1])
+    h = overlap(f[rows], c.e_eff, c.r_eff) + k @ f[cols] + cer @ (mu[cols] * f[cols]) - delta0[rows]
+    loaded = f[rows] > 0
+    assert loaded.sum() == len(cols)
+    approach = delta0.max()
     assert np.max(np.abs(h[loaded])) <= 1e-8 * approach
-    assert np.min(h[~loaded]) >= -1e-8 * approach
+    assert np.all(h[~loaded] >= -1e-8 * approach)
 
 
 def test_height_scatter_point_that_cycled_converges(scene_factory):
