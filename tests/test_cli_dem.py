@@ -103,3 +103,24 @@ def test_bad_scene_is_one_line_exit_2(tmp_path, capsys, text, needle):
 def test_missing_scene_file(tmp_path, capsys):
     assert main(["dem", str(tmp_path / "nope.toml")]) == 2
     assert "cannot read" in capsys.readouterr().err
+
+
+def test_a_failed_solve_is_recorded_and_the_study_goes_on(tmp_path, monkeypatch, capsys):
+    """One load of one variant does not converge: its record names variant and load, the other
+    points and F_trans searches are kept, the exit status is 1."""
+    from dem_ref.quasistatic import QuasiStatic
+    real = QuasiStatic.solve
+
+    def flaky(self, f_n):
+        if f_n == 0.01 and self.scene.coating.p_crit == 4e9:
+            raise RuntimeError("did not converge (injected)")
+        return real(self, f_n)
+    monkeypatch.setattr(QuasiStatic, "solve", flaky)
+    out = tmp_path / "out"
+    assert main(["dem", str(_write(tmp_path, SMALL)), "--out", str(out), "--quiet"]) == 1
+    res = json.loads((out / "results.json").read_text())
+    bad = [p for p in res["points"] if "error" in p]
+    assert res["failed"] == 1 and len(bad) == 1 and len(res["points"]) == 6
+    assert "p_crit=4e+09" in bad[0]["error"] and "F_N = 0.01 N" in bad[0]["error"]
+    assert all("cof" in p for p in res["points"] if "error" not in p)
+    assert len(res["f_trans"]) == 2 and "FAILED" in capsys.readouterr().err
