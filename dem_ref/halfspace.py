@@ -18,13 +18,18 @@ t the tangent of +x, mu(P_max) per contact).
 
 Solver: semismooth Newton (primal-dual active set) on min(delta, h) = 0, the load a
 bordered equation for the slider height Z. A Newton step on the active set A solves
-J x = rhs, J = I + K diag(df/ddelta), through the symmetric system
-(I + S K S) y = S rhs, S^2 = df/ddelta = 2 E_eff a (hertz.normal_stiffness),
-x = rhs - K S y, by conjugate gradients whose product with K is the lattice FFT
-convolution (influence.LatticeGrid); the Cerruti term (zero for identical materials) is
-carried lagged. Tolerances: |h_i| on A and the penetration -h_i off A below
-H_TOL times the approach, the load to LOAD_TOL F_N (a contact whose mu flips back and
-forth at P_crit is fixed at mu_high, as in the tethered solver).
+J x = rhs, J = I + (K + C M) diag(df/ddelta), through the symmetric system
+(I + S K S) y = S rhs - S C M S y, S^2 = df/ddelta = 2 E_eff a (hertz.normal_stiffness),
+by conjugate gradients projected on the load row, the Cerruti part C M (zero for
+identical materials) by defect correction to the same tolerance (hs_linear.py); every
+product with K or C is a lattice FFT convolution (influence.LatticeGrid). Globalisation:
+backtracking on the natural residual max(|min(delta, h)| / approach, |load| / F_N) with a
+non-monotone escape; when every penetrating bump is unloaded (df/ddelta = 0, no load row)
+the uncoupled step delta = -h. Friction states: Switches. Tolerances: |h_i| on A and the
+penetration -h_i off A below H_TOL times the approach, the load to LOAD_TOL F_N; a point
+that does not reach them raises RuntimeError naming the load and slider position.
+Warm starts: the previous slider position's overlaps, extrapolated linearly from the two
+before (equal steps); the candidate disc is checked by an elastic bound (_disc_short).
 """
 import math
 

@@ -282,6 +282,10 @@ def test_cerruti_point_at_p_crit_converges_with_consistent_mu(scene_factory):
     st = hs.solve_at(0.5, x)
     st["slider_xy"] = (x, 0.0)
     assert st["iterations"] < 40
+    # the Cerruti term is in the Newton step: quadratic convergence (lagged, each step would
+    # leave its share, ~5 % of the coupling, of the error)
+    res = [h[0] for h in hs.history]
+    assert any(b < 1e-3 * a for a, b in zip(res, res[1:]) if a < 1e-4)
     _assert_equilibrium(hs, 0.5, st)
     f_crit = hs.c.f_crit
     wrong = (st["force"] >= f_crit) != st["switched"]
