@@ -167,6 +167,19 @@ def verdict(quantity, reduction, continuum, tol_key=None, load=None, absolute=Fa
                 difference=diff, tolerance=tol, passed=bool(diff <= tol), why=why)
 
 
+def f_trans_verdict(reduction, continuum, note, loads):
+    """F_trans check; when the continuum's lies outside its loads, agree on the side."""
+    if continuum is not None or not loads:
+        return verdict("F_trans", reduction, continuum, tol_key="f_trans")
+    tol, why = TOLERANCES["f_trans"]
+    above = note.startswith("above")
+    passed = (reduction is None or reduction > max(loads)) if above else (
+        reduction is not None and reduction < min(loads))
+    return dict(quantity="F_trans", load=None, reduction=reduction, continuum=note,
+                difference=None, tolerance=tol, passed=bool(passed),
+                why=why + f"; the continuum's F_trans is {note}: the reduction's must be too")
+
+
 def _dz_of(scene, ids, reach):
     """dz [m] of the bumps ``ids`` (the DEM's lattice function), 0 for unknown ids."""
     from dem_ref.lattice import Bumps
@@ -229,7 +242,7 @@ def analyse(scene, runs, single=None):
         fts = runs[m][1].get("f_trans") or []
         f_trans[m] = fts[0].get("value") if fts else None
     f_trans["fe"], f_trans["fe_note"] = interpolated_f_trans(fe_pts, scene.coating.p_crit)
-    verdicts.append(verdict("F_trans", f_trans["tethered"], f_trans["fe"], tol_key="f_trans"))
+    verdicts.append(f_trans_verdict(f_trans["tethered"], f_trans["fe"], f_trans["fe_note"], loads))
     calib = {"k_z_scene": scene.tethers.k_z}
     calib["k_z_single_bump"] = single_bump_kz(single, c) if single else math.nan
     if any(fe_arr):

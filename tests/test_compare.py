@@ -1,0 +1,90 @@
+"""compare's analysis: its verdicts follow from the numbers.
+
+The continuum run is stood in for by a reduction run written in the FE's per-bump
+format (ids, x, y, force): the same model must pass every check, and a tethered
+reduction with a deliberately wrong K_z (/ 100) must fail the per-bump force and
+contact-count checks it should fail.
+"""
+import json
+
+import numpy as np
+import pytest
+
+from continuum.compare import analyse, interpolated_f_trans, matched_forces, verdict
+from continuum.dem_study import run_dem
+from continuum.scene import from_dict
+
+LOADS = ("1 mN", "3 mN", "10 mN")
+
+
+def _as_fe(directory, results):
+    """Rewrite a dem run's per-contact arrays in the FE's per-bump format, in place."""
+    for p in results["points"]:
+        f = directory / p["arrays"]
+        a = dict(np.load(f))
+        np.savez(f, ids=a["ids"], x=a["site"][:, 0], y=a["site"][:, 1], force=a["force"],
+                 pmax=a["pmax"])
+        p["arrays"] = p["arrays"].replace(".npz", ".npz")
+    return results
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    root = tmp_path_factory.mktemp("cmp")
+    sc = from_dict({"load": {"normal_load": list(LOADS)}, "continuum": {"sliding": "no"}})
+    out = {}
+    for name, k_z in (("tethered", None), ("right", None), ("wrong", 1.1e3)):
+        s = sc if k_z is None else sc.replace({"tethers.k_z": k_z})
+        out[name] = (root / name, run_dem(s, root / name, progress=False))
+    _as_fe(*out["right"])
+    _as_fe(*out["wrong"])
+    out["halfspace"] = out["tethered"]
+    return sc, out
+
+
+def _checks(res):
+    return {(v["quantity"], v["load"]): v["passed"] for v in res["verdicts"]}
+
+
+def test_same_model_passes_every_check(runs):
+    sc, r = runs
+    res = analyse(sc, dict(tethered=r["tethered"], halfspace=r["halfspace"], fe=r["right"]))
+    assert all(v["passed"] for v in res["verdicts"]), [v for v in res["verdicts"] if not v["passed"]]
+    assert res["holds"]["range"] == [1e-3, 1e-2]
+    assert res["calibration"]["k_z_fit"] == pytest.approx(sc.tethers.k_z, rel=0.05)
+    json.dumps(res)                      # results are data
+
+
+def test_wrong_kz_fails_the_checks_it_should(runs):
+    sc, r = runs
+    res = analyse(sc, dict(tethered=r["tethered"], halfspace=r["halfspace"], fe=r["wrong"]))
+    checks = _checks(res)
+    for load in (1e-3, 3e-3, 1e-2):
+        assert checks[("forces", load)] is False
+        assert checks[("n_contacts", load)] is False
+    assert res["holds"]["range"] is None
+    # the calibration finds the K_z the "continuum" was made with
+    assert res["calibration"]["k_z_fit"] == pytest.approx(1.1e3, rel=0.05)
+
+
+def test_verdict_rows_follow_the_numbers():
+    v = verdict("pmax_max", 1.04e9, 1.0e9, load=1e-3)
+    assert v["passed"] and v["difference"] == pytest.approx(0.04) and v["tolerance"] == 0.05
+    assert not verdict("pmax_max", 1.06e9, 1.0e9)["passed"]
+    assert verdict("n_contacts", 2.0, 1.0, floor=1.0)["passed"]       # one bump of slack
+    assert not verdict("F_trans", None, 0.1, tol_key="f_trans")["passed"]
+
+
+def test_f_trans_interpolation_between_bracketing_loads():
+    pts = [dict(normal_load=f, pmax_max=2e9 * (f / 1e-2) ** 0.2) for f in (1e-3, 1e-2, 1e-1)]
+    value, note = interpolated_f_trans(pts, 2.5e9)
+    assert note == "interpolated"
+    assert value == pytest.approx(1e-2 * 1.25 ** 5, rel=1e-12)      # exact for a power law
+    assert interpolated_f_trans(pts, 9e9)[0] is None
+
+
+def test_matched_forces_fill_open_bumps_with_zero():
+    fe = dict(ids=np.array([1, 2, 3]), x=np.zeros(3), y=np.array([0.0, 1.0, 2.0]),
+              force=np.array([3.0, 2.0, 1.0]))
+    ids, r, f_dem, f_fe = matched_forces(dict(ids=np.array([2, 1]), force=np.array([5.0, 4.0])), fe)
+    assert f_dem.tolist() == [4.0, 5.0, 0.0] and r.tolist() == [0.0, 1.0, 2.0]
