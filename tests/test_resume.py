@@ -1,0 +1,43 @@
+"""A study killed part-way and restarted recomputes nothing it had finished."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+from continuum.cli.main import main
+
+SCENE = """[load]
+normal_load = ["1 mN", "1.5 mN", "2 mN", "2.5 mN", "3 mN"]
+[dem]
+mode = "dynamic"
+timestep_rule = "stability"
+start = "equilibrium"
+equilibration_time = "1 us"
+sliding_time = "2 us"
+"""
+
+
+def test_killed_study_resumes_without_recomputing(tmp_path, capsys):
+    scene = tmp_path / "s.toml"
+    scene.write_text(SCENE)
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "-m", "continuum.cli.main", "dem", str(scene),
+                             "--out", str(out), "--no-plots", "--quiet"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    points = out / "points"
+    deadline = time.time() + 300
+    while time.time() < deadline and len(list(points.glob("*.json"))) < 1:
+        time.sleep(0.2)
+    os.kill(proc.pid, signal.SIGKILL)                  # no chance to clean up
+    proc.wait()
+    finished = {f.name: f.stat().st_mtime_ns for f in points.glob("*.json")}
+    assert 1 <= len(finished) < 5, "the study was not interrupted part-way"
+    assert main(["dem", str(scene), "--out", str(out), "--no-plots"]) == 0
+    err = capsys.readouterr().err
+    assert err.count("(cached)") >= len(finished)
+    for name, mtime in finished.items():
+        assert (points / name).stat().st_mtime_ns == mtime      # not rewritten
+    res = json.loads((out / "results.json").read_text())
+    assert len(res["points"]) == 5 and not res.get("failed")
