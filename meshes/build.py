@@ -8,10 +8,12 @@ content hash (nodes, cells, tags) is in the summary.
 """
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import hashlib
 import json
 import sys
+import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -109,11 +111,12 @@ def _run_gmsh(pl, out, say):
             gmsh.option.setNumber(name, value)
         gmsh.model.mesh.setSizeCallback(size_callback(pl.sizes))
         t = time.perf_counter()
-        try:
-            gmsh.model.mesh.generate(3)
-        except Exception as exc:          # Gmsh raises a bare Exception with its last error
-            raise MeshError(f"Gmsh failed to mesh the block ({str(exc).splitlines()[0]}); "
-                            "try another [mesh] refinement, growth or cap_base_radius") from None
+        with _heartbeat(say, f"meshing (~{pl.estimated_nodes:.3g} nodes expected)"):
+            try:
+                gmsh.model.mesh.generate(3)
+            except Exception as exc:          # Gmsh raises a bare Exception with its last error
+                raise MeshError(f"Gmsh failed to mesh the block ({str(exc).splitlines()[0]}); "
+                                "try another [mesh] refinement, growth or cap_base_radius") from None
         timing["mesh"] = time.perf_counter() - t
         arrays = _arrays(UNIT)
         if len(arrays["tets"]) == 0:
@@ -123,6 +126,25 @@ def _run_gmsh(pl, out, say):
     finally:
         gmsh.finalize()
     return arrays, timing
+
+
+@contextlib.contextmanager
+def _heartbeat(say, what, every=10.0):
+    """Report ``what`` and the elapsed time every ``every`` s while the block runs (Gmsh
+    releases the GIL in its C++ meshing, so a thread can speak)."""
+    stop = threading.Event()
+    t0 = time.perf_counter()
+
+    def beat():
+        while not stop.wait(every):
+            say(f"{what}: {time.perf_counter() - t0:.0f} s")
+    th = threading.Thread(target=beat, daemon=True)
+    th.start()
+    try:
+        yield
+    finally:
+        stop.set()
+        th.join()
 
 
 def _arrays(unit):
