@@ -90,7 +90,8 @@ def _run_gmsh(pl, out, say):
     """Geometry, size field, 3D mesh; returns the mesh arrays and stage timings."""
     import gmsh
 
-    from .geometry import UNIT, build, size_callback
+    from . import geometry
+    from .geometry import UNIT, build
     out.mkdir(parents=True, exist_ok=True)
     timing = {}
     gmsh.initialize(["gmsh", "-nopopup"], False)
@@ -109,7 +110,7 @@ def _run_gmsh(pl, out, say):
                             ("Mesh.MeshSizeMax", pl.sizes.scale * pl.sizes.h_far / UNIT),
                             ("Mesh.Binary", 1)):
             gmsh.option.setNumber(name, value)
-        gmsh.model.mesh.setSizeCallback(size_callback(pl.sizes))
+        gmsh.model.mesh.setSizeCallback(geometry.size_callback(pl.sizes))
         t = time.perf_counter()
         with _heartbeat(say, f"meshing (~{pl.estimated_nodes:.3g} nodes expected)"):
             try:

@@ -50,9 +50,16 @@ class SizeField:
         self._reach = float(np.where(np.isfinite(self.rh), reach, 0.0).max())
         self._rfloor = float(self.rh.min())
         self._grid, self._cell = self._bins()
+        self._bound = float(self._beyond(self._cell)) if self._cell else math.inf
+        # all sources within _span of _centre: far beyond it the field is h_far
+        self._centre = self.p.mean(axis=0)
+        self._span = float(np.max(np.linalg.norm(self.p - self._centre, axis=1))) + self.length
 
     def _beyond(self, dist):
         """Lower bound of any source whose apex lies at least ``dist`` [m] away."""
+        if np.ndim(dist) == 0:
+            return min(self._floor + self.g * dist,
+                       self._rfloor + self.g * max(0.0, dist - self._reach))
         return np.minimum(self._floor + self.g * dist,
                           self._rfloor + self.g * np.maximum(0.0, dist - self._reach))
 
@@ -81,35 +88,47 @@ class SizeField:
         return self.scale * np.minimum(self.h_far, best)
 
     def _bins(self):
-        """Sources binned on a square grid in (x, y) for the scalar path (Gmsh's callback)."""
+        """For the scalar path (Gmsh's callback): per grid cell in (x, y), the sources of
+        its 3 x 3 block of cells, so that one lookup gives every candidate."""
         if self.tree is None:
             return None, None
         d, _ = self.tree.query(self.p, k=2)
         cell = 2.0 * float(np.median(d[:, 1]))
-        grid = {}
+        own = {}
         for n, (px, py, pz) in enumerate(self.p):
-            grid.setdefault((int(px // cell), int(py // cell)), []).append(
+            own.setdefault((int(px // cell), int(py // cell)), []).append(
                 (px, py, pz, self.h[n], self.rho[n], self.rb[n], self.rz0[n], self.rz1[n],
                  self.rh[n]))
-        return grid, cell
+        block = {}
+        for (i, j), items in own.items():
+            for di in (-1, 0, 1):
+                for dj in (-1, 0, 1):
+                    block.setdefault((i + di, j + dj), []).extend(items)
+        return {k: tuple(v) for k, v in block.items()}, cell
 
     def at(self, x, y, z):
         """Scalar h at one point (for Gmsh's size callback), equal to self([[x, y, z]])."""
+        c = self._centre
+        far = math.sqrt((x - c[0]) ** 2 + (y - c[1]) ** 2 + (z - c[2]) ** 2) - self._span
+        if far > 0.0 and self._beyond(far) >= self.h_far:
+            return self.scale * self.h_far
         if self._grid is not None:
-            ix, iy = int(x // self._cell), int(y // self._cell)
             best, g = math.inf, self.g
-            for i in (ix - 1, ix, ix + 1):
-                for j in (iy - 1, iy, iy + 1):
-                    for px, py, pz, h, rho, rb, z0, z1, rh in self._grid.get((i, j), ()):
-                        dxy = math.hypot(x - px, y - py)
-                        best = min(best, h + g * max(0.0, math.hypot(dxy, z - pz) - rho))
-                        if rh < best:
-                            zc = min(max(z, z0), z1)
-                            best = min(best, rh + g * math.hypot(dxy - rb, z - zc))
+            for px, py, pz, h, rho, rb, z0, z1, rh in self._grid.get(
+                    (int(x // self._cell), int(y // self._cell)), ()):
+                dxy = math.hypot(x - px, y - py)
+                d = math.hypot(dxy, z - pz) - rho
+                v = h + g * d if d > 0.0 else h
+                if v < best:
+                    best = v
+                if rh < best:
+                    zc = z0 if z < z0 else (z1 if z > z1 else z)
+                    v = rh + g * math.hypot(dxy - rb, z - zc)
+                    if v < best:
+                        best = v
             # sources outside the 3 x 3 block lie at least one cell away
-            bound = float(self._beyond(self._cell))
-            if best <= bound or bound >= self.h_far:
-                return self.scale * min(self.h_far, best)
+            if best <= self._bound or self._bound >= self.h_far:
+                return self.scale * (best if best < self.h_far else self.h_far)
         return float(self(np.array([[x, y, z]]))[0])
 
     @property
