@@ -45,7 +45,10 @@ def find_results(root):
             continue
         if isinstance(data, dict) and "kind" in data:
             out.append((f, data))
-    return out
+    # the runs a refine or compare study made (level-L/, fe/, ...) are shown by that study
+    owners = [f.parent for f, d in out if d["kind"] in ("refine", "compare")]
+    return [(f, d) for f, d in out
+            if not any(o != f.parent and o in f.parents for o in owners)]
 
 
 class Doc:
