@@ -19,8 +19,8 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 NEAREST = 8          # sources looked at per point (the nearest ones set the minimum)
-NODES_PER_H3 = 0.56  # nodes per h^3 of volume (Gmsh Delaunay; fitted, docs/meshes.md)
-NODES_PER_H2 = 4.96  # extra nodes per h^2 of top surface (fitted, docs/meshes.md)
+NODES_PER_H3 = 0.81  # nodes per h^3 of volume (Gmsh Delaunay; fitted, docs/meshes.md)
+NODES_PER_H2 = 4.87  # extra nodes per h^2 of top surface (fitted, docs/meshes.md)
 
 
 class SizeField:
