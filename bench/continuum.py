@@ -2,7 +2,7 @@
 
     PYTHONPATH=. .venv/bin/python bench/continuum.py [--levels 1.25 2.5 5] [--out bench/continuum.json]
 
-Each level is a graded quarter block (tests/fe_mesh.py), P2, 1 mN at the Hertz
+Each level is a graded quarter block of the mesher (tests/fe_cases.py), P2, 1 mN at the Hertz
 indentation, block 1000 contact radii; it prints a table and writes JSON. The patterned
 1 mN / 10 mN scenes and the symmetry/cropping speed-ups of the issue are not in it yet.
 """
@@ -15,7 +15,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 
-from fe_mesh import hertz_reference, hertz_scene, solve_flat  # noqa: E402
+from fe_cases import hertz_reference, hertz_scene, solve_flat  # noqa: E402
 
 F = 1e-3
 
@@ -33,7 +33,7 @@ def main():
     print(f"{'n_a':>6} {'DOFs':>8} {'force err':>10} {'Newton':>7} {'linear':>7} {'time s':>7} {'peak MiB':>9}")
     for k, n_a in enumerate(args.levels):
         t0 = time.perf_counter()
-        model, state, _ = solve_flat(Path(f"/tmp/bench_fe_{k}.msh"), sc, F, n_a=n_a, width=1000)
+        model, state, _ = solve_flat(Path(f"/tmp/bench_fe_{k}"), sc, F, n_a=n_a, width=1000)
         wall = time.perf_counter() - t0
         row = dict(n_a=n_a, dofs=model.dofs(), force_error=state["normal_force"] / F - 1,
                    newton=model.counters["newton"], linear=model.counters["linear"], time=wall,

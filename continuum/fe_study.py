@@ -63,7 +63,7 @@ def point_record(model, state, curve, distance, target, wall):
     x_s = float(model.pb.slider.offset.value)
     arrays = {}
     if bumps is not None:
-        images = np.array([b["fraction"] for b in model.summary["bumps"]]) * model.post.factor
+        images = bumps["images"]
         touching = bumps["force"] > 0
         n_contacts = float(np.sum(images[touching]))
         pm = np.repeat(bumps["pmax"][touching], np.rint(images[touching]).astype(int))

@@ -23,8 +23,9 @@ class Mesh:
     cap_base_radius: float = param(0.0, "m", lo=0, lo_open=False,
                                    doc="base radius b of a cap with dz = 0; 0: the largest that "
                                        "keeps every meshed cap inside p/2 (p/2 without scatter)")
-    block_width: float = param(100.0, lo=0, doc="block half-width over the contact radius")
-    block_depth: float = param(100.0, lo=0, doc="block depth over the contact radius")
+    block_width: float = param(300.0, lo=0, doc="block half-width over the contact radius "
+                                                 "(far-field force error ~ +0.2 %, docs/meshes.md)")
+    block_depth: float = param(300.0, lo=0, doc="block depth over the contact radius")
     apex_size: float = param(0.25, lo=0, doc="element size at an apex over that bump's "
                                              "predicted microcontact radius, at level 0")
     flat_size: float = param(0.1, lo=0, doc="flat block: element size at the centre over "

@@ -13,7 +13,7 @@ order.
 import numpy as np
 import pytest
 
-from fe_mesh import hertz_reference, hertz_scene, solve_flat
+from fe_cases import hertz_reference, hertz_scene, solve_flat
 
 F = 1e-3
 MU = 0.3
@@ -23,8 +23,8 @@ N_A_SWITCH = 5
 @pytest.fixture(scope="module")
 def constant_mu(tmp_path_factory):
     sc = hertz_scene(dict(slide_steps=8), coating=dict(mu_low=MU, mu_high=MU))
-    model, state, curve = solve_flat(tmp_path_factory.mktemp("cm") / "m.msh", sc, F, n_a=2.5,
-                                     width=300, symmetry="half")
+    model, state, curve = solve_flat(tmp_path_factory.mktemp("cm"), sc, F, n_a=2.5,
+                                     width=300)
     return sc, model, state, curve
 
 
@@ -54,9 +54,12 @@ def test_cattaneo_mindlin_force_displacement(constant_mu):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="open: measured F_t error +15 % at 2.5 and -2.75 % at 5 "
-                   "elements across a (4.3 min); not yet within 2 %, cause (pointwise pressure "
-                   "quality at the p_crit ring vs rigid-on-elastic coupling) not isolated")
+@pytest.mark.xfail(strict=True, reason="open: F_t +15.5 % at 2.5, -2.75 % at 5 elements across a. "
+                   "Cause (measured): the penalty pressure kappa <g>_+ at the quadrature points "
+                   "over-estimates the load carried above p_crit (+10 % at 2.5, +2 to +3.5 % at 5, "
+                   "any quadrature degree 6-16), and F_t = mu_low F + (mu_high - mu_low) F(p > "
+                   "p_crit) holds to 0.3 % in the FE's own pressure: not the step's smoothing, "
+                   "quadrature or the reference integral (docs/continuum.md)")
 def test_pressure_switched_mu_matches_hertz_integral(tmp_path):
     mu1, mu2 = 0.01, 0.5
     sc0 = hertz_scene()
@@ -64,7 +67,7 @@ def test_pressure_switched_mu_matches_hertz_integral(tmp_path):
     pc = 0.7 * p0
     sc = hertz_scene(dict(friction_rule="pointwise", smoothing=0.02),
                      coating=dict(mu_low=mu1, mu_high=mu2, p_crit=pc))
-    _m, state, _curve = solve_flat(tmp_path / "m.msh", sc, F, n_a=N_A_SWITCH, width=300, symmetry="half")
+    _m, state, _curve = solve_flat(tmp_path / "m", sc, F, n_a=N_A_SWITCH, width=300)
     f_n = state["normal_force"]
     expected = mu1 * f_n + (mu2 - mu1) * f_n * (1 - (pc / p0) ** 3)
     ft = state["friction_force"] - state["friction_force_normal_part"]

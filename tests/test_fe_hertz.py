@@ -1,7 +1,7 @@
 """Normal contact of the continuum model against Hertz (MODEL.md section 4 cross-checks).
 
 Rigid sphere (R_s = 5 mm) on a flat block of composite modulus, 1 mN, quarter model,
-P2, graded test meshes (tests/fe_mesh.py). Tolerances: the block's finite size adds
+P2, graded flat blocks of the mesher (tests/fe_cases.py). Tolerances: the block's finite size adds
 about +1.1 a / L to the force (measured: +0.92 % at L = 100 a, +0.34 % at 300 a), so the
 blocks here are 1000 a wide and deep (+0.1 %); P2 with 5 elements across the contact
 radius is then within 0.2 % in force (measured), leaving the 1 % of the issue for noise
@@ -13,7 +13,7 @@ import math
 import numpy as np
 import pytest
 
-from fe_mesh import hertz_reference, hertz_scene, solve_flat
+from fe_cases import hertz_reference, hertz_scene, solve_flat
 
 F = 1e-3
 
@@ -26,7 +26,7 @@ def test_hertz_force_pressure_radius_at_hertz_indentation(tmp_path):
     sc = hertz_scene()
     a, p0, delta = hertz_reference(sc, F)
     sc = _indentation_scene(delta)
-    model, state, _ = solve_flat(tmp_path / "m.msh", sc, F, n_a=5, width=1000)
+    model, state, _ = solve_flat(tmp_path / "m", sc, F, n_a=5, width=1000)
     assert state["normal_force"] / F - 1 == pytest.approx(0.0, abs=0.01)
     assert state["pmax_max"] / p0 - 1 == pytest.approx(0.0, abs=0.03)
     assert state["contact_radius_area"] / a - 1 == pytest.approx(0.0, abs=0.03)
@@ -38,7 +38,7 @@ def test_load_control_reaches_the_load_and_hertz_approach(tmp_path):
     (0.67 of the force tolerance, F ~ delta^1.5)."""
     sc = hertz_scene(dict(sliding="no"))
     _a, _p0, delta = hertz_reference(sc, F)
-    model, state, _ = solve_flat(tmp_path / "m.msh", sc, F, n_a=2.5, width=1000)
+    model, state, _ = solve_flat(tmp_path / "m", sc, F, n_a=2.5, width=1000)
     assert state["normal_force"] == pytest.approx(F, rel=1e-4)
     assert float(model.pb.slider.approach.value) == pytest.approx(delta, rel=0.01)
 
@@ -54,7 +54,7 @@ def test_force_error_converges_at_first_order_or_better(tmp_path):
     n_as = [0.625, 1.25, 2.5]
     err = []
     for k, n_a in enumerate(n_as):
-        _m, state, _ = solve_flat(tmp_path / f"m{k}.msh", sc, F, n_a=n_a, width=3000)
+        _m, state, _ = solve_flat(tmp_path / f"m{k}", sc, F, n_a=n_a, width=3000)
         err.append(abs(state["normal_force"] / F - 1))
     order = -np.polyfit(np.log(n_as), np.log(err), 1)[0]
     print("force errors", err, "order", order)
@@ -69,9 +69,30 @@ def test_penalty_error_at_default_below_half_percent(tmp_path):
     _a, _p0, delta = hertz_reference(sc0, F)
     forces = []
     for k, kappa in enumerate([sc0.continuum.penalty, 10 * sc0.continuum.penalty]):
-        _m, state, _ = solve_flat(tmp_path / f"p{k}.msh", _indentation_scene(delta, penalty=kappa),
+        _m, state, _ = solve_flat(tmp_path / f"p{k}", _indentation_scene(delta, penalty=kappa),
                                   F, n_a=2.5, width=1000)
         forces.append(state["normal_force"])
     err = (forces[1] - forces[0]) / forces[1] * 10 / 9
     print("penalty error", err)
     assert abs(err) < 0.005
+
+
+@pytest.mark.slow
+def test_doubling_the_default_block_changes_the_force_by_less_than_half_a_percent(tmp_path):
+    """Far field (docs/meshes.md rule 3): the clamped bottom and the free sides add about
+    +1.1 a / L to the force; at the [mesh] default block (L contact radii wide and deep)
+    doubling both must move F by less than 0.5 %, the far field's share of the error
+    budget. P2, 2.5 elements across a, at the Hertz indentation."""
+    from meshes.params import Mesh
+    sc = hertz_scene()
+    _a, _p0, delta = hertz_reference(sc, F)
+    sc = _indentation_scene(delta)
+    width = Mesh().block_width
+    assert Mesh().block_depth == width
+    forces = []
+    for k, w in enumerate([width, 2 * width]):
+        _m, state, _ = solve_flat(tmp_path / f"w{k}", sc, F, n_a=2.5, width=w)
+        forces.append(state["normal_force"])
+    change = forces[0] / forces[1] - 1
+    print("block", width, "forces", forces, "change on doubling", change)
+    assert abs(change) < 0.005

@@ -17,10 +17,10 @@ SCRIPT = """
 import json, sys
 sys.path.insert(0, {tests!r})
 from mpi4py import MPI
-from fe_mesh import hertz_scene, solve_flat
+from fe_cases import hertz_scene, solve_flat
 sc = hertz_scene(dict(slide_steps=3, control="indentation", indentation=2e-9),
                  coating=dict(mu_low=0.3, mu_high=0.3))
-model, state, curve = solve_flat({mesh!r}, sc, 1e-3, n_a=1.25, width=100, symmetry="half")
+model, state, curve = solve_flat({mesh!r}, sc, 1e-3, n_a=1.25, width=100)
 if MPI.COMM_WORLD.rank == 0:
     json.dump(dict(f_n=state["normal_force"], f_t=state["friction_force"]), open({out!r}, "w"))
 """
@@ -29,7 +29,7 @@ if MPI.COMM_WORLD.rank == 0:
 def _run(tmp_path, ranks):
     out = tmp_path / f"r{ranks}.json"
     script = tmp_path / "run.py"
-    script.write_text(SCRIPT.format(tests=str(Path(__file__).parent), mesh=str(tmp_path / f"m{ranks}.msh"),
+    script.write_text(SCRIPT.format(tests=str(Path(__file__).parent), mesh=str(tmp_path / f"m{ranks}"),
                                     out=str(out)))
     cmd = [sys.executable, str(script)]
     if ranks > 1:

@@ -192,7 +192,7 @@ class FeModel:
         pairs = [(state["normal_force"], state["contact_radius_area"])]
         if "bumps" in state:
             b = state["bumps"]
-            pairs += [(f / m, a) for f, a, m in zip(b["force"], b["contact_radius"], b["multiplicity"]) if f > 0]
+            pairs += [(f, a) for f, a in zip(b["force"], b["contact_radius"]) if f > 0]
         for f, a in pairs:
             if a > 0:
                 dist.append(3.0 * mu * f * (2.0 - nu) / (16.0 * g * a))

@@ -5,8 +5,8 @@ symmetry factor (4 quarter, 2 half), F_N its z and F_t its -x component (frictio
 the slider's motion along +x), the contact area A = int [g > 0] ds and its radius
 sqrt(A / pi), the peak nodal pressure. Per bump (facet tags BUMP0 + id): the same
 integrals over the cap, through one assembly against a DG0 test function (the cells
-carrying a cap facet), the bump's symmetry factor 2^(number of symmetry planes through
-its apex), peak pressure over the cap's nodes, the equivalent contact radius
+carrying a cap facet) scaled to the full bump by 1 / the mesher's ``fraction`` (the
+cap's share inside the model; ``images`` = its copies in the full model), peak pressure over the cap's nodes, the equivalent contact radius
 sqrt(A_i / pi) and the slipping fraction of its normal force: where |s_T| > 10 eps,
 |t_T| > 0.995 mu p.
 """
@@ -66,18 +66,17 @@ class PostProcess:
         conn = pb.mesh.topology.connectivity(fdim, fdim + 1)
         n_cells = W.dofmap.index_map.size_local
         self.cell_bump = np.full(n_cells + W.dofmap.index_map.num_ghosts, -1, dtype=np.int64)
-        self.bump_dofs, self.bump_factor = [], []
+        self.bump_dofs = []
         for k, b in enumerate(self.bumps):
             facets = compat.tagged(pb.facet_tags, tags.bump_tag(b["id"]))
             for f in facets:
                 self.cell_bump[conn.links(f)[0]] = k
             self.bump_dofs.append(fem.locate_dofs_topological(self.Q, fdim, facets))
-            planes = 0
-            if self.symmetry in ("quarter", "half") and abs(b["y"]) < 1e-9 * max(1e-30, abs(b["x"]) + 1e-12):
-                planes += 1
-            if self.symmetry == "quarter" and abs(b["x"]) < 1e-12:
-                planes += 1
-            self.bump_factor.append(2.0 ** planes)
+        # the mesher's share of each cap inside the model (1, 1/2 or 1/4): full-bump values
+        # are the model's cap integrals / fraction; the full model holds factor * fraction copies
+        fraction = np.array([b.get("fraction", 1.0) for b in self.bumps])
+        self.bump_factor = 1.0 / fraction
+        self.bump_images = self.factor * fraction
         self.cell_bump = self.cell_bump[:n_cells]
         self.bump_factor = np.array(self.bump_factor)
 
@@ -142,4 +141,4 @@ class PostProcess:
         return dict(ids=np.array([b["id"] for b in self.bumps]),
                     x=np.array([b["x"] for b in self.bumps]), y=np.array([b["y"] for b in self.bumps]),
                     force=force, pmax=pmax, contact_radius=np.sqrt(area / np.pi),
-                    slip_fraction=slip, multiplicity=self.bump_factor)
+                    slip_fraction=slip, images=self.bump_images)

@@ -1,0 +1,62 @@
+"""Patterned scenes through the continuum model: per-bump post-processing (MODEL.md section 4).
+
+The paper's hexagonal lattice (p = 3 um, R = 5 um) under the 5 mm slider at 1 mN, on
+coarse meshes of the mesher (P1, 2 elements per predicted microcontact radius, a block
+of 20 contact radii): the assertions hold at any resolution.
+
+- Conservation: the caps carry the whole load (the flat top, 0.23 um below the apexes,
+  stays open at 1 mN), so the full-bump forces times their copies in the full model sum
+  to F_N; both are the same facet integrals split by tags, hence 1e-9.
+- Mirror images: in the full model the six nearest neighbours of the central bump are
+  images under the lattice's 60-degree rotations and mirrors; their forces agree to the
+  discretisation error of the unstructured mesh (stated tolerance, measured below).
+"""
+import numpy as np
+import pytest
+
+from fe_cases import load_mesh, run
+
+F = 1e-3
+COARSE = dict(apex_size=0.5, block_width=20.0, block_depth=20.0, far_size=0.3, growth=0.5)
+MIRROR_TOL = 0.05
+
+
+def patterned_scene(continuum=None, mesh=None, coating=None, pattern=None):
+    from continuum.scene import from_dict
+    cont = dict(dict(element_order=1, sliding="no"), **(continuum or {}))
+    return from_dict({"load": {"normal_load": [F]}, "continuum": cont,
+                      "mesh": dict(COARSE, **(mesh or {})), "coating": dict(coating or {}),
+                      "pattern": dict(pattern or {})}, name="fe-pattern")
+
+
+@pytest.fixture(scope="module")
+def quarter(tmp_path_factory):
+    sc = patterned_scene()
+    return run(sc, *load_mesh(sc, tmp_path_factory.mktemp("q")), F)
+
+
+def test_per_bump_forces_sum_to_the_normal_force(quarter):
+    model, state, _ = quarter
+    b = state["bumps"]
+    assert model.post.symmetry == "quarter"
+    touching = b["force"] > 0
+    assert touching.sum() >= 3, "1 mN touches the central bump and at least two rings"
+    assert set(np.unique(b["images"][touching])) <= {1.0, 2.0, 4.0}
+    total = float(np.sum(b["images"] * b["force"]))
+    assert total == pytest.approx(state["normal_force"], rel=1e-9)
+    assert state["normal_force"] == pytest.approx(F, rel=1e-4)
+
+
+@pytest.mark.slow
+def test_mirror_bumps_carry_equal_forces(tmp_path):
+    """Full model, 55k P1 DOFs (about 2 min); measured spread 2.4 %."""
+    sc = patterned_scene(mesh=dict(symmetry="none"))
+    _model, state, _ = run(sc, *load_mesh(sc, tmp_path), F)
+    b = state["bumps"]
+    r = np.hypot(b["x"], b["y"])
+    ring = np.isclose(r, 3e-6, rtol=1e-6)
+    assert ring.sum() == 6
+    f = b["force"][ring]
+    print("ring forces", f, "spread", np.ptp(f) / f.mean())
+    assert np.ptp(f) / f.mean() < MIRROR_TOL
+    assert float(np.sum(b["images"] * b["force"])) == pytest.approx(state["normal_force"], rel=1e-9)
