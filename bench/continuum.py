@@ -1,10 +1,14 @@
 """Benchmark of the continuum model: Hertz levels (time, peak memory, DOFs, iterations).
 
-    PYTHONPATH=. .venv/bin/python bench/continuum.py [--levels 1.25 2.5 5] [--out bench/continuum.json]
+    PYTHONPATH=. .venv/bin/python bench/continuum.py [--levels 1.25 2.5 5] [--rules] [--out bench/continuum.json]
 
 Each level is a graded quarter block of the mesher (tests/fe_cases.py), P2, 1 mN at the Hertz
-indentation, block 1000 contact radii; it prints a table and writes JSON. The patterned
-1 mN / 10 mN scenes and the symmetry/cropping speed-ups of the issue are not in it yet.
+indentation, block 1000 contact radii. ``--rules`` adds the speed-up of two "model only
+what the scene needs" rules on the paper's patterned scene at 1 mN, normal loading, P1 on
+the coarse test mesh (tests/test_fe_patterned.py): the quarter model against the full one
+([mesh] symmetry = "none"), and the cropped zone (safety_factor 1.5) against bumps meshed
+twice as far (safety_factor 3). It prints a table and writes JSON. The patterned P2
+level-0 1 mN / 10 mN rows of the issue are not in it (docs/continuum.md: too slow yet).
 """
 import argparse
 import json
@@ -25,6 +29,7 @@ def main():
     ap.add_argument("--levels", type=float, nargs="+", default=[1.25, 2.5, 5.0],
                     help="elements across the contact radius")
     ap.add_argument("--out", type=Path, default=Path("bench/continuum.json"))
+    ap.add_argument("--rules", action="store_true", help="symmetry and cropping speed-ups")
     args = ap.parse_args()
     sc = hertz_scene()
     _a, _p0, delta = hertz_reference(sc, F)
@@ -42,7 +47,38 @@ def main():
         print(f"{n_a:6.3g} {row['dofs']:8d} {row['force_error']:+10.4%} {row['newton']:7d} "
               f"{row['linear']:7d} {wall:7.1f} {row['peak_mib']:9.0f}")
         model.destroy()
-    args.out.write_text(json.dumps(dict(kind="bench-continuum", hertz=rows), indent=1) + "\n")
+    out = dict(kind="bench-continuum", hertz=rows)
+    if args.rules:
+        out["rules"] = rules()
+    args.out.write_text(json.dumps(out, indent=1) + "\n")
+
+
+def rules():
+    """Wall times of a rule on and off on the same patterned point; returns the rows."""
+    from fe_cases import load_mesh, patterned_scene, run
+    cases = [("symmetry", "quarter (auto)", {}), ("symmetry", "full (none)", {"symmetry": "none"}),
+             ("cropping", "safety 1.5", {}), ("cropping", "safety 3", {"safety_factor": 3.0})]
+    rows = []
+    print(f"{'rule':>9} {'case':>15} {'bumps':>6} {'DOFs':>7} {'F_N mN':>8} {'Newton':>7} "
+          f"{'mesh s':>7} {'solve s':>8}")
+    for k, (rule, name, mesh) in enumerate(cases):
+        sc = patterned_scene(mesh=mesh)
+        t0 = time.perf_counter()
+        m, ft, summary = load_mesh(sc, Path(f"/tmp/bench_fe_rule_{k}"))
+        t1 = time.perf_counter()
+        model, state, _ = run(sc, m, ft, summary, F)
+        t2 = time.perf_counter()
+        row = dict(rule=rule, case=name, bumps=summary["bumps_meshed"], dofs=model.dofs(),
+                   normal_force=state["normal_force"], newton=model.counters["newton"],
+                   mesh_time=t1 - t0, solve_time=t2 - t1)
+        rows.append(row)
+        print(f"{rule:>9} {name:>15} {row['bumps']:6d} {row['dofs']:7d} {1e3 * row['normal_force']:8.4f} "
+              f"{row['newton']:7d} {row['mesh_time']:7.1f} {row['solve_time']:8.1f}")
+        model.destroy()
+    for a, b in ((0, 1), (2, 3)):
+        print(f"speed-up of {rows[a]['rule']}: {rows[b]['solve_time'] / rows[a]['solve_time']:.2f}x solve, "
+              f"{rows[b]['dofs'] / rows[a]['dofs']:.2f}x DOFs")
+    return rows
 
 
 if __name__ == "__main__":

@@ -12,6 +12,8 @@ import math
 from mpi4py import MPI
 
 FAR_SIZE = 0.3       # far-field size over the depth: coarser than the scene default (0.1)
+# a coarse patterned mesh: 2 elements per predicted microcontact radius, block 20 a_c
+COARSE = dict(apex_size=0.5, block_width=20.0, block_depth=20.0, far_size=0.3, growth=0.5)
 
 
 def hertz_scene(continuum=None, coating=None, material=None, mesh=None):
@@ -30,6 +32,15 @@ def hertz_reference(scene, force):
     e_star, r = e_sub / (1 - nu * nu), scene.slider.radius
     a = (3 * force * r / (4 * e_star)) ** (1 / 3)
     return a, 3 * force / (2 * math.pi * a * a), a * a / r
+
+
+def patterned_scene(continuum=None, mesh=None, coating=None, pattern=None, load=1e-3):
+    """The paper's hex scene at ``load`` [N], P1, normal only, on the COARSE mesh (overrides)."""
+    from continuum.scene import from_dict
+    cont = dict(dict(element_order=1, sliding="no"), **(continuum or {}))
+    return from_dict({"load": {"normal_load": [load]}, "continuum": cont,
+                      "mesh": dict(COARSE, **(mesh or {})), "coating": dict(coating or {}),
+                      "pattern": dict(pattern or {})}, name="fe-pattern")
 
 
 def load_mesh(scene, out_dir, level=0):

@@ -14,19 +14,10 @@ of 20 contact radii): the assertions hold at any resolution.
 import numpy as np
 import pytest
 
-from fe_cases import load_mesh, run
+from fe_cases import load_mesh, patterned_scene, run
 
 F = 1e-3
-COARSE = dict(apex_size=0.5, block_width=20.0, block_depth=20.0, far_size=0.3, growth=0.5)
 MIRROR_TOL = 0.05
-
-
-def patterned_scene(continuum=None, mesh=None, coating=None, pattern=None):
-    from continuum.scene import from_dict
-    cont = dict(dict(element_order=1, sliding="no"), **(continuum or {}))
-    return from_dict({"load": {"normal_load": [F]}, "continuum": cont,
-                      "mesh": dict(COARSE, **(mesh or {})), "coating": dict(coating or {}),
-                      "pattern": dict(pattern or {})}, name="fe-pattern")
 
 
 @pytest.fixture(scope="module")
@@ -60,3 +51,4 @@ def test_mirror_bumps_carry_equal_forces(tmp_path):
     print("ring forces", f, "spread", np.ptp(f) / f.mean())
     assert np.ptp(f) / f.mean() < MIRROR_TOL
     assert float(np.sum(b["images"] * b["force"])) == pytest.approx(state["normal_force"], rel=1e-9)
+
