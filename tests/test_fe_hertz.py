@@ -82,7 +82,8 @@ def test_doubling_the_default_block_changes_the_force_by_less_than_half_a_percen
     """Far field (docs/meshes.md rule 3): the clamped bottom and the free sides add about
     +1.1 a / L to the force; at the [mesh] default block (L contact radii wide and deep)
     doubling both must move F by less than 0.5 %, the far field's share of the error
-    budget. P2, 2.5 elements across a, at the Hertz indentation."""
+    budget (measured: 0.22 % at the default 300, 0.48 % at the former 100). P2, 2.5
+    elements across a, at the Hertz indentation."""
     from meshes.params import Mesh
     sc = hertz_scene()
     _a, _p0, delta = hertz_reference(sc, F)
