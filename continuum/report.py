@@ -187,6 +187,11 @@ def _study_section(doc, path, data, seen_scenes, pyvista_ok):
             doc.image(view, "P_max of every contact at the largest load, 3D (pyvista)")
     for png in sorted(path.parent.glob("*.png")):
         doc.image(png, png.stem.replace("_", " "))
+    for p in data.get("points", []):
+        for f in p.get("fields", []):
+            if f.endswith(".png") and (path.parent / f).exists():
+                doc.image(path.parent / f, f"deformed surface coloured by pressure, "
+                                           f"F_N = {fmt(p.get('normal_load'))} N")
     cmds = [c for c in (data.get("command"),) if c]
     if cmds:
         doc.heading("Reproduce", 4)

@@ -20,7 +20,9 @@ def write_fields(model, directory):
     compat.xdmf_write(pb.mesh.comm, directory / "fields.xdmf", pb.mesh, [u1, post.p_nodal, post.s_nodal])
     files = ["fields.xdmf", "fields.h5"]
     if pb.mesh.comm.size == 1:
-        zoom = 3.0 * max(model.normal_state["contact_radius_area"], 1e-12)
+        # patterned: the mesher's contact zone; flat: three Hertz-like contact radii
+        zone = model.summary.get("rules", {}).get("zone_radius") if model.summary.get("bumps") else None
+        zoom = zone or 3.0 * max(model.normal_state["contact_radius_area"], 1e-12)
         files.append(_png(u1, post, directory / "surface.png", zoom, model.scene.name))
     return files
 
