@@ -140,9 +140,8 @@ def neighbour_share(scene, fe_rec, fe_arr, k_single, c):
         return math.nan, math.nan
     r_s = scene.slider.radius
     r = np.hypot(fe_arr["x"], fe_arr["y"])
-    apex = np.asarray(fe_arr.get("apex_z", np.zeros(len(f))))
-    z_top = float(np.max(apex)) if len(apex) else 0.0
-    w = fe_rec["approach"] - (r_s - np.sqrt(r_s ** 2 - r ** 2)) - (z_top - apex)
+    dz = np.asarray(fe_arr.get("dz", np.zeros(len(f))))
+    w = fe_rec["approach"] - (r_s - np.sqrt(r_s ** 2 - r ** 2)) - (float(np.max(dz)) - dz)
     sub = w - hertz.overlap(f, c.e_eff, c.r_eff)
     share = (sub - f / k_single) / np.where(sub > 0, sub, np.nan)
     share = share[touching & (sub > 0)]
@@ -197,7 +196,7 @@ def analyse(scene, runs, single=None):
     fe_arr = [load_arrays(fe_dir, p) for p in fe_pts]
     for p, fa in zip(fe_pts, fe_arr):
         if fa:
-            fa["apex_z"] = _dz_of(scene, fa["ids"], 4 * max(np.hypot(fa["x"], fa["y"]).max(), 1e-9))
+            fa["dz"] = _dz_of(scene, fa["ids"], 4 * max(np.hypot(fa["x"], fa["y"]).max(), 1e-9))
     rows, forces, verdicts = [], [], []
     by_load = {m: {p["normal_load"]: p for p in runs[m][1]["points"] if "error" not in p}
                for m in ("tethered", "halfspace")}

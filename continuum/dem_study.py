@@ -14,6 +14,7 @@ from pathlib import Path
 from dem_ref.halfspace import HalfSpace
 from dem_ref.quasistatic import PeriodSolver, QuasiStatic
 from dem_ref.transition import transition_load
+from meshes.build import stderr_progress
 
 from .results import PointCache, code_version, key_of, machine, versions, write_json
 
@@ -22,16 +23,12 @@ def _solver(scene, mode, progress):
     """The solver of a scene variant: dynamic, or the quasi-static reduction of tethers.model."""
     if mode == "dynamic":
         from dem_ref.dynamic import Dynamic
-        return Dynamic(scene, progress=_stderr if progress else None)
+        return Dynamic(scene, progress=stderr_progress if progress else None)
     return _quasistatic(scene)
 
 
 def _quasistatic(scene):
     return HalfSpace(scene) if scene.tethers.model == "halfspace" else QuasiStatic(scene)
-
-
-def _stderr(msg):
-    print("      " + msg, file=sys.stderr, flush=True)
 
 
 def _format_params(params):

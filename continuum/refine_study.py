@@ -67,7 +67,7 @@ def analyse_levels(levels, per_level, flat):
     return loads, table
 
 
-def work_precision(levels, per_level, convergence):
+def work_precision(levels, convergence):
     """Continuum entries: each level's error against Hertz (flat) or the extrapolation."""
     out = []
     for key, c in convergence.items():
@@ -126,7 +126,7 @@ def run_refine(scene, out_dir, levels, progress=True):
                        + ",".join(str(lv) for lv in levels))
     write_json(out_dir / "results.json", res)
     plot(levels, conv, out_dir / "refine.png")
-    wp = work_precision(levels, per_level, conv)
+    wp = work_precision(levels, conv)
     if wp:
         write_json(out_dir / "work_precision.json",
                    dict(kind="work_precision", scene=scene.to_dict(), entries=wp,

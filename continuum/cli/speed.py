@@ -17,16 +17,15 @@ def add_arguments(p):
 
 
 def run(args):
-    import sys
-
     from continuum import scene as scene_mod
     from continuum.units import to_si
     from continuum.work_precision import reduction_entries, write
+    from meshes.build import stderr_progress
 
     scene = scene_mod.load(args.scene)
     f_n = to_si(args.load, "N") if args.load else min(scene.load.normal_load)
     out = args.out or Path("out") / scene.name / "speed"
-    say = None if args.quiet else (lambda m: print("      " + m, file=sys.stderr, flush=True))
+    say = None if args.quiet else stderr_progress
     entries = reduction_entries(scene.variants()[0][1], f_n, dynamic=args.dynamic, progress=say)
     cmd = f"superlub speed {args.scene} --load '{f_n:g} N'" + (" --dynamic" if args.dynamic else "")
     write(entries, out, scene, f_n, cmd)
