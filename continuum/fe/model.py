@@ -114,10 +114,7 @@ class FeModel:
         c = self.cont
         self._force_scale = target
         self.steppers = {"normal": self._stepper(self.pb.slider.approach, "normal", "normal loading")}
-        if c.control == "indentation":
-            d = c.indentation
-        else:
-            d = hertz.overlap(target, self.e_star, self.scene.slider.radius)
+        d = c.indentation if c.control == "indentation" else self.approach_estimate(target)
         st = self.steppers["normal"]
         st.march(0.0, d, c.load_steps)
         self.load_iterations = 0
@@ -125,28 +122,106 @@ class FeModel:
             self._balance(target, st, "normal")
         return self.post.evaluate()
 
+    def _tangent(self, phase):
+        """(w, dF_N/dd) at the current converged state: w = du/dd solves J w = -dR/dd (one
+        Krylov solve with the last Newton Jacobian and preconditioner; dR/dd by a forward
+        difference of the residual, which is cheap), dF_N/dd a forward difference of F_N
+        along (w, 1). None when the Krylov solve fails."""
+        snes, pb = self.snes(phase), self.pb
+        d = float(pb.slider.approach.value)
+        h = 1e-6 * d
+        r0 = snes.residual()
+        pb.slider.approach.value = d + h
+        r1 = snes.residual()
+        pb.slider.approach.value = d
+        r1.axpy(-1.0, r0)
+        r1.scale(-1.0 / h)
+        w = snes.linear_solve(r1)
+        r0.destroy()
+        r1.destroy()
+        if w is None:
+            return None
+        f0 = self.post.normal_force()
+        u = compat.petsc_vec_of(pb.u)
+        u.axpy(h, w)
+        pb.u.x.scatter_forward()
+        pb.slider.approach.value = d + h
+        f1 = self.post.normal_force()
+        u.axpy(-h, w)
+        pb.u.x.scatter_forward()
+        pb.slider.approach.value = d
+        return w, (f1 - f0) / h
+
+    def approach_estimate(self, target):
+        """The slider's approach [m] from z_top at F_N = target [N]: the half-space
+        reduction's (dem_ref.halfspace, MODEL.md's bumps on the same E_eff, coupled through
+        the substrate) for patterned meshes, Hertz's d = a^2 / R_s on E* for a flat block;
+        the Hertz estimate of a patterned contact is far too stiff (F_N = 0.13 mN at the
+        1 mN estimate on the paper's lattice). The load balance corrects either."""
+        flat = hertz.overlap(target, self.e_star, self.scene.slider.radius)
+        bumps = self.summary.get("bumps") or []
+        if not bumps:
+            return flat
+        from dem_ref.halfspace import HalfSpace
+        try:
+            st = HalfSpace(self.scene).solve_at(target, 0.0, 0.0)
+        except (RuntimeError, ValueError):
+            return flat
+        if not len(st["force"]):
+            return flat
+        r_sum = self.scene.pattern.bump_radius + self.scene.slider.radius
+        top_dz = max(b["dz"] for b in bumps)
+        return float(top_dz + r_sum - st["z"])
+
     def _balance(self, target, stepper, phase):
-        """Secant iteration on the approach until F_N = target within load_tolerance."""
+        """Newton on the approach until F_N = target within load_tolerance: d += (F_target -
+        F_N) / (dF_N/dd) with the tangent predictor u += w dd (``_tangent``), so each
+        correction's Newton starts next to its solution; a failed correction falls back to
+        the stepper (step cutting) and a failed tangent to the log-secant
+        d (F_target / F_N)^(1/m), m the measured local exponent (1.5 for Hertz)."""
         d = float(self.pb.slider.approach.value)
-        f = self.post.evaluate()["normal_force"]
+        f = self.post.normal_force()
         m, prev = 1.5, None
         for it in range(MAX_LOAD_ITERATIONS):
             if f > 0 and abs(f / target - 1.0) <= self.cont.load_tolerance:
                 self.load_iterations += it
                 return
+            tangent = self._tangent(phase) if f > 0 else None
             if f <= 0:
                 d_new = 2.0 * d if d > 0 else hertz.overlap(target, self.e_star, self.scene.slider.radius)
+            elif tangent is not None and tangent[1] > 0:
+                d_new = d + min(max((target - f) / tangent[1], -0.5 * d), d)
             else:
                 if prev is not None and prev[1] > 0 and prev[0] != d:
                     m = min(3.0, max(1.0, math.log(f / prev[1]) / math.log(d / prev[0])))
                 d_new = d * (target / f) ** (1.0 / m)
             prev = (d, f)
-            stepper.march(d, d_new, 1)
+            if not self._tangent_step(tangent, d, d_new, phase):
+                stepper.march(d, d_new, 1)
             d = d_new
-            f = self.post.evaluate()["normal_force"]
+            f = self.post.normal_force()
         raise ConvergenceError(f"{phase}: normal load {target:g} N not reached within "
                                f"{MAX_LOAD_ITERATIONS} approach corrections (F_N = {f:g} N); "
                                "allowed fixes: [continuum] load_tolerance, penalty")
+
+    def _tangent_step(self, tangent, d, d_new, phase):
+        """Solve at approach d_new from the tangent prediction; False (state restored) if
+        there is no tangent or Newton fails."""
+        if tangent is None:
+            return False
+        w = tangent[0]
+        self.pb.slider.approach.value = d_new
+        compat.petsc_vec_of(self.pb.u).axpy(d_new - d, w)
+        self.pb.u.x.scatter_forward()
+        w.destroy()
+        stats = self._solve(phase)
+        if not stats.converged:
+            self._restore()
+            self.pb.slider.approach.value = d
+            return False
+        self._value = d_new
+        self._save()
+        return True
 
     def slide(self, target, normal_state):
         """Slide along x until full sliding; returns the final evaluation and the curve."""
@@ -178,7 +253,7 @@ class FeModel:
         if c.control == "force":
             balance = self._stepper(pb.slider.approach, "slide", "sliding: load balance")
             self.steppers["slide_balance"] = balance
-            self._balance(target, balance, "sliding")
+            self._balance(target, balance, "slide")
             if c.friction_rule == "per_bump":
                 self._per_bump_fixed_point("slide")
         return self.post.evaluate(), curve, distance

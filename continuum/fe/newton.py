@@ -49,14 +49,23 @@ def rigid_body_modes(V):
 class Snes:
     """SNES on a compat.nonlinear_problem; ``solve()`` returns a SolveStats."""
 
+    # GAMG is rebuilt at each solve's first Newton iteration, and when a Krylov solve
+    # failed or took more than GROWTH x (the iterations right after the rebuild) + SLACK
+    REBUILD_GROWTH, REBUILD_SLACK = 1.5, 5
+
     def __init__(self, problem, u, *, symmetric, rtol, atol, max_it, linear_solver, ksp_rtol,
-                 nullspace, lag_pc=3):
+                 nullspace):
         self.problem, self.u = problem, u
+        self.pc_builds = 0
+        self._fresh, self._fresh_its = False, 0
+        self._adaptive = linear_solver != "lu"   # a stale LU factor would be a wrong Newton
         comm = u.function_space.mesh.comm
         self.b = compat.create_vector(problem.L)
         self.A = compat.create_matrix(problem.a)
+        self.P = compat.create_matrix(problem.a)
         if nullspace is not None:
             self.A.setNearNullSpace(nullspace)
+            self.P.setNearNullSpace(nullspace)
         self.snes = PETSc.SNES().create(comm)
         self.prefix = f"fe{next(_PREFIX)}_"
         self.snes.setOptionsPrefix(self.prefix)
@@ -79,19 +88,19 @@ class Snes:
             # Chebyshev-smoothed GAMG can turn indefinite (CG: DIVERGED_INDEFINITE_PC)
             opts[p + "ksp_type"] = "gmres"
             opts[p + "ksp_gmres_restart"] = 100
-            # rebuild GAMG every 3rd Newton iteration: the contact changes few rows
-            opts[p + "snes_lag_preconditioner"] = lag_pc
             opts[p + "ksp_rtol"] = ksp_rtol
-            opts[p + "ksp_max_it"] = 1000
+            opts[p + "ksp_max_it"] = 400
             opts[p + "pc_type"] = "gamg"
             opts[p + "pc_gamg_type"] = "agg"
             opts[p + "pc_gamg_agg_nsmooths"] = 1
-            opts[p + "pc_gamg_threshold"] = 0.01
+            # threshold 0 (drop only zeros): GAMG setup 18 s against 35 s at 0.01 on a
+            # 452k-DOF P2 patterned Jacobian, for 30 against 28 GMRES iterations
+            opts[p + "pc_gamg_threshold"] = 0.0
             opts[p + "mg_levels_ksp_type"] = "chebyshev"
             opts[p + "mg_levels_pc_type"] = "jacobi"
             opts[p + "mg_levels_ksp_chebyshev_esteig_steps"] = 20
         self.snes.setFunction(self._F, self.b)
-        self.snes.setJacobian(self._J, self.A)
+        self.snes.setJacobian(self._J, self.A, self.P)
         self.snes.setFromOptions()
         self.x = compat.petsc_vec_of(u).copy()
 
@@ -108,9 +117,40 @@ class Snes:
         self._sync(x)
         self.problem.F(x, b)
 
-    def _J(self, _snes, x, A, _P):
+    def _J(self, snes, x, A, P):
+        """Assemble the Jacobian A, and into the preconditioning matrix P too (a GAMG
+        rebuild) at each solve's first Newton iteration or when the last Krylov solve failed
+        or took more than REBUILD_GROWTH x (the count right after the rebuild) +
+        REBUILD_SLACK iterations. Otherwise P and its GAMG hierarchy stay (PETSc skips the
+        setup while P is unchanged): within a solve the contact changes few rows, and a
+        rebuild (Galerkin products, 4.4 s on a 243k-DOF P2 patterned Jacobian) costs about
+        15 Krylov iterations."""
         self._sync(x)
         self.problem.J(x, A)
+        ksp = snes.getKSP()
+        its = ksp.getIterationNumber()
+        if self._fresh:
+            self._fresh_its, self._fresh = its, False
+        if (not self._adaptive or snes.getIterationNumber() == 0 or ksp.getConvergedReason() < 0
+                or its > self.REBUILD_GROWTH * self._fresh_its + self.REBUILD_SLACK):
+            self.problem.J(x, P)
+            self.pc_builds += 1
+            self._fresh = True
+
+    def residual(self):
+        """A copy of the residual vector at the current u (boundary rows zero)."""
+        x = compat.petsc_vec_of(self.u)
+        b = self.b.duplicate()
+        self.problem.F(x, b)
+        return b
+
+    def linear_solve(self, rhs):
+        """w with J w = rhs, J the last Newton Jacobian (and its preconditioner); None if the
+        Krylov solve fails."""
+        ksp = self.snes.getKSP()
+        w = rhs.duplicate()
+        ksp.solve(rhs, w)
+        return w if ksp.getConvergedReason() > 0 else None
 
     def solve(self):
         """Newton from the current u; u holds the result (also when it failed)."""
@@ -125,6 +165,7 @@ class Snes:
     def destroy(self):
         self.snes.destroy()
         self.A.destroy()
+        self.P.destroy()
         self.b.destroy()
         self.x.destroy()
 

@@ -34,7 +34,7 @@ class Continuum:
     slip_regularisation: float = param(1e-3, lo=0, hi=1,
                                        doc="eps of the regularised Coulomb law, relative to the "
                                            "normal approach")
-    load_steps: int = param(3, lo=1, lo_open=False, kind=int,
+    load_steps: int = param(1, lo=1, lo_open=False, kind=int,
                             doc="initial number of normal load increments")
     slide_steps: int = param(6, lo=1, lo_open=False, kind=int,
                              doc="initial number of sliding increments")
@@ -48,6 +48,7 @@ class Continuum:
     snes_max_it: int = param(40, lo=1, lo_open=False, kind=int, doc="Newton iterations per solve")
     linear_solver: str = param("gamg", choices=("gamg", "lu"), kind=str,
                                doc="CG/GMRES + GAMG with rigid-body near-nullspace, or direct LU")
-    ksp_rtol: float = param(1e-8, lo=0, hi=1, doc="relative tolerance of the Krylov solver")
+    ksp_rtol: float = param(1e-5, lo=0, hi=1, doc="relative tolerance of the Krylov solver "
+                                                   "(inexact Newton: the SNES tolerances set the answer)")
     per_bump_iterations: int = param(20, lo=1, lo_open=False, kind=int,
                                      doc="fixed-point iterations of the per-bump mu rule")

@@ -104,6 +104,10 @@ class PostProcess:
         local = float(np.max(self.p_nodal.x.array[dofs])) if len(dofs) else 0.0
         return self.pb.mesh.comm.allreduce(local, op=MPI.MAX)
 
+    def normal_force(self):
+        """F_N [N] alone (the z force on the slider, full model): one facet integral."""
+        return self.factor * compat.assemble_scalar(self._global["fz"], self.pb.mesh.comm)
+
     def evaluate(self):
         """A dict of global results (SI) and, for patterned meshes, per-bump arrays."""
         comm = self.pb.mesh.comm
