@@ -1,14 +1,16 @@
 """Benchmark of the continuum model: Hertz levels (time, peak memory, DOFs, iterations).
 
-    PYTHONPATH=. .venv/bin/python bench/continuum.py [--levels 1.25 2.5 5] [--rules] [--out bench/continuum.json]
+    PYTHONPATH=. .venv/bin/python bench/continuum.py [--levels 1.25 2.5 5] [--rules] [--patterned]
+                                                     [--out bench/continuum.json]
 
 Each level is a graded quarter block of the mesher (tests/fe_cases.py), P2, 1 mN at the Hertz
 indentation, block 1000 contact radii. ``--rules`` adds the speed-up of two "model only
 what the scene needs" rules on the paper's patterned scene at 1 mN, normal loading, P1 on
 the coarse test mesh (tests/test_fe_patterned.py): the quarter model against the full one
 ([mesh] symmetry = "none"), and the cropped zone (safety_factor 1.5) against bumps meshed
-twice as far (safety_factor 3). It prints a table and writes JSON. The patterned P2
-level-0 1 mN / 10 mN rows of the issue are not in it (docs/continuum.md: too slow yet).
+twice as far (safety_factor 3). ``--patterned`` adds the issue's patterned rows:
+scenes/validation/patterned.toml (P2, level 0) at 1 mN normal, 1 mN normal then sliding,
+and 10 mN normal. It prints a table and writes JSON.
 """
 import argparse
 import json
@@ -30,27 +32,74 @@ def main():
                     help="elements across the contact radius")
     ap.add_argument("--out", type=Path, default=Path("bench/continuum.json"))
     ap.add_argument("--rules", action="store_true", help="symmetry and cropping speed-ups")
+    ap.add_argument("--patterned", action="store_true", help="the patterned P2 level-0 rows")
+    ap.add_argument("--no-hertz", action="store_true", help="skip the Hertz levels")
     args = ap.parse_args()
+    # sections not rerun keep their last values
+    out = json.loads(args.out.read_text()) if args.out.exists() else {}
+    out["kind"] = "bench-continuum"
+    if not args.no_hertz:
+        out["hertz"] = hertz_levels(args.levels)
+    if args.rules:
+        out["rules"] = rules()
+    if args.patterned:
+        out["patterned"] = patterned()
+    args.out.write_text(json.dumps(out, indent=1) + "\n")
+
+
+def peak_mib():
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
+def hertz_levels(levels):
+    """Hertz levels (elements across a): DOFs, force error, iterations, time, peak memory."""
     sc = hertz_scene()
     _a, _p0, delta = hertz_reference(sc, F)
     sc = hertz_scene(dict(control="indentation", indentation=delta, sliding="no"))
     rows = []
     print(f"{'n_a':>6} {'DOFs':>8} {'force err':>10} {'Newton':>7} {'linear':>7} {'time s':>7} {'peak MiB':>9}")
-    for k, n_a in enumerate(args.levels):
+    for k, n_a in enumerate(levels):
         t0 = time.perf_counter()
         model, state, _ = solve_flat(Path(f"/tmp/bench_fe_{k}"), sc, F, n_a=n_a, width=1000)
         wall = time.perf_counter() - t0
         row = dict(n_a=n_a, dofs=model.dofs(), force_error=state["normal_force"] / F - 1,
                    newton=model.counters["newton"], linear=model.counters["linear"], time=wall,
-                   peak_mib=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
+                   peak_mib=peak_mib())
         rows.append(row)
         print(f"{n_a:6.3g} {row['dofs']:8d} {row['force_error']:+10.4%} {row['newton']:7d} "
               f"{row['linear']:7d} {wall:7.1f} {row['peak_mib']:9.0f}")
         model.destroy()
-    out = dict(kind="bench-continuum", hertz=rows)
-    if args.rules:
-        out["rules"] = rules()
-    args.out.write_text(json.dumps(out, indent=1) + "\n")
+    return rows
+
+
+def patterned():
+    """The validation scene's level-0 P2 points: normal at 1 mN, 1 mN with sliding, 10 mN."""
+    from continuum.fe_study import resolve_slide
+    from continuum.scene import load
+    from fe_cases import load_mesh, run
+    base = load(Path(__file__).resolve().parent.parent / "scenes" / "validation" / "patterned.toml")
+    cases = [("1 mN normal", 1e-3, "no"), ("1 mN + sliding", 1e-3, "yes"), ("10 mN normal", 1e-2, "no")]
+    rows = []
+    print(f"{'case':>16} {'bumps':>6} {'DOFs':>8} {'contacts':>8} {'Newton':>7} {'linear':>7} "
+          f"{'mesh s':>7} {'solve s':>8} {'peak MiB':>9}")
+    for k, (name, f, sliding) in enumerate(cases):
+        sc = resolve_slide(base.replace({"load.normal_load": (f,), "continuum.sliding": sliding}))
+        t0 = time.perf_counter()
+        m, ft, summary = load_mesh(sc, Path(f"/tmp/bench_fe_pattern_{k}"))
+        t1 = time.perf_counter()
+        model, state, _ = run(sc, m, ft, summary, f)
+        t2 = time.perf_counter()
+        b = state["bumps"]
+        row = dict(case=name, bumps=summary["bumps_meshed"], dofs=model.dofs(),
+                   contacts=float((b["images"] * (b["force"] > 0)).sum()),
+                   normal_force=state["normal_force"], newton=model.counters["newton"],
+                   linear=model.counters["linear"], mesh_time=t1 - t0, solve_time=t2 - t1,
+                   peak_mib=peak_mib(), symmetry=summary["symmetry"])
+        rows.append(row)
+        print(f"{name:>16} {row['bumps']:6d} {row['dofs']:8d} {row['contacts']:8.0f} {row['newton']:7d} "
+              f"{row['linear']:7d} {row['mesh_time']:7.1f} {row['solve_time']:8.1f} {row['peak_mib']:9.0f}")
+        model.destroy()
+    return rows
 
 
 def rules():

@@ -67,6 +67,37 @@ def analyse_levels(levels, per_level, flat):
     return loads, table
 
 
+def bump_forces(level_dirs, levels, per_level, loads):
+    """Per-bump force convergence of a patterned scene, per load.
+
+    For each pair of consecutive levels, the change of every meshed bump's force (matched by
+    bump id, zero where a bump is open) relative to the largest bump force of the finer
+    level: its maximum and its RMS over the bumps in contact at either level. With the
+    order p of the finest three levels' total force, the error of the finest level is about
+    change / (2^p - 1); with two levels the change itself bounds the coarser one's error."""
+    out = {}
+    for f in loads:
+        forces = []
+        for lv in levels:
+            rec = _by_load(per_level[lv])[f]
+            if "arrays" not in rec:
+                return {}
+            with np.load(Path(level_dirs[lv]) / rec["arrays"]) as z:
+                forces.append(dict(zip(z["ids"].tolist(), z["force"].tolist())))
+        steps = []
+        for (la, fa), (lb, fb) in zip(zip(levels, forces), zip(levels[1:], forces[1:])):
+            ids = sorted(set(fa) | set(fb))
+            a = np.array([fa.get(i, 0.0) for i in ids])
+            b = np.array([fb.get(i, 0.0) for i in ids])
+            touching = (a > 0) | (b > 0)
+            rel = np.abs(b - a)[touching] / b.max()
+            steps.append(dict(levels=[la, lb], bumps=int(touching.sum()),
+                              max_change=float(rel.max()), rms_change=float(np.sqrt(np.mean(rel ** 2))),
+                              contacts=[int((a > 0).sum()), int((b > 0).sum())]))
+        out[f"{f:g}"] = steps
+    return out
+
+
 def work_precision(levels, convergence):
     """Continuum entries: each level's error against Hertz (flat) or the extrapolation."""
     out = []
@@ -118,8 +149,10 @@ def run_refine(scene, out_dir, levels, progress=True):
                             fields=False) for lv in levels}
     flat = scene.pattern.lattice == "flat"
     loads, conv = analyse_levels(levels, per_level, flat)
+    dirs = {lv: out_dir / f"level-{lv}" for lv in levels}
+    bumps = {} if flat or len(levels) < 2 else bump_forces(dirs, levels, per_level, loads)
     res = dict(kind="refine", scene=scene.to_dict(), levels=levels, loads=loads,
-               convergence=conv,
+               convergence=conv, bump_forces=bumps,
                points=[dict(p, level=lv) for lv in levels for p in per_level[lv]["points"]],
                versions=versions(), machine=machine(),
                command=f"superlub refine {scene.source or scene.name} --levels "

@@ -175,6 +175,13 @@ def _study_section(doc, path, data, seen_scenes, pyvista_ok):
                   [(q, " ".join(fmt(x) for x in c["values"]), fmt(c["order"]),
                     fmt(c["extrapolated"]), fmt(c["gci"]), c["kind"])
                    for q, c in data["convergence"].items()])
+    if data.get("bump_forces"):
+        doc.heading("Per-bump forces between levels", 3)
+        doc.table(("F_N [N]", "levels", "bumps", "contacts", "max change / largest force", "RMS"),
+                  [(load, f"{st['levels'][0]} -> {st['levels'][1]}", st["bumps"],
+                    f"{st['contacts'][0]} -> {st['contacts'][1]}", fmt(st["max_change"]),
+                    fmt(st["rms_change"])) for load, steps in data["bump_forces"].items()
+                   for st in steps])
     if data.get("entries"):
         doc.heading(f"Work and precision at F_N = {fmt(data.get('normal_load'))} N", 3)
         doc.table(("family", "setting", "time [s]", "errors", "largest", "reference"),

@@ -1,6 +1,8 @@
 """The refinement analysis recovers a known order and limit from manufactured sequences."""
 import math
 
+import numpy as np
+
 import pytest
 
 from continuum.refinement import analyse, fit_slope, gci, observed_order, richardson
@@ -42,3 +44,25 @@ def test_formulas_against_hand_values():
     assert observed_order(5.0, 3.0, 2.0) == pytest.approx(1.0)
     assert richardson(3.0, 2.0, 1.0) == pytest.approx(1.0)
     assert gci(3.0, 2.0, 1.0) == pytest.approx(0.625)
+
+
+def test_bump_force_change_between_levels(tmp_path):
+    """Manufactured per-bump forces: level 1 = level 0 x (1 + 2 %) with bump 7 opening, so
+    the largest change is bump 7's whole force over the finer level's largest force."""
+    from continuum.refine_study import bump_forces
+    ids = np.array([0, 1, 7])
+    f0 = np.array([2e-4, 1e-4, 1e-5])
+    f1 = np.array([2e-4, 1e-4, 0.0]) * 1.02
+    per_level, dirs = {}, {}
+    for lv, f in ((0, f0), (1, f1)):
+        d = tmp_path / f"level-{lv}"
+        (d / "points").mkdir(parents=True)
+        np.savez(d / "points" / "p.npz", ids=ids, force=f)
+        dirs[lv] = d
+        per_level[lv] = {"points": [{"normal_load": 1e-3, "target_load": 1e-3, "arrays": "points/p.npz"}]}
+    out = bump_forces(dirs, [0, 1], per_level, [1e-3])
+    (step,) = out["0.001"]
+    assert step["contacts"] == [3, 2] and step["bumps"] == 3
+    assert step["max_change"] == pytest.approx(1e-5 / (2e-4 * 1.02), rel=1e-12)
+    rel = np.array([0.02 * 2e-4, 0.02 * 1e-4, 1e-5]) / (2e-4 * 1.02)
+    assert step["rms_change"] == pytest.approx(float(np.sqrt(np.mean(rel ** 2))), rel=1e-12)

@@ -3,7 +3,7 @@
 The continuum model at each mesh level (every size halved per level): per load and
 quantity the values with their DOFs and time, the observed order, the Richardson-
 extrapolated value and the grid convergence index; for a flat scene the error against
-Hertz. Writes DIR/results.json, refine.png, work_precision.json/.png; each level's run
+Hertz; for a patterned scene the change of every bump's force between levels. Writes DIR/results.json, refine.png, work_precision.json/.png; each level's run
 is cached in DIR/level-L. Default DIR: out/<scene>/refine/.
 """
 from pathlib import Path
@@ -27,5 +27,10 @@ def run(args):
     for key, c in res["convergence"].items():
         print(f"  {key}: order {c['order']:.2f}, extrapolated {c['extrapolated']:.6g}, "
               f"GCI {c['gci']:.2%} ({c['kind']})")
+    for load, steps in res.get("bump_forces", {}).items():
+        for st in steps:
+            print(f"  bump forces @ {load} N, level {st['levels'][0]} -> {st['levels'][1]}: max change "
+                  f"{st['max_change']:.2%}, RMS {st['rms_change']:.2%} of the largest "
+                  f"({st['bumps']} bumps, contacts {st['contacts'][0]} -> {st['contacts'][1]})")
     print(f"superlub refine: levels {levels}, {out / 'results.json'}")
     return 0
