@@ -19,7 +19,10 @@ import sys
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
+# this file's own directory first on sys.path would shadow the continuum package
+_HERE = Path(__file__).resolve().parent
+sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
+sys.path[:0] = [str(_HERE.parent / "tests"), str(_HERE.parent)]
 
 from fe_cases import hertz_reference, hertz_scene, solve_flat  # noqa: E402
 

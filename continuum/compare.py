@@ -211,6 +211,7 @@ def analyse(scene, runs, single=None):
             if d is None:
                 continue
             arr = load_arrays(runs[m][0], d)
+            d = row[m] = dict(d, **_at_origin(arr))
             entry = dict(model=m, load=target)
             if fa and arr:
                 ids, r, f_dem, f_fe = matched_forces(arr, fa)
@@ -218,8 +219,8 @@ def analyse(scene, runs, single=None):
                              continuum=f_fe.tolist(), mismatch=force_mismatch(f_dem, f_fe))
             forces.append(entry)
             if m == "tethered":
-                vs = [verdict("n_contacts", d["n_contacts"], p["n_contacts"], load=target, floor=1.0),
-                      verdict("pmax_max", d["pmax_max"], p["pmax_max"], load=target)]
+                vs = [verdict("n_contacts", _origin(d, "n_contacts"), p["n_contacts"], load=target, floor=1.0),
+                      verdict("pmax_max", _origin(d, "pmax_max"), p["pmax_max"], load=target)]
                 if scene.continuum.sliding == "yes":
                     vs.append(verdict("cof", d["cof"], p["cof"], load=target))
                 if "mismatch" in entry:
@@ -231,7 +232,8 @@ def analyse(scene, runs, single=None):
     loads = [r["normal_load"] for r in rows]
     exponents = {}
     for q in ("n_contacts", "pmax_max"):
-        exponents[q] = {m: fitted_exponent(loads, [r[m][q] if m == "fe" or r.get(m) else math.nan
+        exponents[q] = {m: fitted_exponent(loads, [r[m][q] if m == "fe" else
+                                                   _origin(r[m], q) if r.get(m) else math.nan
                                                    for r in rows]) for m in MODELS}
         exponents[q].update(LIMITS[q])
         verdicts.append(verdict(f"exponent of {q}", exponents[q]["tethered"], exponents[q]["fe"],
@@ -256,12 +258,31 @@ def analyse(scene, runs, single=None):
                            range=[min(ok_loads), max(ok_loads)] if ok_loads else None))
 
 
+def _at_origin(arr):
+    """A reduction's count and peak pressure with the slider over the origin (its stored
+    contact arrays, slider position 0), where the continuum's slider stands; the point's
+    own n_contacts and pmax_max are averages / maxima over the lattice period."""
+    if not arr or "force" not in arr:
+        return {}
+    f = np.asarray(arr["force"])
+    on = f > 0
+    return dict(n_contacts_origin=float(on.sum()),
+                pmax_max_origin=float(np.max(np.asarray(arr["pmax"])[on])) if on.any() else 0.0)
+
+
+def _origin(d, q):
+    return d.get(q + "_origin", d[q])
+
+
 def _row_table(row):
     out = dict(normal_load=row["normal_load"])
     for m in MODELS:
         d = row.get(m)
         for q in ("n_contacts", "pmax_max", "cof", "contact_radius"):
             out[f"{q}_{m}"] = d.get(q) if d else None
+        if m != "fe" and d:
+            for q in ("n_contacts", "pmax_max"):
+                out[f"{q}_{m}_origin"] = _origin(d, q)
     return out
 
 
