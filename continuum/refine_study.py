@@ -39,6 +39,20 @@ def parse_levels(text):
     return levels
 
 
+def parse_penalties(text):
+    """'10,1000' -> [10.0, 1000.0]; '' -> []. Each value must be > 0."""
+    from dem_ref.errors import InputError
+    if not text.strip():
+        return []
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        values = []
+    if not values or min(values) <= 0:
+        raise InputError(f"--penalties {text!r}: expected positive kappa0 values, e.g. '10,1000'")
+    return values
+
+
 def _by_load(results):
     return {p.get("target_load", p["normal_load"]): p for p in results["points"] if "error" not in p}
 
@@ -115,6 +129,33 @@ def work_precision(levels, convergence):
     return out
 
 
+def penalty_entries(scene, out_dir, level, penalties, convergence, progress, own=None):
+    """Continuum entries over penalty values kappa0 at one level: errors of pmax_max and
+    the approach against Hertz (flat) or the levels' Richardson extrapolation, as in
+    ``work_precision``. Each value's run is cached in DIR/penalty-<kappa0>."""
+    from .fe_study import run_fe
+    out = []
+    runs = [(scene.continuum.penalty, own)] if own else []
+    runs += [(k, None) for k in penalties if k != scene.continuum.penalty]
+    for kappa, res in sorted(runs, key=lambda r: r[0]):
+        if res is None:
+            res = run_fe(scene.replace({"continuum.penalty": float(kappa)}), out_dir / f"penalty-{kappa:g}",
+                         level=level, progress=progress, fields=False)
+        by_load = _by_load(res)
+        for key, c in convergence.items():
+            q, load = key.split(" @ ")
+            if q not in ("pmax_max", "approach") or float(load) not in by_load:
+                continue
+            ref = c.get("hertz", c["extrapolated"])
+            if ref is None or not math.isfinite(ref):
+                continue
+            p = by_load[float(load)]
+            out.append(entry(f"continuum: penalty kappa0 ({q}, {load}, level {level})",
+                             f"kappa0 {kappa:g}", p["wall_time"], {q: p[q]}, {q: ref},
+                             "Hertz" if "hertz" in c else "Richardson extrapolation"))
+    return out
+
+
 def plot(levels, convergence, path):
     """Log-log |value - reference| against DOFs, one line per quantity, fitted slope."""
     import matplotlib
@@ -141,8 +182,10 @@ def plot(levels, convergence, path):
     plt.close(fig)
 
 
-def run_refine(scene, out_dir, levels, progress=True):
-    """Run ``scene`` at every level (cached) and write the refinement study."""
+def run_refine(scene, out_dir, levels, progress=True, penalties=()):
+    """Run ``scene`` at every level (cached) and write the refinement study; ``penalties``
+    adds work-precision entries over those kappa0 values at the finest level (the scene's
+    own penalty is the level family's point there)."""
     from .fe_study import run_fe
     out_dir = Path(out_dir)
     per_level = {lv: run_fe(scene, out_dir / f"level-{lv}", level=lv, progress=progress,
@@ -156,10 +199,14 @@ def run_refine(scene, out_dir, levels, progress=True):
                points=[dict(p, level=lv) for lv in levels for p in per_level[lv]["points"]],
                versions=versions(), machine=machine(),
                command=f"superlub refine {scene.source or scene.name} --levels "
-                       + ",".join(str(lv) for lv in levels))
+                       + ",".join(str(lv) for lv in levels)
+                       + (" --penalties " + ",".join(f"{k:g}" for k in penalties) if penalties else ""))
     write_json(out_dir / "results.json", res)
     plot(levels, conv, out_dir / "refine.png")
     wp = work_precision(levels, conv)
+    if penalties:
+        wp += penalty_entries(scene, out_dir, max(levels), penalties, conv, progress,
+                              own=per_level[max(levels)])
     if wp:
         write_json(out_dir / "work_precision.json",
                    dict(kind="work_precision", scene=scene.to_dict(), entries=wp,

@@ -1,9 +1,11 @@
-"""superlub refine SCENE.toml [--levels 0..L] [--out DIR]
+"""superlub refine SCENE.toml [--levels 0..L] [--penalties K1,K2] [--out DIR]
 
 The continuum model at each mesh level (every size halved per level): per load and
 quantity the values with their DOFs and time, the observed order, the Richardson-
 extrapolated value and the grid convergence index; for a flat scene the error against
-Hertz; for a patterned scene the change of every bump's force between levels. Writes DIR/results.json, refine.png, work_precision.json/.png; each level's run
+Hertz; for a patterned scene the change of every bump's force between levels;
+``--penalties`` adds the finest level at other penalty values to the work-precision
+diagram. Writes DIR/results.json, refine.png, work_precision.json/.png; each level's run
 is cached in DIR/level-L. Default DIR: out/<scene>/refine/.
 """
 from pathlib import Path
@@ -13,17 +15,21 @@ def add_arguments(p):
     p.add_argument("scene", help="scene file (TOML)")
     p.add_argument("--levels", default="0..2", help="levels, '0..2' or '0,1,2' (default 0..2)")
     p.add_argument("--out", type=Path, help="output directory (default: out/<scene>/refine)")
+    p.add_argument("--penalties", default="",
+                   help="extra penalty values kappa0 at the finest level for the work-precision "
+                        "diagram, e.g. '10,1000'")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
 
 
 def run(args):
     from continuum import scene as scene_mod
-    from continuum.refine_study import parse_levels, run_refine
+    from continuum.refine_study import parse_levels, parse_penalties, run_refine
 
     scene = scene_mod.load(args.scene)
     levels = parse_levels(args.levels)
+    penalties = parse_penalties(args.penalties)
     out = args.out or Path("out") / scene.name / "refine"
-    res = run_refine(scene, out, levels, progress=not args.quiet)
+    res = run_refine(scene, out, levels, progress=not args.quiet, penalties=penalties)
     for key, c in res["convergence"].items():
         print(f"  {key}: order {c['order']:.2f}, extrapolated {c['extrapolated']:.6g}, "
               f"GCI {c['gci']:.2%} ({c['kind']})")
