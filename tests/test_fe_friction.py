@@ -54,22 +54,23 @@ def test_cattaneo_mindlin_force_displacement(constant_mu):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="open: F_t +15.5 % at 2.5, -2.75 % at 5 elements across a. "
-                   "Cause (measured): the penalty pressure kappa <g>_+ at the quadrature points "
-                   "over-estimates the load carried above p_crit (+10 % at 2.5, +2 to +3.5 % at 5, "
-                   "any quadrature degree 6-16), and F_t = mu_low F + (mu_high - mu_low) F(p > "
-                   "p_crit) holds to 0.3 % in the FE's own pressure: not the step's smoothing, "
-                   "quadrature or the reference integral (docs/continuum.md)")
 def test_pressure_switched_mu_matches_hertz_integral(tmp_path):
+    """mu(p) on the projected pressure (mu_pressure = "projected", the default; P1 L2
+    projection of kappa <g>_+, lagged): measured F_t -1.32 % from the reference at 5
+    elements across a (32k DOFs, 27 solves, 16 mu fixed-point re-solves, about 150 s),
+    -1.92 % at 2.5. On the quadrature-point pressure kappa <g>_+ (mu_pressure =
+    "quadrature") it was +15.5 % at 2.5 and -2.75 % at 5: that pressure oscillates from
+    facet to facet and over-states the load above p_crit (docs/continuum.md)."""
     mu1, mu2 = 0.01, 0.5
     sc0 = hertz_scene()
     _a, p0, _d = hertz_reference(sc0, F)
     pc = 0.7 * p0
-    sc = hertz_scene(dict(friction_rule="pointwise", smoothing=0.02),
+    sc = hertz_scene(dict(friction_rule="pointwise", smoothing=0.02, mu_pressure="projected"),
                      coating=dict(mu_low=mu1, mu_high=mu2, p_crit=pc))
-    _m, state, _curve = solve_flat(tmp_path / "m", sc, F, n_a=N_A_SWITCH, width=300)
+    model, state, _curve = solve_flat(tmp_path / "m", sc, F, n_a=N_A_SWITCH, width=300)
     f_n = state["normal_force"]
     expected = mu1 * f_n + (mu2 - mu1) * f_n * (1 - (pc / p0) ** 3)
     ft = state["friction_force"] - state["friction_force_normal_part"]
-    print("F_t", ft, "expected", expected)
+    print("F_t", ft, "expected", expected, "error", ft / expected - 1, model.counters)
+    assert state["slip_fraction"] > 0.999
     assert ft == pytest.approx(expected, rel=0.02)

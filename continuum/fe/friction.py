@@ -4,6 +4,11 @@
       mu(p) = mu_low + (mu_high - mu_low) (1 + tanh((p - p_crit) / w)) / 2,
   w = smoothing * p_crit. The step is odd about p_crit, so the friction integral of a
   Hertz contact differs from the sharp step's only at O(w^2).
+  The pressure it switches on ([continuum] mu_pressure): "projected" (default), the
+  L2 projection of kappa <g>_+ onto the P1 trace of the contact surface, lagged (set
+  between Newton solves by a fixed point per increment, model.py); "quadrature", the
+  penalty pressure kappa <g>_+ at the quadrature points, which oscillates from facet to
+  facet and over-states the load carried above p_crit (docs/continuum.md, Friction).
 - mu per bump (the DEM's rule, dem_ref.coating.friction_coefficient on the bump's peak
   pressure) enters as a piecewise-constant Function set by the driver.
 - Regularised Coulomb traction on the substrate, s the slip relative to the slider
@@ -11,6 +16,7 @@
       t_T = -mu(p) p s / sqrt(|s|^2 + eps^2)   [Pa],
   so |t_T| -> mu p for |s| >> eps and a tangential stiffness mu p / eps while |s| << eps.
 """
+import numpy as np
 import ufl
 
 
@@ -20,6 +26,15 @@ def mu_pointwise(p, mu_low, mu_high, p_crit, smoothing):
         return ufl.conditional(ufl.lt(p, p_crit), mu_low, mu_high)
     w = smoothing * p_crit
     return mu_low + (mu_high - mu_low) * 0.5 * (1.0 + ufl.tanh((p - p_crit) / w))
+
+
+def mu_pointwise_values(p, mu_low, mu_high, p_crit, smoothing):
+    """mu_pointwise on an array of pressures p [Pa] (numpy; the same formula)."""
+    p = np.asarray(p, dtype=float)
+    if smoothing <= 0.0:
+        return np.where(p < p_crit, mu_low, mu_high)
+    w = smoothing * p_crit
+    return mu_low + (mu_high - mu_low) * 0.5 * (1.0 + np.tanh((p - p_crit) / w))
 
 
 def tangential_slip(s, n):

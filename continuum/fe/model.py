@@ -7,9 +7,10 @@ load_tolerance. Sliding phase: the slip reference u_ref is the normal state, eps
 slip_regularisation * d, and the slider travels X = 0 -> slide_distance along x (with
 0: three Cattaneo-Mindlin full-slip distances 3 mu F (2 - nu) / (16 G a), the largest of
 the macroscopic contact and the bumps'); then F_N is restored to its target by the same
-secant iteration at fixed X, friction on. The per-bump mu rule is a fixed point per
-increment: solve, recompute every bump's peak pressure, reset mu, until no bump's mu
-changes.
+secant iteration at fixed X, friction on. A lagged mu (the per-bump rule, or the
+pointwise rule on the projected pressure) is a fixed point per increment: solve,
+recompute every bump's peak pressure (or project the pressure), reset mu, until no
+value of mu moves by more than MU_TOL (mu_high - mu_low).
 """
 import math
 import time
@@ -19,13 +20,17 @@ import numpy as np
 from dem_ref import hertz
 from dem_ref.coating import friction_coefficient
 from dem_ref.contact import contact_constants
+from mpi4py import MPI
 
 from .. import compat
+from .friction import mu_pointwise_values as friction_mu
 from .newton import ConvergenceError, Snes, Stepper, rigid_body_modes
 from .postprocess import PostProcess
 from .problem import ContactProblem
 
 MAX_LOAD_ITERATIONS = 25
+# a lagged mu has settled when no value moved by more than this share of mu_high - mu_low
+MU_TOL = 1e-3
 
 
 def substrate_modulus(scene):
@@ -51,7 +56,7 @@ class FeModel:
                                  order=self.cont.element_order, penalty=self.cont.penalty,
                                  slider_radius=scene.slider.radius, z_top=z_top,
                                  coating=scene.coating, friction_rule=self.cont.friction_rule,
-                                 smoothing=self.cont.smoothing)
+                                 smoothing=self.cont.smoothing, mu_pressure=self.cont.mu_pressure)
         self.post = PostProcess(self.pb, summary["symmetry"], bumps)
         self.nullspace = rigid_body_modes(self.pb.V)
         self._snes = {}
@@ -88,9 +93,12 @@ class FeModel:
         self.counters["solves"] += 1
         self.counters["failed_solves"] += 0 if stats.converged else 1
 
-    def _save(self):
+    def _save(self, replace=False):
+        """Keep u as the last converged state; ``replace``: a re-solve at the same load
+        value (lagged mu), which replaces the predictor's last point instead of adding one."""
         self._saved[:] = self.pb.u.x.array
-        self._history = (self._history + [(self._value, self._saved.copy())])[-2:]
+        keep = self._history[:-1] if replace else self._history
+        self._history = (keep + [(self._value, self._saved.copy())])[-2:]
 
     def _restore(self):
         self.pb.u.x.array[:] = self._saved
@@ -158,7 +166,7 @@ class FeModel:
         curve = []
         stepper = self._stepper(self.pb.slider.offset, "slide", "sliding")
         self.steppers["slide"] = stepper
-        if c.friction_rule == "per_bump":
+        if pb.lagged_mu:
             self._update_mu(normal_state)
         x, n_steps = 0.0, c.slide_steps
         for _extension in range(4):
@@ -167,8 +175,8 @@ class FeModel:
                 x_next = start + distance * k / n_steps
                 stepper.march(x, x_next, 1)
                 x = x_next
-                if c.friction_rule == "per_bump":
-                    self._per_bump_fixed_point("slide")
+                if pb.lagged_mu:
+                    self._mu_fixed_point("slide")
                 ev = self.post.evaluate()
                 curve.append(dict(offset=x, friction_force=ev["friction_force"],
                                   normal_force=ev["normal_force"], slip_fraction=ev["slip_fraction"]))
@@ -179,8 +187,8 @@ class FeModel:
             balance = self._stepper(pb.slider.approach, "slide", "sliding: load balance")
             self.steppers["slide_balance"] = balance
             self._balance(target, balance, "sliding")
-            if c.friction_rule == "per_bump":
-                self._per_bump_fixed_point("slide")
+            if pb.lagged_mu:
+                self._mu_fixed_point("slide")
         return self.post.evaluate(), curve, distance
 
     def _slip_distance(self, state):
@@ -205,7 +213,18 @@ class FeModel:
         return friction_coefficient(np.array([state["pmax_max"]]), co.mu_low, co.mu_high, co.p_crit)
 
     def _update_mu(self, state):
-        """Set the DG0 mu from the per-bump rule; returns True when any value changed."""
+        """Set the lagged mu: the DG0 mu_cell from the per-bump rule, or the P1 projected
+        pressure of the pointwise rule; returns True when any mu moved by more than MU_TOL."""
+        co = self.scene.coating
+        tol = MU_TOL * abs(co.mu_high - co.mu_low)
+        if self.pb.p_mu is not None:
+            def mu_nodes():
+                p = self.pb.p_mu.x.array[self.post.mu_dofs]
+                return friction_mu(p, co.mu_low, co.mu_high, co.p_crit, self.cont.smoothing)
+            old = mu_nodes()
+            self.post.project_pressure()
+            moved = float(np.max(np.abs(mu_nodes() - old), initial=0.0))
+            return self.pb.mesh.comm.allreduce(moved, op=MPI.MAX) > tol
         mu_b = self._bump_mu(state)
         arr = self.pb.mu_cell.x.array
         old = arr.copy()
@@ -216,23 +235,24 @@ class FeModel:
         else:
             arr[:] = mu_b[0]
         self.pb.mu_cell.x.scatter_forward()
-        changed = bool(np.any(old != arr))
+        changed = bool(np.any(np.abs(old - arr) > tol))
         return self.pb.mesh.comm.allreduce(changed)
 
-    def _per_bump_fixed_point(self, phase):
+    def _mu_fixed_point(self, phase):
+        """Re-solve at fixed load until the lagged mu settles (module docstring)."""
         for it in range(self.cont.per_bump_iterations):
             if not self._update_mu(self.post.evaluate()):
-                self.counters["per_bump_iterations"] = self.counters.get("per_bump_iterations", 0) + it
+                self.counters["mu_iterations"] = self.counters.get("mu_iterations", 0) + it
                 return
             stats = self._solve(phase)
             if not stats.converged:
-                raise ConvergenceError(f"{phase}: Newton failed after a per-bump mu update; allowed "
+                raise ConvergenceError(f"{phase}: Newton failed after a lagged mu update; allowed "
                                        "fixes: [continuum] slide_steps, snes_max_it")
-            self._save()
-        raise ConvergenceError(f"{phase}: per-bump mu rule did not settle in "
-                               f"{self.cont.per_bump_iterations} fixed-point iterations (a bump "
+            self._save(replace=True)
+        raise ConvergenceError(f"{phase}: the lagged mu did not settle in "
+                               f"{self.cont.per_bump_iterations} fixed-point iterations (mu "
                                "cycles across p_crit); allowed fixes: [continuum] "
-                               "per_bump_iterations, or friction_rule = 'pointwise'")
+                               "per_bump_iterations, smoothing, friction_rule, mu_pressure")
 
     def dofs(self):
         V = self.pb.V

@@ -29,6 +29,10 @@ class Continuum:
                          doc="after the normal load, slide the slider along x")
     friction_rule: str = param("pointwise", choices=("pointwise", "per_bump"), kind=str,
                                doc="mu switch on the local pressure, or on each bump's peak pressure")
+    mu_pressure: str = param("projected", choices=("projected", "quadrature"), kind=str,
+                             doc="pressure of the pointwise mu(p): L2 projection of kappa <g>_+ "
+                                 "onto P1 surface nodes (lagged, fixed point per increment), or "
+                                 "kappa <g>_+ at the quadrature points")
     smoothing: float = param(0.02, lo=0, hi=1,
                              doc="width of the pointwise mu(p) step, relative to p_crit")
     slip_regularisation: float = param(1e-3, lo=0, hi=1,
@@ -50,4 +54,5 @@ class Continuum:
                                doc="CG/GMRES + GAMG with rigid-body near-nullspace, or direct LU")
     ksp_rtol: float = param(1e-8, lo=0, hi=1, doc="relative tolerance of the Krylov solver")
     per_bump_iterations: int = param(20, lo=1, lo_open=False, kind=int,
-                                     doc="fixed-point iterations of the per-bump mu rule")
+                                     doc="fixed-point iterations of a lagged mu (per-bump rule, "
+                                         "projected pressure) per increment")

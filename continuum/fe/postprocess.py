@@ -9,6 +9,15 @@ carrying a cap facet) scaled to the full bump by 1 / the mesher's ``fraction`` (
 cap's share inside the model; ``images`` = its copies in the full model), peak pressure over the cap's nodes, the equivalent contact radius
 sqrt(A_i / pi) and the slipping fraction of its normal force: where |s_T| > 10 eps,
 |t_T| > 0.995 mu p.
+
+Recovered pressure for the pointwise mu(p) (problem.p_mu): the L2 projection of
+p = kappa <g>_+ onto the P1 trace of the contact surface Gamma_c,
+    find p_h in P1(Gamma_c): int p_h q ds = int p q ds  for all q,
+a surface mass-matrix solve (CG + Jacobi; the matrix is fixed, the mesh does not move).
+Measured on Hertz (P2, normal load): the load share carried where p_h > 0.7 p0 is
+0.651 / 0.658 at 2.5 / 5 elements across a, against Hertz 1 - 0.7^3 = 0.657; the
+quadrature-point pressure gives 0.724 / 0.670, the P2 projection 0.682 / 0.646, the
+lumped P1 average 0.519 / 0.631 (docs/continuum.md, Friction).
 """
 import numpy as np
 import ufl
@@ -18,6 +27,7 @@ from mpi4py import MPI
 from meshes import tags
 
 from .. import compat
+from .newton import ConvergenceError
 
 SLIP_FACTOR = 10.0
 
@@ -51,9 +61,48 @@ class PostProcess:
         self._slip_mag = ufl.sqrt(ufl.dot(problem.slip, problem.slip))
         fdim = problem.mesh.topology.dim - 1
         self.contact_dofs = fem.locate_dofs_topological(self.Q, fdim, problem.contact_facets)
+        if problem.p_mu is not None:
+            self._setup_projection(fdim)
         self.bumps = list(bumps)
         if self.bumps:
             self._setup_bumps(fdim, area, slipping)
+
+    def _setup_projection(self, fdim):
+        pb = self.pb
+        P = pb.p_mu.function_space
+        q, r = ufl.TestFunction(P), ufl.TrialFunction(P)
+        dofs = fem.locate_dofs_topological(P, fdim, pb.contact_facets)
+        n_all = P.dofmap.index_map.size_local + P.dofmap.index_map.num_ghosts
+        off = np.setdiff1d(np.arange(n_all, dtype=np.int32), dofs)
+        # dofs off Gamma_c: identity rows, zero right-hand side, so p_h = 0 there
+        self._off_bc = fem.dirichletbc(compat.PETSc.ScalarType(0.0), off, P)
+        self._mass = fem.petsc.assemble_matrix(fem.form(q * r * pb.ds_c), bcs=[self._off_bc],
+                                               diagonal=1.0)
+        self._mass.assemble()
+        self._p_rhs = fem.form(pb.pressure * q * pb.ds_c)
+        self._rhs = compat.create_vector(self._p_rhs)
+        ksp = compat.PETSc.KSP().create(pb.mesh.comm)
+        ksp.setOperators(self._mass)
+        ksp.setType("cg")
+        ksp.getPC().setType("jacobi")
+        ksp.setTolerances(rtol=1e-12, atol=0.0, max_it=1000)
+        self._ksp = ksp
+        self.mu_dofs = dofs[dofs < P.dofmap.index_map.size_local]
+
+    def project_pressure(self):
+        """Set problem.p_mu [Pa] to the L2 projection of kappa <g>_+ (module docstring)."""
+        b = self._rhs
+        with b.localForm() as loc:
+            loc.set(0.0)
+        fem.petsc.assemble_vector(b, self._p_rhs)
+        b.ghostUpdate(addv=compat.PETSc.InsertMode.ADD, mode=compat.PETSc.ScatterMode.REVERSE)
+        fem.petsc.set_bc(b, [self._off_bc])
+        self._ksp.solve(b, compat.petsc_vec_of(self.pb.p_mu))
+        if self._ksp.getConvergedReason() <= 0:
+            raise ConvergenceError("pressure projection: CG on the surface mass matrix failed "
+                                   f"(reason {self._ksp.getConvergedReason()}); allowed fixes: "
+                                   "[continuum] mu_pressure = 'quadrature'")
+        self.pb.p_mu.x.scatter_forward()
 
     def _setup_bumps(self, fdim, area, slipping):
         pb = self.pb

@@ -6,7 +6,10 @@ sigma = lambda tr(eps) I + 2 G eps (E', nu) the residual is
 the penalty part being the derivative of int kappa <g>_+^2 / 2 ds (slider.py: g, N),
 kappa = kappa0 E' / h, h the adjacent cell's diameter. t_T (friction.py) uses the slip
 s = u - u_ref - X e_x, u_ref the state at the end of the (frictionless) normal loading,
-X the slider's travel. Boundary conditions (meshes/tags.py): BOTTOM clamped, SYM_X
+X the slider's travel. mu in t_T is either a UFL function of kappa <g>_+ (pointwise rule,
+mu_pressure = "quadrature") or a lagged field the driver sets between solves: the DG0
+``mu_cell`` (per-bump rule) or mu_pointwise of the P1 ``p_mu`` (pointwise rule,
+mu_pressure = "projected"); ``lagged_mu`` says which. Boundary conditions (meshes/tags.py): BOTTOM clamped, SYM_X
 u_x = 0, SYM_Y u_y = 0, SIDES and the top free outside the contact.
 """
 import numpy as np
@@ -25,7 +28,7 @@ class ContactProblem:
     """Spaces, boundary conditions and forms of one mesh; no solving (newton.py does that)."""
 
     def __init__(self, mesh, facet_tags, *, youngs, poisson, order, penalty, slider_radius,
-                 z_top, coating, friction_rule, smoothing):
+                 z_top, coating, friction_rule, smoothing, mu_pressure="projected"):
         self.mesh, self.facet_tags = mesh, facet_tags
         self.youngs, self.poisson, self.order = float(youngs), float(poisson), int(order)
         fdim = mesh.topology.dim - 1
@@ -54,6 +57,11 @@ class ContactProblem:
         self.mu_cell = fem.Function(compat.scalar_space(mesh, "DG", 0), name="mu")
         self.mu_cell.x.array[:] = coating.mu_low
         self.coating, self.friction_rule, self.smoothing = coating, friction_rule, smoothing
+        # the recovered pressure [Pa] mu(p) switches on (set by PostProcess.project_pressure)
+        self.p_mu = None
+        if (friction_rule == "pointwise" and mu_pressure == "projected"
+                and coating.mu_low != coating.mu_high):
+            self.p_mu = fem.Function(compat.scalar_space(mesh, "Lagrange", 1), name="mu_pressure")
         self._build_forms()
 
     # --- boundary conditions --------------------------------------------------------
@@ -86,10 +94,13 @@ class ContactProblem:
         s = u - self.u_ref - ufl.as_vector((self.slider.offset, 0.0, 0.0))
         self.slip = friction.tangential_slip(s, n)
         c = self.coating
-        if self.friction_rule == "pointwise" and c.mu_low != c.mu_high:
-            self.mu = friction.mu_pointwise(self.pressure, c.mu_low, c.mu_high, c.p_crit, self.smoothing)
-        elif c.mu_low == c.mu_high:
+        self.lagged_mu = c.mu_low != c.mu_high and (self.friction_rule == "per_bump"
+                                                    or self.p_mu is not None)
+        if c.mu_low == c.mu_high:
             self.mu = c.mu_low
+        elif self.friction_rule == "pointwise":
+            p_mu = self.pressure if self.p_mu is None else self.p_mu
+            self.mu = friction.mu_pointwise(p_mu, c.mu_low, c.mu_high, c.p_crit, self.smoothing)
         else:
             self.mu = self.mu_cell
         self.traction_t = friction.coulomb_traction(self.mu, self.pressure, self.slip, self.eps_slip)
