@@ -100,3 +100,47 @@ def test_penalty_1e4_times_the_default_converges_or_says_so(tmp_path):
         p_def, p_hard = (r[1]["bumps"]["pmax"][0] for r in results)
         assert p_hard == pytest.approx(p_def, rel=0.05)
 
+
+
+def smoothed_switch_share(tc, w):
+    """Share of a Hertz load carried above p_crit under the tanh step (friction.py):
+    S = int_0^1 3 t^2 (1 + tanh((t - tc) / w)) / 2 dt, t = p / p0, tc = p_crit / p0,
+    w = smoothing p_crit / p0 (p dA / F = 3 t^2 dt for p = p0 sqrt(1 - r^2 / a^2))."""
+    t = np.linspace(0.0, 1.0, 400001)
+    return float(np.trapz(3 * t * t * 0.5 * (1 + np.tanh((t - tc) / w)), t))
+
+
+# the FE's peak pressure is within this of Hertz (P2, 5 elements across a: -0.3 to -0.5 %,
+# docs/continuum.md); at p_crit = p0 the share above p_crit moves by ~1.5 x that
+P0_ERROR = 0.01
+
+
+@pytest.mark.slow
+def test_p_crit_at_the_peak_pressure(tmp_path):
+    """Flat Hertz (P2, 5 elements across a, half model), pointwise mu on the projected
+    pressure, p_crit = the Hertz p0: the switch sits on the contact's centre, where the
+    lagged mu fixed point oscillates (Aitken relaxation, model.py). Either a one-line
+    ConvergenceError, or full sliding with mu_low <= COF <= mu_high and COF within the
+    analytic smoothed-switch integral for a peak pressure p0 (1 +- P0_ERROR): the sharp
+    step gives mu_low here (no load above p0); the tanh step of width w = 0.02 p_crit adds
+    (mu_high - mu_low) 3 w ln2 / 2 = +0.0102 (COF 0.0200). Measured: COF 0.01687 (band
+    0.0146 to 0.0286), 29 solves, 19 mu re-solves (16 in the first increment), 51 s; at
+    2.5 elements across a (before Aitken) 0.01664."""
+    from fe_cases import hertz_reference, hertz_scene, solve_flat
+    f, mu1, mu2, smoothing = 1e-3, 0.01, 0.5, 0.02
+    _a, p0, _d = hertz_reference(hertz_scene(), f)
+    sc = hertz_scene(dict(friction_rule="pointwise", smoothing=smoothing, mu_pressure="projected"),
+                     coating=dict(mu_low=mu1, mu_high=mu2, p_crit=p0))
+    out, err = _one_line_or_result(lambda: solve_flat(tmp_path / "m", sc, f, n_a=5, width=300))
+    if err is not None:
+        print("p_crit = p0:", err)
+        return
+    model, state, _ = out
+    cof = (state["friction_force"] - state["friction_force_normal_part"]) / state["normal_force"]
+    band = sorted(mu1 + (mu2 - mu1) * smoothed_switch_share(1 / (1 + e), smoothing / (1 + e))
+                  for e in (-P0_ERROR, P0_ERROR))
+    ref = mu1 + (mu2 - mu1) * smoothed_switch_share(1.0, smoothing)
+    print("p_crit = p0: cof", cof, "ref", ref, "band", band, model.counters)
+    assert state["slip_fraction"] > 0.999
+    assert mu1 <= cof <= mu2
+    assert band[0] <= cof <= band[1]

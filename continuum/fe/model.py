@@ -167,6 +167,7 @@ class FeModel:
         stepper = self._stepper(self.pb.slider.offset, "slide", "sliding")
         self.steppers["slide"] = stepper
         if pb.lagged_mu:
+            self._aitken = None
             self._update_mu(normal_state)
         x, n_steps = 0.0, c.slide_steps
         for _extension in range(4):
@@ -218,13 +219,7 @@ class FeModel:
         co = self.scene.coating
         tol = MU_TOL * abs(co.mu_high - co.mu_low)
         if self.pb.p_mu is not None:
-            def mu_nodes():
-                p = self.pb.p_mu.x.array[self.post.mu_dofs]
-                return friction_mu(p, co.mu_low, co.mu_high, co.p_crit, self.cont.smoothing)
-            old = mu_nodes()
-            self.post.project_pressure()
-            moved = float(np.max(np.abs(mu_nodes() - old), initial=0.0))
-            return self.pb.mesh.comm.allreduce(moved, op=MPI.MAX) > tol
+            return self._update_projected(co, tol)
         mu_b = self._bump_mu(state)
         arr = self.pb.mu_cell.x.array
         old = arr.copy()
@@ -238,8 +233,33 @@ class FeModel:
         changed = bool(np.any(np.abs(old - arr) > tol))
         return self.pb.mesh.comm.allreduce(changed)
 
+    def _update_projected(self, co, tol):
+        """p_mu <- p_mu + omega (P p - p_mu), P p the projected pressure, omega by Aitken's
+        (Irons-Tuck) rule from the last two residuals of this increment's fixed point
+        (omega = 1 first, kept in [0.1, 1]): near p_crit the plain iteration oscillates
+        (Hertz, p_crit = p0, 5 elements across a: |d mu| shrank only ~0.85x per re-solve).
+        Settled when mu(P p) and mu(p_mu) differ nowhere by more than tol."""
+        arr, dofs, comm = self.pb.p_mu.x.array, self.post.mu_dofs, self.pb.mesh.comm
+        old = arr.copy()
+        self.post.project_pressure()
+        res = arr - old
+        mu = [friction_mu(v[dofs], co.mu_low, co.mu_high, co.p_crit, self.cont.smoothing)
+              for v in (old, arr)]
+        moved = comm.allreduce(float(np.max(np.abs(mu[1] - mu[0]), initial=0.0)), op=MPI.MAX)
+        omega, prev = 1.0, self._aitken
+        if prev is not None:
+            dr = res[dofs] - prev[0][dofs]
+            num = comm.allreduce(float(np.dot(prev[0][dofs], dr)))
+            den = comm.allreduce(float(np.dot(dr, dr)))
+            omega = min(1.0, max(0.1, -prev[1] * num / den)) if den > 0 else prev[1]
+        arr[:] = old + omega * res
+        self.pb.p_mu.x.scatter_forward()
+        self._aitken = (res, omega)
+        return moved > tol
+
     def _mu_fixed_point(self, phase):
         """Re-solve at fixed load until the lagged mu settles (module docstring)."""
+        self._aitken = None
         for it in range(self.cont.per_bump_iterations):
             if not self._update_mu(self.post.evaluate()):
                 self.counters["mu_iterations"] = self.counters.get("mu_iterations", 0) + it
