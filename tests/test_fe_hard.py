@@ -144,3 +144,46 @@ def test_p_crit_at_the_peak_pressure(tmp_path):
     assert state["slip_fraction"] > 0.999
     assert mu1 <= cof <= mu2
     assert band[0] <= cof <= band[1]
+
+
+SCATTER = 0.25e-6    # 5 % of R = 5 um
+SCATTER_SEED = 1     # dz of the centre -240 nm, its six neighbours +26 to +236 nm
+NEIGHBOURS = np.array([[0, 0], [1, 0], [-1, 0], [0, 1], [0, -1], [1, -1], [-1, 1]])
+
+
+@pytest.mark.slow
+def test_height_scatter_centre_open_and_contacts_match_the_reduction(tmp_path):
+    """Height scatter 5 % of R, seed 1, 0.1 mN, coarse P1 (2 elements per microcontact
+    radius, block 20 a_c, bumps meshed within 1.2 a_c: the scatter forbids the mirror
+    cuts, so this is the full model; P2 or the default 1.5 a_c doubles the DOFs). The
+    central bump sits 240 nm below the lattice's mean and below all six neighbours, far
+    more than a bump's Hertz approach (~3 nm at 0.1 mN), so it must carry no force; the
+    FE's set of bumps in contact must equal the tethered reduction's (dem_ref quasistatic,
+    the scene's K_z), which depends on the heights, not on K_z, when they differ by tens
+    of nm. Measured: 19.3k nodes, 58k DOFs, 43 bumps meshed; both models touch bumps 7
+    and 47 (FE 75.8 / 24.2 uN, reduction 69.4 / 30.6 uN: the per-bump split is not
+    asserted, it depends on K_z); 17 solves, 87 Newton / 2101 linear iterations, about
+    3 min."""
+    from dem_ref.lattice import height_offsets
+    from dem_ref.quasistatic import QuasiStatic
+    from fe_cases import COARSE
+    load = 1e-4
+    dz = height_offsets(NEIGHBOURS, SCATTER, SCATTER_SEED)
+    assert dz[0] < dz[1:].min(), "the seed must put the central bump below its neighbours"
+    sc = apex_scene(dict(element_order=1, sliding="no"), load=load,
+                    pattern=dict(height_scatter=SCATTER, seed=SCATTER_SEED),
+                    mesh=dict(COARSE, safety_factor=1.2))
+    model, state, _ = solve(sc, tmp_path, force=load)
+    b = state["bumps"]
+    touching = b["force"] > 0
+    fe_set = sorted(b["ids"][touching].tolist())
+    dem = QuasiStatic(sc).solve_at(load, 0.0, 0.0)
+    dem_set = sorted(dem["ids"][dem["force"] > 0].tolist())
+    print("scatter: FE", fe_set, b["force"][touching], "reduction", dem_set, dem["force"],
+          "dofs", model.dofs(), model.counters)
+    assert model.post.symmetry == "none"
+    assert state["normal_force"] == pytest.approx(load, rel=1e-4)
+    assert float(np.sum(b["images"] * b["force"])) == pytest.approx(state["normal_force"], rel=1e-9)
+    assert 0 in b["ids"].tolist() and b["force"][b["ids"] == 0][0] == 0.0
+    assert 0 not in dem_set
+    assert fe_set == dem_set
