@@ -1,7 +1,8 @@
 """MPI: two ranks give the one-rank answer (the issue: within 1e-6 relative in F_N, F_t).
 
-Both runs solve the same coarse half-model Hertz contact with sliding (constant mu) in a
-subprocess; the solver tolerances (SNES rtol 1e-9, load 1e-4 relative but the same secant
+Both runs solve the same coarse half-model Hertz contact with sliding in a subprocess,
+with constant mu and with the pointwise pressure-switched mu (p_crit = 0.7 p0), whose
+projected pressure is a parallel surface solve (measured: F_t equal to 1.4e-13); the solver tolerances (SNES rtol 1e-9, load 1e-4 relative but the same secant
 path) leave partition-dependent differences far below 1e-6.
 """
 import json
@@ -17,20 +18,22 @@ SCRIPT = """
 import json, sys
 sys.path.insert(0, {tests!r})
 from mpi4py import MPI
-from fe_cases import hertz_scene, solve_flat
-sc = hertz_scene(dict(slide_steps=3, control="indentation", indentation=2e-9),
-                 coating=dict(mu_low=0.3, mu_high=0.3))
+from fe_cases import hertz_reference, hertz_scene, solve_flat
+_a, p0, _d = hertz_reference(hertz_scene(), 1e-3)
+coating = {coating!r}
+coating["p_crit"] = coating.pop("p_crit_over_p0") * p0
+sc = hertz_scene(dict(slide_steps=3, control="indentation", indentation=2e-9), coating=coating)
 model, state, curve = solve_flat({mesh!r}, sc, 1e-3, n_a=1.25, width=100)
 if MPI.COMM_WORLD.rank == 0:
     json.dump(dict(f_n=state["normal_force"], f_t=state["friction_force"]), open({out!r}, "w"))
 """
 
 
-def _run(tmp_path, ranks):
+def _run(tmp_path, ranks, coating):
     out = tmp_path / f"r{ranks}.json"
     script = tmp_path / "run.py"
     script.write_text(SCRIPT.format(tests=str(Path(__file__).parent), mesh=str(tmp_path / f"m{ranks}"),
-                                    out=str(out)))
+                                    out=str(out), coating=coating))
     cmd = [sys.executable, str(script)]
     if ranks > 1:
         cmd = [shutil.which("mpirun"), "-n", str(ranks), "--oversubscribe"] + cmd
@@ -40,7 +43,10 @@ def _run(tmp_path, ranks):
 
 
 @pytest.mark.skipif(shutil.which("mpirun") is None, reason="no mpirun")
-def test_two_ranks_equal_one_rank(tmp_path):
-    one, two = _run(tmp_path, 1), _run(tmp_path, 2)
+@pytest.mark.parametrize("coating", [dict(mu_low=0.3, mu_high=0.3, p_crit_over_p0=1.0),
+                                     dict(mu_low=0.01, mu_high=0.5, p_crit_over_p0=0.7)],
+                         ids=["constant_mu", "switched_mu"])
+def test_two_ranks_equal_one_rank(tmp_path, coating):
+    one, two = _run(tmp_path, 1, coating), _run(tmp_path, 2, coating)
     assert two["f_n"] == pytest.approx(one["f_n"], rel=1e-6)
     assert two["f_t"] == pytest.approx(one["f_t"], rel=1e-6)
