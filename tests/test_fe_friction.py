@@ -8,7 +8,8 @@ full sliding at Q = mu F; the pressure-switched integral of a Hertz contact,
 (eps = 1e-3 of the approach) moves full-sliding traction by (eps / s)^2 / 2 < 1e-5, the
 rigid-on-elastic normal-tangential coupling (Dundurs beta = 0.29 at nu = 0.3) shifts the
 pressure antisymmetrically, which leaves F and the p > p_crit integral unchanged to first
-order.
+order (at second order it does not: measured -4 % at 10 elements across a, see the
+pressure-switched test).
 """
 import numpy as np
 import pytest
@@ -60,7 +61,12 @@ def test_pressure_switched_mu_matches_hertz_integral(tmp_path):
     elements across a (32k DOFs, 27 solves, 16 mu fixed-point re-solves, about 150 s),
     -1.92 % at 2.5. On the quadrature-point pressure kappa <g>_+ (mu_pressure =
     "quadrature") it was +15.5 % at 2.5 and -2.75 % at 5: that pressure oscillates from
-    facet to facet and over-states the load above p_crit (docs/continuum.md)."""
+    facet to facet and over-states the load above p_crit (docs/continuum.md).
+    Caveat (measured, not asserted): refined to 10 elements across a the error is -4.22 %
+    (both pressures then give a load share 0.63 above p_crit against Hertz 0.657), and
+    at nu = 0.49 it is +1.88 % at 5: the reference leaves out the normal-tangential
+    coupling (Dundurs beta = 0.29), which lowers the sliding state's load above p_crit,
+    so the pass at 5 is partly a cancellation against the discretisation error."""
     mu1, mu2 = 0.01, 0.5
     sc0 = hertz_scene()
     _a, p0, _d = hertz_reference(sc0, F)
