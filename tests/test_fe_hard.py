@@ -100,3 +100,90 @@ def test_penalty_1e4_times_the_default_converges_or_says_so(tmp_path):
         p_def, p_hard = (r[1]["bumps"]["pmax"][0] for r in results)
         assert p_hard == pytest.approx(p_def, rel=0.05)
 
+
+
+def smoothed_switch_share(tc, w):
+    """Share of a Hertz load carried above p_crit under the tanh step (friction.py):
+    S = int_0^1 3 t^2 (1 + tanh((t - tc) / w)) / 2 dt, t = p / p0, tc = p_crit / p0,
+    w = smoothing p_crit / p0 (p dA / F = 3 t^2 dt for p = p0 sqrt(1 - r^2 / a^2))."""
+    t = np.linspace(0.0, 1.0, 400001)
+    return float(np.trapz(3 * t * t * 0.5 * (1 + np.tanh((t - tc) / w)), t))
+
+
+# the FE's peak pressure is within this of Hertz (P2, 5 elements across a: -0.3 to -0.5 %,
+# docs/continuum.md); at p_crit = p0 the share above p_crit moves by ~1.5 x that
+P0_ERROR = 0.01
+
+
+@pytest.mark.slow
+def test_p_crit_at_the_peak_pressure(tmp_path):
+    """Flat Hertz (P2, 5 elements across a, half model), pointwise mu on the projected
+    pressure, p_crit = the Hertz p0: the switch sits on the contact's centre, where the
+    lagged mu fixed point oscillates (Aitken relaxation, model.py). Either a one-line
+    ConvergenceError, or full sliding with mu_low <= COF <= mu_high and COF within the
+    analytic smoothed-switch integral for a peak pressure p0 (1 +- P0_ERROR): the sharp
+    step gives mu_low here (no load above p0); the tanh step of width w = 0.02 p_crit adds
+    (mu_high - mu_low) 3 w ln2 / 2 = +0.0102 (COF 0.0200). Measured: COF 0.01687 (band
+    0.0146 to 0.0286), 29 solves, 19 mu re-solves (16 in the first increment), 51 s; at
+    2.5 elements across a (before Aitken) 0.01664."""
+    from fe_cases import hertz_reference, hertz_scene, solve_flat
+    f, mu1, mu2, smoothing = 1e-3, 0.01, 0.5, 0.02
+    _a, p0, _d = hertz_reference(hertz_scene(), f)
+    sc = hertz_scene(dict(friction_rule="pointwise", smoothing=smoothing, mu_pressure="projected"),
+                     coating=dict(mu_low=mu1, mu_high=mu2, p_crit=p0))
+    out, err = _one_line_or_result(lambda: solve_flat(tmp_path / "m", sc, f, n_a=5, width=300))
+    if err is not None:
+        print("p_crit = p0:", err)
+        return
+    model, state, _ = out
+    cof = (state["friction_force"] - state["friction_force_normal_part"]) / state["normal_force"]
+    band = sorted(mu1 + (mu2 - mu1) * smoothed_switch_share(1 / (1 + e), smoothing / (1 + e))
+                  for e in (-P0_ERROR, P0_ERROR))
+    ref = mu1 + (mu2 - mu1) * smoothed_switch_share(1.0, smoothing)
+    print("p_crit = p0: cof", cof, "ref", ref, "band", band, model.counters)
+    assert state["slip_fraction"] > 0.999
+    assert mu1 <= cof <= mu2
+    assert band[0] <= cof <= band[1]
+
+
+SCATTER = 0.25e-6    # 5 % of R = 5 um
+SCATTER_SEED = 1     # dz of the centre -240 nm, its six neighbours +26 to +236 nm
+NEIGHBOURS = np.array([[0, 0], [1, 0], [-1, 0], [0, 1], [0, -1], [1, -1], [-1, 1]])
+
+
+@pytest.mark.slow
+def test_height_scatter_centre_open_and_contacts_match_the_reduction(tmp_path):
+    """Height scatter 5 % of R, seed 1, 0.1 mN, coarse P1 (2 elements per microcontact
+    radius, block 20 a_c, bumps meshed within 1.2 a_c: the scatter forbids the mirror
+    cuts, so this is the full model; P2 or the default 1.5 a_c doubles the DOFs). The
+    central bump sits 240 nm below the lattice's mean and below all six neighbours, far
+    more than a bump's Hertz approach (~3 nm at 0.1 mN), so it must carry no force; the
+    FE's set of bumps in contact must equal the tethered reduction's (dem_ref quasistatic,
+    the scene's K_z), which depends on the heights, not on K_z, when they differ by tens
+    of nm. Measured: 19.3k nodes, 58k DOFs, 43 bumps meshed; both models touch bumps 7
+    and 47 (FE 75.8 / 24.2 uN, reduction 69.4 / 30.6 uN: the per-bump split is not
+    asserted, it depends on K_z); 17 solves, 87 Newton / 2101 linear iterations, about
+    3 min."""
+    from dem_ref.lattice import height_offsets
+    from dem_ref.quasistatic import QuasiStatic
+    from fe_cases import COARSE
+    load = 1e-4
+    dz = height_offsets(NEIGHBOURS, SCATTER, SCATTER_SEED)
+    assert dz[0] < dz[1:].min(), "the seed must put the central bump below its neighbours"
+    sc = apex_scene(dict(element_order=1, sliding="no"), load=load,
+                    pattern=dict(height_scatter=SCATTER, seed=SCATTER_SEED),
+                    mesh=dict(COARSE, safety_factor=1.2))
+    model, state, _ = solve(sc, tmp_path, force=load)
+    b = state["bumps"]
+    touching = b["force"] > 0
+    fe_set = sorted(b["ids"][touching].tolist())
+    dem = QuasiStatic(sc).solve_at(load, 0.0, 0.0)
+    dem_set = sorted(dem["ids"][dem["force"] > 0].tolist())
+    print("scatter: FE", fe_set, b["force"][touching], "reduction", dem_set, dem["force"],
+          "dofs", model.dofs(), model.counters)
+    assert model.post.symmetry == "none"
+    assert state["normal_force"] == pytest.approx(load, rel=1e-4)
+    assert float(np.sum(b["images"] * b["force"])) == pytest.approx(state["normal_force"], rel=1e-9)
+    assert 0 in b["ids"].tolist() and b["force"][b["ids"] == 0][0] == 0.0
+    assert 0 not in dem_set
+    assert fe_set == dem_set

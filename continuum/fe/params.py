@@ -29,6 +29,10 @@ class Continuum:
                          doc="after the normal load, slide the slider along x")
     friction_rule: str = param("pointwise", choices=("pointwise", "per_bump"), kind=str,
                                doc="mu switch on the local pressure, or on each bump's peak pressure")
+    mu_pressure: str = param("projected", choices=("projected", "quadrature"), kind=str,
+                             doc="pressure of the pointwise mu(p): L2 projection of kappa <g>_+ "
+                                 "onto P1 surface nodes (lagged, fixed point per increment), or "
+                                 "kappa <g>_+ at the quadrature points")
     smoothing: float = param(0.02, lo=0, hi=1,
                              doc="width of the pointwise mu(p) step, relative to p_crit")
     slip_regularisation: float = param(1e-3, lo=0, hi=1,
@@ -51,4 +55,5 @@ class Continuum:
     ksp_rtol: float = param(1e-5, lo=0, hi=1, doc="relative tolerance of the Krylov solver "
                                                    "(inexact Newton: the SNES tolerances set the answer)")
     per_bump_iterations: int = param(20, lo=1, lo_open=False, kind=int,
-                                     doc="fixed-point iterations of the per-bump mu rule")
+                                     doc="fixed-point iterations of a lagged mu (per-bump rule, "
+                                         "projected pressure) per increment")
