@@ -97,7 +97,9 @@ def patterned():
                    contacts=float((b["images"] * (b["force"] > 0)).sum()),
                    normal_force=state["normal_force"], newton=model.counters["newton"],
                    linear=model.counters["linear"], mesh_time=t1 - t0, solve_time=t2 - t1,
-                   peak_mib=peak_mib(), symmetry=summary["symmetry"])
+                   peak_mib=peak_mib(), symmetry=summary["symmetry"],
+                   cof=(state["friction_force"] - state["friction_force_normal_part"]) / state["normal_force"],
+                   slip_fraction=state["slip_fraction"])
         rows.append(row)
         print(f"{name:>16} {row['bumps']:6d} {row['dofs']:8d} {row['contacts']:8.0f} {row['newton']:7d} "
               f"{row['linear']:7d} {row['mesh_time']:7.1f} {row['solve_time']:8.1f} {row['peak_mib']:9.0f}")

@@ -144,12 +144,13 @@ def penalty_entries(scene, out_dir, level, penalties, convergence, progress, own
         by_load = _by_load(res)
         for key, c in convergence.items():
             q, load = key.split(" @ ")
-            if q not in ("pmax_max", "approach") or float(load) not in by_load:
+            f_n = float(load.split()[0])
+            if q not in ("pmax_max", "approach") or f_n not in by_load:
                 continue
             ref = c.get("hertz", c["extrapolated"])
             if ref is None or not math.isfinite(ref):
                 continue
-            p = by_load[float(load)]
+            p = by_load[f_n]
             out.append(entry(f"continuum: penalty kappa0 ({q}, {load}, level {level})",
                              f"kappa0 {kappa:g}", p["wall_time"], {q: p[q]}, {q: ref},
                              "Hertz" if "hertz" in c else "Richardson extrapolation"))

@@ -85,6 +85,9 @@ class FeModel:
             self.pb.kappa0.value = kappa / 10.0 ** k
             stats = snes.solve()
             self._count(stats)
+            if not stats.converged:     # a failed continuation stage fails the increment
+                break
+        self.pb.kappa0.value = kappa
         return stats
 
     def _count(self, stats):
@@ -262,15 +265,9 @@ class FeModel:
         if c.control == "force":
             balance = self._stepper(pb.slider.approach, "slide", "sliding: load balance")
             self.steppers["slide_balance"] = balance
-<<<<<<< HEAD
             self._balance(target, balance, "slide")
-            if c.friction_rule == "per_bump":
-                self._per_bump_fixed_point("slide")
-=======
-            self._balance(target, balance, "sliding")
             if pb.lagged_mu:
                 self._mu_fixed_point("slide")
->>>>>>> fe-fric
         return self.post.evaluate(), curve, distance
 
     def _slip_distance(self, state):
