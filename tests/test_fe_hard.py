@@ -45,7 +45,7 @@ def bump_hertz(model, force):
 
 @pytest.mark.slow
 def test_single_apex_is_hertz_of_its_own_force(tmp_path):
-    """Measured: P_max -0.02 % from Hertz, 45k DOFs, 39 Newton iterations (2 min shared)."""
+    """Measured: P_max -0.08 % from Hertz (remeasured; an earlier record said -0.02 %), 45k DOFs, 69 s."""
     model, state, _ = solve(apex_scene(dict(sliding="no")), tmp_path)
     b = state["bumps"]
     touching = b["force"] > 0
