@@ -200,11 +200,11 @@ def analyse(scene, runs, single=None):
     rows, forces, verdicts = [], [], []
     by_load = {m: {p["normal_load"]: p for p in runs[m][1]["points"] if "error" not in p}
                for m in ("tethered", "halfspace")}
-    holds = []
+    holds, holds_hs = [], []
     for p, fa in zip(fe_pts, fe_arr):
         target = p.get("target_load", p["normal_load"])
         row = dict(normal_load=target, fe=p)
-        ok = True
+        oks = {}
         for m in ("tethered", "halfspace"):
             d = by_load[m].get(target)
             row[m] = d
@@ -218,16 +218,20 @@ def analyse(scene, runs, single=None):
                 entry.update(ids=ids.tolist(), r=r.tolist(), reduction=f_dem.tolist(),
                              continuum=f_fe.tolist(), mismatch=force_mismatch(f_dem, f_fe))
             forces.append(entry)
-            if m == "tethered":
-                vs = [verdict("n_contacts", _origin(d, "n_contacts"), p["n_contacts"], load=target, floor=1.0),
-                      verdict("pmax_max", _origin(d, "pmax_max"), p["pmax_max"], load=target)]
-                if scene.continuum.sliding == "yes":
-                    vs.append(verdict("cof", d["cof"], p["cof"], load=target))
-                if "mismatch" in entry:
-                    vs.append(verdict("forces", entry["mismatch"], 0.0, load=target, absolute=True))
-                verdicts.extend(vs)
-                ok = all(v["passed"] for v in vs)
-        holds.append((target, ok))
+            tag = "" if m == "tethered" else " (half-space)"
+            vs = [verdict("n_contacts" + tag, _origin(d, "n_contacts"), p["n_contacts"], load=target,
+                          floor=1.0, tol_key="n_contacts"),
+                  verdict("pmax_max" + tag, _origin(d, "pmax_max"), p["pmax_max"], load=target,
+                          tol_key="pmax_max")]
+            if scene.continuum.sliding == "yes":
+                vs.append(verdict("cof" + tag, d["cof"], p["cof"], load=target, tol_key="cof"))
+            if "mismatch" in entry:
+                vs.append(verdict("forces" + tag, entry["mismatch"], 0.0, load=target, absolute=True,
+                                  tol_key="forces"))
+            verdicts.extend(vs)
+            oks[m] = all(v["passed"] for v in vs)
+        holds.append((target, oks.get("tethered", False)))
+        holds_hs.append((target, oks.get("halfspace", False)))
         rows.append(row)
     loads = [r["normal_load"] for r in rows]
     exponents = {}
@@ -250,12 +254,15 @@ def analyse(scene, runs, single=None):
         calib["k_z_fit"], calib["fit_cost"] = fit_kz(scene, fe_pts, fe_arr)
     share = [neighbour_share(scene, p, fa, calib["k_z_single_bump"], c) for p, fa in zip(fe_pts, fe_arr)]
     ok_loads = [f for f, ok in holds if ok]
+    ok_hs = [f for f, ok in holds_hs if ok]
     return dict(kind="compare", rows=[_row_table(r) for r in rows], forces=forces,
                 exponents=exponents, f_trans=f_trans, calibration=calib,
                 neighbour_share=[dict(load=f, median=s[0], max=s[1]) for f, s in zip(loads, share)],
                 verdicts=verdicts,
                 holds=dict(loads=[f for f, _ in holds], passed=[ok for _, ok in holds],
-                           range=[min(ok_loads), max(ok_loads)] if ok_loads else None))
+                           range=[min(ok_loads), max(ok_loads)] if ok_loads else None),
+                holds_halfspace=dict(passed=[ok for _, ok in holds_hs],
+                                     range=[min(ok_hs), max(ok_hs)] if ok_hs else None))
 
 
 def _at_origin(arr):

@@ -25,8 +25,13 @@ def run(args):
     out = args.out or Path("out") / scene.name / "compare"
     res = run_compare(scene, out, level=args.level, progress=not args.quiet)
     passed = sum(v["passed"] for v in res["verdicts"])
-    rng = res["holds"]["range"]
+    where = {m: _range(res[k]["range"]) for m, k in (("tethered", "holds"),
+                                                      ("half-space", "holds_halfspace"))}
     print(f"superlub compare: {passed}/{len(res['verdicts'])} checks pass; the tethered reduction "
-          f"holds {'nowhere in the load range' if rng is None else f'from {rng[0]:g} N to {rng[1]:g} N'}; "
+          f"holds {where['tethered']}, the half-space one {where['half-space']}; "
           f"{out / 'results.json'}")
     return 0
+
+
+def _range(rng):
+    return "nowhere in the load range" if rng is None else f"from {rng[0]:g} N to {rng[1]:g} N"
