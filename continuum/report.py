@@ -157,11 +157,17 @@ def _study_section(doc, path, data, seen_scenes, pyvista_ok):
     if data.get("points"):
         doc.heading("Load points", 3)
         _points(doc, data["points"])
-    if data.get("f_trans"):
+    ft = data.get("f_trans")
+    if isinstance(ft, dict):             # compare: one value per model
+        doc.heading("Transition load F_trans", 3)
+        doc.table(("model", "F_trans [N]"),
+                  [(m, fmt(ft.get(m)) if ft.get(m) is not None else ft.get("fe_note", "-"))
+                   for m in ("tethered", "halfspace", "fe")])
+    elif ft:
         doc.heading("Transition load F_trans", 3)
         doc.table(("variant", "F_trans [N]", "bracket [N]"),
                   [(fmt(r.get("params")), fmt(r.get("value")), fmt(r.get("bracket")))
-                   for r in data["f_trans"]])
+                   for r in ft])
     if data.get("verdicts"):
         doc.heading("Verdicts", 3)
         doc.table(("quantity", "reduction", "continuum", "difference", "tolerance", "verdict"),

@@ -88,3 +88,16 @@ def test_matched_forces_fill_open_bumps_with_zero():
               force=np.array([3.0, 2.0, 1.0]))
     ids, r, f_dem, f_fe = matched_forces(dict(ids=np.array([2, 1]), force=np.array([5.0, 4.0])), fe)
     assert f_dem.tolist() == [4.0, 5.0, 0.0] and r.tolist() == [0.0, 1.0, 2.0]
+
+
+def test_a_compare_result_makes_a_report(runs, tmp_path):
+    """The report reads compare's results (per-model F_trans, verdicts for both models)."""
+    from continuum.cli.main import main
+    from continuum.results import write_json
+    sc, r = runs
+    res = analyse(sc, dict(tethered=r["tethered"], halfspace=r["halfspace"], fe=r["right"]))
+    assert {v["quantity"] for v in res["verdicts"]} >= {"forces", "forces (half-space)"}
+    write_json(tmp_path / "compare" / "results.json", dict(res, scene=sc.to_dict()))
+    assert main(["report", str(tmp_path)]) == 0
+    page = (tmp_path / "report.html").read_text()
+    assert "Transition load F_trans" in page and "Verdicts" in page and "(half-space)" in page
