@@ -36,6 +36,7 @@ def main():
     ap.add_argument("--out", type=Path, default=Path("bench/continuum.json"))
     ap.add_argument("--rules", action="store_true", help="symmetry and cropping speed-ups")
     ap.add_argument("--patterned", action="store_true", help="the patterned P2 level-0 rows")
+    ap.add_argument("--only", default="", help="patterned cases whose name contains this, e.g. 'sliding'")
     ap.add_argument("--no-hertz", action="store_true", help="skip the Hertz levels")
     args = ap.parse_args()
     # sections not rerun keep their last values
@@ -46,7 +47,9 @@ def main():
     if args.rules:
         out["rules"] = rules()
     if args.patterned:
-        out["patterned"] = patterned()
+        old = {r["case"]: r for r in out.get("patterned", [])}
+        old.update({r["case"]: r for r in patterned(args.only)})
+        out["patterned"] = list(old.values())
     args.out.write_text(json.dumps(out, indent=1) + "\n")
 
 
@@ -75,7 +78,7 @@ def hertz_levels(levels):
     return rows
 
 
-def patterned():
+def patterned(only=""):
     """The validation scene's level-0 P2 points: normal at 1 mN, 1 mN with sliding, 10 mN."""
     from continuum.fe_study import resolve_slide
     from continuum.scene import load
@@ -86,6 +89,8 @@ def patterned():
     print(f"{'case':>16} {'bumps':>6} {'DOFs':>8} {'contacts':>8} {'Newton':>7} {'linear':>7} "
           f"{'mesh s':>7} {'solve s':>8} {'peak MiB':>9}")
     for k, (name, f, sliding) in enumerate(cases):
+        if only not in name:
+            continue
         sc = resolve_slide(base.replace({"load.normal_load": (f,), "continuum.sliding": sliding}))
         t0 = time.perf_counter()
         m, ft, summary = load_mesh(sc, Path(f"/tmp/bench_fe_pattern_{k}"))
