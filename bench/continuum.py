@@ -82,7 +82,6 @@ def patterned(only=""):
     """The validation scene's level-0 P2 points: normal at 1 mN, 1 mN with sliding, 10 mN."""
     from continuum.fe_study import resolve_slide
     from continuum.scene import load
-    from fe_cases import load_mesh, run
     base = load(Path(__file__).resolve().parent.parent / "scenes" / "validation" / "patterned.toml")
     cases = [("1 mN normal", 1e-3, "no"), ("1 mN + sliding", 1e-3, "yes"), ("10 mN normal", 1e-2, "no")]
     rows = []
@@ -92,16 +91,12 @@ def patterned(only=""):
         if only not in name:
             continue
         sc = resolve_slide(base.replace({"load.normal_load": (f,), "continuum.sliding": sliding}))
-        t0 = time.perf_counter()
-        m, ft, summary = load_mesh(sc, Path(f"/tmp/bench_fe_pattern_{k}"))
-        t1 = time.perf_counter()
-        model, state, _ = run(sc, m, ft, summary, f)
-        t2 = time.perf_counter()
+        model, state, summary, t_mesh, t_solve = timed_point(sc, f"/tmp/bench_fe_pattern_{k}", f)
         b = state["bumps"]
         row = dict(case=name, bumps=summary["bumps_meshed"], dofs=model.dofs(),
                    contacts=float((b["images"] * (b["force"] > 0)).sum()),
                    normal_force=state["normal_force"], newton=model.counters["newton"],
-                   linear=model.counters["linear"], mesh_time=t1 - t0, solve_time=t2 - t1,
+                   linear=model.counters["linear"], mesh_time=t_mesh, solve_time=t_solve,
                    peak_mib=peak_mib(), symmetry=summary["symmetry"],
                    cof=(state["friction_force"] - state["friction_force_normal_part"]) / state["normal_force"],
                    slip_fraction=state["slip_fraction"])
@@ -112,24 +107,31 @@ def patterned(only=""):
     return rows
 
 
+def timed_point(scene, out_dir, force):
+    """Mesh ``scene`` into out_dir and solve it at ``force`` [N]: (model, state, mesher
+    summary, mesh seconds, solve seconds)."""
+    from fe_cases import load_mesh, run
+    t0 = time.perf_counter()
+    m, ft, summary = load_mesh(scene, Path(out_dir))
+    t1 = time.perf_counter()
+    model, state, _ = run(scene, m, ft, summary, force)
+    return model, state, summary, t1 - t0, time.perf_counter() - t1
+
+
 def rules():
     """Wall times of a rule on and off on the same patterned point; returns the rows."""
-    from fe_cases import load_mesh, patterned_scene, run
+    from fe_cases import patterned_scene
     cases = [("symmetry", "quarter (auto)", {}), ("symmetry", "full (none)", {"symmetry": "none"}),
              ("cropping", "safety 1.5", {}), ("cropping", "safety 3", {"safety_factor": 3.0})]
     rows = []
     print(f"{'rule':>9} {'case':>15} {'bumps':>6} {'DOFs':>7} {'F_N mN':>8} {'Newton':>7} "
           f"{'mesh s':>7} {'solve s':>8}")
     for k, (rule, name, mesh) in enumerate(cases):
-        sc = patterned_scene(mesh=mesh)
-        t0 = time.perf_counter()
-        m, ft, summary = load_mesh(sc, Path(f"/tmp/bench_fe_rule_{k}"))
-        t1 = time.perf_counter()
-        model, state, _ = run(sc, m, ft, summary, F)
-        t2 = time.perf_counter()
+        model, state, summary, t_mesh, t_solve = timed_point(patterned_scene(mesh=mesh),
+                                                             f"/tmp/bench_fe_rule_{k}", F)
         row = dict(rule=rule, case=name, bumps=summary["bumps_meshed"], dofs=model.dofs(),
                    normal_force=state["normal_force"], newton=model.counters["newton"],
-                   mesh_time=t1 - t0, solve_time=t2 - t1)
+                   mesh_time=t_mesh, solve_time=t_solve)
         rows.append(row)
         print(f"{rule:>9} {name:>15} {row['bumps']:6d} {row['dofs']:7d} {1e3 * row['normal_force']:8.4f} "
               f"{row['newton']:7d} {row['mesh_time']:7.1f} {row['solve_time']:8.1f}")

@@ -112,17 +112,24 @@ def bump_forces(level_dirs, levels, per_level, loads):
     return out
 
 
-def work_precision(levels, convergence):
-    """Continuum entries: each level's error against Hertz (flat) or the extrapolation."""
-    out = []
+def _references(convergence):
+    """(quantity, load key, reference, its name) of the work-precision quantities: Hertz
+    for a flat scene, else the levels' Richardson extrapolation; unusable ones skipped."""
     for key, c in convergence.items():
         q, load = key.split(" @ ")
         if q not in ("pmax_max", "approach"):
             continue
         ref = c.get("hertz", c["extrapolated"])
-        name = "Hertz" if "hertz" in c else "Richardson extrapolation"
         if ref is None or not math.isfinite(ref):
             continue
+        yield q, load, ref, "Hertz" if "hertz" in c else "Richardson extrapolation"
+
+
+def work_precision(levels, convergence):
+    """Continuum entries: each level's error against Hertz (flat) or the extrapolation."""
+    out = []
+    for q, load, ref, name in _references(convergence):
+        c = convergence[f"{q} @ {load}"]
         for lv, v, t in zip(levels, c["values"], c["wall_time"]):
             out.append(entry(f"continuum: mesh level ({q}, {load})", f"level {lv}", t,
                              {q: v}, {q: ref}, name))
@@ -131,8 +138,8 @@ def work_precision(levels, convergence):
 
 def penalty_entries(scene, out_dir, level, penalties, convergence, progress, own=None):
     """Continuum entries over penalty values kappa0 at one level: errors of pmax_max and
-    the approach against Hertz (flat) or the levels' Richardson extrapolation, as in
-    ``work_precision``. Each value's run is cached in DIR/penalty-<kappa0>."""
+    the approach against the references of ``work_precision``. Each value's run is cached
+    in DIR/penalty-<kappa0>."""
     from .fe_study import run_fe
     out = []
     runs = [(scene.continuum.penalty, own)] if own else []
@@ -142,18 +149,11 @@ def penalty_entries(scene, out_dir, level, penalties, convergence, progress, own
             res = run_fe(scene.replace({"continuum.penalty": float(kappa)}), out_dir / f"penalty-{kappa:g}",
                          level=level, progress=progress, fields=False)
         by_load = _by_load(res)
-        for key, c in convergence.items():
-            q, load = key.split(" @ ")
-            f_n = float(load.split()[0])
-            if q not in ("pmax_max", "approach") or f_n not in by_load:
-                continue
-            ref = c.get("hertz", c["extrapolated"])
-            if ref is None or not math.isfinite(ref):
-                continue
-            p = by_load[f_n]
-            out.append(entry(f"continuum: penalty kappa0 ({q}, {load}, level {level})",
-                             f"kappa0 {kappa:g}", p["wall_time"], {q: p[q]}, {q: ref},
-                             "Hertz" if "hertz" in c else "Richardson extrapolation"))
+        for q, load, ref, name in _references(convergence):
+            p = by_load.get(float(load.split()[0]))
+            if p is not None:
+                out.append(entry(f"continuum: penalty kappa0 ({q}, {load}, level {level})",
+                                 f"kappa0 {kappa:g}", p["wall_time"], {q: p[q]}, {q: ref}, name))
     return out
 
 

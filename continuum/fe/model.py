@@ -1,13 +1,14 @@
 """One FE load point: frictionless normal loading, then sliding (MODEL.md section 4).
 
-Normal phase: the slider approach d is ramped (Stepper) to a Hertz estimate, then, under
-``control = 'force'``, corrected by a log-secant iteration d <- d (F_target / F)^(1/m)
-(m the measured local exponent, 1.5 for Hertz) until |F_N / F_target - 1| <=
-load_tolerance. Sliding phase: the slip reference u_ref is the normal state, eps =
+Normal phase: the slider approach d is ramped (Stepper) to an estimate (``approach_estimate``:
+the half-space reduction's for a patterned mesh, Hertz's for a flat block), then, under
+``control = 'force'``, corrected by Newton on d with the tangent du/dd as predictor
+(``_balance``; log-secant d <- d (F_target / F)^(1/m) where no tangent is available) until
+|F_N / F_target - 1| <= load_tolerance. Sliding phase: the slip reference u_ref is the normal state, eps =
 slip_regularisation * d, and the slider travels X = 0 -> slide_distance along x (with
 0: three Cattaneo-Mindlin full-slip distances 3 mu F (2 - nu) / (16 G a), the largest of
 the macroscopic contact and the bumps'); then F_N is restored to its target by the same
-secant iteration at fixed X, friction on. A lagged mu (the per-bump rule, or the
+iteration at fixed X, friction on. A lagged mu (the per-bump rule, or the
 pointwise rule on the projected pressure) is a fixed point per increment: solve,
 recompute every bump's peak pressure (or project the pressure), reset mu, until no
 value of mu moves by more than MU_TOL (mu_high - mu_low).
