@@ -254,16 +254,28 @@ def analyse(scene, runs, single=None):
     if any(fe_arr):
         calib["k_z_fit"], calib["fit_cost"] = fit_kz(scene, fe_pts, fe_arr)
     share = [neighbour_share(scene, p, fa, calib["k_z_single_bump"], c) for p, fa in zip(fe_pts, fe_arr)]
-    ok_loads = [f for f, ok in holds if ok]
-    ok_hs = [f for f, ok in holds_hs if ok]
     return dict(kind="compare", rows=[_row_table(r) for r in rows], forces=forces,
                 exponents=exponents, f_trans=f_trans, calibration=calib,
                 neighbour_share=[dict(load=f, median=s[0], max=s[1]) for f, s in zip(loads, share)],
                 verdicts=verdicts,
                 holds=dict(loads=[f for f, _ in holds], passed=[ok for _, ok in holds],
-                           range=[min(ok_loads), max(ok_loads)] if ok_loads else None),
-                holds_halfspace=dict(passed=[ok for _, ok in holds_hs],
-                                     range=[min(ok_hs), max(ok_hs)] if ok_hs else None))
+                           range=holding_range(holds)),
+                holds_halfspace=dict(passed=[ok for _, ok in holds_hs], range=holding_range(holds_hs)))
+
+
+def holding_range(holds):
+    """[lowest, highest] load [N] of the longest unbroken run of passing loads in
+    ``holds`` [(load, passed)] (the lowest such run on a tie), or None when none passes: a
+    reduction that fails at 10 mN and passes again at 30 mN holds up to 5 mN, not to 30."""
+    best, run = None, []
+    for f, ok in sorted(holds) + [(math.inf, False)]:
+        if ok:
+            run.append(f)
+            continue
+        if run and (best is None or len(run) > len(best)):
+            best = run
+        run = []
+    return [best[0], best[-1]] if best else None
 
 
 def _at_origin(arr):

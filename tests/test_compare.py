@@ -103,3 +103,13 @@ def test_a_compare_result_makes_a_report(runs, tmp_path):
     assert main(["report", str(tmp_path)]) == 0
     page = (tmp_path / "report.html").read_text()
     assert "Transition load F_trans" in page and "Verdicts" in page and "(half-space)" in page
+
+
+def test_holding_range_is_the_unbroken_run_of_passing_loads():
+    """A reduction that passes at 1-5 mN, fails at 10 mN and passes again at 30 mN holds
+    over 1-5 mN (the longest unbroken run), not 1-30 mN."""
+    from continuum.compare import holding_range
+    holds = [(0.03, True), (0.001, True), (0.002, True), (0.005, True), (0.01, False)]
+    assert holding_range(holds) == [0.001, 0.005]
+    assert holding_range([(0.001, False), (0.002, True), (0.005, True)]) == [0.002, 0.005]
+    assert holding_range([(0.001, False)]) is None
