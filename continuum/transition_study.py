@@ -19,7 +19,9 @@ P_crit, and F_trans is interpolated in log P_max against log F_N between them:
    of (a) the shape check at the two bracket solves, |pmax_moment / pmax - 1| of the most
    loaded bump (the field's own moment estimate against the Hertz one), and (b) a third
    of that bump's force change between two mesh levels from a ``superlub refine`` result
-   (``--refine DIR``: P ~ f^(1/3)), when given.
+   (``--refine DIR``: P ~ f^(1/3)), when given, with (c) the Hertz law's own error, from the
+   refine study's finest level or (``--law DIR``) from a converged field at the bracket's
+   loads (a boundary-element transition study at level 1), in quadrature with (b).
 
 The governing position is the one with the smallest F_trans. Beside each: the tethered and
 half-space reductions' F_trans at the same position and over the whole period (the
@@ -118,16 +120,49 @@ def refine_errors(refine_dir):
     return out
 
 
-def pmax_error(lo, hi, refine=None):
-    """(dP / P [-], its parts) of the deciding bump's P_max (module docstring, item 4):
-    sqrt(force^2 + law^2) from a refine study (``refine_errors``) when given; without one,
-    the bracket's own shape check |pmax_moment / pmax - 1| (at the bracket's level, so it
-    also holds the moment estimate's own discretisation error: conservative)."""
+def law_errors(transition_dir):
+    """[[slider_x [m], law [-]], ...] from a finished ``superlub transition`` whose field
+    estimates are converged (the boundary elements at level >= 1, docs/bem.md: moments and
+    largest cell within 0.05 % of each other at 16 cells per radius): per position, the
+    largest |field / pmax - 1| over its bracket solves, field = pmax_moment_max and
+    pmax_cell_max, pmax = Hertz of the bump force. That is how far the Hertz law behind
+    ``pmax`` holds at the loads that decide F_trans (it drifts with load: 0.14 % at 13 mN,
+    0.9 % at 1 N), to stand in for the law part of ``refine_errors`` when the FE's own
+    field is too coarse to say."""
+    import json
+    res = json.loads((Path(transition_dir) / "results.json").read_text())
+    out = []
+    for r in res["positions"]:
+        if "bracket" not in r:
+            continue
+        ratios = [abs(p[k] / p["pmax_max"] - 1.0) for p in r["points"]
+                  if p["normal_load"] in r["bracket"]
+                  for k in ("pmax_moment_max", "pmax_cell_max") if p.get(k)]
+        if ratios:
+            out.append([r["slider_x"], max(ratios)])
+    return out
+
+
+def _law_at(refine, x):
+    """The refine study's law part, or the nearest position's of ``law_by_position``."""
+    if refine.get("law_by_position"):
+        return min(refine["law_by_position"], key=lambda xl: abs(xl[0] - x))[1]
+    return refine.get("law")
+
+
+def pmax_error(lo, hi, refine=None, x=0.0):
+    """(dP / P [-], its parts) of the deciding bump's P_max at slider x [m] (module
+    docstring, item 4): sqrt(force^2 + law^2) from a refine study (``refine_errors``, its
+    law part possibly from a converged field at the bracket's loads, ``law_errors``) when
+    given; without one, the bracket's own shape check |pmax_moment / pmax - 1| (at the
+    bracket's level, so it also holds the moment estimate's own discretisation error:
+    conservative)."""
     shape = max(abs(p.get("pmax_shape_ratio", 1.0) - 1.0) for p in (lo, hi))
     parts = dict(shape_at_bracket=shape)
-    if refine and refine.get("force") is not None and refine.get("law") is not None:
-        parts.update(force=refine["force"], law=refine["law"])
-        return math.hypot(refine["force"], refine["law"]), parts
+    law = _law_at(refine, x) if refine else None
+    if refine and refine.get("force") is not None and law is not None:
+        parts.update(force=refine["force"], law=law)
+        return math.hypot(refine["force"], law), parts
     return shape, parts
 
 
@@ -145,7 +180,7 @@ def summarise(res, p_crit, refine=None):
                         f"{[round(p['pmax_max'] / 1e9, 4) for p in pts]} GPa)")
         return res
     f_t, s = interpolate(lo, hi, p_crit)
-    err, parts = pmax_error(lo, hi, refine)
+    err, parts = pmax_error(lo, hi, refine, res.get("slider_x", 0.0))
     res.update(f_trans=f_t, slope=s, bracket=[lo["normal_load"], hi["normal_load"]],
                pmax_bracket=[lo["pmax_max"], hi["pmax_max"]], pmax_error=err,
                pmax_error_parts=parts, f_trans_error=err / s,

@@ -79,3 +79,23 @@ def test_refine_errors_read_a_refine_study(tmp_path):
     e = refine_errors(tmp_path)
     assert e["force"] == pytest.approx(0.0022)
     assert e["law"] == pytest.approx(0.003)          # the 1 N bump (10 %) is left out
+
+
+def test_law_errors_read_a_converged_field_at_the_bracket_per_position(tmp_path):
+    """law_errors: per position, the largest |field / Hertz - 1| over the two bracket solves
+    only (a solve outside the bracket is left out); pmax_error takes the nearest position's."""
+    from continuum.results import write_json
+    from continuum.transition_study import law_errors
+    pts = [dict(_pt(0.010), pmax_moment_max=1.99e9 * 1.0002, pmax_cell_max=1.99e9 * 1.0014),
+           dict(_pt(0.011), pmax_moment_max=2.01e9 * 1.0001, pmax_cell_max=2.01e9 * 1.0009),
+           dict(_pt(0.013), pmax_moment_max=2.05e9 * 1.05, pmax_cell_max=None)]
+    for p, pm in zip(pts, (1.99e9, 2.01e9, 2.05e9)):
+        p["pmax_max"] = pm
+    write_json(tmp_path / "results.json", dict(positions=[
+        dict(slider_x=0.0, bracket=[0.010, 0.011], points=pts),
+        dict(slider_x=1.5e-6, error="no bracket", points=pts[:1])]))
+    laws = law_errors(tmp_path)
+    assert laws == [[0.0, pytest.approx(0.0014)]]
+    lo, hi = dict(_pt(0.01), pmax_shape_ratio=1.03), dict(_pt(0.011), pmax_shape_ratio=1.03)
+    err, parts = pmax_error(lo, hi, dict(force=0.0022, law_by_position=laws), x=1.4e-6)
+    assert err == pytest.approx(math.hypot(0.0022, 0.0014)) and parts["law"] == pytest.approx(0.0014)

@@ -1,4 +1,4 @@
-"""superlub transition SCENE.toml [--positions X1,X2] [--refine DIR] [--level L] [--out DIR]
+"""superlub transition SCENE.toml [--positions X1,X2] [--refine DIR [--law DIR]] [--level L] [--out DIR]
 
 The continuum's transition load F_trans (the load at which the largest per-bump peak
 pressure reaches [coating] p_crit) from continuum solves that bracket it, per slider
@@ -20,6 +20,10 @@ def add_arguments(p):
                    help="a superlub refine directory of the same pattern: its most loaded bump's "
                         "force change between levels and the Hertz-law check at its finest level "
                         "make the error bar")
+    p.add_argument("--law", type=Path,
+                   help="with --refine: a superlub transition directory of the same scene with a "
+                        "converged field (the BEM at --level 1): its field / Hertz ratio at the "
+                        "bracket's loads is the Hertz-law part of the error bar")
     p.add_argument("--level", type=int, help="mesh refinement level (default: [mesh] refinement)")
     p.add_argument("--out", type=Path, help="output directory (default: out/<scene>/transition)")
     p.add_argument("--fields", action="store_true", help="write each point's XDMF fields")
@@ -56,6 +60,14 @@ def run(args):
             raise InputError(f"--refine {args.refine}: no results.json there; run superlub refine first")
         from continuum.transition_study import refine_errors
         refine = refine_errors(args.refine)
+    if args.law is not None:
+        if refine is None:
+            raise InputError("--law needs --refine (the force part of the error bar)")
+        if not (args.law / "results.json").exists():
+            raise InputError(f"--law {args.law}: no results.json there; run superlub transition "
+                             "on the BEM scene first")
+        from continuum.transition_study import law_errors
+        refine = dict(refine, law_by_position=law_errors(args.law), law_source=str(args.law))
     out = args.out or Path("out") / scene.name / "transition"
     if args.reanalyse:
         res = reanalyse(scene, out, refine)
