@@ -150,14 +150,23 @@ def _law_at(refine, x):
     return refine.get("law")
 
 
+def _shape(p):
+    """|field / Hertz - 1| [-] of a solve: the moment estimate (pmax_shape_ratio) and, for
+    the boundary elements, the largest cell pressure, whichever is further off."""
+    out = abs(p.get("pmax_shape_ratio", 1.0) - 1.0)
+    if p.get("pmax_cell_max"):
+        out = max(out, abs(p["pmax_cell_max"] / p["pmax_max"] - 1.0))
+    return out
+
+
 def pmax_error(lo, hi, refine=None, x=0.0):
     """(dP / P [-], its parts) of the deciding bump's P_max at slider x [m] (module
     docstring, item 4): sqrt(force^2 + law^2) from a refine study (``refine_errors``, its
     law part possibly from a converged field at the bracket's loads, ``law_errors``) when
-    given; without one, the bracket's own shape check |pmax_moment / pmax - 1| (at the
-    bracket's level, so it also holds the moment estimate's own discretisation error:
-    conservative)."""
-    shape = max(abs(p.get("pmax_shape_ratio", 1.0) - 1.0) for p in (lo, hi))
+    given; without one, the bracket's own shape check |field / pmax - 1| (the moments and,
+    for the boundary elements, the largest cell; at the bracket's level, so it also holds
+    the field estimate's own discretisation error: conservative)."""
+    shape = max(_shape(p) for p in (lo, hi))
     parts = dict(shape_at_bracket=shape)
     law = _law_at(refine, x) if refine else None
     if refine and refine.get("force") is not None and law is not None:

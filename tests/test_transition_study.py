@@ -49,6 +49,8 @@ def test_pmax_error_from_a_refine_study_or_the_brackets_shape_check():
     assert err == pytest.approx(0.004) and "force" not in parts
     err, parts = pmax_error(lo, hi, dict(force=0.0022, law=0.0025))
     assert err == pytest.approx(math.hypot(0.0022, 0.0025)) and parts["shape_at_bracket"] == pytest.approx(0.004)
+    hi["pmax_cell_max"] = hi["pmax_max"] * 1.009       # the BEM's largest cell, 0.9 % above
+    assert pmax_error(lo, hi)[0] == pytest.approx(0.009)
 
 
 def test_reduction_transition_at_a_position_matches_the_period_search(scene_factory):
