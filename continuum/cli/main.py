@@ -22,8 +22,18 @@ SUBCOMMANDS = {
 }
 
 
+def package_version():
+    """The installed package's version (pyproject.toml's, through its metadata)."""
+    from importlib import metadata
+    try:
+        return metadata.version("superlub")
+    except metadata.PackageNotFoundError:
+        return "unknown (not installed: run make)"
+
+
 def build_parser():
     parser = argparse.ArgumentParser(prog="superlub", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"superlub {package_version()}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name, (module, help_text) in SUBCOMMANDS.items():
         p = sub.add_parser(name, help=help_text, description=help_text)
