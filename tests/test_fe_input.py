@@ -21,3 +21,20 @@ def test_bad_continuum_key_is_one_line(key, value, fragment):
 def test_defaults_are_the_documented_choices():
     c = from_dict({}).continuum
     assert (c.element_order, c.modulus, c.penalty, c.friction_rule) == (2, "composite", 100.0, "pointwise")
+
+
+def test_the_jit_build_log_becomes_one_line(capsys):
+    """The root logger's INFO records (cffi's gcc commands) are dropped after one line;
+    warnings still pass."""
+    import logging
+
+    import continuum.fe  # noqa: F401  (installs the filter)
+    from continuum.fe.jitlog import JitLogFilter
+    filt = [f for f in logging.getLogger().filters if isinstance(f, JitLogFilter)]
+    assert len(filt) == 1
+    filt[0].said = False
+    rec = logging.LogRecord("root", logging.INFO, __file__, 1, "running build_ext", None, None)
+    assert not filt[0].filter(rec) and not filt[0].filter(rec)
+    assert capsys.readouterr().err.count("compiling forms") == 1
+    warn = logging.LogRecord("root", logging.WARNING, __file__, 1, "real trouble", None, None)
+    assert filt[0].filter(warn)
