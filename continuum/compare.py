@@ -361,29 +361,36 @@ def plot_errors(res, path):
     plt.close(fig)
 
 
-def run_compare(scene, out_dir, level=None, progress=True, continuum_dir=None):
+def run_compare(scene, out_dir, level=None, progress=True, continuum_dir=None, engine=None):
     """Run every model on ``scene`` (cached), analyse, write DIR/results.json and plots.
 
     ``continuum_dir``: take the continuum's points from that finished ``superlub fe`` run
-    (its results.json and points/) instead of solving them here."""
+    (its results.json and points/) instead of solving them here. ``engine``
+    (continuum.distributed.Engine) runs the four studies (two reductions, the continuum,
+    the single-bump continuum) as tasks, serially by default."""
     import json
 
     from .dem_study import run_dem
+    from .distributed import Engine
     from .fe_study import run_fe
     from .results import machine, versions, write_json
     out_dir = Path(out_dir)
-    runs = {}
-    for m, model in (("tethered", "independent"), ("halfspace", "halfspace")):
-        sc = scene.replace({"tethers.model": model})
-        runs[m] = (out_dir / m, run_dem(sc, out_dir / m, progress=progress))
+    engine = engine or Engine()
+    say = progress and not engine.distributed
+    single = single_bump_scene(scene)
+    jobs = [(run_dem, (scene.replace({"tethers.model": m}), out_dir / name, None, say))
+            for name, m in (("tethered", "independent"), ("halfspace", "halfspace"))]
+    if continuum_dir is None:
+        jobs.append((run_fe, (scene, out_dir / "fe", level, say, False)))
+    jobs.append((run_fe, (single.replace({"continuum.method": "fe"}), out_dir / "fe_single", level,
+                          say, False)))
+    done = engine.map(_call, jobs, label="compare")
+    runs = {"tethered": (out_dir / "tethered", done[0]), "halfspace": (out_dir / "halfspace", done[1])}
     if continuum_dir is not None:
         runs["fe"] = (Path(continuum_dir), json.loads((Path(continuum_dir) / "results.json").read_text()))
     else:
-        runs["fe"] = (out_dir / "fe", run_fe(scene, out_dir / "fe", level=level, progress=progress,
-                                             fields=False))
-    single = single_bump_scene(scene)
-    single_res = run_fe(single.replace({"continuum.method": "fe"}), out_dir / "fe_single",
-                        level=level, progress=progress, fields=False)
+        runs["fe"] = (out_dir / "fe", done[2])
+    single_res = done[-1]
     res = analyse(scene, runs, [p for p in single_res["points"] if "error" not in p])
     if scene.continuum.sliding == "yes":
         from dem_ref.halfspace import HalfSpace
@@ -400,6 +407,11 @@ def run_compare(scene, out_dir, level=None, progress=True, continuum_dir=None):
     write_json(out_dir / "results.json", res)
     plot(res, out_dir)
     return res
+
+
+def _call(fn, args):
+    """One of run_compare's studies (a task of its engine)."""
+    return fn(*args)
 
 
 def single_bump_scene(scene):

@@ -199,33 +199,60 @@ class PointRunner:
         return rec, False
 
 
-def run_fe(scene, out_dir, level=None, progress=True, fields=True):
-    """Run ``scene`` through the continuum model; writes out_dir/results.json (rank 0)."""
+def run_fe(scene, out_dir, level=None, progress=True, fields=True, engine=None):
+    """Run ``scene`` through the continuum model; writes out_dir/results.json (rank 0).
+    ``engine`` (continuum.distributed.Engine) runs the variants, serially by default."""
     from mpi4py import MPI
+
+    from .distributed import Engine
     comm = MPI.COMM_WORLD
     out_dir = Path(out_dir)
+    engine = engine or Engine()
     results = {"kind": "fe", "scene": scene.to_dict(), "points": [], "versions": versions(),
-               "machine": machine(), "ranks": comm.size, "level": level,
+               "machine": machine(), "ranks": comm.size, "level": level, "engine": engine.describe(),
                "command": f"superlub fe {scene.source or scene.name}"
                           + (f" --level {level}" if level is not None else "")}
     variants = scene.variants()
     loads = scene.load.normal_load
-    total, done = len(variants) * len(loads), 0
     t_start = time.perf_counter()
-    for params, variant in variants:
-        runner = PointRunner(resolve_slide(variant), out_dir, level, comm, progress, fields, params)
-        for f_n in loads:
-            done += 1
-            rec, reused = runner.point(f_n)
-            results["points"].append(rec)
-            if comm.rank == 0:
-                write_json(out_dir / "results.json", results)
-            if progress:
-                _say(comm, f"[{done}/{total}] {_fmt(params)} F_N={f_n:g} N: {point_line(rec, reused)}")
+    slots = [[] for _ in variants]
+
+    def write(i, recs):
+        slots[i] = recs
+        results["points"] = [r for s in slots for r in s]
+        if comm.rank == 0:
+            write_json(out_dir / "results.json", results)
+
+    tasks = [(params, variant, str(out_dir), level, progress and not engine.distributed, fields,
+              (i * len(loads), len(variants) * len(loads)))
+             for i, (params, variant) in enumerate(variants)]
+    if engine.distributed:
+        engine.map(fe_variant, tasks, on_result=write, label="fe", points=[len(loads)] * len(tasks))
+    else:
+        for i, task in enumerate(tasks):
+            fe_variant(*task, on_record=lambda recs, i=i: write(i, recs))
     results["wall_time"] = time.perf_counter() - t_start
     if comm.rank == 0:
         write_json(out_dir / "results.json", results)
     return results
+
+
+def fe_variant(params, variant, out_dir, level, progress, fields, counter=(0, 0), on_record=None):
+    """The load points of one variant, in order, on MPI.COMM_WORLD (cached in out_dir);
+    returns their records. ``on_record(records)`` after each (the serial study's write)."""
+    from mpi4py import MPI
+    comm = MPI.COMM_WORLD
+    runner = PointRunner(resolve_slide(variant), out_dir, level, comm, progress, fields, params)
+    recs = []
+    for n, f_n in enumerate(variant.load.normal_load):
+        rec, reused = runner.point(f_n)
+        recs.append(rec)
+        if on_record is not None:
+            on_record(recs)
+        if progress:
+            _say(comm, f"[{counter[0] + n + 1}/{counter[1]}] {_fmt(params)} F_N={f_n:g} N: "
+                       f"{point_line(rec, reused)}")
+    return recs
 
 
 def point_line(rec, reused):

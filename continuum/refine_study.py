@@ -186,14 +186,20 @@ def plot(levels, convergence, path):
     plt.close(fig)
 
 
-def run_refine(scene, out_dir, levels, progress=True, penalties=()):
+def run_refine(scene, out_dir, levels, progress=True, penalties=(), engine=None):
     """Run ``scene`` at every level (cached) and write the refinement study; ``penalties``
     adds work-precision entries over those kappa0 values at the finest level (the scene's
-    own penalty is the level family's point there)."""
+    own penalty is the level family's point there). ``engine``
+    (continuum.distributed.Engine) runs the levels, each a ``superlub fe`` run, as tasks."""
+    from .distributed import Engine
     from .fe_study import run_fe
     out_dir = Path(out_dir)
-    per_level = {lv: run_fe(scene, out_dir / f"level-{lv}", level=lv, progress=progress,
-                            fields=False) for lv in levels}
+    engine = engine or Engine()
+    tasks = [(scene, out_dir / f"level-{lv}", lv, progress and not engine.distributed, False)
+             for lv in levels]
+    per_level = dict(zip(levels, engine.map(run_fe, tasks, label="refine",
+                                            points=[len(scene.variants()) * len(scene.load.normal_load)]
+                                            * len(levels))))
     flat = scene.pattern.lattice == "flat"
     loads, conv = analyse_levels(levels, per_level, flat)
     dirs = {lv: out_dir / f"level-{lv}" for lv in levels}

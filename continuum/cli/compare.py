@@ -6,6 +6,7 @@ tables, per-bump forces, exponents against the S and O limits, F_trans, the cali
 K_z, the neighbours' share of each bump's deflection, and a verdict table. Writes
 DIR/results.json, compare_forces.png, compare_scaling.png; the runs in DIR/tethered,
 DIR/halfspace, DIR/fe, DIR/fe_single are cached. Default DIR: out/<scene>/compare/.
+--workers N / --scheduler ADDRESS run those four studies as Dask tasks.
 """
 from pathlib import Path
 
@@ -18,6 +19,8 @@ def add_arguments(p):
                    help="use the continuum points of this finished `superlub fe` run (its "
                         "results.json and points/) instead of solving them")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
+    from continuum.distributed import add_arguments as engine_arguments
+    engine_arguments(p, ranks=True)
 
 
 def run(args):
@@ -29,8 +32,10 @@ def run(args):
     if args.continuum is not None and not (args.continuum / "results.json").exists():
         from dem_ref.errors import InputError
         raise InputError(f"--continuum {args.continuum}: no results.json there; run superlub fe first")
-    res = run_compare(scene, out, level=args.level, progress=not args.quiet,
-                      continuum_dir=args.continuum)
+    from continuum.distributed import from_args
+    with from_args(args, progress=not args.quiet) as engine:
+        res = run_compare(scene, out, level=args.level, progress=not args.quiet,
+                          continuum_dir=args.continuum, engine=engine)
     passed = sum(v["passed"] for v in res["verdicts"])
     where = {m: _range(res[k]["range"]) for m, k in (("tethered", "holds"),
                                                       ("half-space", "holds_halfspace"))}

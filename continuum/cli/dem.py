@@ -5,7 +5,8 @@ reduction (or, with tethers.model = "halfspace", the reduction coupled through t
 elastic half-space), finds F_trans for each combination, and writes DIR/results.json, per-contact
 arrays DIR/points/*.npz and PNG plots. Default DIR: out/<scene name>/. A solve that does not
 converge is recorded in results.json with its error (the study goes on); each is printed at
-the end and the exit status is then 1.
+the end and the exit status is then 1. ``--workers N`` / ``--scheduler ADDRESS`` run the
+variants on Dask (continuum/distributed.py).
 """
 import sys
 from pathlib import Path
@@ -20,15 +21,20 @@ def add_arguments(p):
     p.add_argument("--out", type=Path, help="output directory (default: out/<scene name>)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
+    from continuum.distributed import add_arguments as engine_arguments
+    engine_arguments(p)
 
 
 def run(args):
     from continuum import scene as scene_mod
     from continuum.dem_study import run_dem
+    from continuum.distributed import from_args
 
     scene = scene_mod.load(args.scene)
     out = args.out or Path("out") / scene.name
-    results = run_dem(scene, out, mode=args.mode, progress=not args.quiet, model=args.model)
+    with from_args(args, progress=not args.quiet) as engine:
+        results = run_dem(scene, out, mode=args.mode, progress=not args.quiet, model=args.model,
+                          engine=engine)
     if not args.no_plots:
         from continuum.dem_plots import plot_all
         plot_all(results, out)

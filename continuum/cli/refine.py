@@ -6,7 +6,8 @@ extrapolated value and the grid convergence index; for a flat scene the error ag
 Hertz; for a patterned scene the change of every bump's force between levels;
 ``--penalties`` adds the finest level at other penalty values to the work-precision
 diagram. Writes DIR/results.json, refine.png, work_precision.json/.png; each level's run
-is cached in DIR/level-L. Default DIR: out/<scene>/refine/.
+is cached in DIR/level-L. Default DIR: out/<scene>/refine/. --workers N / --scheduler
+ADDRESS run the levels as Dask tasks (continuum/distributed.py).
 """
 from pathlib import Path
 
@@ -19,6 +20,8 @@ def add_arguments(p):
                    help="extra penalty values kappa0 at the finest level for the work-precision "
                         "diagram, e.g. '10,1000'")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
+    from continuum.distributed import add_arguments as engine_arguments
+    engine_arguments(p, ranks=True)
 
 
 def run(args):
@@ -29,7 +32,10 @@ def run(args):
     levels = parse_levels(args.levels)
     penalties = parse_penalties(args.penalties)
     out = args.out or Path("out") / scene.name / "refine"
-    res = run_refine(scene, out, levels, progress=not args.quiet, penalties=penalties)
+    from continuum.distributed import from_args
+    with from_args(args, progress=not args.quiet) as engine:
+        res = run_refine(scene, out, levels, progress=not args.quiet, penalties=penalties,
+                         engine=engine)
     for key, c in res["convergence"].items():
         print(f"  {key}: order {c['order']:.2f}, extrapolated {c['extrapolated']:.6g}, "
               f"GCI {c['gci']:.2%} ({c['kind']})")
