@@ -108,3 +108,22 @@ def series_model(pattern, tethers, slider, constants):
     """The SeriesModel of a scene (constants: contact.ContactConstants)."""
     return SeriesModel(areal_density(pattern.pitch), slider.radius, tethers.k_z,
                        constants.k_h, constants.e_eff, constants.r_eff)
+
+
+class SeriesReduction:
+    """The series model as a reduction for transition.transition_load and the design maps:
+    the continuum-averaged tethered contact (no lattice, no slider positions), whose
+    central bump carries f_max(F_N). Superlubric while f_max(F_N) < f_crit, so its F_trans
+    by bisection lies within transition.RTOL of the closed form SeriesModel.transition_load
+    (and of the S or O limit's power law, F_trans ∝ P_crit^6 R_eff^4 or P_crit^5 R_eff^3,
+    when K_z is far below or above the Hertz stiffness)."""
+
+    def __init__(self, scene):
+        from .contact import contact_constants
+        self.scene = scene
+        self.c = contact_constants(scene.pattern, scene.material, scene.slider, scene.coating)
+        self.series = series_model(scene.pattern, scene.tethers, scene.slider, self.c)
+
+    def superlubric(self, f_n):
+        """True when the central contact's force stays below f_crit at load f_n [N]."""
+        return bool(self.series.central_force(f_n) < self.c.f_crit)
