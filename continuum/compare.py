@@ -361,11 +361,13 @@ def plot_errors(res, path):
     plt.close(fig)
 
 
-def run_compare(scene, out_dir, level=None, progress=True, continuum_dir=None, engine=None):
+def run_compare(scene, out_dir, level=None, progress=True, continuum_dir=None, friction=False,
+                engine=None):
     """Run every model on ``scene`` (cached), analyse, write DIR/results.json and plots.
 
     ``continuum_dir``: take the continuum's points from that finished ``superlub fe`` run
-    (its results.json and points/) instead of solving them here. ``engine``
+    (its results.json and points/) instead of solving them here. ``friction``: the friction
+    rows (continuum/friction_check.py) also for a scene without sliding. ``engine``
     (continuum.distributed.Engine) runs the four studies (two reductions, the continuum,
     the single-bump continuum) as tasks, serially by default."""
     import json
@@ -392,7 +394,7 @@ def run_compare(scene, out_dir, level=None, progress=True, continuum_dir=None, e
         runs["fe"] = (out_dir / "fe", done[2])
     single_res = done[-1]
     res = analyse(scene, runs, [p for p in single_res["points"] if "error" not in p])
-    if scene.continuum.sliding == "yes":
+    if scene.continuum.sliding == "yes" or friction:
         from dem_ref.halfspace import HalfSpace
         from .friction_check import friction_rows
         fe_dir, fe = runs["fe"]
