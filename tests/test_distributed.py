@@ -1,0 +1,126 @@
+"""Studies on Dask (continuum/distributed.py) give the serial results, and a worker killed
+mid-study costs no finished point.
+
+Distributed equals serial: the same sweep through `superlub dem` serially and on a
+two-worker local cluster writes the same per-point records and F_trans entries, exactly
+(every float bit for bit; only wall times and the engine entry differ): each variant is
+one task running its loads in the serial order, and the cache is the record. Killing a
+worker: its task is retried on the other one, which reuses the loads already in the
+cache; no cache file written before the kill is rewritten, then or by a rerun.
+"""
+import json
+import os
+import signal
+import threading
+import time
+
+import pytest
+
+from continuum.cli.main import main
+from continuum.dem_study import run_dem
+from continuum.distributed import Engine
+from continuum.scene import from_dict, load
+
+SWEEP = """[load]
+normal_load = ["1 mN", "10 mN", "0.1 N"]
+[sweep]
+"coating.p_crit" = ["2 GPa", "4 GPa"]
+"pattern.bump_radius" = ["4 um", "5 um"]
+"""
+
+
+def _strip(points):
+    """The records without their wall times, as JSON text (NaN equals NaN there)."""
+    return json.dumps([{k: v for k, v in p.items() if k != "wall_time"} for p in points], sort_keys=True)
+
+
+def test_distributed_equals_serial(tmp_path):
+    scene = tmp_path / "sweep.toml"
+    scene.write_text(SWEEP)
+    for out, extra in (("serial", []), ("dask", ["--workers", "2"])):
+        assert main(["dem", str(scene), "--out", str(tmp_path / out), "--no-plots", "--quiet"] + extra) == 0
+    a, b = (json.loads((tmp_path / o / "results.json").read_text()) for o in ("serial", "dask"))
+    assert len(a["points"]) == 12 and len(a["f_trans"]) == 4
+    assert _strip(a["points"]) == _strip(b["points"])
+    assert a["f_trans"] == b["f_trans"]
+    assert b["engine"]["kind"] == "dask" and a["engine"]["kind"] == "serial"
+    assert set(a) == set(b)
+
+
+def test_design_map_on_threads_equals_serial(tmp_path):
+    """The design map on a threaded two-worker cluster (fast to start) and serially."""
+    from continuum.design.study import run_design
+    sc = from_dict({"load": {"normal_load": ["1 mN"]},
+                    "sweep": {"coating.p_crit": ["2 GPa", "3 GPa"], "pattern.bump_radius": ["4 um", "5 um"]}})
+    serial = run_design(sc, tmp_path / "s", progress=False)
+    with Engine(workers=2, processes=False, progress=False) as eng:
+        dask = run_design(sc, tmp_path / "d", engine=eng, progress=False)
+    assert dask["maps"] == serial["maps"] and dask["f_trans"] == serial["f_trans"]
+    assert _strip(dask["points"]) == _strip(serial["points"])
+
+
+KILL = """[load]
+normal_load = ["1 mN", "1.5 mN", "2 mN"]
+[dem]
+mode = "dynamic"
+timestep_rule = "stability"
+start = "equilibrium"
+equilibration_time = "1 us"
+sliding_time = "2 us"
+[sweep]
+"coating.p_crit" = ["2 GPa", "3 GPa"]
+"""
+
+
+def _files(points):
+    return {f.name: (f.stat().st_ino, f.stat().st_mtime_ns) for f in points.glob("*.json")}
+
+
+def test_killed_worker_recomputes_no_finished_point(tmp_path):
+    scene = tmp_path / "kill.toml"
+    scene.write_text(KILL)
+    sc = load(scene)
+    out = tmp_path / "out"
+    points = out / "points"
+    done = []
+    with Engine(workers=2, progress=False) as eng:
+        pids = eng.client().run(os.getpid)
+        th = threading.Thread(target=lambda: done.append(run_dem(sc, out, progress=False, engine=eng)))
+        th.start()
+        deadline = time.time() + 300
+        while time.time() < deadline and not list(points.glob("*.json")):
+            time.sleep(0.05)
+        os.kill(sorted(pids.values())[0], signal.SIGKILL)      # one worker, mid-study
+        before = _files(points)
+        th.join(600)
+    assert done, "the study did not finish after the worker was killed"
+    res = done[0]
+    assert 1 <= len(before) < 8, "the worker was not killed mid-study"
+    assert len(res["points"]) == 6 and len(res["f_trans"]) == 2 and not res["failed"]
+    after = _files(points)
+    assert all(after[k] == v for k, v in before.items())        # none rewritten by the retry
+    again = run_dem(sc, out, progress=False)                    # and a rerun recomputes nothing
+    assert _files(points) == after
+    assert _strip(again["points"]) == _strip(res["points"]) and again["f_trans"] == res["f_trans"]
+
+
+def test_engine_options_are_checked():
+    from dem_ref.errors import InputError
+    with pytest.raises(InputError, match="--workers 0"):
+        Engine(workers=0)
+    with pytest.raises(InputError, match="give one"):
+        Engine(workers=2, scheduler="tcp://127.0.0.1:1")
+    assert Engine().describe() == {"kind": "serial"}
+
+
+def test_bem_fe_study_on_dask_equals_serial(tmp_path):
+    """`superlub fe` of a boundary-element scene (flat Hertz, two slider radii): the
+    continuum's variants as tasks in worker processes give the serial records."""
+    scene = tmp_path / "bem.toml"
+    scene.write_text('[pattern]\nlattice = "flat"\n[load]\nnormal_load = ["1 mN", "2 mN"]\n'
+                     '[continuum]\nmethod = "bem"\nsliding = "no"\n'
+                     '[sweep]\n"slider.radius" = ["4 mm", "5 mm"]\n')
+    for out, extra in (("serial", []), ("dask", ["--workers", "2"])):
+        assert main(["fe", str(scene), "--out", str(tmp_path / out), "--no-fields", "--quiet"] + extra) == 0
+    a, b = (json.loads((tmp_path / o / "results.json").read_text()) for o in ("serial", "dask"))
+    assert len(a["points"]) == 4 and _strip(a["points"]) == _strip(b["points"])
