@@ -39,6 +39,14 @@ class SeriesModel:
         Both terms of load() are positive, so the root lies below either limit's f_max;
         and since one of them is >= F_N/2 at the root, above min(limits at F_N/2).
         """
+        if isinstance(f_n, (float, int)) and not isinstance(f_n, bool):
+            f_n = float(f_n)
+            memo = self.__dict__.setdefault("_memo", {})
+            if f_n not in memo:
+                if len(memo) > 256:
+                    memo.clear()
+                memo[f_n] = self._central_force_scalar(f_n)
+            return memo[f_n]
         f_n = np.asarray(f_n, dtype=float)
         hi = np.minimum(self.spring_fmax(f_n), self.overlap_fmax(f_n)) * (1 + 1e-9)
         lo = np.minimum(self.spring_fmax(f_n / 2), self.overlap_fmax(f_n / 2)) * (1 - 1e-9)
@@ -47,6 +55,19 @@ class SeriesModel:
             below = self.load(mid) < f_n
             lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)
         return np.sqrt(lo * hi)
+
+    def _central_force_scalar(self, f_n):
+        """central_force for one float load: the same bisection on Python floats (the
+        solvers call it at every F_trans evaluation; numpy on 0-d arrays costs ~3 ms)."""
+        hi = min(self.spring_fmax(f_n), self.overlap_fmax(f_n)) * (1 + 1e-9)
+        lo = min(self.spring_fmax(f_n / 2), self.overlap_fmax(f_n / 2)) * (1 - 1e-9)
+        for _ in range(64):
+            mid = math.sqrt(lo * hi)
+            if self.load(mid) < f_n:
+                lo = mid
+            else:
+                hi = mid
+        return math.sqrt(lo * hi)
 
     def n_contacts(self, f_n):
         """N = 2 pi n_A R_s w0 (bumps inside the contact)."""

@@ -283,8 +283,16 @@ class PeriodSolver:
         return period_average(f_n, states, self.positions, self.c.r_sum, t0)
 
     def superlubric(self, f_n):
-        """True when no contact reaches P_crit at any slider position along the period."""
-        return not self.solve(f_n).switched
+        """True when no contact reaches P_crit at any slider position along the period:
+        solve()'s positions in its order, stopping at the first one with a switched contact
+        (the F_trans search's test; the period average is not needed)."""
+        z_guess = radius = None
+        for x in self.positions:
+            st = self.solve_at(f_n, x, 0.0, z_guess, radius)
+            z_guess, radius = st["z"], st["radius"]
+            if st["switched"].any():
+                return False
+        return True
 
 
 def period_average(f_n, states, positions, r_sum, t0, extra=None):

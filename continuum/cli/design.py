@@ -53,7 +53,8 @@ def summary(res):
                      + (f"{min(f):.4g} to {max(f):.4g} N" if f else "none in range")
                      + f", {sum(v for row in res['maps']['validated'] for v in row)} cells validated")
         for k, e in res["exponents"].items():
-            lines.append(f"  d ln F_trans / d ln {k}: median {_g(e['median'])}, at the operating point "
+            lines.append(f"  d ln F_trans / d ln {k}: fit {_g(e.get('fit'))}, local median {_g(e['median'])}, "
+                         f"at the operating point "
                          f"{_g(e['at_operating_point'])} (S limit {_g(e['spring_limit'])}, O limit "
                          f"{_g(e['overlap_limit'])})")
     inv = res.get("inverse")

@@ -40,6 +40,7 @@ from .region import load_region, validated
 MODELS = {"tethered": "independent", "independent": "independent", "halfspace": "halfspace",
           "series": "series"}
 CELL_SOURCES = DEM_SOURCES + ("continuum/design/study.py",)
+WRITE_EVERY = 5.0     # s between the progress rewrites of results.json
 
 
 def model_name(model):
@@ -79,15 +80,24 @@ def run_design(scene, out_dir, model="independent", engine=None, progress=True):
                "command": f"superlub design {scene.source or scene.name} --model {model}"}
     slots = [None] * len(variants)
     t0 = time.perf_counter()
+    last = [-math.inf]
 
-    def write(i, res):
-        slots[i] = res
+    def assemble():
         done = [s for s in slots if s is not None]
         results["points"] = [p for pts, _f, _c in done for p in pts]
         results["f_trans"] = [f for _p, f, _c in done]
         results["cells"] = [c for _p, _f, c in done]
         results["failed"] = sum("error" in r for r in results["points"] + results["f_trans"])
-        write_json(out_dir / "results.json", results)
+
+    def write(i, res):
+        # the cache holds every finished cell; results.json in between is a progress view,
+        # rewritten at most every WRITE_EVERY s (each rewrite is the whole map: a 40 x 40
+        # map rewritten per cell spent most of its time in JSON)
+        slots[i] = res
+        if time.perf_counter() - last[0] >= WRITE_EVERY:
+            assemble()
+            write_json(out_dir / "results.json", results)
+            last[0] = time.perf_counter()
 
     tasks = [(params, variant, str(out_dir), model, dem_version, cell_version)
              for params, variant in variants]
@@ -99,6 +109,7 @@ def run_design(scene, out_dir, model="independent", engine=None, progress=True):
             write(i, design_cell(*task))
             if progress:
                 _say(i, len(tasks), slots[i][1])
+    assemble()
     results["maps"] = maps(results, region)
     results["exponents"] = exponents(results, scene)
     results["wall_time"] = time.perf_counter() - t0
@@ -263,9 +274,11 @@ def closed_form_exponents(key, scene):
 
 
 def exponents(results, scene):
-    """Local exponents d ln F_trans / d ln x along each map axis (centred differences on the
-    grid): their median over the cells with an F_trans and at the cell nearest the operating
-    point, beside the S and O closed forms there."""
+    """Exponents of F_trans along each map axis, beside the S and O closed forms at the
+    operating point: ``fit``, the median over the lines of the other key of the least-squares
+    slope of ln F_trans against ln x (lines with >= 3 cells with an F_trans); ``median`` and
+    ``at_operating_point``, the local slope d ln F_trans / d ln x (differences on the grid,
+    _slopes) over all cells and at the cell nearest the operating point."""
     f = np.array([[np.nan if v is None else v for v in row] for row in results["maps"]["f_trans"]],
                  dtype=float)
     logf = np.log(f)
@@ -274,17 +287,46 @@ def exponents(results, scene):
         x = np.log(np.asarray(results["values"][axis], dtype=float))
         if len(x) < 2:
             continue
-        slope = np.gradient(logf, x, axis=axis)
+        slope = _slopes(logf, x, axis)
+        fits = _line_fits(logf, x, axis)
         op = results["operating_point"][key]
         ref = {k: results["operating_point"][k] for k in results["keys"]}
         near = tuple(int(np.argmin(np.abs(np.asarray(results["values"][a]) - ref[k])))
                      for a, k in enumerate(results["keys"]))
         cf = closed_form_exponents(key, scene.replace({key: op}))
-        out[key] = dict(median=_finite_median(slope), at_operating_point=_num(slope[near]),
+        out[key] = dict(fit=_finite_median(fits), median=_finite_median(slope),
+                        at_operating_point=_num(slope[near]),
                         operating_cell=[results["values"][a][i] for a, i in enumerate(near)],
                         spring_limit=None if cf is None else cf[0],
                         overlap_limit=None if cf is None else cf[1])
     return out
+
+
+def _slopes(logf, x, axis):
+    """d ln F / d ln x at every cell along ``axis``: centred differences where both
+    neighbours have an F_trans, one-sided where one has, NaN where neither has."""
+    f = np.moveaxis(logf, axis, 0)
+    out = np.full(f.shape, np.nan)
+    for i in range(len(x)):
+        lo, hi = max(i - 1, 0), min(i + 1, len(x) - 1)
+        for a, b in ((lo, hi), (i, hi), (lo, i)):
+            if a == b:
+                continue
+            d = (f[b] - f[a]) / (x[b] - x[a])
+            fill = np.isnan(out[i]) & np.isfinite(d)
+            out[i][fill] = d[fill]
+    return np.moveaxis(out, 0, axis)
+
+
+def _line_fits(logf, x, axis):
+    """The least-squares slope of ln F against ln x along ``axis``, one per line of the
+    other key with at least three cells with an F_trans (NaN otherwise)."""
+    f = np.moveaxis(logf, axis, 0)
+    out = []
+    for j in range(f.shape[1]):
+        ok = np.isfinite(f[:, j])
+        out.append(np.polyfit(x[ok], f[ok, j], 1)[0] if ok.sum() >= 3 else np.nan)
+    return np.array(out)
 
 
 def _finite_median(a):

@@ -1,0 +1,149 @@
+"""superlub design: every map cell is `superlub dem` on that cell's scene, and the inverse
+design recovers a closed-form optimum within the bisection tolerance.
+
+Map = dem: a 2 x 2 map (one key a list, the other a log range) of each reduction against
+`superlub dem` run on each cell's scene alone (a scene with the cell's values set in
+its sections, no [sweep]): the load points (every number but the wall time), their
+per-contact arrays and the F_trans records are equal to the bit, because a cell runs the
+dem study's own variant code (continuum.dem_study.run_variant).
+
+Inverse design: the series model (dem_ref.analytic.SeriesReduction) with K_z far below
+(S limit) or far above (O limit) the Hertz stiffness, where F_trans = C R_eff^e_R P_crit^e_P
+with (e_R, e_P) = (4, 6) or (3, 5) (MODEL.md section 3); the series model's F_trans differs
+from that power law by the other limit's share, below 1e-6 here (asserted). With
+u = ln(x / x_ref) the closest design to the reference with F_trans >= target minimises
+|u|^2 on the line e_R w(u_R) + e_P u_P = ln(target / F_ref), w = ln(R_eff / R_eff,ref)
+(R_eff = R R_s / (R + R_s) makes it a curve, solved here in one variable to 1e-12).
+"""
+import json
+import math
+
+import numpy as np
+import pytest
+
+from continuum.cli.main import main
+from continuum.design.inverse import FD_STEP, inverse_design
+from continuum.scene import from_dict
+from dem_ref.analytic import SeriesReduction
+from dem_ref.errors import InputError
+from dem_ref.transition import RTOL
+
+MAP = """[load]
+normal_load = ["0.1 mN", "10 mN"]
+[sweep]
+"pattern.bump_radius" = ["4 um", "6 um"]
+"coating.p_crit" = {from = "1.5 GPa", to = "3 GPa", count = 2, spacing = "log"}
+"""
+
+
+def _strip(p):
+    return {k: v for k, v in p.items() if k not in ("wall_time", "params", "arrays")}
+
+
+@pytest.mark.parametrize("model", ["tethered", "halfspace"])
+def test_every_map_cell_is_superlub_dem_on_its_scene(tmp_path, model):
+    scene = tmp_path / "map.toml"
+    scene.write_text(MAP)
+    assert main(["design", str(scene), "--model", model, "--out", str(tmp_path / "map"),
+                 "--no-plots", "--quiet"]) == 0
+    res = json.loads((tmp_path / "map" / "results.json").read_text())
+    assert res["kind"] == "design" and len(res["f_trans"]) == 4 and len(res["points"]) == 8
+    dem_model = "independent" if model == "tethered" else model
+    for c, ft in enumerate(res["f_trans"]):
+        r, p = ft["params"]["pattern.bump_radius"], ft["params"]["coating.p_crit"]
+        cell = tmp_path / f"cell{c}.toml"
+        cell.write_text(f'[pattern]\nbump_radius = {r!r}\n[coating]\np_crit = {p!r}\n'
+                        '[load]\nnormal_load = ["0.1 mN", "10 mN"]\n')
+        assert main(["dem", str(cell), "--model", dem_model, "--out", str(tmp_path / f"dem{c}"),
+                     "--no-plots", "--quiet"]) == 0
+        dem = json.loads((tmp_path / f"dem{c}" / "results.json").read_text())
+        assert dem["scene"]["pattern"]["bump_radius"] == r and dem["scene"]["coating"]["p_crit"] == p
+        (dft,) = dem["f_trans"]
+        assert {k: v for k, v in ft.items() if k != "params"} == {k: v for k, v in dft.items() if k != "params"}
+        assert res["maps"]["f_trans"][c // 2][c % 2] == dft["value"]
+        for mp, dp in zip(res["points"][2 * c:2 * c + 2], dem["points"]):
+            assert mp["params"] == ft["params"]
+            assert _strip(mp) == _strip(dp)
+            a, b = np.load(tmp_path / "map" / mp["arrays"]), np.load(tmp_path / f"dem{c}" / dp["arrays"])
+            assert set(a.files) == set(b.files) and all(np.array_equal(a[k], b[k]) for k in a.files)
+    # F_trans grows with R and P_crit on this map, and every value was found (not None)
+    f = np.array(res["maps"]["f_trans"], dtype=float)
+    assert np.all(np.diff(f, axis=0) > 0) and np.all(np.diff(f, axis=1) > 0)
+
+
+def _closest(e_r, e_p, b, r_ref, r_s):
+    """The closed-form optimum (u_R, u_P): minimise u_R^2 + u_P^2 on e_R w(u_R) + e_P u_P = b."""
+    from scipy.optimize import minimize_scalar
+    r_eff = lambda r: r * r_s / (r + r_s)                                    # noqa: E731
+    w = lambda u: math.log(r_eff(r_ref * math.exp(u)) / r_eff(r_ref))        # noqa: E731
+    obj = lambda u: u * u + ((b - e_r * w(u)) / e_p) ** 2                    # noqa: E731
+    u_r = minimize_scalar(obj, bounds=(-1, 1), method="bounded", options=dict(xatol=1e-12)).x
+    return np.array([u_r, (b - e_r * w(u_r)) / e_p]), w
+
+
+@pytest.mark.parametrize("limit, k_z, exps", [("S", "0.01 N/m", (4.0, 6.0)), ("O", "1e12 N/m", (3.0, 5.0))])
+def test_inverse_design_recovers_the_power_law_optimum(tmp_path, limit, k_z, exps):
+    base = {"load": {"normal_load": ["1 uN"]}, "tethers": {"k_z": k_z}}
+    sc0 = from_dict(base)
+    series = SeriesReduction(sc0).series
+    p_ref, r_ref, r_s = sc0.coating.p_crit, sc0.pattern.bump_radius, sc0.slider.radius
+    f_ref = float(series.transition_load(p_ref))
+    law = series.spring_transition(p_ref) if limit == "S" else series.overlap_transition(p_ref)
+    assert abs(law / f_ref - 1) < 1e-6          # the series model is in this limit
+    target = 3.0 * f_ref
+    sc = from_dict(dict(base, design={"f_trans_min": f"{target!r} N", "free": {
+        "pattern.bump_radius": ["3 um", "10 um"], "coating.p_crit": ["1 GPa", "4 GPa"]}}))
+    inv = inverse_design(sc, tmp_path / "inv", "series", progress=False)
+    assert inv["design"] is not None and inv["feasible_design"]
+    u = np.array([math.log(inv["design"]["pattern.bump_radius"] / r_ref),
+                  math.log(inv["design"]["coating.p_crit"] / p_ref)])
+    e_r, e_p = exps
+    u_star, w = _closest(e_r, e_p, math.log(3.0), r_ref, r_s)
+    # the design's F_trans by the power law: never below the target (its bisected F_trans,
+    # the superlubric end of its bracket, is >= target), at most 3 RTOL above it (the
+    # feasibility step aims at g = RTOL, g is known to RTOL, the bracket is RTOL wide)
+    f_design = f_ref * math.exp(e_r * w(u[0]) + e_p * u[1])
+    assert target * (1 - 1e-6) <= f_design <= target * (1 + 3 * RTOL)
+    # the distance to the optimum: along the contour's normal the 3 RTOL above, over
+    # |grad ln F| = |(e_R, e_P)|; along it the constraint gradient's direction error,
+    # RTOL / FD_STEP (the noise of g over the difference step) over |grad ln F|, times |u*|
+    grad = math.hypot(e_r, e_p)
+    tol = 3 * RTOL / grad + float(np.linalg.norm(u_star)) * (RTOL / FD_STEP) / grad
+    assert np.linalg.norm(u - u_star) <= tol, (u, u_star, tol)
+    assert inv["distance"] <= float(np.linalg.norm(u_star)) + 3 * RTOL / grad
+
+
+def test_inverse_design_reports_an_unreachable_target(tmp_path):
+    sc = from_dict({"load": {"normal_load": ["1 uN"]}, "design": {
+        "f_trans_min": "1e5 N", "free": {"coating.p_crit": ["1 GPa", "4 GPa"]}}})
+    inv = inverse_design(sc, tmp_path / "inv", "series", progress=False)
+    assert inv["design"] is None and "no design within the bounds" in inv["note"]
+
+
+@pytest.mark.parametrize("text, fragment", [
+    ('[sweep]\n"coating.p_crit" = ["2 GPa", "4 GPa"]\n', "exactly two keys, the scene has 1"),
+    ('[sweep]\n"coating.p_crit" = {from = "1 GPa", to = "4 GPa", count = 1}\n'
+     '"pattern.bump_radius" = ["4 um", "5 um"]\n', "count = 1: expected an integer >= 2"),
+    ('[sweep]\n"coating.p_crit" = {from = "1 GPa", to = "4 GPa", count = 3, spacing = "cubic"}\n'
+     '"pattern.bump_radius" = ["4 um", "5 um"]\n', "spacing = 'cubic'"),
+    ('[sweep]\n"coating.p_crit" = {from = "1 GPa", to = "4 GPa", num = 3}\n'
+     '"pattern.bump_radius" = ["4 um", "5 um"]\n', "unknown: num"),
+    ('[sweep]\n"coating.pcrit" = ["2 GPa"]\n"pattern.bump_radius" = ["4 um"]\n', "coating.pcrit"),
+    ('[design]\nf_trans_min = "1 N"\ngoal = 2\n', "[design] goal: unknown key"),
+    ('[design]\nf_trans_min = "1 N"\n[design.free]\n"pattern.bump_radius" = ["6 um", "10 um"]\n',
+     "reference design's value 5e-06 lies outside"),
+    ('[design]\n[design.free]\n"pattern.bump_radius" = ["3 um", "10 um"]\n', "f_trans_min: missing"),
+    ("", "neither a two-key [sweep]"),
+])
+def test_bad_design_input_is_one_line(tmp_path, capsys, text, fragment):
+    scene = tmp_path / "bad.toml"
+    scene.write_text('[load]\nnormal_load = ["1 mN"]\n' + text)
+    assert main(["design", str(scene), "--out", str(tmp_path / "o"), "--no-plots", "--quiet"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert fragment in err and len(err.splitlines()) == 1, err
+
+
+def test_unknown_model_is_an_input_error():
+    from continuum.design.study import model_name
+    with pytest.raises(InputError, match="--model 'spring'"):
+        model_name("spring")
