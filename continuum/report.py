@@ -31,7 +31,8 @@ POINT_COLUMNS = (("params", "variant", None), ("normal_load", "F_N [N]", 1.0),
 TITLES = {"dem": "Reduction sweep (superlub dem)", "fe": "Continuum model (superlub fe)",
           "mesh": "Mesh (superlub mesh)", "compare": "Reduction against continuum (superlub compare)",
           "refine": "Mesh refinement (superlub refine)", "work_precision": "Speed against error",
-          "transition": "The continuum's transition load (superlub transition)"}
+          "transition": "The continuum's transition load (superlub transition)",
+          "design": "Design map and inverse design (superlub design)"}
 
 
 def find_results(root):
@@ -47,7 +48,7 @@ def find_results(root):
         if isinstance(data, dict) and "kind" in data:
             out.append((f, data))
     # the runs a refine or compare study made (level-L/, fe/, ...) are shown by that study
-    owners = [f.parent for f, d in out if d["kind"] in ("refine", "compare")]
+    owners = [f.parent for f, d in out if d["kind"] in ("refine", "compare", "design")]
     return [(f, d) for f, d in out
             if not any(o != f.parent and o in f.parents for o in owners)]
 
@@ -155,7 +156,9 @@ def _study_section(doc, path, data, seen_scenes, pyvista_ok):
                                                "quality_min", "quality_median", "size_min",
                                                "size_max", "time")]])
         doc.table(("rule", "value"), [(k, fmt(v)) for k, v in data.get("rules", {}).items()])
-    if data.get("points"):
+    if kind == "design":              # a map's cells are in its plots; tables summarise
+        _design_section(doc, data)
+    elif data.get("points"):
         doc.heading("Load points", 3)
         _points(doc, data["points"])
     ft = data.get("f_trans")
@@ -164,7 +167,7 @@ def _study_section(doc, path, data, seen_scenes, pyvista_ok):
         doc.table(("model", "F_trans [N]"),
                   [(m, fmt(ft.get(m)) if ft.get(m) is not None else ft.get("fe_note", "-"))
                    for m in ("tethered", "halfspace", "fe")])
-    elif ft:
+    elif ft and kind != "design":
         doc.heading("Transition load F_trans", 3)
         doc.table(("variant", "F_trans [N]", "bracket [N]"),
                   [(fmt(r.get("params")), fmt(r.get("value")), fmt(r.get("bracket")))
@@ -214,6 +217,49 @@ def _study_section(doc, path, data, seen_scenes, pyvista_ok):
     if cmds:
         doc.heading("Reproduce", 4)
         doc.code(cmds)
+
+
+def _design_section(doc, data):
+    """superlub design: the map's ranges and exponents, the inverse design, the check."""
+    if data.get("maps"):
+        f = [v for row in data["maps"]["f_trans"] for v in row if v is not None]
+        doc.heading("Map", 3)
+        doc.table(("key", "from", "to", "values", "paper's value"),
+                  [(k, fmt(v[0]), fmt(v[-1]), len(v), fmt(data["operating_point"].get(k)))
+                   for k, v in zip(data["keys"], data["values"])])
+        doc.para(f"{len(data['f_trans'])} cells with the {data['model']} reduction; F_trans "
+                 + (f"{fmt(min(f))} to {fmt(max(f))} N" if f else "none in range")
+                 + f" ({len(data['f_trans']) - len(f)} cells without one); "
+                 f"{sum(v for row in data['maps']['validated'] for v in row)} cells in the validated "
+                 f"region; {data.get('failed', 0)} failed solves.")
+        doc.heading("Exponents of F_trans", 3)
+        doc.table(("key", "fit", "local median", "at the operating point", "S limit", "O limit"),
+                  [(k, fmt(e.get("fit")), fmt(e["median"]), fmt(e["at_operating_point"]),
+                    fmt(e["spring_limit"]), fmt(e["overlap_limit"]))
+                   for k, e in data.get("exponents", {}).items()])
+    inv = data.get("inverse")
+    if inv:
+        doc.heading("Inverse design", 3)
+        doc.para(f"target F_trans >= {fmt(inv['f_trans_min'])} N; free: "
+                 + ", ".join(f"{k} in [{fmt(b[0])}, {fmt(b[1])}]" for k, b in inv["bounds"].items())
+                 + f"; {len(inv['feasible'])} of {len(inv['grid'])} grid designs feasible.")
+        if inv.get("design") is None:
+            doc.para(inv.get("note", "no design"))
+        else:
+            doc.table(("key", "reference", "design", "change"),
+                      [(k, fmt(inv["reference"][k]), fmt(v), f"{inv['relative_change'][k]:+.1%}")
+                       for k, v in inv["design"].items()])
+            doc.para(f"F_trans of the design {fmt(inv['design_f_trans'].get('value'))} N "
+                     f"(reference {fmt(inv.get('reference_f_trans'))} N); {inv['method']}; "
+                     f"{inv['evaluations']} F_trans searches.")
+    chk = data.get("check")
+    if chk:
+        doc.heading("Continuum check of the design", 3)
+        doc.table(("load [N]", "method", "continuum P_max [GPa]", "reduction P_max [GPa]",
+                   "continuum / P_crit", "continuum F_trans estimate [N]", "how"),
+                  [(fmt(chk["load"]), chk.get("method"), fmt(chk["continuum_pmax"] * 1e-9),
+                    fmt(chk["reduction_pmax"] * 1e-9), fmt(chk["continuum_over_p_crit"]),
+                    fmt(chk["continuum_f_trans_estimate"]), chk["estimate"])])
 
 
 def _transition_table(doc, data):

@@ -49,6 +49,13 @@ def test_every_map_cell_is_superlub_dem_on_its_scene(tmp_path, model):
     res = json.loads((tmp_path / "map" / "results.json").read_text())
     assert res["kind"] == "design" and len(res["f_trans"]) == 4 and len(res["points"]) == 8
     dem_model = "independent" if model == "tethered" else model
+    # the whole scene through superlub dem: the same f_trans entries and points
+    assert main(["dem", str(scene), "--model", dem_model, "--out", str(tmp_path / "dem"),
+                 "--no-plots", "--quiet"]) == 0
+    whole = json.loads((tmp_path / "dem" / "results.json").read_text())
+    assert res["f_trans"] == whole["f_trans"]
+    assert [dict(_strip(p), params=p["params"]) for p in res["points"]] == \
+        [dict(_strip(p), params=p["params"]) for p in whole["points"]]
     for c, ft in enumerate(res["f_trans"]):
         r, p = ft["params"]["pattern.bump_radius"], ft["params"]["coating.p_crit"]
         cell = tmp_path / f"cell{c}.toml"
@@ -147,3 +154,14 @@ def test_unknown_model_is_an_input_error():
     from continuum.design.study import model_name
     with pytest.raises(InputError, match="--model 'spring'"):
         model_name("spring")
+
+
+def test_a_design_map_makes_a_report(tmp_path):
+    scene = tmp_path / "map.toml"
+    scene.write_text(MAP)
+    assert main(["design", str(scene), "--out", str(tmp_path / "map"), "--quiet"]) == 0
+    assert main(["report", str(tmp_path)]) == 0
+    page = (tmp_path / "report.html").read_text()
+    assert "Design map and inverse design (superlub design)" in page
+    assert "Exponents of F_trans" in page and page.count("<img") == 2     # the F_trans and COF maps
+    assert "Load points" not in page                # the cells are in the maps, not in 8 rows
