@@ -136,6 +136,10 @@ def main(argv=None):
         print(f"{r['label']:46s} {r['wall_s']:8.3f}s {r['cpu_s']:8.2f}s {tgt} {ok:>3s} "
               f"{r['load_average']:5.2f}  {note}")
     args.out.parent.mkdir(parents=True, exist_ok=True)
+    if args.only and args.out.exists():          # keep the other rows of an earlier run
+        done = {r["case"] for r in rows}
+        rows = [r for r in json.loads(args.out.read_text())["rows"] if r["case"] not in done] + rows
+        rows.sort(key=lambda r: [n for n, _l, _t in ROWS].index(r["case"]))
     args.out.write_text(json.dumps(dict(rows=rows, machine=dict(cpus=os.cpu_count())), indent=1))
     print(f"written {args.out}")
 

@@ -124,3 +124,22 @@ def test_bem_fe_study_on_dask_equals_serial(tmp_path):
         assert main(["fe", str(scene), "--out", str(tmp_path / out), "--no-fields", "--quiet"] + extra) == 0
     a, b = (json.loads((tmp_path / o / "results.json").read_text()) for o in ("serial", "dask"))
     assert len(a["points"]) == 4 and _strip(a["points"]) == _strip(b["points"])
+
+
+def test_scheduler_address_runs_on_that_clusters_workers(tmp_path):
+    """--scheduler ADDRESS: a study attached to a running scheduler (here a threaded local
+    cluster started apart) runs its tasks there and gives the serial records."""
+    from distributed import LocalCluster
+
+    from continuum.design.study import run_design
+    sc = from_dict({"load": {"normal_load": ["1 mN"]},
+                    "sweep": {"coating.p_crit": ["2 GPa", "3 GPa"], "pattern.bump_radius": ["4 um", "5 um"]}})
+    serial = run_design(sc, tmp_path / "s", progress=False)
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:
+        with Engine(scheduler=cluster.scheduler_address, progress=False) as eng:
+            dask = run_design(sc, tmp_path / "d", engine=eng, progress=False)
+            ran = eng.client().run(lambda dask_worker: dask_worker.state.executed_count)
+        assert dask["engine"] == {"kind": "dask", "workers": None, "scheduler": cluster.scheduler_address,
+                                  "processes": True, "ranks": 1}
+    assert sum(ran.values()) >= 4                   # the four cells ran on that cluster's workers
+    assert dask["maps"] == serial["maps"] and _strip(dask["points"]) == _strip(serial["points"])
