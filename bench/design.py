@@ -9,8 +9,10 @@ maps and plots):
 - map_tethered: scenes/design/paper-radius-pcrit.toml, 40 x 40 cells (R x P_crit),
   tethered reduction, --workers 2 [<= 120 s];
 - map_halfspace: the same map with the half-space reduction, --workers 2 [<= 600 s];
-- speedup: a 20 x 20 map of the same ranges (tethered), --workers 1 and --workers 2 in
-  one run, the ratio of their wall times (and of the cells' own solve times);
+- speedup: a 20 x 20 map of the same ranges (tethered; --speedup-cells N for N x N),
+  --workers 1 and --workers 2 in one run, the ratio of their wall times (and of the load
+  points' summed solve times, which shows how much slower each solve ran beside a second
+  worker);
 - hs_1n: the half-space reduction's load point at 1 N (8 slider positions, warm), the
   case "hs" of bench/dem.py in its own process, median of 5 [<= 20 ms].
 
@@ -97,6 +99,8 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--only", help="run only the rows whose name starts with this")
     ap.add_argument("--out", type=Path, default=ROOT / "bench" / "design.json")
+    ap.add_argument("--speedup-cells", type=int, default=20, metavar="N",
+                    help="the speed-up row's map is N x N (default 20)")
     args = ap.parse_args(argv)
     rows = []
     for name, label, target in ROWS:
@@ -108,7 +112,7 @@ def main(argv=None):
         elif name == "map_halfspace":
             r = run_design(MAP, "halfspace", 2, name)
         elif name == "speedup":
-            small = _small_map(20)
+            small = _small_map(args.speedup_cells)
             one = run_design(small, "tethered", 1, "speedup-1")
             two = run_design(small, "tethered", 2, "speedup-2")
             r = dict(one_worker=one, two_workers=two, ratio=one["wall_s"] / two["wall_s"],
@@ -117,6 +121,8 @@ def main(argv=None):
                      load_average=one["load_average"])
         else:
             r = run_hs_1n()
+        if name == "speedup":
+            label = f"{args.speedup_cells} x {args.speedup_cells} map, tethered: 1 worker / 2 workers"
         r.update(case=name, label=label, target_s=target,
                  meets_target=None if target is None else bool(r["wall_s"] <= target))
         rows.append(r)
