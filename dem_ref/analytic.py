@@ -39,6 +39,14 @@ class SeriesModel:
         Both terms of load() are positive, so the root lies below either limit's f_max;
         and since one of them is >= F_N/2 at the root, above min(limits at F_N/2).
         """
+        if isinstance(f_n, (float, int)) and not isinstance(f_n, bool):
+            f_n = float(f_n)
+            memo = self.__dict__.setdefault("_memo", {})
+            if f_n not in memo:
+                if len(memo) > 256:
+                    memo.clear()
+                memo[f_n] = self._central_force_scalar(f_n)
+            return memo[f_n]
         f_n = np.asarray(f_n, dtype=float)
         hi = np.minimum(self.spring_fmax(f_n), self.overlap_fmax(f_n)) * (1 + 1e-9)
         lo = np.minimum(self.spring_fmax(f_n / 2), self.overlap_fmax(f_n / 2)) * (1 - 1e-9)
@@ -47,6 +55,19 @@ class SeriesModel:
             below = self.load(mid) < f_n
             lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)
         return np.sqrt(lo * hi)
+
+    def _central_force_scalar(self, f_n):
+        """central_force for one float load: the same bisection on Python floats (the
+        solvers call it at every F_trans evaluation; numpy on 0-d arrays costs ~3 ms)."""
+        hi = min(self.spring_fmax(f_n), self.overlap_fmax(f_n)) * (1 + 1e-9)
+        lo = min(self.spring_fmax(f_n / 2), self.overlap_fmax(f_n / 2)) * (1 - 1e-9)
+        for _ in range(64):
+            mid = math.sqrt(lo * hi)
+            if self.load(mid) < f_n:
+                lo = mid
+            else:
+                hi = mid
+        return math.sqrt(lo * hi)
 
     def n_contacts(self, f_n):
         """N = 2 pi n_A R_s w0 (bumps inside the contact)."""
@@ -108,3 +129,22 @@ def series_model(pattern, tethers, slider, constants):
     """The SeriesModel of a scene (constants: contact.ContactConstants)."""
     return SeriesModel(areal_density(pattern.pitch), slider.radius, tethers.k_z,
                        constants.k_h, constants.e_eff, constants.r_eff)
+
+
+class SeriesReduction:
+    """The series model as a reduction for transition.transition_load and the design maps:
+    the continuum-averaged tethered contact (no lattice, no slider positions), whose
+    central bump carries f_max(F_N). Superlubric while f_max(F_N) < f_crit, so its F_trans
+    by bisection lies within transition.RTOL of the closed form SeriesModel.transition_load
+    (and of the S or O limit's power law, F_trans ∝ P_crit^6 R_eff^4 or P_crit^5 R_eff^3,
+    when K_z is far below or above the Hertz stiffness)."""
+
+    def __init__(self, scene):
+        from .contact import contact_constants
+        self.scene = scene
+        self.c = contact_constants(scene.pattern, scene.material, scene.slider, scene.coating)
+        self.series = series_model(scene.pattern, scene.tethers, scene.slider, self.c)
+
+    def superlubric(self, f_n):
+        """True when the central contact's force stays below f_crit at load f_n [N]."""
+        return bool(self.series.central_force(f_n) < self.c.f_crit)
