@@ -8,6 +8,19 @@ def friction_coefficient(p_max, mu_low, mu_high, p_crit):
     return np.where(p_max < p_crit, mu_low, mu_high)
 
 
+def mu_pointwise_values(p, mu_low, mu_high, p_crit, smoothing):
+    """mu(p) of the continuum's pointwise rule (MODEL.md section 4) on an array of local
+    pressures p [Pa]: the smoothed step
+        mu(p) = mu_low + (mu_high - mu_low) (1 + tanh((p - p_crit) / w)) / 2,  w = smoothing p_crit,
+    the sharp step (mu_low below p_crit) for smoothing 0; the numpy twin of the FE's UFL
+    continuum/fe/friction.mu_pointwise."""
+    p = np.asarray(p, dtype=float)
+    if smoothing <= 0.0:
+        return np.where(p < p_crit, mu_low, mu_high)
+    w = smoothing * p_crit
+    return mu_low + (mu_high - mu_low) * 0.5 * (1.0 + np.tanh((p - p_crit) / w))
+
+
 @njit(cache=True)
 def friction_coefficient_jit(p_max, mu_low, mu_high, p_crit):
     """Scalar twin of friction_coefficient for the numba kernels."""

@@ -75,3 +75,17 @@ def solve_flat(out_dir, scene, force, n_a, width, symmetry="auto", growth=0.3, f
         "mesh.block_width": float(width), "mesh.block_depth": float(width),
         "mesh.far_size": far_size, "mesh.symmetry": symmetry}))
     return run(scene, *load_mesh(scene, out_dir), force)
+
+
+def hertz_friction_share(mu_of, p0, s_crit=None):
+    """F_t / F_N [-] of full sliding on the Hertz pressure p = p0 sqrt(1 - r^2 / a^2) under
+    a local law mu(p) (``mu_of``: pressures [Pa] -> mu [-]), F_t = int mu(p) q dA with q = p:
+    the load between s = p / p0 and s + ds is 3 s^2 ds F_N, so
+        F_t / F_N = int_0^1 mu(p0 s) 3 s^2 ds,
+    for the sharp step at p_crit = s_c p0: mu_low + (mu_high - mu_low) (1 - s_c^3).
+    ``s_crit`` (the step's place, if any) is a quadrature break point."""
+    from scipy.integrate import quad
+    val, _err = quad(lambda s: float(mu_of(p0 * s)) * 3.0 * s * s, 0.0, 1.0,
+                     points=None if s_crit is None else [s_crit], limit=400,
+                     epsabs=1e-13, epsrel=1e-12)
+    return val

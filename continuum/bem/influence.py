@@ -1,4 +1,5 @@
-"""Half-space influence coefficients of square cells and their product by zero-padded FFT.
+"""Half-space influence coefficients of square cells (normal pressure: Boussinesq; tangential
+traction: Cerruti) and their product by zero-padded FFT.
 
 Composite Boussinesq (MODEL.md section 4; Johnson, Contact Mechanics, 3.2): a pressure
 p(x') [Pa] on the surface moves the two bodies apart by
@@ -15,6 +16,17 @@ s+- = s h +- h/2, t+- = t h +- h/2 the cell's corners relative to the collocatio
 (H is an antiderivative of 1/sqrt(s^2 + t^2) in s and t; the terms of s or t alone that
 ln(t + r) would add cancel in the double difference). At a cell's own centre
 D = 4 h ln(1 + sqrt 2).
+
+Tangential traction q(x') [Pa] along +x on the half-space (Cerruti; sliding.py) moves its
+surface into the body (opening the gap; -u_z in the FE's z-up frame) by
+
+    u_q(x) = beta / (pi E*) int q(x') (x - x') / |x - x'|^2 dA',
+
+beta = (1 - 2 nu) / (2 (1 - nu)) for a rigid slider on the half-space (E', nu), E* =
+E' / (1 - nu^2): the surface sinks ahead of the traction and rises behind it. Per cell:
+C(s, t) = beta / (pi E*) times the double difference of
+G(s, t) = t ln(s^2 + t^2) / 2 - t + s atan(t / s) over the corners (d^2 G / ds dt =
+s / (s^2 + t^2)), odd in s, 0 at the cell's own centre.
 
 The product is a linear (non-periodic) convolution: the kernel on offsets -(n-1)..n-1 is
 wrapped into a grid of at least 2n - 1 per axis, where the circular convolution of the
@@ -50,18 +62,44 @@ def love_kernel(n1, n2, h, e_eff):
     return d / (math.pi * e_eff)
 
 
-class Influence:
-    """u = K * p on an (n1, n2) grid of square cells of side h [m], composite modulus e_eff [Pa]."""
+def cerruti_antiderivative(s, t):
+    """G(s, t) [m] = t ln(s^2 + t^2) / 2 - t + s atan(t / s): d^2 G / ds dt = s / (s^2 + t^2)
+    (0 terms where s or t vanish, their limits)."""
+    s, t = np.broadcast_arrays(np.asarray(s, float), np.asarray(t, float))
+    r2 = s * s + t * t
+    log = np.where(t != 0, 0.5 * t * np.log(np.where(r2 > 0, r2, 1.0)), 0.0)
+    atan = np.where(s != 0, s * np.arctan(t / np.where(s != 0, s, 1.0)), 0.0)
+    return log - t + atan
 
-    def __init__(self, n1, n2, h, e_eff):
-        self.n1, self.n2, self.h, self.e_eff = int(n1), int(n2), float(h), float(e_eff)
+
+def cerruti_kernel(n1, n2, h, e_star, beta):
+    """C [m/Pa] on offsets (0..n1-1, 0..n2-1) (odd in the first, even in the second): the
+    normal displacement (positive into the body, opening the gap) at a cell centre (i h, j h)
+    from a cell of side h [m] under unit tangential traction along +x,
+        beta / (pi E*) int int s / (s^2 + t^2) ds dt,   s = x - x', t = y - y',
+    the double difference of cerruti_antiderivative over the cell's corners (Cerruti;
+    beta the Dundurs constant of a rigid slider, sliding.py)."""
+    c1 = (np.arange(n1 + 1) - 0.5) * h
+    c2 = (np.arange(n2 + 1) - 0.5) * h
+    gg = cerruti_antiderivative(c1[:, None], c2[None, :])
+    d = gg[1:, 1:] - gg[:-1, 1:] - gg[1:, :-1] + gg[:-1, :-1]
+    return beta * d / (math.pi * e_star)
+
+
+class Convolution:
+    """u = K * p on an (n1, n2) grid: the linear convolution with a kernel given on the
+    offsets (0..n1-1, 0..n2-1), extended to negative offsets evenly in both axes, or oddly
+    in the first (``odd_x``), by the zero-padded FFT (module docstring)."""
+
+    def __init__(self, quad, odd_x=False):
+        self.n1, self.n2 = quad.shape
         self.m1 = sfft.next_fast_len(2 * self.n1 - 1, True)
         self.m2 = sfft.next_fast_len(2 * self.n2 - 1, True)
-        quad = love_kernel(self.n1, self.n2, h, e_eff)
         full = np.zeros((self.m1, self.m2))
         i = np.r_[np.arange(self.n1), -np.arange(1, self.n1)]
         j = np.r_[np.arange(self.n2), -np.arange(1, self.n2)]
-        full[np.ix_(i % self.m1, j % self.m2)] = quad[np.abs(i)][:, np.abs(j)]
+        sign = np.sign(i) if odd_x else np.ones(len(i))
+        full[np.ix_(i % self.m1, j % self.m2)] = (sign[:, None] * quad[np.abs(i)][:, np.abs(j)])
         self.self_coefficient = float(quad[0, 0])
         self.k_hat = sfft.rfft2(full, workers=WORKERS)
         self.products = 0
@@ -71,13 +109,32 @@ class Influence:
         return self.m1, self.m2
 
     def apply(self, p):
-        """Displacements [m] at every cell centre for cell pressures p (n1, n2) [Pa]."""
+        """Displacements [m] at every cell centre for cell loads p (n1, n2) [Pa]."""
         self.products += 1
         a = sfft.rfft(p, n=self.m2, axis=1, workers=WORKERS)        # n1 rows only
         a = sfft.fft(a, n=self.m1, axis=0, workers=WORKERS)
         a *= self.k_hat
         a = sfft.ifft(a, axis=0, workers=WORKERS, overwrite_x=True)[:self.n1]
         return sfft.irfft(a, n=self.m2, axis=1, workers=WORKERS)[:, :self.n2]
+
+
+class Influence(Convolution):
+    """u = K * p on an (n1, n2) grid of square cells of side h [m], composite modulus e_eff [Pa]."""
+
+    def __init__(self, n1, n2, h, e_eff):
+        self.h, self.e_eff = float(h), float(e_eff)
+        super().__init__(love_kernel(int(n1), int(n2), self.h, self.e_eff))
+
+
+class CerrutiInfluence(Convolution):
+    """u_q = C * q: the normal displacement [m] (opening the gap) at every cell centre of an
+    (n1, n2) grid of cells of side h [m] under cell tractions q [Pa] along +x on the
+    half-space (E* [Pa], Dundurs beta; cerruti_kernel)."""
+
+    def __init__(self, n1, n2, h, e_star, beta):
+        self.h, self.e_star, self.beta = float(h), float(e_star), float(beta)
+        super().__init__(cerruti_kernel(int(n1), int(n2), self.h, self.e_star, self.beta),
+                         odd_x=True)
 
 
 class WithCapCompliance:

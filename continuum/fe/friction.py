@@ -3,7 +3,8 @@
 - mu(p), pointwise rule: a smoothed step from mu_low to mu_high centred on p_crit,
       mu(p) = mu_low + (mu_high - mu_low) (1 + tanh((p - p_crit) / w)) / 2,
   w = smoothing * p_crit. The step is odd about p_crit, so the friction integral of a
-  Hertz contact differs from the sharp step's only at O(w^2).
+  Hertz contact differs from the sharp step's only at O(w^2). Its numpy twin (the
+  driver's lagged field, the BEM's sliding) is dem_ref.coating.mu_pointwise_values.
   The pressure it switches on ([continuum] mu_pressure): "projected" (default), the
   L2 projection of kappa <g>_+ onto the P1 trace of the contact surface, lagged (set
   between Newton solves by a fixed point per increment, model.py); "quadrature", the
@@ -16,7 +17,6 @@
       t_T = -mu(p) p s / sqrt(|s|^2 + eps^2)   [Pa],
   so |t_T| -> mu p for |s| >> eps and a tangential stiffness mu p / eps while |s| << eps.
 """
-import numpy as np
 import ufl
 
 
@@ -26,15 +26,6 @@ def mu_pointwise(p, mu_low, mu_high, p_crit, smoothing):
         return ufl.conditional(ufl.lt(p, p_crit), mu_low, mu_high)
     w = smoothing * p_crit
     return mu_low + (mu_high - mu_low) * 0.5 * (1.0 + ufl.tanh((p - p_crit) / w))
-
-
-def mu_pointwise_values(p, mu_low, mu_high, p_crit, smoothing):
-    """mu_pointwise on an array of pressures p [Pa] (numpy; the same formula)."""
-    p = np.asarray(p, dtype=float)
-    if smoothing <= 0.0:
-        return np.where(p < p_crit, mu_low, mu_high)
-    w = smoothing * p_crit
-    return mu_low + (mu_high - mu_low) * 0.5 * (1.0 + np.tanh((p - p_crit) / w))
 
 
 def tangential_slip(s, n):

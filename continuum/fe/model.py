@@ -20,11 +20,11 @@ import numpy as np
 
 from dem_ref import hertz
 from dem_ref.coating import friction_coefficient
+from dem_ref.coating import mu_pointwise_values as friction_mu
 from dem_ref.contact import contact_constants
 from mpi4py import MPI
 
 from .. import compat
-from .friction import mu_pointwise_values as friction_mu
 from .newton import ConvergenceError, Snes, Stepper, rigid_body_modes
 from .postprocess import PostProcess
 from .problem import ContactProblem
