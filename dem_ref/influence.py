@@ -45,6 +45,14 @@ def cerruti_coefficient(e_b, nu_b, e_s, nu_s):
     return ((1 - 2 * nu_s) * (1 + nu_s) / e_s - (1 - 2 * nu_b) * (1 + nu_b) / e_b) / (2 * math.pi)
 
 
+def dundurs_beta_rigid(nu):
+    """Dundurs' beta [-] of a rigid body on an elastic one of Poisson's ratio nu,
+    beta = (1 - 2 nu) / (2 (1 - nu)) (0.29 at nu = 0.3, 0 at 0.5): the continuum BEM's
+    normal-tangential coupling (continuum/bem/sliding.py), u = beta / (pi E*) int q (x - x') / |x - x'|^2 dA',
+    E* = E / (1 - nu^2), gap opening ahead of the traction q that the elastic body carries."""
+    return (1.0 - 2.0 * nu) / (2.0 * (1.0 - nu))
+
+
 def cap_height(bump_radius, base_radius):
     """h [m] = R - sqrt(R^2 - b^2) of a spherical cap of apex radius R and base radius b
     (b is capped at R: a hemisphere when the caps are sparser than 2 R)."""

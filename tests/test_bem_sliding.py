@@ -177,3 +177,33 @@ def test_coupling_lowers_the_pointwise_friction():
     shift = rec["cof"] / smoothed_share(sc, p0) - 1.0
     assert shift == pytest.approx(-0.0350, abs=5e-4)
     assert rec["coupling_iterations"] < 60 and not rec["edge_contact"]
+
+
+@pytest.mark.slow
+def test_fe_pointwise_against_the_coupled_reference(tmp_path):
+    """The FE's pointwise case of tests/test_fe_friction.py (half model, P2, 5 elements across
+    a, projected pressure; the FE has the coupling in its elasticity) against the coupled BEM
+    reference of the same model (rigid slider on (E', nu = 0.3), 32 cells per a). Measured
+    (about 6 min on 2 shared cores): FE F_t / F_N 0.32752, BEM 0.32014: the FE is +2.31 %
+    above the coupled reference (and -1.33 % below the uncoupled integral, the
+    cancellation test_fe_friction.py's docstring describes); pressure centre x_c / a
+    -0.0504 (FE) against -0.0496 (BEM), +1.7 %. Asserted: F_t within 3 % (the FE's
+    discretisation error at 5 elements across a: it moves F_t by ~3 % from 5 to 10), x_c
+    within 5 % with the BEM's sign, which checks the direction of Cerruti's term
+    independently (without the coupling x_c = 0; with the opposite sign it would be > 0)."""
+    from fe_cases import solve_flat
+    sc, _p0 = scene(cells=32.0)
+    ref, _p, _q = solve_sliding(sc, F, 0, tolerance=1e-6)
+    fe_scene = sc.replace({"continuum.mu_pressure": "projected"})
+    _model, state, _curve = solve_flat(tmp_path / "m", fe_scene, F, n_a=5, width=300)
+    ft = state["friction_force"] - state["friction_force_normal_part"]
+    cof = ft / state["normal_force"]
+    x_c = state["friction_force_normal_part"] * sc.slider.radius / state["normal_force"]
+    a = ref["hertz_reference"]["contact_radius"]
+    print("FE cof", cof, "BEM cof", ref["cof"], "error", cof / ref["cof"] - 1,
+          "x_c/a FE", x_c / a, "BEM", ref["pressure_centre"] / a,
+          "normal part FE", state["friction_force_normal_part"], "BEM", ref["normal_part"])
+    assert state["slip_fraction"] > 0.999
+    assert cof == pytest.approx(ref["cof"], rel=0.03)
+    assert ref["pressure_centre"] < 0.0
+    assert x_c == pytest.approx(ref["pressure_centre"], rel=0.05)

@@ -47,6 +47,7 @@ import numpy as np
 from dem_ref import hertz
 from dem_ref.coating import friction_coefficient, mu_pointwise_values
 from dem_ref.errors import InputError
+from dem_ref.influence import dundurs_beta_rigid as dundurs_beta
 
 from .bumps import assign, per_bump, whole
 from .grid import plan_grid
@@ -60,11 +61,6 @@ from .surface import build_surface
 
 class CouplingNotSettled(InputError):
     """The p -> q -> p fixed point did not settle (a one-line error, as the CG's)."""
-
-
-def dundurs_beta(nu):
-    """beta = (1 - 2 nu) / (2 (1 - nu)) of a rigid body on an elastic one of Poisson's ratio nu."""
-    return (1.0 - 2.0 * nu) / (2.0 * (1.0 - nu))
 
 
 def mu_rule(scene, grid, surf):
