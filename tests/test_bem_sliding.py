@@ -89,8 +89,9 @@ def test_cerruti_displacement_of_a_hertz_traction_is_gauss_law():
     0.67 % / 0.25 % / 0.092 % of the largest displacement at 16 / 32 / 64 cells per a (the
     error sits at the contact's edge, where the sqrt traction sampled at cell centres
     converges as h^1.5; inside 0.9 a it is 0.06 % at 32 cells): 0.4 % at 32, and
-    an order above 1.2 from 16 to 32. The sign is the closed form's: the surface sinks
-    ahead of the traction (gap opens for x > 0)."""
+    an order above 1.2 from 16 to 32. This checks the discrete operator against the
+    integral it stands for (gap opening ahead of the traction); that the integral's sign
+    is the elastic body's is checked against the FE (the slow test below: pressure centre)."""
     e16, e32 = _hertz_traction_error(16), _hertz_traction_error(32)
     assert e32 < 4e-3
     assert math.log2(e16 / e32) > 1.2
@@ -207,3 +208,27 @@ def test_fe_pointwise_against_the_coupled_reference(tmp_path):
     assert cof == pytest.approx(ref["cof"], rel=0.03)
     assert ref["pressure_centre"] < 0.0
     assert x_c == pytest.approx(ref["pressure_centre"], rel=0.05)
+
+
+@pytest.mark.slow
+def test_patterned_per_bump_rule_is_the_reductions_law_on_the_bem_forces():
+    """Patterned scene, 1 mN, 4 cells per radius, per-bump rule with p_crit = 1.2 GPa (the
+    central bump switches: P_max 1.259 GPa, 5 % clear; the first ring at ~1.18 GPa stays
+    below, 1.7 % clear), beta = 0: F_t = sum_k mu(P_max,k) f_k over the frictionless BEM
+    point's bumps (point.solve_point, Hertz P_max of each force), to round-off (the state is
+    the frictionless one). Measured COF 0.05181 (31 contacts, one switched), ~30 s."""
+    from continuum.bem.point import solve_point
+    from continuum.scene import from_dict
+    from dem_ref.coating import friction_coefficient
+    sc = from_dict({"load": {"normal_load": [F]},
+                    "continuum": dict(method="bem", sliding="no", friction_rule="per_bump"),
+                    "coating": {"mu_low": MU1, "mu_high": MU2, "p_crit": "1.2 GPa"},
+                    "bem": {"cells_per_radius": 4.0}})
+    _rec, arrays = solve_point(sc, F, 0, progress=False)
+    on = arrays["force"] > 0
+    mu = friction_coefficient(arrays["pmax"][on], MU1, MU2, sc.coating.p_crit)
+    assert 0 < np.count_nonzero(mu == MU2) < on.sum()
+    expected = float((mu * arrays["force"][on]).sum() / arrays["force"][on].sum())
+    rec, _p, _q = solve_sliding(sc, F, 0, coupling=False)
+    assert rec["cof"] == pytest.approx(expected, rel=1e-9)
+    assert not rec["edge_contact"]

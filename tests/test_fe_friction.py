@@ -8,8 +8,8 @@ full sliding at Q = mu F; the pressure-switched integral of a Hertz contact,
 (eps = 1e-3 of the approach) moves full-sliding traction by (eps / s)^2 / 2 < 1e-5, the
 rigid-on-elastic normal-tangential coupling (Dundurs beta = 0.29 at nu = 0.3) shifts the
 pressure antisymmetrically, which leaves F and the p > p_crit integral unchanged to first
-order (at second order it does not: measured -4 % at 10 elements across a, see the
-pressure-switched test).
+order; at second order it lowers the pressure-switched F_t by 3.50 % (the coupled BEM,
+tests/test_bem_sliding.py), which the pressure-switched test's reference includes.
 """
 import numpy as np
 import pytest
@@ -54,19 +54,33 @@ def test_cattaneo_mindlin_force_displacement(constant_mu):
     np.testing.assert_allclose(q[full], MU * f_n[full], rtol=0.01)
 
 
+# The coupled reference's shift of the pointwise F_t from the uncoupled smoothed Hertz
+# integral at nu = 0.3, p_crit = 0.7 p0, mu 0.01 / 0.5 (the BEM with Cerruti's coupling,
+# 32-128 cells per a: -3.505 / -3.497 / -3.496 %; asserted to +-0.05 % by
+# tests/test_bem_sliding.py::test_coupling_lowers_the_pointwise_friction).
+COUPLING_SHIFT = -0.0350
+
+
 @pytest.mark.slow
 def test_pressure_switched_mu_matches_hertz_integral(tmp_path):
     """mu(p) on the projected pressure (mu_pressure = "projected", the default; P1 L2
-    projection of kappa <g>_+, lagged): measured F_t -1.32 % from the reference at 5
-    elements across a (32k DOFs, 27 solves, 16 mu fixed-point re-solves, about 150 s),
-    -1.92 % at 2.5. On the quadrature-point pressure kappa <g>_+ (mu_pressure =
-    "quadrature") it was +15.5 % at 2.5 and -2.75 % at 5: that pressure oscillates from
-    facet to facet and over-states the load above p_crit (docs/continuum.md).
-    Caveat (measured, not asserted): refined to 10 elements across a the error is -4.22 %
-    (both pressures then give a load share 0.63 above p_crit against Hertz 0.657), and
-    at nu = 0.49 it is +1.88 % at 5: the reference leaves out the normal-tangential
-    coupling (Dundurs beta = 0.29), which lowers the sliding state's load above p_crit,
-    so the pass at 5 is partly a cancellation against the discretisation error."""
+    projection of kappa <g>_+, lagged), against a reference that includes the
+    normal-tangential coupling: the smoothed step's Hertz integral (fe_cases.
+    hertz_friction_share, 0.05 % below the sharp step's) times 1 + COUPLING_SHIFT, the
+    coupled BEM's (rigid slider on (E', nu = 0.3), Dundurs beta = 0.29: the pressure moves
+    backwards, its peak drops, less load lies above p_crit). Measured at 5 elements across a
+    (32k DOFs, 25 solves, 16 mu fixed-point re-solves, about 150 s alone, 8 min on 2 shared
+    cores): F_t +2.30 % above the coupled reference (tests/test_bem_sliding.py, slow, which
+    also checks the FE's pressure centre against the BEM's: 1.7 %); against the uncoupled
+    integral it is -1.33 %, a pass by cancellation of the coupling (-3.50 %) against the
+    discretisation error. The tolerance, 3 %, is the FE's discretisation error at 5
+    elements: refined to 10 it was -4.22 % against the uncoupled integral (-0.75 % against
+    the coupled), at nu = 0.49 (coupling -0.001 %) +1.88 % at 5. On the quadrature-point
+    pressure kappa <g>_+ (mu_pressure = "quadrature") it was +15.5 % at 2.5 and -2.75 % at
+    5 against the uncoupled integral: that pressure oscillates from facet to facet and
+    over-states the load above p_crit (docs/continuum.md)."""
+    from dem_ref.coating import mu_pointwise_values
+    from fe_cases import hertz_friction_share
     mu1, mu2 = 0.01, 0.5
     sc0 = hertz_scene()
     _a, p0, _d = hertz_reference(sc0, F)
@@ -75,8 +89,11 @@ def test_pressure_switched_mu_matches_hertz_integral(tmp_path):
                      coating=dict(mu_low=mu1, mu_high=mu2, p_crit=pc))
     model, state, _curve = solve_flat(tmp_path / "m", sc, F, n_a=N_A_SWITCH, width=300)
     f_n = state["normal_force"]
-    expected = mu1 * f_n + (mu2 - mu1) * f_n * (1 - (pc / p0) ** 3)
+    share = hertz_friction_share(lambda p: mu_pointwise_values(p, mu1, mu2, pc, 0.02), p0, 0.7)
+    expected = share * f_n * (1.0 + COUPLING_SHIFT)
+    uncoupled = mu1 * f_n + (mu2 - mu1) * f_n * (1 - (pc / p0) ** 3)
     ft = state["friction_force"] - state["friction_force_normal_part"]
-    print("F_t", ft, "expected", expected, "error", ft / expected - 1, model.counters)
+    print("F_t", ft, "expected (coupled)", expected, "error", ft / expected - 1,
+          "against the uncoupled sharp integral", ft / uncoupled - 1, model.counters)
     assert state["slip_fraction"] > 0.999
-    assert ft == pytest.approx(expected, rel=0.02)
+    assert ft == pytest.approx(expected, rel=0.03)

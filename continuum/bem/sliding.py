@@ -90,9 +90,17 @@ def full_sliding(op, cerruti, gap0, load, area, mu_of, p_start, bem, tolerance=1
     """(Solution, traction q [Pa], history) of the fixed point q = mu(p(q)) p(q) (module
     docstring), accelerated by Anderson mixing (anderson_step); ``bem`` the scene's [bem]
     (the CG's tolerance and iterations). Stops when the traction residual
-    sum |mu(p) p - q| / sum |q| < tolerance (q = 0: after one solve)."""
+    sum |mu(p) p - q| / sum |q| < tolerance (q = 0: after one solve); beta = 0: after the
+    frictionless solve (nothing couples back). ``tolerance`` must not be below the CG's (each
+    re-solve moves p by up to that much, so the residual cannot settle below it)."""
+    if tolerance < bem.tolerance:
+        raise InputError(f"BEM sliding: the coupling tolerance {tolerance:g} is below the CG's "
+                         f"[bem] tolerance {bem.tolerance:g}, which bounds how far each re-solve "
+                         "settles; raise it or lower [bem] tolerance")
     sol = solve(op, gap0, load, area, p_start, bem.tolerance, bem.max_iterations)
     q = mu_of(sol.pressure) * sol.pressure
+    if getattr(cerruti, "beta", None) == 0.0:
+        return sol, q, [0.0]          # no coupling: the frictionless pressure is the state
     memory, history = [], []
     for it in range(1, max_iterations + 1):
         sol = solve(op, gap0 + cerruti.apply(q), load, area, sol.pressure, bem.tolerance,
