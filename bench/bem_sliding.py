@@ -2,6 +2,7 @@
 sliding with the normal-tangential coupling"; continuum/bem/sliding.py).
 
     PYTHONPATH=. .venv/bin/python bench/bem_sliding.py [--cells 16 32 64 128] [--out out/bem-sliding.json]
+    PYTHONPATH=. .venv/bin/python bench/bem_sliding.py --scene SCENE.toml --cells 4 --out out/x.json
 
 Hertz scene of the FE tests (tests/fe_cases.py hertz_scene: flat block, composite modulus),
 1 mN, full sliding, pointwise rule p_crit = 0.7 p0 (p0 the frictionless Hertz peak), mu
@@ -13,6 +14,8 @@ Per case and cell count: the effective load share above p_crit (F_t / F_N - mu_l
 integral mu_low F + (mu_high - mu_low) F (1 - 0.7^3), the pressure centre x_c / a, peak
 pressures / p0, iterations and wall time; then the observed orders of the effective share,
 x_c and the moment peak pressure from the three finest grids. Prints a table and writes JSON.
+With --scene (a patterned scene): each of its loads, both friction rules, coupled and
+uncoupled, at one cell count.
 """
 import argparse
 import json
@@ -71,12 +74,39 @@ def order(values):
     return math.log2(abs((v1 - v2) / (v2 - v3))) if v2 != v3 and v1 != v2 else float("nan")
 
 
+def patterned(path, cells, out):
+    """--scene: each load of the scene's [load], both friction rules, coupled (the FE's
+    model, beta of nu) and uncoupled (the frictionless state): COF, switched share, wall."""
+    from continuum.scene import load
+    base = load(path).replace({"bem.cells_per_radius": float(cells)})
+    rows = []
+    for f_n in base.load.normal_load:
+        for rule in ("per_bump", "pointwise"):
+            sc = base.replace({"continuum.friction_rule": rule})
+            for coupling in (False, True):
+                rec, _p, _q = solve_sliding(sc, f_n, 0, coupling=coupling, progress=True)
+                r = dict(load=f_n, rule=rule, coupling=coupling, cells=cells,
+                         **{k: rec[k] for k in ("cof", "beta", "share_above", "pressure_centre",
+                                                "pmax_cell", "coupling_iterations", "products",
+                                                "wall_time", "edge_contact", "grid")})
+                rows.append(r)
+                print(f"{f_n * 1e3:6.2f} mN {rule:9s} beta {r['beta']:.3f} COF {r['cof']:.5f} "
+                      f"x_c {r['pressure_centre'] * 1e9:+.1f} nm it {r['coupling_iterations']} "
+                      f"{r['wall_time']:.0f} s edge {r['edge_contact']}", flush=True)
+                out.parent.mkdir(parents=True, exist_ok=True)
+                out.write_text(json.dumps(rows, indent=1))
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--cells", type=float, nargs="+", default=[16, 32, 64, 128])
     ap.add_argument("--cases", nargs="+", default=list(CASES))
+    ap.add_argument("--scene", type=Path, help="a patterned scene: its loads, both rules, "
+                    "coupled and not, at the first --cells per radius")
     ap.add_argument("--out", type=Path, default=Path("out/bem-sliding.json"))
     args = ap.parse_args()
+    if args.scene:
+        return patterned(args.scene, args.cells[0], args.out)
     out = {}
     for name in args.cases:
         nu, coupling, mu = CASES[name]

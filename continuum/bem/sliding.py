@@ -20,15 +20,18 @@ u_z = -(1 - 2 nu)(1 + nu) / (2 pi E') int q(x') (x - x') / |x - x'|^2 dA'. So th
 
     u_q(x) = beta / (pi E*) int q(x') (x - x') / |x - x'|^2 dA',  beta = (1 - 2 nu) / (2 (1 - nu))
 
-(influence.CerrutiInfluence; beta the Dundurs constant of a rigid body on (E', nu), 0.29
-at nu = 0.3, 0 at nu = 0.5). Ahead of the traction the surface sinks, behind it rises:
-the pressure moves backwards, against the sliding (its centre x_c < 0).
+(influence.CerrutiInfluence; beta the Dundurs constant of a rigid body on (E', nu),
+dem_ref.influence.dundurs_beta_rigid, 0.29 at nu = 0.3, 0 at nu = 0.5). Ahead of the
+traction the surface sinks, behind it rises: the pressure moves backwards, against the
+sliding (its centre x_c < 0; the FE's is the same to 1.7 %, tests/test_bem_sliding.py).
+dem_ref.influence.cerruti_coefficient (the half-space reduction's term for dissimilar
+materials) has the opposite sign (docs/bem.md).
 
 The coupled problem is a fixed point (load control, A sum p = F_N, solver.solve):
 
     p_0 = frictionless;  q_k = mu(p_k) p_k;  p_{k+1} = solve(g0 + C q_k)
 
-until sum |p_{k+1} - p_k| / sum p < tolerance. mu(p) ([continuum] friction_rule):
+with Anderson mixing on q, until sum |mu(p) p - q| / sum |q| < tolerance. mu(p) ([continuum] friction_rule):
 'pointwise', the FE's smoothed step dem_ref.coating.mu_pointwise_values with
 [continuum] smoothing (w = smoothing p_crit; 0: the sharp step) on the cell pressure, so
 that the reference is the FE's model; 'per_bump', mu(P_max) (dem_ref.coating) of each
