@@ -74,8 +74,10 @@ def test_pressure_switched_mu_matches_hertz_integral(tmp_path):
     also checks the FE's pressure centre against the BEM's: 1.7 %); against the uncoupled
     integral it is -1.33 %, a pass by cancellation of the coupling (-3.50 %) against the
     discretisation error. The tolerance, 3 %, is the FE's discretisation error at 5
-    elements: refined to 10 it was -4.22 % against the uncoupled integral (-0.75 % against
-    the coupled), at nu = 0.49 (coupling -0.001 %) +1.88 % at 5. On the quadrature-point
+    elements: at 2.5 it was -1.92 % against the uncoupled integral (+1.6 % against the
+    coupled), refined to 10 -4.22 % (-0.75 %; both pressures then gave a load share 0.63
+    above p_crit, the coupled BEM's effective share is 0.633, Hertz's 0.657), at nu = 0.49
+    (coupling -0.001 %) +1.88 % at 5. On the quadrature-point
     pressure kappa <g>_+ (mu_pressure = "quadrature") it was +15.5 % at 2.5 and -2.75 % at
     5 against the uncoupled integral: that pressure oscillates from facet to facet and
     over-states the load above p_crit (docs/continuum.md)."""
