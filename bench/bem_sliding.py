@@ -2,7 +2,8 @@
 sliding with the normal-tangential coupling"; continuum/bem/sliding.py).
 
     PYTHONPATH=. .venv/bin/python bench/bem_sliding.py [--cells 16 32 64 128] [--out out/bem-sliding.json]
-    PYTHONPATH=. .venv/bin/python bench/bem_sliding.py --scene SCENE.toml --cells 4 --out out/x.json
+    PYTHONPATH=. .venv/bin/python bench/bem_sliding.py --scene SCENE.toml --cells 4 [--loads 1e-3]
+        [--rules pointwise] [--coupling both|yes|no] [--tolerance 1e-5] --out out/x.json
 
 Hertz scene of the FE tests (tests/fe_cases.py hertz_scene: flat block, composite modulus),
 1 mN, full sliding, pointwise rule p_crit = 0.7 p0 (p0 the frictionless Hertz peak), mu
@@ -74,17 +75,20 @@ def order(values):
     return math.log2(abs((v1 - v2) / (v2 - v3))) if v2 != v3 and v1 != v2 else float("nan")
 
 
-def patterned(path, cells, out):
-    """--scene: each load of the scene's [load], both friction rules, coupled (the FE's
-    model, beta of nu) and uncoupled (the frictionless state): COF, switched share, wall."""
+def patterned(path, cells, out, loads=None, rules=("per_bump", "pointwise"),
+              couplings=(False, True), tolerance=1e-5):
+    """--scene: each load of the scene's [load] (or ``loads`` [N]), each friction rule,
+    coupled (the FE's model, beta of nu) and uncoupled (the frictionless state), coupling
+    tolerance ``tolerance``: COF, pressure centre, iterations, wall."""
     from continuum.scene import load
     base = load(path).replace({"bem.cells_per_radius": float(cells)})
     rows = []
-    for f_n in base.load.normal_load:
-        for rule in ("per_bump", "pointwise"):
+    for f_n in loads or base.load.normal_load:
+        for rule in rules:
             sc = base.replace({"continuum.friction_rule": rule})
-            for coupling in (False, True):
-                rec, _p, _q = solve_sliding(sc, f_n, 0, coupling=coupling, progress=True)
+            for coupling in couplings:
+                rec, _p, _q = solve_sliding(sc, f_n, 0, coupling=coupling, tolerance=tolerance,
+                                            progress=True)
                 r = dict(load=f_n, rule=rule, coupling=coupling, cells=cells,
                          **{k: rec[k] for k in ("cof", "beta", "share_above", "pressure_centre",
                                                 "pmax_cell", "coupling_iterations", "products",
@@ -103,10 +107,16 @@ def main():
     ap.add_argument("--cases", nargs="+", default=list(CASES))
     ap.add_argument("--scene", type=Path, help="a patterned scene: its loads, both rules, "
                     "coupled and not, at the first --cells per radius")
+    ap.add_argument("--loads", type=float, nargs="+", help="--scene: these loads [N]")
+    ap.add_argument("--rules", nargs="+", default=["per_bump", "pointwise"])
+    ap.add_argument("--coupling", choices=["both", "yes", "no"], default="both")
+    ap.add_argument("--tolerance", type=float, default=1e-5, help="--scene: coupling tolerance")
     ap.add_argument("--out", type=Path, default=Path("out/bem-sliding.json"))
     args = ap.parse_args()
     if args.scene:
-        return patterned(args.scene, args.cells[0], args.out)
+        couplings = {"both": (False, True), "yes": (True,), "no": (False,)}[args.coupling]
+        return patterned(args.scene, args.cells[0], args.out, args.loads, args.rules,
+                         couplings, args.tolerance)
     out = {}
     for name in args.cases:
         nu, coupling, mu = CASES[name]
