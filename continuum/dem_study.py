@@ -34,7 +34,8 @@ def _quasistatic(scene):
     return HalfSpace(scene) if scene.tethers.model == "halfspace" else QuasiStatic(scene)
 
 
-def _format_params(params):
+def format_params(params):
+    """'p_crit=2e+09 bump_radius=5e-06' of a variant's swept keys (SI values)."""
     return " ".join(f"{k.split('.')[-1]}={v:g}" for k, v in params.items())
 
 
@@ -115,7 +116,7 @@ def run_variant(params, variant, out_dir, mode, model, version, progress=False, 
             on_record(points, None)
         if progress:
             print(f"[{counter[0] + n + 1}/{counter[1]}] " + (f"FAILED {rec['error']}" if "error" in rec else
-                  f"{_format_params(params)} F_N={f_n:g} N: "
+                  f"{format_params(params)} F_N={f_n:g} N: "
                   f"N={rec['n_contacts']:.1f} Pmax={rec['pmax_max'] / 1e9:.2f} GPa "
                   f"COF={rec['cof']:.4f} ({_cost(rec, reused)})"),
                   file=sys.stderr, flush=True)
@@ -136,7 +137,7 @@ def run_variant(params, variant, out_dir, mode, model, version, progress=False, 
 
 def _say_f_trans(rec):
     v = rec["value"]
-    print(f"      {_format_params(rec['params']) or 'F_trans'}: " + (
+    print(f"      {format_params(rec['params']) or 'F_trans'}: " + (
           f"FAILED {rec['error']}" if "error" in rec else
           f"F_trans = {'none in range' if v is None else f'{v:.4g} N'}"),
           file=sys.stderr, flush=True)
@@ -144,7 +145,7 @@ def _say_f_trans(rec):
 
 def _failure(params, what, exc, **fields):
     """The record of a failed solve: the variant, what failed and the solver's message."""
-    return dict(params=params, error=f"{_format_params(params) or 'scene'}, {what}: {exc}", **fields)
+    return dict(params=params, error=f"{format_params(params) or 'scene'}, {what}: {exc}", **fields)
 
 
 def _count_failed(results):

@@ -124,3 +124,16 @@ def test_a_failed_solve_is_recorded_and_the_study_goes_on(tmp_path, monkeypatch,
     assert "p_crit=4e+09" in bad[0]["error"] and "F_N = 0.01 N" in bad[0]["error"]
     assert all("cof" in p for p in res["points"] if "error" not in p)
     assert len(res["f_trans"]) == 2 and "FAILED" in capsys.readouterr().err
+
+
+def test_the_last_line_names_f_trans_per_variant(tmp_path, capsys):
+    """The command's last line carries each variant's F_trans, as its results.json."""
+    out = tmp_path / "out"
+    assert main(["dem", str(_write(tmp_path, SMALL)), "--out", str(out), "--no-plots", "--quiet"]) == 0
+    last = capsys.readouterr().out.strip().splitlines()[-1]
+    res = json.loads((out / "results.json").read_text())
+    for rec in res["f_trans"]:
+        v = rec["value"]
+        text = f"{v * 1e3:.4g} mN" if v < 0.1 else f"{v:.4g} N"
+        assert f"{text} (p_crit={rec['params']['coating.p_crit']:g})" in last
+    assert last.startswith("superlub dem: 6 points")

@@ -38,8 +38,24 @@ def run(args):
     if not args.no_plots:
         from continuum.dem_plots import plot_all
         plot_all(results, out)
-    print(f"superlub dem: {len(results['points'])} points, results in {out / 'results.json'}")
     failed = [r["error"] for r in results["points"] + results["f_trans"] if "error" in r]
     for msg in failed:
         print(f"superlub dem: FAILED {msg}", file=sys.stderr)
+    print(f"superlub dem: {len(results['points'])} points, results in {out / 'results.json'}"
+          f"{f_trans_summary(results['f_trans'])}")
     return 1 if failed else 0
+
+
+def f_trans_summary(records):
+    """'; F_trans 11.1 mN' or '; F_trans 11.1 mN (p_crit=2e+09), ...' (mN below 0.1 N)
+    per variant with one, '' without any."""
+    from continuum.dem_study import format_params
+    parts = []
+    for r in records:
+        if "error" in r:
+            continue
+        v = r.get("value")
+        text = "none in range" if v is None else (f"{v * 1e3:.4g} mN" if v < 0.1 else f"{v:.4g} N")
+        label = format_params(r.get("params") or {})
+        parts.append(f"{text} ({label})" if label else text)
+    return f"; F_trans {', '.join(parts)}" if parts else ""
