@@ -1,0 +1,136 @@
+"""One BEM load point: grid, gap, Polonsky-Keer solve, contact-zone guard, the FE's record.
+
+solve_point(scene, f_n, level) returns (record, per-bump arrays) with the per-point keys of
+continuum/fe_study.point_record (normal_load, n_contacts, contact_radius, pmax_mean,
+pmax_std, pmax_max, approach, switched, wall_time, iterations, dofs, cells, level, ...)
+and ``method = "bem"``; friction_force and cof are NaN (frictionless normal contact).
+pmax_* are Hertz of each bump's force, as the FE's (bumps.py); pmax_moment_max and
+pmax_shape_ratio (moment estimate / Hertz of the most loaded bump) check it, the largest
+cell pressure is ``pmax_cell_max``; a flat scene's pmax_max is the moment estimate. The approach d is measured from the highest apex, as the FE's.
+
+Start: the half-space reduction's per-bump forces at the slider's position as Hertz
+pressure discs (dem_ref.halfspace; a flat scene: the Hertz pressure), scaled to F_N.
+Guard: the contact must stay inside the grid, no loaded cell within one pitch (flat:
+a tenth of the half-width) of its edge; otherwise the domain grows by GROW and the point
+is solved again (``domain_replans``).
+"""
+from __future__ import annotations
+
+import math
+import sys
+import time
+
+import numpy as np
+
+from dem_ref import hertz
+
+from .bumps import per_bump, whole
+from .grid import plan_grid
+from .influence import Influence, WithCapCompliance
+from .moduli import cap_compliance, moduli
+from .solver import solve
+from .start import start_pressure
+from .surface import build_surface
+
+GROW = 1.5           # domain factor per replan
+MAX_REPLANS = 3
+
+
+def _say(msg):
+    print("      " + msg, file=sys.stderr, flush=True)
+
+
+def operator(scene, grid, surf, e_star):
+    """The influence operator of the point: Love's K, plus the caps' compliance if any."""
+    op = Influence(grid.n, grid.n, grid.h, e_star)
+    c_b = cap_compliance(scene) if surf.caps is not None else 0.0
+    return WithCapCompliance(op, surf.owner, grid.h ** 2, c_b) if c_b > 0 else op
+
+
+def _band(scene, grid):
+    """Width [m] of the edge band the contact must not reach: one pitch (flat: W / 10)."""
+    return 0.1 * grid.half_width if scene.pattern.lattice == "flat" else scene.pattern.pitch
+
+
+def _touches_edge(pressure, grid, band):
+    """True when a cell within ``band`` [m] of the grid's edge carries pressure."""
+    k = max(int(math.ceil(band / grid.h)), 1)
+    return bool((pressure[:k] > 0).any() or (pressure[-k:] > 0).any()
+                or (pressure[:, :k] > 0).any() or (pressure[:, -k:] > 0).any())
+
+
+def solve_point(scene, f_n, level, progress=True):
+    """(record, arrays) of one load point f_n [N] at refinement level ``level``."""
+    t0 = time.perf_counter()
+    say = _say if progress else None
+    e_star = moduli(scene)[0]
+    flat = scene.pattern.lattice == "flat"
+    domain, replans = scene.bem.domain, 0
+    while True:
+        grid = plan_grid(scene, f_n, level, domain)
+        surf = build_surface(scene, grid)
+        op = operator(scene, grid, surf, e_star)
+        if say:
+            say(f"bem: {grid.n} x {grid.n} cells of {grid.h * 1e9:.1f} nm (padded "
+                f"{op.m1} x {op.m2}), half-width {grid.half_width * 1e6:.2f} um, "
+                f"{0 if flat else len(surf.caps)} caps")
+        sol = solve(op, surf.gap0, f_n, grid.h ** 2, start_pressure(scene, grid, f_n, e_star),
+                    scene.bem.tolerance, scene.bem.max_iterations, say)
+        if not _touches_edge(sol.pressure, grid, _band(scene, grid)) or replans >= MAX_REPLANS:
+            break
+        replans += 1
+        domain *= GROW
+        if say:
+            say(f"bem: contact reaches the grid's edge band; domain x{GROW:g} -> {domain:.3g}")
+    rec, arrays = record(scene, grid, surf, sol, op, e_star, f_n)
+    rec.update(domain_replans=replans, domain=domain,
+               edge_contact=_touches_edge(sol.pressure, grid, _band(scene, grid)),
+               wall_time=time.perf_counter() - t0)
+    return rec, arrays
+
+
+def _contacts(scene, sol, grid, surf):
+    """(per-bump arrays, peak pressures of the touching bumps, macroscopic radius, count,
+    largest cell pressure, extra keys): per bump (patterned), or the whole field (flat)."""
+    if surf.caps is None:
+        w = whole(sol.pressure, grid)
+        return ({}, np.array([w["pmax"]]), w["contact_radius"], float(w["force"] > 0),
+                w["pmax_cell"], dict(contact_radius_moments=w["contact_radius_moments"]))
+    e_star = moduli(scene)[0]
+    r_eff = hertz.effective_radius(scene.pattern.bump_radius, scene.slider.radius)
+    arrays = per_bump(sol.pressure, grid, surf, (e_star, r_eff))
+    on = arrays["force"] > 0
+    r = np.hypot(arrays["x"][on] - grid.centre[0], arrays["y"][on] - grid.centre[1])
+    top = int(np.argmax(arrays["force"]))
+    extra = dict(pmax_moment_max=float(arrays["pmax_moment"][on].max()) if on.any() else 0.0,
+                 pmax_shape_ratio=float(arrays["pmax_moment"][top] / arrays["pmax"][top])
+                 if on.any() else None)
+    return (arrays, arrays["pmax"][on], float(r.max()) if on.any() else 0.0, float(on.sum()),
+            float(arrays["pmax_cell"].max()), extra)
+
+
+def record(scene, grid, surf, sol, op, e_star, f_n):
+    """The FE's per-point keys (module docstring) and the per-bump arrays."""
+    area = grid.h ** 2
+    arrays, pm, radius, n_contacts, pmax_cell, extra = _contacts(scene, sol, grid, surf)
+    pmax_max = float(pm.max()) if len(pm) else 0.0
+    r_s = scene.slider.radius
+    in_contact = int(np.count_nonzero(sol.pressure))
+    rec = dict(
+        method="bem", normal_load=float(sol.pressure.sum() * area), n_contacts=n_contacts,
+        contact_radius=radius, pmax_mean=float(pm.mean()) if len(pm) else 0.0,
+        pmax_std=float(pm.std()) if len(pm) else 0.0, pmax_max=pmax_max, pmax_cell_max=pmax_cell,
+        friction_force=math.nan, cof=math.nan, approach=sol.approach, z_top=surf.z_top,
+        switched=bool(pmax_max >= scene.coating.p_crit), iterations=sol.iterations,
+        cg_residual=sol.residual, gap_residual=sol.gap_residual, penetration=sol.penetration,
+        target_load=f_n, modulus=scene.continuum.modulus, e_star=e_star, dofs=grid.cells,
+        cells=grid.cells, cells_in_contact=in_contact, contact_area=in_contact * area,
+        cell_size=grid.h, cells_per_radius=grid.a_micro / grid.h, grid=[grid.n, grid.n],
+        padded_grid=[op.m1, op.m2], half_width=grid.half_width, level=grid.level,
+        symmetry="none", products=op.products, cap_compliance=getattr(op, "c_b", 0.0),
+        slider_x=grid.centre[0], predicted_contact_radius=grid.contact_radius,
+        predicted_microcontact_radius=grid.a_micro, slip_fraction=0.0,
+        hertz_reference=dict(contact_radius=float(hertz.radius_at_force(f_n, e_star, r_s)),
+                             peak_pressure=float(hertz.peak_pressure(f_n, e_star, r_s)),
+                             approach=float(hertz.overlap(f_n, e_star, r_s))), **extra)
+    return rec, arrays

@@ -1,0 +1,66 @@
+"""superlub compare SCENE.toml [--level L] [--out DIR]
+
+The scene through the tethered reduction, the half-space reduction and the continuum
+model (plus a single-bump continuum study for the bump compliance): side-by-side
+tables, per-bump forces, exponents against the S and O limits, F_trans, the calibrated
+K_z, the neighbours' share of each bump's deflection, and a verdict table. Writes
+DIR/results.json, compare_forces.png, compare_scaling.png; the runs in DIR/tethered,
+DIR/halfspace, DIR/fe, DIR/fe_single are cached. Default DIR: out/<scene>/compare/.
+--workers N / --scheduler ADDRESS run those four studies as Dask tasks.
+"""
+from pathlib import Path
+
+
+def add_arguments(p):
+    p.add_argument("scene", help="scene file (TOML)")
+    p.add_argument("--level", type=int, help="mesh refinement level (default: [mesh] refinement)")
+    p.add_argument("--out", type=Path, help="output directory (default: out/<scene>/compare)")
+    p.add_argument("--continuum", type=Path, metavar="DIR",
+                   help="use the continuum points of this finished `superlub fe` run (its "
+                        "results.json and points/) instead of solving them")
+    p.add_argument("--friction", action="store_true",
+                   help="friction rows (COF of both switch rules on the continuum's contacts, "
+                        "with their sensitivity) also when the continuum did not slide")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    from continuum.distributed import add_arguments as engine_arguments
+    engine_arguments(p, ranks=True)
+
+
+def run(args):
+    from continuum import scene as scene_mod
+    from continuum.compare import run_compare
+
+    scene = scene_mod.load(args.scene)
+    out = args.out or Path("out") / scene.name / "compare"
+    if args.continuum is not None and not (args.continuum / "results.json").exists():
+        from dem_ref.errors import InputError
+        raise InputError(f"--continuum {args.continuum}: no results.json there; run superlub fe first")
+    from continuum.distributed import from_args
+    with from_args(args, progress=not args.quiet) as engine:
+        res = run_compare(scene, out, level=args.level, progress=not args.quiet,
+                          continuum_dir=args.continuum, friction=args.friction, engine=engine)
+    passed = sum(v["passed"] for v in res["verdicts"])
+    where = {m: _range(res[k]["range"]) for m, k in (("tethered", "holds"),
+                                                      ("half-space", "holds_halfspace"))}
+    print(f"superlub compare: {passed}/{len(res['verdicts'])} checks pass; the tethered reduction "
+          f"holds {where['tethered']}, the half-space one {where['half-space']}; "
+          f"{out / 'results.json'}")
+    for row in res.get("friction", []):
+        rules = row["rules"]
+        slid = (f"{row['rule']}: continuum COF {row['cof']:.4f}; " if row["cof"] is not None
+                else f"{row['method']} normal state: ")
+        print(f"  friction @ {row['load']:g} N, {slid}rules on the continuum's contacts: per-bump "
+              f"{rules['per_bump'][0]:.4f} ({_band(rules['per_bump'])} for P_max -/+1 %), pointwise "
+              f"{rules['pointwise'][0]:.4f} ({_band(rules['pointwise'])}); tethered "
+              f"{row['reductions']['tethered']['cof_at_position']:.4f}, half-space "
+              f"{row['reductions']['halfspace']['cof_at_position']:.4f}; {row['switched']} of "
+              f"{row['contacts']} bumps switched, {row['knife_edge']} within 1 % of P_crit")
+    return 0
+
+
+def _band(values):
+    return f"{values[1]:.4f}..{values[2]:.4f}"
+
+
+def _range(rng):
+    return "nowhere in the load range" if rng is None else f"from {rng[0]:g} N to {rng[1]:g} N"

@@ -1,0 +1,446 @@
+"""superlub compare: the same scene through the reductions and the continuum model.
+
+Runs (cached, resumable) the tethered reduction, the half-space reduction and the FE
+model over the scene's loads, plus a single-bump FE study for the bump compliance, and
+writes DIR/results.json (kind "compare") with:
+
+- per load, side by side: bumps in contact N, peak pressure, COF, contact radius;
+  per-bump forces matched by bump id (the FE's are full-bump equivalents);
+- fitted exponents of N and P_max against F_N next to the S (1/2, 1/6) and O (2/5, 1/5)
+  limits (MODEL.md section 3); F_trans of each model (the FE's interpolated in log P_max
+  against log F_N between the loads that bracket P_crit);
+- K_z calibration: from the single-bump compliance, w = f / K_z + (f / k_H)^(2/3) solved
+  for K_z at each single-bump load (median), and by fitting the tethered reduction's
+  per-bump forces to the FE's (golden section in log K_z);
+- what the reduction leaves out: the share of each FE bump's substrate deflection that
+  its neighbours' loads cause, (w_i - delta_H(f_i) - f_i / K_single) / (w_i - delta_H(f_i)),
+  w_i the rigid slider's interference at bump i;
+- verdicts: each quantity, both values, the difference, the tolerance (TOLERANCES, with
+  the reason), pass or fail, and the load range in which the tethered reduction holds.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from dem_ref import hertz
+from dem_ref.quasistatic import QuasiStatic
+
+# relative tolerances of the verdicts, and why
+TOLERANCES = {
+    "n_contacts": (0.05, "bumps in contact: 5 %, and at least one bump"),
+    "pmax_max": (0.03, "F_trans ~ P_max^(1/s), s ~ 0.12-0.17: 3 % in P_max is 18-25 % in F_trans"),
+    "cof": (0.10, "COF is mu1 or a mix of mu1 and mu2: 10%"),
+    "forces": (0.02, "per-bump forces: RMS difference within 2 % of the largest continuum force "
+                     "(the continuum's own level 0 -> 1 change is 0.4 % RMS)"),
+    "f_trans": (0.25, "3 % in P_max at the switch (the P_max tolerance) over the slope s ~ 0.12-0.17"),
+    "exponent": (0.05, "fitted exponents: absolute 0.05 (the S and O limits differ by 0.1)"),
+}
+LIMITS = {"n_contacts": {"S": 0.5, "O": 0.4}, "pmax_max": {"S": 1 / 6, "O": 0.2}}
+MODELS = ("tethered", "halfspace", "fe")
+
+
+def load_arrays(directory, rec):
+    """Per-contact / per-bump arrays of a point record ({} when none were kept)."""
+    if not rec.get("arrays"):
+        return {}
+    f = Path(directory) / rec["arrays"]
+    return dict(np.load(f)) if f.exists() else {}
+
+
+def fitted_exponent(loads, values):
+    """Least-squares slope of log value against log F_N (nan with fewer than 2 points)."""
+    x, y = np.asarray(loads, float), np.asarray(values, float)
+    keep = (x > 0) & (y > 0)
+    if keep.sum() < 2:
+        return math.nan
+    return float(np.polyfit(np.log(x[keep]), np.log(y[keep]), 1)[0])
+
+
+def interpolated_f_trans(points, p_crit):
+    """F_N where max P_max reaches p_crit, log-log interpolated between bracketing loads.
+
+    Returns (value or None, note): None with "above"/"below" the load range otherwise.
+    """
+    pts = sorted((p["normal_load"], p["pmax_max"]) for p in points if "error" not in p)
+    for (f0, p0), (f1, p1) in zip(pts, pts[1:]):
+        if p0 < p_crit <= p1:
+            t = math.log(p_crit / p0) / math.log(p1 / p0)
+            return math.exp(math.log(f0) + t * math.log(f1 / f0)), "interpolated"
+    if pts and pts[-1][1] < p_crit:
+        return None, f"above {pts[-1][0]:g} N"
+    return None, f"below {pts[0][0]:g} N" if pts else "no points"
+
+
+def matched_forces(dem_arrays, fe_arrays):
+    """(ids, r [m], f_dem, f_fe) over the FE's bumps, DEM force 0 where it has no contact."""
+    ids = np.asarray(fe_arrays["ids"])
+    dem = dict(zip(np.asarray(dem_arrays.get("ids", [])).tolist(),
+                   np.asarray(dem_arrays.get("force", [])).tolist()))
+    f_dem = np.array([dem.get(int(k), 0.0) for k in ids])
+    r = np.hypot(fe_arrays["x"], fe_arrays["y"])
+    return ids, r, f_dem, np.asarray(fe_arrays["force"])
+
+
+def force_mismatch(f_dem, f_fe):
+    """RMS(f_dem - f_fe) / max f_fe over matched bumps."""
+    top = float(np.max(f_fe)) if len(f_fe) else 0.0
+    return float(np.sqrt(np.mean((f_dem - f_fe) ** 2)) / top) if top > 0 else math.nan
+
+
+def single_bump_kz(points, c):
+    """K_z [N/m] from single-bump FE points: f / (w - delta_H(f)), median over loads."""
+    ks = []
+    for p in points:
+        f, w = p["normal_load"], p["approach"]
+        sub = w - hertz.overlap(f, c.e_eff, c.r_eff)
+        if f > 0 and sub > 0:
+            ks.append(f / sub)
+    return float(np.median(ks)) if ks else math.nan
+
+
+def fit_kz(scene, fe_points, fe_arrays, lo=1e3, hi=1e8, iterations=40):
+    """K_z [N/m] minimising the tethered reduction's per-bump force mismatch to the FE's."""
+    def cost(log_k):
+        qs = QuasiStatic(scene.replace({"tethers.k_z": math.exp(log_k)}))
+        num = den = 0.0
+        for p, fa in zip(fe_points, fe_arrays):
+            if not fa:
+                continue
+            st = qs.solve_at(p["normal_load"], 0.0, 0.0)
+            _, _, f_dem, f_fe = matched_forces(dict(ids=st["ids"], force=st["force"]), fa)
+            num += float(np.sum((f_dem - f_fe) ** 2))
+            den += float(np.sum(f_fe ** 2))
+        return num / den if den else math.nan
+    a, b = math.log(lo), math.log(hi)
+    g = (math.sqrt(5.0) - 1.0) / 2.0
+    x1, x2 = b - g * (b - a), a + g * (b - a)
+    c1, c2 = cost(x1), cost(x2)
+    for _ in range(iterations):
+        if c1 <= c2:
+            b, x2, c2 = x2, x1, c1
+            x1 = b - g * (b - a)
+            c1 = cost(x1)
+        else:
+            a, x1, c1 = x1, x2, c2
+            x2 = a + g * (b - a)
+            c2 = cost(x2)
+    best = x1 if c1 <= c2 else x2
+    return math.exp(best), float(min(c1, c2))
+
+
+def neighbour_share(scene, fe_rec, fe_arr, k_single, c):
+    """Median and max over FE bumps of the neighbours' share of the substrate deflection."""
+    if not fe_arr or not math.isfinite(k_single):
+        return math.nan, math.nan
+    f = np.asarray(fe_arr["force"])
+    touching = f > 0
+    if not touching.any():
+        return math.nan, math.nan
+    r_s = scene.slider.radius
+    r = np.hypot(fe_arr["x"], fe_arr["y"])
+    dz = np.asarray(fe_arr.get("dz", np.zeros(len(f))))
+    w = fe_rec["approach"] - (r_s - np.sqrt(r_s ** 2 - r ** 2)) - (float(np.max(dz)) - dz)
+    sub = w - hertz.overlap(f, c.e_eff, c.r_eff)
+    share = (sub - f / k_single) / np.where(sub > 0, sub, np.nan)
+    share = share[touching & (sub > 0)]
+    if not len(share):
+        return math.nan, math.nan
+    return float(np.median(share)), float(np.max(share))
+
+
+def verdict(quantity, reduction, continuum, tol_key=None, load=None, absolute=False, floor=0.0):
+    """One verdict row: difference (relative unless ``absolute``) against its tolerance."""
+    tol, why = TOLERANCES[tol_key or quantity]
+    if reduction is None or continuum is None or not all(
+            math.isfinite(v) for v in (reduction, continuum)):
+        return dict(quantity=quantity, load=load, reduction=reduction, continuum=continuum,
+                    difference=None, tolerance=tol, passed=False, why=why + " (value missing)")
+    if absolute:
+        diff = abs(reduction - continuum)
+    else:
+        diff = abs(reduction - continuum) / max(abs(continuum), 1e-300)
+        tol = max(tol, floor / max(abs(continuum), 1e-300))
+    return dict(quantity=quantity, load=load, reduction=reduction, continuum=continuum,
+                difference=diff, tolerance=tol, passed=bool(diff <= tol), why=why)
+
+
+def f_trans_verdict(reduction, continuum, note, loads):
+    """F_trans check; when the continuum's lies outside its loads, agree on the side."""
+    if continuum is not None or not loads:
+        return verdict("F_trans", reduction, continuum, tol_key="f_trans")
+    tol, why = TOLERANCES["f_trans"]
+    above = note.startswith("above")
+    passed = (reduction is None or reduction > max(loads)) if above else (
+        reduction is not None and reduction < min(loads))
+    return dict(quantity="F_trans", load=None, reduction=reduction, continuum=note,
+                difference=None, tolerance=tol, passed=bool(passed),
+                why=why + f"; the continuum's F_trans is {note}: the reduction's must be too")
+
+
+def _dz_of(scene, ids, reach):
+    """dz [m] of the bumps ``ids`` (the DEM's lattice function), 0 for unknown ids."""
+    from dem_ref.lattice import Bumps
+    b = Bumps(scene.pattern, -reach, reach, -reach, reach)
+    table = dict(zip(b.ids.tolist(), b.dz.tolist()))
+    return np.array([table.get(int(k), 0.0) for k in ids])
+
+
+def analyse(scene, runs, single=None):
+    """The compare results from finished runs {model: (directory, results dict)}."""
+    from dem_ref.contact import contact_constants
+    c = contact_constants(scene.pattern, scene.material, scene.slider, scene.coating)
+    fe_dir, fe = runs["fe"]
+    fe_pts = [p for p in fe["points"] if "error" not in p]
+    fe_arr = [load_arrays(fe_dir, p) for p in fe_pts]
+    for p, fa in zip(fe_pts, fe_arr):
+        if fa:
+            fa["dz"] = _dz_of(scene, fa["ids"], 4 * max(np.hypot(fa["x"], fa["y"]).max(), 1e-9))
+    rows, forces, verdicts = [], [], []
+    by_load = {m: {p["normal_load"]: p for p in runs[m][1]["points"] if "error" not in p}
+               for m in ("tethered", "halfspace")}
+    holds, holds_hs = [], []
+    for p, fa in zip(fe_pts, fe_arr):
+        target = p.get("target_load", p["normal_load"])
+        row = dict(normal_load=target, fe=p)
+        oks = {}
+        for m in ("tethered", "halfspace"):
+            d = by_load[m].get(target)
+            row[m] = d
+            if d is None:
+                continue
+            arr = load_arrays(runs[m][0], d)
+            d = row[m] = dict(d, **_at_origin(arr))
+            entry = dict(model=m, load=target)
+            if fa and arr:
+                ids, r, f_dem, f_fe = matched_forces(arr, fa)
+                entry.update(ids=ids.tolist(), r=r.tolist(), reduction=f_dem.tolist(),
+                             continuum=f_fe.tolist(), mismatch=force_mismatch(f_dem, f_fe))
+            forces.append(entry)
+            tag = "" if m == "tethered" else " (half-space)"
+            vs = [verdict("n_contacts" + tag, _origin(d, "n_contacts"), p["n_contacts"], load=target,
+                          floor=1.0, tol_key="n_contacts"),
+                  verdict("pmax_max" + tag, _origin(d, "pmax_max"), p["pmax_max"], load=target,
+                          tol_key="pmax_max")]
+            if scene.continuum.sliding == "yes":
+                vs.append(verdict("cof" + tag, d["cof"], p["cof"], load=target, tol_key="cof"))
+            if "mismatch" in entry:
+                vs.append(verdict("forces" + tag, entry["mismatch"], 0.0, load=target, absolute=True,
+                                  tol_key="forces"))
+            verdicts.extend(vs)
+            oks[m] = all(v["passed"] for v in vs)
+        holds.append((target, oks.get("tethered", False)))
+        holds_hs.append((target, oks.get("halfspace", False)))
+        rows.append(row)
+    loads = [r["normal_load"] for r in rows]
+    exponents = {}
+    for q in ("n_contacts", "pmax_max"):
+        exponents[q] = {m: fitted_exponent(loads, [r[m][q] if m == "fe" else
+                                                   _origin(r[m], q) if r.get(m) else math.nan
+                                                   for r in rows]) for m in MODELS}
+        exponents[q].update(LIMITS[q])
+        verdicts.append(verdict(f"exponent of {q}", exponents[q]["tethered"], exponents[q]["fe"],
+                                tol_key="exponent", absolute=True))
+    f_trans = {}
+    for m in ("tethered", "halfspace"):
+        fts = runs[m][1].get("f_trans") or []
+        f_trans[m] = fts[0].get("value") if fts else None
+    f_trans["fe"], f_trans["fe_note"] = interpolated_f_trans(fe_pts, scene.coating.p_crit)
+    verdicts.append(f_trans_verdict(f_trans["tethered"], f_trans["fe"], f_trans["fe_note"], loads))
+    calib = {"k_z_scene": scene.tethers.k_z}
+    calib["k_z_single_bump"] = single_bump_kz(single, c) if single else math.nan
+    if any(fe_arr):
+        calib["k_z_fit"], calib["fit_cost"] = fit_kz(scene, fe_pts, fe_arr)
+    share = [neighbour_share(scene, p, fa, calib["k_z_single_bump"], c) for p, fa in zip(fe_pts, fe_arr)]
+    return dict(kind="compare", rows=[_row_table(r) for r in rows], forces=forces,
+                exponents=exponents, f_trans=f_trans, calibration=calib,
+                neighbour_share=[dict(load=f, median=s[0], max=s[1]) for f, s in zip(loads, share)],
+                verdicts=verdicts,
+                holds=dict(loads=[f for f, _ in holds], passed=[ok for _, ok in holds],
+                           range=holding_range(holds)),
+                holds_halfspace=dict(passed=[ok for _, ok in holds_hs], range=holding_range(holds_hs)))
+
+
+def holding_range(holds):
+    """[lowest, highest] load [N] of the longest unbroken run of passing loads in
+    ``holds`` [(load, passed)] (the lowest such run on a tie), or None when none passes: a
+    reduction that fails at 10 mN and passes again at 30 mN holds up to 5 mN, not to 30."""
+    best, run = None, []
+    for f, ok in sorted(holds) + [(math.inf, False)]:
+        if ok:
+            run.append(f)
+            continue
+        if run and (best is None or len(run) > len(best)):
+            best = run
+        run = []
+    return [best[0], best[-1]] if best else None
+
+
+def _at_origin(arr):
+    """A reduction's count and peak pressure with the slider over the origin (its stored
+    contact arrays, slider position 0), where the continuum's slider stands; the point's
+    own n_contacts and pmax_max are averages / maxima over the lattice period."""
+    if not arr or "force" not in arr:
+        return {}
+    f = np.asarray(arr["force"])
+    on = f > 0
+    return dict(n_contacts_origin=float(on.sum()),
+                pmax_max_origin=float(np.max(np.asarray(arr["pmax"])[on])) if on.any() else 0.0)
+
+
+def _origin(d, q):
+    return d.get(q + "_origin", d[q])
+
+
+def _row_table(row):
+    out = dict(normal_load=row["normal_load"])
+    for m in MODELS:
+        d = row.get(m)
+        for q in ("n_contacts", "pmax_max", "cof", "contact_radius"):
+            out[f"{q}_{m}"] = d.get(q) if d else None
+        if m != "fe" and d:
+            for q in ("n_contacts", "pmax_max"):
+                out[f"{q}_{m}_origin"] = _origin(d, q)
+    return out
+
+
+def plot(res, out_dir):
+    """compare_forces.png (per-bump force against distance) and compare_scaling.png."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    out_dir = Path(out_dir)
+    loads = sorted({f["load"] for f in res["forces"] if "r" in f})
+    if loads:
+        fig, axes = plt.subplots(1, len(loads), figsize=(4.2 * len(loads), 3.6), squeeze=False)
+        for ax, load in zip(axes[0], loads):
+            for i, f in enumerate(x for x in res["forces"] if x["load"] == load and "r" in x):
+                r = np.asarray(f["r"]) * 1e6
+                if i == 0:
+                    ax.plot(r, np.asarray(f["continuum"]) * 1e3, "ks", ms=4, label="continuum (FE)")
+                ax.plot(r, np.asarray(f["reduction"]) * 1e3, "o", mfc="none", color=f"C{i}",
+                        label=f"{f['model']} ({f['mismatch']:.1%})")
+            ax.set(xlabel="distance from the contact centre [um]", ylabel="bump force [mN]",
+                   title=f"F_N = {load:g} N")
+            ax.legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(out_dir / "compare_forces.png", dpi=110)
+        plt.close(fig)
+    plot_errors(res, out_dir / "compare_errors.png")
+    rows = res["rows"]
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.8))
+    for ax, q, scale, unit in ((axes[0], "n_contacts", 1.0, "N (bumps in contact)"),
+                               (axes[1], "pmax_max", 1e-9, "largest P_max [GPa]")):
+        for i, m in enumerate(MODELS):
+            pts = [(r["normal_load"], r[f"{q}_{m}"]) for r in rows if r.get(f"{q}_{m}")]
+            if pts:
+                x, y = zip(*pts)
+                s = res["exponents"][q][m]
+                ax.loglog(x, np.asarray(y) * scale, "o-", color=f"C{i}", label=f"{m}: slope {s:.3f}")
+        ax.set(xlabel="F_N [N]", ylabel=unit,
+               title=f"S limit {LIMITS[q]['S']:.3f}, O limit {LIMITS[q]['O']:.3f}")
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out_dir / "compare_scaling.png", dpi=110)
+    plt.close(fig)
+
+
+ERROR_PANELS = (("n_contacts", "bumps in contact: |dN| / N"),
+                ("forces", "per-bump forces: RMS / largest"),
+                ("pmax_max", "largest P_max: |dP| / P"))
+
+
+def plot_errors(res, path):
+    """Each reduction's error against the continuum over the load, one panel per checked
+    quantity, its tolerance dashed: where a reduction holds, at a glance."""
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(1, len(ERROR_PANELS), figsize=(4.0 * len(ERROR_PANELS), 3.4))
+    for ax, (q, title) in zip(axes, ERROR_PANELS):
+        tol = TOLERANCES[q][0]
+        for i, (tag, name) in enumerate((("", "tethered"), (" (half-space)", "half-space"))):
+            pts = sorted((v["load"], v["difference"]) for v in res["verdicts"]
+                         if v["quantity"] == q + tag and v["difference"] is not None)
+            if pts:
+                x, y = zip(*pts)
+                ax.loglog(np.asarray(x) * 1e3, np.maximum(y, 1e-5), "o-", color=f"C{i}", label=name)
+        ax.axhline(tol, ls="--", color="k", lw=0.8, label=f"tolerance {tol:.0%}")
+        ax.set(xlabel="normal load F_N [mN]", ylabel="difference to the continuum", title=title)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def run_compare(scene, out_dir, level=None, progress=True, continuum_dir=None, friction=False,
+                engine=None):
+    """Run every model on ``scene`` (cached), analyse, write DIR/results.json and plots.
+
+    ``continuum_dir``: take the continuum's points from that finished ``superlub fe`` run
+    (its results.json and points/) instead of solving them here. ``friction``: the friction
+    rows (continuum/friction_check.py) also for a scene without sliding. ``engine``
+    (continuum.distributed.Engine) runs the four studies (two reductions, the continuum,
+    the single-bump continuum) as tasks, serially by default."""
+    import json
+
+    from .dem_study import run_dem
+    from .distributed import Engine
+    from .fe_study import run_fe
+    from .results import machine, versions, write_json
+    out_dir = Path(out_dir)
+    engine = engine or Engine()
+    say = progress and not engine.distributed
+    single = single_bump_scene(scene)
+    jobs = [(run_dem, (scene.replace({"tethers.model": m}), out_dir / name, None, say))
+            for name, m in (("tethered", "independent"), ("halfspace", "halfspace"))]
+    if continuum_dir is None:
+        jobs.append((run_fe, (scene, out_dir / "fe", level, say, False)))
+    jobs.append((run_fe, (single.replace({"continuum.method": "fe"}), out_dir / "fe_single", level,
+                          say, False)))
+    done = engine.map(_call, jobs, label="compare")
+    runs = {"tethered": (out_dir / "tethered", done[0]), "halfspace": (out_dir / "halfspace", done[1])}
+    if continuum_dir is not None:
+        runs["fe"] = (Path(continuum_dir), json.loads((Path(continuum_dir) / "results.json").read_text()))
+    else:
+        runs["fe"] = (out_dir / "fe", done[2])
+    single_res = done[-1]
+    res = analyse(scene, runs, [p for p in single_res["points"] if "error" not in p])
+    if scene.continuum.sliding == "yes" or friction:
+        from dem_ref.halfspace import HalfSpace
+        from .friction_check import friction_rows
+        fe_dir, fe = runs["fe"]
+        pts = [p for p in fe["points"] if "error" not in p]
+        res["friction"] = friction_rows(scene, pts, [load_arrays(fe_dir, p) for p in pts],
+                                        {"tethered": QuasiStatic(scene), "halfspace": HalfSpace(scene)})
+    res.update(scene=scene.to_dict(), versions=versions(), machine=machine(),
+               command=f"superlub compare {scene.source or scene.name}"
+                       + (f" --level {level}" if level is not None else "")
+                       + (f" --continuum {continuum_dir}" if continuum_dir is not None else ""),
+               single_bump_loads=list(single.load.normal_load))
+    write_json(out_dir / "results.json", res)
+    plot(res, out_dir)
+    return res
+
+
+def _call(fn, args):
+    """One of run_compare's studies (a task of its engine)."""
+    return fn(*args)
+
+
+def single_bump_scene(scene):
+    """The scene at loads where only the central apex touches, frictionless normal loading.
+
+    The first ring of bumps (distance p) meets the slider once the centre's approach
+    exceeds the slider's sag there, R_s - sqrt(R_s^2 - p^2); the loads are 0.1, 0.2 and
+    0.4 of the Hertz force at that approach (the tethers only make it later).
+    """
+    from dem_ref.contact import contact_constants
+    c = contact_constants(scene.pattern, scene.material, scene.slider, scene.coating)
+    r_s, p = scene.slider.radius, scene.pattern.pitch
+    sag = r_s - math.sqrt(r_s * r_s - p * p) - 2.0 * scene.pattern.height_scatter
+    if sag <= 0:
+        raise ValueError("height scatter too large for a single-bump study")
+    f1 = float(hertz.normal_force(sag, c.e_eff, c.r_eff))
+    return scene.replace({"load.normal_load": (0.1 * f1, 0.2 * f1, 0.4 * f1),
+                          "continuum.sliding": "no"})

@@ -1,0 +1,169 @@
+"""PNG plots of a `superlub dem` results directory (matplotlib, off-screen)."""
+from pathlib import Path
+
+import numpy as np
+
+from dem_ref.analytic import series_model
+from dem_ref.contact import contact_constants
+from dem_ref.hertz import peak_pressure
+
+
+def _pyplot():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def _label(params):
+    if not params:
+        return "scene"
+    parts = []
+    for k, v in params.items():
+        name = k.split(".")[-1]
+        unit = {"p_crit": (1e9, "GPa"), "bump_radius": (1e-6, "um"), "youngs_modulus": (1e9, "GPa"),
+                "height_scatter": (1e-9, "nm"), "k_z": (1.0, "N/m")}.get(name, (1.0, ""))
+        parts.append(f"{name}={v / unit[0]:g} {unit[1]}".strip())
+    return ", ".join(parts)
+
+
+def _groups(results, drop=()):
+    """Points grouped by their swept parameters, leaving out the keys in ``drop``."""
+    groups = {}
+    for p in results["points"]:
+        key = tuple(sorted((k, v) for k, v in p["params"].items() if k not in drop))
+        groups.setdefault(key, []).append(p)
+    return groups
+
+
+def _scene_of(results, params):
+    from continuum.scene import from_dict
+    d = {k: v for k, v in results["scene"].items() if k not in ("sweep", "name")}
+    return from_dict(d).replace(dict(params))
+
+
+def plot_cof(results, out):
+    """COF and friction force against F_N; swept seeds become mean and spread (error bars)."""
+    plt = _pyplot()
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+    for i, (params, pts) in enumerate(_groups(results, drop=("pattern.seed",)).items()):
+        loads = {}
+        for p in pts:
+            loads.setdefault(p["normal_load"], []).append(p)
+        f = sorted(loads)
+        for ax, key in ((a1, "cof"), (a2, "friction_force")):
+            vals = [[p[key] for p in loads[x]] for x in f]
+            ax.errorbar(f, [np.mean(v) for v in vals], yerr=[np.std(v) for v in vals],
+                        fmt="o-", ms=4, capsize=2, color=f"C{i % 10}", label=_label(dict(params)))
+        if len(results["f_trans"]) <= 10:
+            for ft in results["f_trans"]:
+                if ft["value"] and all(ft["params"].get(k) == v for k, v in params):
+                    a1.axvline(ft["value"], ls=":", color=f"C{i % 10}")
+    for ax in (a1, a2):
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+    a1.set(xlabel="normal load F_N [N]", ylabel="COF",
+           title="COF (dotted: F_trans; bars: spread over seeds)")
+    a2.set(xlabel="normal load F_N [N]", ylabel="friction force [N]", title="friction force")
+    a1.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "cof_vs_load.png", dpi=110)
+    plt.close(fig)
+
+
+def plot_contacts(results, out):
+    """N and mean P_max against F_N with the S (springs) and O (overlap) limits."""
+    plt = _pyplot()
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+    for i, (params, pts) in enumerate(_groups(results).items()):
+        f = np.array([p["normal_load"] for p in pts])
+        color = f"C{i}"
+        a1.loglog(f, [p["n_contacts"] for p in pts], "o", color=color, label=_label(dict(params)))
+        a2.loglog(f, [p["pmax_mean"] for p in pts], "o", color=color, label=_label(dict(params)))
+        sc = _scene_of(results, params)
+        c = contact_constants(sc.pattern, sc.material, sc.slider, sc.coating)
+        s = series_model(sc.pattern, sc.tethers, sc.slider, c)
+        ff = np.geomspace(f.min(), f.max(), 50)
+        # the limit lines are the central (largest) contact's P_max
+        a1.loglog(ff, s.spring_n_contacts(ff), "--", color=color, lw=0.8)
+        a1.loglog(ff, s.overlap_n_contacts(ff), ":", color=color, lw=0.8)
+        a2.loglog(ff, peak_pressure(s.spring_fmax(ff), c.e_eff, c.r_eff), "--", color=color, lw=0.8)
+        a2.loglog(ff, peak_pressure(s.overlap_fmax(ff), c.e_eff, c.r_eff), ":", color=color, lw=0.8)
+        a2.loglog(f, [p["pmax_max"] for p in pts], "^", color=color, ms=4, mfc="none")
+    a1.set(xlabel="F_N [N]", ylabel="contacts N", title="N  (-- S limit, : O limit)")
+    a2.set(xlabel="F_N [N]", ylabel="P_max [Pa]",
+           title="P_max: mean (o), max (^); lines S (--), O (:)")
+    a1.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "contacts_vs_load.png", dpi=110)
+    plt.close(fig)
+
+
+def plot_pmax_map(results, out, point=None):
+    """The P_max of every contact of one load point (default: the largest load of the first group)."""
+    plt = _pyplot()
+    pts = next(iter(_groups(results).values()))
+    p = point or pts[-1]
+    arr = np.load(out / p["arrays"])
+    sl = arr["slider"]
+    fig, ax = plt.subplots(figsize=(5.5, 4.5))
+    x, y = (arr["site"][:, 0] - sl[0]) * 1e6, (arr["site"][:, 1] - sl[1]) * 1e6
+    sc = ax.scatter(x, y, c=arr["pmax"] / 1e9, s=12, cmap="viridis")
+    p_crit = _scene_of(results, p["params"]).coating.p_crit
+    failed = arr["pmax"] >= p_crit
+    ax.scatter(x[failed], y[failed], s=30, facecolors="none", edgecolors="r", lw=0.6,
+               label=f"P_max >= P_crit ({p_crit / 1e9:g} GPa)")
+    fig.colorbar(sc, label="P_max [GPa]")
+    ax.set(aspect="equal", xlabel="x [um]", ylabel="y [um]",
+           title=f"P_max map, F_N = {p['normal_load']:g} N, {_label(p['params'])}")
+    if failed.any():
+        ax.legend(fontsize=7, loc="upper right")
+    fig.tight_layout()
+    fig.savefig(out / "pmax_map.png", dpi=110)
+    plt.close(fig)
+
+
+def plot_f_trans(results, out):
+    """F_trans against each swept parameter, with the fitted power-law exponent.
+
+    Without a sweep there is nothing to plot (F_trans is one number, in results.json and
+    the report's table): no file is written, and a stale one is removed.
+    """
+    fts = [ft for ft in results["f_trans"] if ft["value"]]
+    keys = sorted({k for ft in fts for k in ft["params"]})
+    if not keys or len(fts) < 2:
+        (Path(out) / "f_trans.png").unlink(missing_ok=True)
+        return
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    key = keys[0]
+    others = [k for k in keys if k != key]
+    series = {}
+    for ft in fts:
+        series.setdefault(tuple((k, ft["params"][k]) for k in others), []).append(
+            (ft["params"][key], ft["value"]))
+    for i, (rest, xy) in enumerate(series.items()):
+        xy = np.array(sorted(xy))
+        lab = _label(dict(rest)) if rest else ""
+        if len(xy) >= 2 and np.all(xy[:, 0] > 0):
+            slope = np.polyfit(np.log(xy[:, 0]), np.log(xy[:, 1]), 1)[0]
+            lab = f"{lab} slope {slope:.2f}".strip()
+        ax.loglog(xy[:, 0], xy[:, 1], "o-", color=f"C{i}", label=lab)
+    ax.set(xlabel=key, ylabel="F_trans [N]", title="transition load")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "f_trans.png", dpi=110)
+    plt.close(fig)
+
+
+def plot_all(results, out):
+    """Every plot of a results dict into out/ (failed points, which carry ``error``, left out)."""
+    from continuum.dem_study import ok_points
+    out = Path(out)
+    results = dict(results, points=ok_points(results))
+    if not results["points"]:
+        return
+    plot_cof(results, out)
+    plot_contacts(results, out)
+    plot_pmax_map(results, out)
+    plot_f_trans(results, out)

@@ -1,0 +1,161 @@
+"""A scene through the tethered-particle reduction: every sweep combination and load, F_trans.
+
+Each finished point is cached on disk (continuum.results.PointCache), results.json is
+rewritten atomically after each, so an interrupted sweep resumes where it stopped.
+A solve that fails (RuntimeError: a non-convergence) does not end the study: the point or
+F_trans search is recorded with ``error`` naming the variant and the load, its numbers
+left out, and results.json counts them under ``failed`` (never cached, so it is retried).
+The variants are the tasks of a continuum.distributed.Engine (serial by default): each
+runs its loads and then its F_trans search with one solver, as the serial loop does.
+"""
+import dataclasses
+import sys
+import time
+from pathlib import Path
+
+from dem_ref.halfspace import HalfSpace
+from dem_ref.quasistatic import PeriodSolver, QuasiStatic
+from dem_ref.transition import transition_load
+from meshes.build import stderr_progress
+
+from .distributed import Engine
+from .results import DEM_SOURCES, PointCache, code_version, key_of, machine, versions, write_json
+
+
+def _solver(scene, mode, progress):
+    """The solver of a scene variant: dynamic, or the quasi-static reduction of tethers.model."""
+    if mode == "dynamic":
+        from dem_ref.dynamic import Dynamic
+        return Dynamic(scene, progress=stderr_progress if progress else None)
+    return _quasistatic(scene)
+
+
+def _quasistatic(scene):
+    return HalfSpace(scene) if scene.tethers.model == "halfspace" else QuasiStatic(scene)
+
+
+def format_params(params):
+    """'p_crit=2e+09 bump_radius=5e-06' of a variant's swept keys (SI values)."""
+    return " ".join(f"{k.split('.')[-1]}={v:g}" for k, v in params.items())
+
+
+def run_dem(scene, out_dir, mode=None, progress=True, model=None, engine=None):
+    """Run ``scene`` and write out_dir/results.json; returns the results dict.
+
+    ``mode`` overrides dem.mode, ``model`` tethers.model ("independent" or "halfspace");
+    ``engine`` (continuum.distributed.Engine) runs the variants, serially by default.
+    """
+    out_dir = Path(out_dir)
+    engine = engine or Engine()
+    mode = mode or scene.dem.mode
+    model = model or scene.tethers.model
+    version = code_version(DEM_SOURCES)
+    variants = scene.variants()
+    scene_dict = scene.to_dict()
+    scene_dict["tethers"]["model"] = model      # the --model override, as run
+    results = {"kind": "dem", "mode": mode, "scene": scene_dict, "points": [],
+               "f_trans": [], "versions": versions(), "machine": machine(),
+               "model": model, "engine": engine.describe(),
+               "command": f"superlub dem {scene.source or scene.name} --mode {mode} --model {model}"}
+    loads = scene.load.normal_load
+    total = len(variants) * len(loads)
+    t_start = time.perf_counter()
+    slots = [None] * len(variants)
+
+    def write(i=None, res=None):
+        if i is not None:
+            slots[i] = res
+        done = [s for s in slots if s is not None]
+        results["points"] = [p for pts, _f in done for p in pts]
+        results["f_trans"] = [f for _p, f in done if f is not None]
+        _count_failed(results)
+        write_json(out_dir / "results.json", results)
+
+    serial_lines = progress and not engine.distributed
+    tasks = [(params, variant, str(out_dir), mode, model, version, serial_lines, (i * len(loads), total))
+             for i, (params, variant) in enumerate(variants)]
+    if engine.distributed:
+        engine.map(run_variant, tasks, on_result=lambda i, r: (write(i, r), _say_f_trans(r[1]) if progress else None),
+                   label="dem", points=[len(loads)] * len(tasks))
+    else:
+        for i, task in enumerate(tasks):    # serial: results.json after every point, as before
+            slots[i] = ([], None)
+            write(i, run_variant(*task, on_record=lambda pts, ft, i=i: write(i, (pts, ft))))
+    results["wall_time"] = time.perf_counter() - t_start
+    write_json(out_dir / "results.json", results)
+    return results
+
+
+def run_variant(params, variant, out_dir, mode, model, version, progress=False, counter=(0, 0),
+                on_record=None):
+    """One variant's load points and F_trans search with one solver, cached in out_dir.
+
+    Returns (point records, F_trans record); ``on_record(points, f_trans)`` is called
+    after each record (the serial study rewrites results.json there). ``counter`` =
+    (points before this variant, points in the study), for the progress lines.
+    """
+    cache = PointCache(out_dir)
+    loads = variant.load.normal_load
+    variant = variant.replace({"dem.mode": mode, "tethers.model": model})
+    solver = _solver(variant, mode, progress)
+    vdict = variant.to_dict()
+    points = []
+    for n, f_n in enumerate(loads):
+        key = key_of("point", vdict, f_n, version)
+        rec = cache.get(key)
+        reused = rec is not None
+        if rec is None:
+            try:
+                res = solver.solve(f_n)
+            except RuntimeError as exc:
+                rec = _failure(params, f"F_N = {f_n:g} N", exc, normal_load=f_n)
+            else:
+                rec = cache.put(key, dict(params=params, **res.summary()), res.contacts)
+        points.append(rec)
+        if on_record is not None:
+            on_record(points, None)
+        if progress:
+            print(f"[{counter[0] + n + 1}/{counter[1]}] " + (f"FAILED {rec['error']}" if "error" in rec else
+                  f"{format_params(params)} F_N={f_n:g} N: "
+                  f"N={rec['n_contacts']:.1f} Pmax={rec['pmax_max'] / 1e9:.2f} GPa "
+                  f"COF={rec['cof']:.4f} ({_cost(rec, reused)})"),
+                  file=sys.stderr, flush=True)
+    key = key_of("f_trans", dataclasses.asdict(variant.pattern), vdict, min(loads), version)
+    rec = cache.get(key)
+    if rec is None:
+        qs = solver if isinstance(solver, PeriodSolver) else _quasistatic(variant)
+        try:
+            rec = cache.put(key, dict(params=params, **transition_load(qs, min(loads))))
+        except RuntimeError as exc:
+            rec = _failure(params, "the F_trans search", exc, value=None)
+    if on_record is not None:
+        on_record(points, rec)
+    if progress:
+        _say_f_trans(rec)
+    return points, rec
+
+
+def _say_f_trans(rec):
+    v = rec["value"]
+    print(f"      {format_params(rec['params']) or 'F_trans'}: " + (
+          f"FAILED {rec['error']}" if "error" in rec else
+          f"F_trans = {'none in range' if v is None else f'{v:.4g} N'}"),
+          file=sys.stderr, flush=True)
+
+
+def _failure(params, what, exc, **fields):
+    """The record of a failed solve: the variant, what failed and the solver's message."""
+    return dict(params=params, error=f"{format_params(params) or 'scene'}, {what}: {exc}", **fields)
+
+
+def _count_failed(results):
+    results["failed"] = sum("error" in r for r in results["points"] + results["f_trans"])
+
+
+def ok_points(results):
+    """The points of a results dict that were solved (failed ones carry ``error``)."""
+    return [p for p in results["points"] if "error" not in p]
+
+
+def _cost(rec, reused):
+    return "cached" if reused else f"{rec['wall_time']:.2f} s"

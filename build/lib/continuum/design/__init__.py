@@ -1,0 +1,1 @@
+"""Design maps, inverse design and their continuum check (docs/design.md)."""

@@ -1,0 +1,194 @@
+"""Contour maps of a design study's results.json (matplotlib; plots read the data only).
+
+design_f_trans.png: F_trans [mN] over the two swept keys, log colour scale, the cells
+where the reduction was validated against the continuum hatched '//', those outside its
+range hatched 'xx', the paper's operating point (star), and with an inverse design the
+target contour, the reference (circle) and the design found (diamond).
+design_cof.png: the COF at each of the scene's loads, one panel per load.
+design_inverse.png (an inverse design without a map): its grid of two free keys as the map.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+# how people write each key: (label, unit, factor from SI)
+DISPLAY = {
+    "pattern.pitch": ("pitch p", "um", 1e6), "pattern.bump_radius": ("bump radius R", "um", 1e6),
+    "pattern.height_scatter": ("height scatter Dz", "nm", 1e9),
+    "coating.p_crit": ("P_crit", "GPa", 1e-9), "coating.mu_low": ("mu1", "", 1.0),
+    "coating.mu_high": ("mu2", "", 1.0),
+    "material.youngs_modulus": ("E (bumps, substrate)", "GPa", 1e-9),
+    "material.poisson_ratio": ("nu (bumps, substrate)", "", 1.0),
+    "slider.youngs_modulus": ("E_s (slider)", "GPa", 1e-9), "slider.radius": ("slider radius R_s", "mm", 1e3),
+    "tethers.k_z": ("K_z", "N/m", 1.0), "tethers.k_xy": ("K_x = K_y", "N/m", 1.0),
+    "tethers.body_compliance": ("cap compliance c_b", "m/N", 1.0),
+}
+
+
+def display(key):
+    """(axis label with unit, factor from SI) of a scene key."""
+    label, unit, factor = DISPLAY.get(key, (key, "SI", 1.0))
+    return (f"{label} [{unit}]" if unit else label), factor
+
+
+def _log_spaced(values):
+    v = np.asarray(values, dtype=float)
+    if len(v) < 3 or np.any(v <= 0):
+        return False
+    r = v[1:] / v[:-1]
+    return bool(np.allclose(r, r[0], rtol=1e-6) and not np.allclose(np.diff(v), v[1] - v[0], rtol=1e-6))
+
+
+def _array(rows):
+    return np.array([[np.nan if v is None else float(v) for v in row] for row in rows], dtype=float)
+
+
+def _axes(ax, res):
+    (k1, k2), (v1, v2) = res["keys"], res["values"]
+    (l1, f1), (l2, f2) = display(k1), display(k2)
+    x, y = np.asarray(v1) * f1, np.asarray(v2) * f2
+    ax.set_xlabel(l1)
+    ax.set_ylabel(l2)
+    from matplotlib.ticker import FuncFormatter
+    plain = FuncFormatter(lambda v, _pos: f"{v:g}")
+    if _log_spaced(v1):
+        ax.set_xscale("log")
+        ax.xaxis.set_major_formatter(plain)
+        ax.xaxis.set_minor_formatter(plain)
+    if _log_spaced(v2):
+        ax.set_yscale("log")
+        ax.yaxis.set_major_formatter(plain)
+        ax.yaxis.set_minor_formatter(plain)
+    ax.tick_params(which="minor", labelsize=7)
+    return np.meshgrid(x, y, indexing="ij"), (f1, f2)
+
+
+def _marks(ax, res, factors):
+    (k1, k2) = res["keys"]
+    op = res["operating_point"]
+    ax.plot(op[k1] * factors[0], op[k2] * factors[1], "*", ms=14, mfc="gold", mec="k",
+            label="the paper's operating point", zorder=5)
+    inv = res.get("inverse")
+    if inv and all(k in (k1, k2) for k in inv["free"]):
+        ref = dict(res["reference"], **inv["reference"])
+        best = dict(res["reference"], **inv["design"])
+        ax.plot(ref[k1] * factors[0], ref[k2] * factors[1], "o", ms=13, mfc="none", mec="k", mew=1.5,
+                label="reference design", zorder=5)
+        ax.plot(best[k1] * factors[0], best[k2] * factors[1], "D", ms=9, mfc="limegreen", mec="k",
+                label=f"closest design with F_trans >= {inv['f_trans_min'] * 1e3:g} mN", zorder=5)
+
+
+def _hatch(ax, xx, yy, mask, hatch, label):
+    if mask.any():
+        ax.contourf(xx, yy, mask.astype(float), levels=[0.5, 1.5], colors="none", hatches=[hatch])
+        ax.contour(xx, yy, mask.astype(float), levels=[0.5], colors="k", linewidths=0.8)
+        ax.plot([], [], " ", label=f"{hatch}: {label}")
+
+
+def plot_f_trans(res, path):
+    """The F_trans map (module doc)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import LogNorm
+    f = _array(res["maps"]["f_trans"]) * 1e3
+    fig, ax = plt.subplots(figsize=(7.5, 5.5))
+    (xx, yy), factors = _axes(ax, res)
+    ok = np.isfinite(f) & (f > 0)
+    if ok.any():
+        lo, hi = np.nanmin(f[ok]), np.nanmax(f[ok])
+        levels = np.geomspace(lo, hi * (1 + 1e-9), 15) if hi > lo else [lo * 0.9, lo * 1.1]
+        cs = ax.contourf(xx, yy, np.where(ok, f, np.nan), levels=levels, norm=LogNorm(), cmap="viridis")
+        fig.colorbar(cs, ax=ax, label="F_trans [mN]", format="%.3g")
+        decades = [10.0 ** k for k in range(math.floor(math.log10(lo)), math.ceil(math.log10(hi)) + 1)
+                   if lo <= 10.0 ** k <= hi]
+        if decades:
+            cl = ax.contour(xx, yy, np.where(ok, f, np.nan), levels=decades, colors="w", linewidths=0.7)
+            ax.clabel(cl, fmt=lambda v: f"{v:g} mN", fontsize=7)
+    inv = res.get("inverse")
+    if inv and ok.any() and np.nanmin(f) < inv["f_trans_min"] * 1e3 < np.nanmax(f):
+        ax.contour(xx, yy, np.where(ok, f, np.nan), levels=[inv["f_trans_min"] * 1e3], colors="r",
+                   linewidths=2.0)
+        ax.plot([], [], "r-", lw=2, label=f"target F_trans = {inv['f_trans_min'] * 1e3:g} mN")
+    region = res.get("region")
+    validated = _array(res["maps"]["validated"]) > 0
+    what = (f"validated against the continuum ({region['normal_load'][0] * 1e3:g}-"
+            f"{region['normal_load'][1] * 1e3:g} mN, {region['n_contacts'][0]:.0f}-"
+            f"{region['n_contacts'][1]:.0f} contacts)") if region else "validated"
+    _hatch(ax, xx, yy, validated, "//", what)
+    _hatch(ax, xx, yy, ~(_array(res["maps"]["in_range"]) > 0), "xx", "outside the reduction's range")
+    _marks(ax, res, factors)
+    model = {"independent": "tethered", "halfspace": "half-space", "series": "series model"}[res["model"]]
+    ax.set_title(f"F_trans, {model} reduction ({res['scene']['name']})", fontsize=10)
+    ax.legend(fontsize=7, loc="best", framealpha=0.85)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def plot_cof(res, path):
+    """The COF maps, one panel per load (module doc)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    loads = list(res["maps"]["cof"])
+    if not loads:
+        return None
+    n = len(loads)
+    cols = min(n, 3)
+    rows = math.ceil(n / cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(4.6 * cols, 3.9 * rows), squeeze=False)
+    mu = (res["scene"]["coating"]["mu_low"], res["scene"]["coating"]["mu_high"])
+    for ax, load in zip(axes.flat, loads):
+        (xx, yy), factors = _axes(ax, res)
+        cof = _array(res["maps"]["cof"][load])
+        cs = ax.contourf(xx, yy, cof, levels=np.linspace(min(mu), max(mu), 11), cmap="magma_r",
+                         extend="both")
+        fig.colorbar(cs, ax=ax, label="COF")
+        _marks(ax, res, factors)
+        ax.set_title(f"COF at F_N = {float(load) * 1e3:g} mN", fontsize=9)
+    for ax in list(axes.flat)[n:]:
+        ax.axis("off")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_all(res, out_dir):
+    """Every map of a design study into out_dir; returns the paths written."""
+    from pathlib import Path
+    out = [Path(out_dir) / "design_f_trans.png"]
+    plot_f_trans(res, out[0])
+    cof = plot_cof(res, Path(out_dir) / "design_cof.png")
+    return out + ([cof] if cof else [])
+
+
+def plot_inverse(res, out_dir):
+    """Without a map: the inverse design's grid of two free keys as the F_trans map
+    (design_inverse.png); other numbers of free keys have no map. Returns the paths."""
+    from pathlib import Path
+
+    from .region import validated
+    inv = res["inverse"]
+    keys = inv["free"]
+    if len(keys) != 2:
+        return []
+    values = [sorted({g[k] for g in inv["grid"]}) for k in keys]
+    pos = [{v: i for i, v in enumerate(vals)} for vals in values]
+
+    def grid(get):
+        arr = [[None] * len(values[1]) for _ in values[0]]
+        for g in inv["grid"]:
+            arr[pos[0][g[keys[0]]]][pos[1][g[keys[1]]]] = get(g)
+        return arr
+
+    region = res.get("region")
+    maps = dict(f_trans=grid(lambda g: g["f_trans"]), in_range=grid(lambda g: g["in_range"]),
+                validated=grid(lambda g: validated(region, g["f_trans"], g["n_at_f_trans"], g["in_range"])))
+    view = dict(res, keys=keys, values=values, maps=maps)
+    path = Path(out_dir) / "design_inverse.png"
+    plot_f_trans(view, path)
+    return [path]

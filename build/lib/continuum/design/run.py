@@ -1,0 +1,53 @@
+"""One ``superlub design`` run: the map (two-key [sweep]), the inverse design ([design]
+section), the continuum check and the plots, into one results.json (kind "design")."""
+from __future__ import annotations
+
+from pathlib import Path
+
+from dem_ref.errors import InputError
+
+from ..results import machine, versions, write_json
+from .region import load_region
+from .study import model_name, operating_point, run_design
+
+
+def run(scene, out_dir, model, engine=None, check=False, plots=True, progress=True):
+    """Map and/or inverse design of ``scene`` into out_dir; returns the results dict."""
+    out_dir = Path(out_dir)
+    model = model_name(model)
+    if not scene.sweep and not scene.design.get("free"):
+        raise InputError("superlub design: the scene has neither a two-key [sweep] (a map) nor "
+                         "[design] f_trans_min with [design.free] keys (an inverse design); see docs/design.md")
+    if check and not scene.design.get("free"):
+        raise InputError("--check: it checks the inverse design's result; add [design] f_trans_min "
+                         "and [design.free]")
+    if scene.sweep:
+        res = run_design(scene, out_dir, model, engine=engine, progress=progress)
+    else:
+        res = dict(kind="design", model=model, scene=scene.to_dict(), keys=list(scene.design["free"]),
+                   operating_point=operating_point(list(scene.design["free"])), versions=versions(),
+                   machine=machine(), engine=(engine.describe() if engine else {"kind": "serial"}),
+                   command=f"superlub design {scene.source or scene.name} --model {model}",
+                   region=load_region(model, scene.design.get("validated")))
+    if scene.design.get("free"):
+        from .inverse import inverse_design, reference
+        inv = inverse_design(scene, out_dir, model, engine=engine, progress=progress)
+        res["inverse"] = inv
+        res["reference"] = {k: _scene_value(scene, k) for k in res["keys"]} | reference(scene)
+        if check and inv.get("design") is not None:
+            from .check import check_design
+            res["check"] = check_design(scene, inv["design"], inv["design_f_trans"]["value"], model,
+                                        out_dir / "check", engine=engine, progress=progress)
+        res["command"] += " --check" if check else ""
+    write_json(out_dir / "results.json", res)
+    if plots:
+        from .plots import plot_all, plot_inverse
+        res["plots"] = [str(p.name) for p in (plot_all(res, out_dir) if "maps" in res else
+                                              plot_inverse(res, out_dir))]
+        write_json(out_dir / "results.json", res)
+    return res
+
+
+def _scene_value(scene, key):
+    sec, name = key.split(".")
+    return getattr(getattr(scene, sec), name)

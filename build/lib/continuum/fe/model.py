@@ -1,0 +1,365 @@
+"""One FE load point: frictionless normal loading, then sliding (MODEL.md section 4).
+
+Normal phase: the slider approach d is ramped (Stepper) to an estimate (``approach_estimate``:
+the half-space reduction's for a patterned mesh, Hertz's for a flat block), then, under
+``control = 'force'``, corrected by Newton on d with the tangent du/dd as predictor
+(``_balance``; log-secant d <- d (F_target / F)^(1/m) where no tangent is available) until
+|F_N / F_target - 1| <= load_tolerance. Sliding phase: the slip reference u_ref is the normal state, eps =
+slip_regularisation * d, and the slider travels X = 0 -> slide_distance along x (with
+0: three Cattaneo-Mindlin full-slip distances 3 mu F (2 - nu) / (16 G a), the largest of
+the macroscopic contact and the bumps'); then F_N is restored to its target by the same
+iteration at fixed X, friction on. A lagged mu (the per-bump rule, or the
+pointwise rule on the projected pressure) is a fixed point per increment: solve,
+recompute every bump's peak pressure (or project the pressure), reset mu, until no
+value of mu moves by more than MU_TOL (mu_high - mu_low).
+"""
+import math
+import time
+
+import numpy as np
+
+from dem_ref import hertz
+from dem_ref.coating import friction_coefficient
+from dem_ref.coating import mu_pointwise_values as friction_mu
+from dem_ref.contact import contact_constants
+from mpi4py import MPI
+
+from .. import compat
+from .newton import ConvergenceError, Snes, Stepper, rigid_body_modes
+from .postprocess import PostProcess
+from .problem import ContactProblem
+
+MAX_LOAD_ITERATIONS = 25
+# a lagged mu has settled when no value moved by more than this share of mu_high - mu_low
+MU_TOL = 1e-3
+
+
+def substrate_modulus(scene):
+    """(E' [Pa], label): the substrate's modulus under [continuum] modulus."""
+    m = scene.material
+    if scene.continuum.modulus == "substrate":
+        return m.youngs_modulus, "substrate"
+    c = contact_constants(scene.pattern, m, scene.slider, scene.coating)
+    return c.e_eff * (1.0 - m.poisson_ratio ** 2), "composite"
+
+
+class FeModel:
+    """The continuum model of ``scene`` on a mesh (dolfinx mesh, facet tags, mesher summary)."""
+
+    def __init__(self, scene, mesh, facet_tags, summary):
+        self.scene, self.cont, self.summary = scene, scene.continuum, summary
+        self.e_sub, self.modulus = substrate_modulus(scene)
+        nu = scene.material.poisson_ratio
+        self.e_star = self.e_sub / (1.0 - nu * nu)
+        bumps = summary.get("bumps") or []
+        z_top = max([b["apex_z"] for b in bumps], default=0.0)
+        self.pb = ContactProblem(mesh, facet_tags, youngs=self.e_sub, poisson=nu,
+                                 order=self.cont.element_order, penalty=self.cont.penalty,
+                                 slider_radius=scene.slider.radius, z_top=z_top,
+                                 coating=scene.coating, friction_rule=self.cont.friction_rule,
+                                 smoothing=self.cont.smoothing, mu_pressure=self.cont.mu_pressure,
+                                 slider_x=self.cont.slider_x)
+        r_eff = hertz.effective_radius(scene.pattern.bump_radius, scene.slider.radius)
+        self.post = PostProcess(self.pb, summary["symmetry"], bumps, mirror_x=self.cont.slider_x,
+                                hertz_constants=(self.e_star, r_eff))
+        self.nullspace = rigid_body_modes(self.pb.V)
+        self._snes = {}
+        self.counters = dict(newton=0, linear=0, solves=0, failed_solves=0)
+        self._saved = self.pb.u.x.array.copy()
+        self.log = []
+
+    # --- solver plumbing ------------------------------------------------------------
+    def snes(self, phase):
+        if phase not in self._snes:
+            pb, c = self.pb, self.cont
+            res, jac = ((pb.residual_normal, pb.jacobian_normal) if phase == "normal"
+                        else (pb.residual_slide, pb.jacobian_slide))
+            problem = compat.nonlinear_problem(res, pb.u, pb.bcs, jac, {})
+            self._snes[phase] = Snes(problem, pb.u, symmetric=(phase == "normal"), rtol=c.snes_rtol,
+                                     atol=1.0, max_it=c.snes_max_it, linear_solver=c.linear_solver,
+                                     ksp_rtol=c.ksp_rtol, nullspace=self.nullspace)
+        return self._snes[phase]
+
+    def _solve(self, phase):
+        snes = self.snes(phase)
+        snes.set_atol(self.cont.snes_atol * self._force_scale / self.post.factor)
+        kappa = self.cont.penalty
+        stats = None
+        for k in range(self.cont.penalty_continuation, -1, -1):
+            self.pb.kappa0.value = kappa / 10.0 ** k
+            stats = snes.solve()
+            self._count(stats)
+            if not stats.converged:     # a failed continuation stage fails the increment
+                break
+        self.pb.kappa0.value = kappa
+        return stats
+
+    def _count(self, stats):
+        self.counters["newton"] += stats.newton
+        self.counters["linear"] += stats.linear
+        self.counters["solves"] += 1
+        self.counters["failed_solves"] += 0 if stats.converged else 1
+
+    def _save(self, replace=False):
+        """Keep u as the last converged state; ``replace``: a re-solve at the same load
+        value (lagged mu), which replaces the predictor's last point instead of adding one."""
+        self._saved[:] = self.pb.u.x.array
+        keep = self._history[:-1] if replace else self._history
+        self._history = (keep + [(self._value, self._saved.copy())])[-2:]
+
+    def _restore(self):
+        self.pb.u.x.array[:] = self._saved
+
+    def _stepper(self, constant, phase, what):
+        """A Stepper on ``constant`` (the approach or the offset) with a secant predictor."""
+        self._history = [(float(constant.value), self.pb.u.x.array.copy())]
+
+        def apply(value):
+            constant.value = value
+            self._value = value
+            (v0, u0), (v1, u1) = ([self._history[0]] * 2 + self._history)[-2:]
+            if v1 != v0 and value != v1:
+                self.pb.u.x.array[:] = u1 + (u1 - u0) * ((value - v1) / (v1 - v0))
+        return Stepper(apply, lambda: self._solve(phase), self._save, self._restore,
+                       self.cont.max_step_cuts, what)
+
+    # --- phases ---------------------------------------------------------------------
+    def normal(self, target):
+        """Frictionless normal loading to F_N = target [N] (or the [continuum] indentation)."""
+        c = self.cont
+        self._force_scale = target
+        self.steppers = {"normal": self._stepper(self.pb.slider.approach, "normal", "normal loading")}
+        d = c.indentation if c.control == "indentation" else self.approach_estimate(target)
+        st = self.steppers["normal"]
+        st.march(0.0, d, c.load_steps)
+        self.load_iterations = 0
+        if c.control == "force":
+            self._balance(target, st, "normal")
+        return self.post.evaluate()
+
+    def _tangent(self, phase):
+        """(w, dF_N/dd) at the current converged state: w = du/dd solves J w = -dR/dd (one
+        Krylov solve with the last Newton Jacobian and preconditioner; dR/dd by a forward
+        difference of the residual, which is cheap), dF_N/dd a forward difference of F_N
+        along (w, 1). None when the Krylov solve fails."""
+        snes, pb = self.snes(phase), self.pb
+        d = float(pb.slider.approach.value)
+        h = 1e-6 * d
+        r0 = snes.residual()
+        pb.slider.approach.value = d + h
+        r1 = snes.residual()
+        pb.slider.approach.value = d
+        r1.axpy(-1.0, r0)
+        r1.scale(-1.0 / h)
+        w = snes.linear_solve(r1)
+        r0.destroy()
+        r1.destroy()
+        if w is None:
+            return None
+        f0 = self.post.normal_force()
+        u = compat.petsc_vec_of(pb.u)
+        u.axpy(h, w)
+        pb.u.x.scatter_forward()
+        pb.slider.approach.value = d + h
+        f1 = self.post.normal_force()
+        u.axpy(-h, w)
+        pb.u.x.scatter_forward()
+        pb.slider.approach.value = d
+        return w, (f1 - f0) / h
+
+    def approach_estimate(self, target):
+        """The slider's approach [m] from z_top at F_N = target [N]: the half-space
+        reduction's (dem_ref.halfspace, MODEL.md's bumps on the same E_eff, coupled through
+        the substrate) for patterned meshes, Hertz's d = a^2 / R_s on E* for a flat block;
+        the Hertz estimate of a patterned contact is far too stiff (F_N = 0.13 mN at the
+        1 mN estimate on the paper's lattice). The load balance corrects either."""
+        flat = hertz.overlap(target, self.e_star, self.scene.slider.radius)
+        bumps = self.summary.get("bumps") or []
+        if not bumps:
+            return flat
+        from dem_ref.halfspace import HalfSpace
+        try:
+            st = HalfSpace(self.scene).solve_at(target, self.cont.slider_x, 0.0)
+        except (RuntimeError, ValueError):
+            return flat
+        if not len(st["force"]):
+            return flat
+        r_sum = self.scene.pattern.bump_radius + self.scene.slider.radius
+        top_dz = max(b["dz"] for b in bumps)
+        return float(top_dz + r_sum - st["z"])
+
+    def _balance(self, target, stepper, phase):
+        """Newton on the approach until F_N = target within load_tolerance: d += (F_target -
+        F_N) / (dF_N/dd) with the tangent predictor u += w dd (``_tangent``), so each
+        correction's Newton starts next to its solution; a failed correction falls back to
+        the stepper (step cutting) and a failed tangent to the log-secant
+        d (F_target / F_N)^(1/m), m the measured local exponent (1.5 for Hertz)."""
+        d = float(self.pb.slider.approach.value)
+        f = self.post.normal_force()
+        m, prev = 1.5, None
+        for it in range(MAX_LOAD_ITERATIONS):
+            if f > 0 and abs(f / target - 1.0) <= self.cont.load_tolerance:
+                self.load_iterations += it
+                return
+            tangent = self._tangent(phase) if f > 0 else None
+            if f <= 0:
+                d_new = 2.0 * d if d > 0 else hertz.overlap(target, self.e_star, self.scene.slider.radius)
+            elif tangent is not None and tangent[1] > 0:
+                d_new = d + min(max((target - f) / tangent[1], -0.5 * d), d)
+            else:
+                if prev is not None and prev[1] > 0 and prev[0] != d:
+                    m = min(3.0, max(1.0, math.log(f / prev[1]) / math.log(d / prev[0])))
+                d_new = d * (target / f) ** (1.0 / m)
+            prev = (d, f)
+            if not self._tangent_step(tangent, d, d_new, phase):
+                stepper.march(d, d_new, 1)
+            d = d_new
+            f = self.post.normal_force()
+        raise ConvergenceError(f"{phase}: normal load {target:g} N not reached within "
+                               f"{MAX_LOAD_ITERATIONS} approach corrections (F_N = {f:g} N); "
+                               "allowed fixes: [continuum] load_tolerance, penalty")
+
+    def _tangent_step(self, tangent, d, d_new, phase):
+        """Solve at approach d_new from the tangent prediction; False (state restored) if
+        there is no tangent or Newton fails."""
+        if tangent is None:
+            return False
+        w = tangent[0]
+        self.pb.slider.approach.value = d_new
+        compat.petsc_vec_of(self.pb.u).axpy(d_new - d, w)
+        self.pb.u.x.scatter_forward()
+        w.destroy()
+        stats = self._solve(phase)
+        if not stats.converged:
+            self._restore()
+            self.pb.slider.approach.value = d
+            return False
+        self._value = d_new
+        self._save()
+        return True
+
+    def slide(self, target, normal_state):
+        """Slide along x until full sliding; returns the final evaluation and the curve."""
+        c, pb = self.cont, self.pb
+        pb.u_ref.x.array[:] = pb.u.x.array
+        d = float(pb.slider.approach.value)
+        pb.eps_slip.value = c.slip_regularisation * d
+        distance = c.slide_distance or self._slip_distance(normal_state)
+        curve = []
+        stepper = self._stepper(self.pb.slider.offset, "slide", "sliding")
+        self.steppers["slide"] = stepper
+        if pb.lagged_mu:
+            self._aitken = None
+            self._update_mu(normal_state)
+        x, n_steps = 0.0, c.slide_steps
+        for _extension in range(4):
+            start = x
+            for k in range(1, n_steps + 1):
+                x_next = start + distance * k / n_steps
+                stepper.march(x, x_next, 1)
+                x = x_next
+                if pb.lagged_mu:
+                    self._mu_fixed_point("slide")
+                ev = self.post.evaluate()
+                curve.append(dict(offset=x, friction_force=ev["friction_force"],
+                                  normal_force=ev["normal_force"], slip_fraction=ev["slip_fraction"]))
+            if curve[-1]["slip_fraction"] >= 0.999:
+                break
+            n_steps = max(1, n_steps // 2)
+        if c.control == "force":
+            balance = self._stepper(pb.slider.approach, "slide", "sliding: load balance")
+            self.steppers["slide_balance"] = balance
+            self._balance(target, balance, "slide")
+            if pb.lagged_mu:
+                self._mu_fixed_point("slide")
+        return self.post.evaluate(), curve, distance
+
+    def _slip_distance(self, state):
+        """Three Cattaneo-Mindlin full-slip distances [m] (module docstring)."""
+        co, nu = self.scene.coating, self.scene.material.poisson_ratio
+        g = self.e_sub / (2.0 * (1.0 + nu))
+        mu = max(co.mu_low, co.mu_high)
+        dist = []
+        pairs = [(state["normal_force"], state["contact_radius_area"])]
+        if "bumps" in state:
+            b = state["bumps"]
+            pairs += [(f, a) for f, a in zip(b["force"], b["contact_radius"]) if f > 0]
+        for f, a in pairs:
+            if a > 0:
+                dist.append(3.0 * mu * f * (2.0 - nu) / (16.0 * g * a))
+        return 3.0 * max(dist)
+
+    def _bump_mu(self, state):
+        co = self.scene.coating
+        if "bumps" in state:
+            return friction_coefficient(state["bumps"]["pmax"], co.mu_low, co.mu_high, co.p_crit)
+        return friction_coefficient(np.array([state["pmax_max"]]), co.mu_low, co.mu_high, co.p_crit)
+
+    def _update_mu(self, state):
+        """Set the lagged mu: the DG0 mu_cell from the per-bump rule, or the P1 projected
+        pressure of the pointwise rule; returns True when any mu moved by more than MU_TOL."""
+        co = self.scene.coating
+        tol = MU_TOL * abs(co.mu_high - co.mu_low)
+        if self.pb.p_mu is not None:
+            return self._update_projected(co, tol)
+        mu_b = self._bump_mu(state)
+        arr = self.pb.mu_cell.x.array
+        old = arr.copy()
+        if "bumps" in state:
+            cb = self.post.cell_bump
+            sel = cb >= 0
+            arr[:len(cb)][sel] = mu_b[cb[sel]]
+        else:
+            arr[:] = mu_b[0]
+        self.pb.mu_cell.x.scatter_forward()
+        changed = bool(np.any(np.abs(old - arr) > tol))
+        return self.pb.mesh.comm.allreduce(changed)
+
+    def _update_projected(self, co, tol):
+        """p_mu <- p_mu + omega (P p - p_mu), P p the projected pressure, omega by Aitken's
+        (Irons-Tuck) rule from the last two residuals of this increment's fixed point
+        (omega = 1 first, kept in [0.1, 1]): near p_crit the plain iteration oscillates
+        (Hertz, p_crit = p0, 5 elements across a: |d mu| shrank only ~0.85x per re-solve).
+        Settled when mu(P p) and mu(p_mu) differ nowhere by more than tol."""
+        arr, dofs, comm = self.pb.p_mu.x.array, self.post.mu_dofs, self.pb.mesh.comm
+        old = arr.copy()
+        self.post.project_pressure()
+        res = arr - old
+        mu = [friction_mu(v[dofs], co.mu_low, co.mu_high, co.p_crit, self.cont.smoothing)
+              for v in (old, arr)]
+        moved = comm.allreduce(float(np.max(np.abs(mu[1] - mu[0]), initial=0.0)), op=MPI.MAX)
+        omega, prev = 1.0, self._aitken
+        if prev is not None:
+            dr = res[dofs] - prev[0][dofs]
+            num = comm.allreduce(float(np.dot(prev[0][dofs], dr)))
+            den = comm.allreduce(float(np.dot(dr, dr)))
+            omega = min(1.0, max(0.1, -prev[1] * num / den)) if den > 0 else prev[1]
+        arr[:] = old + omega * res
+        self.pb.p_mu.x.scatter_forward()
+        self._aitken = (res, omega)
+        return moved > tol
+
+    def _mu_fixed_point(self, phase):
+        """Re-solve at fixed load until the lagged mu settles (module docstring)."""
+        self._aitken = None
+        for it in range(self.cont.per_bump_iterations):
+            if not self._update_mu(self.post.evaluate()):
+                self.counters["mu_iterations"] = self.counters.get("mu_iterations", 0) + it
+                return
+            stats = self._solve(phase)
+            if not stats.converged:
+                raise ConvergenceError(f"{phase}: Newton failed after a lagged mu update; allowed "
+                                       "fixes: [continuum] slide_steps, snes_max_it")
+            self._save(replace=True)
+        raise ConvergenceError(f"{phase}: the lagged mu did not settle in "
+                               f"{self.cont.per_bump_iterations} fixed-point iterations (mu "
+                               "cycles across p_crit); allowed fixes: [continuum] "
+                               "per_bump_iterations, smoothing, friction_rule, mu_pressure")
+
+    def dofs(self):
+        V = self.pb.V
+        return V.dofmap.index_map.size_global * V.dofmap.index_map_bs
+
+    def destroy(self):
+        for s in self._snes.values():
+            s.destroy()

@@ -1,0 +1,283 @@
+"""A scene through the continuum model: every sweep combination and load (like dem_study).
+
+For each variant the mesher (meshes.build.build_mesh, rank 0) builds or reuses the mesh;
+every load point is a fresh FeModel (normal loading, then sliding unless [continuum]
+sliding = "no"), cached on disk under a key of the resolved scene, load, level and code
+version; results.json is rewritten atomically after each point, with the per-point keys
+of ``superlub dem`` (dem_ref.quasistatic.PointResult.summary) plus the FE's own.
+"""
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from dem_ref import hertz
+
+from .bem.method import split
+from .results import FE_SOURCES, PointCache, code_version, key_of, machine, versions, write_json
+
+
+def _say(comm, msg):
+    if comm.rank == 0:
+        print(msg, file=sys.stderr, flush=True)
+
+
+def resolve_slide(scene):
+    """The scene with an explicit slide distance when sliding is asked and it is 0 (auto):
+    three Cattaneo-Mindlin full-slip distances 3 mu F (2 - nu) / (16 G a) of a Hertz contact
+    of the slider on a flat of the same material at the largest load, so the mesher cuts a
+    half model and crops to the path. The solver extends the slide if full sliding needs it."""
+    c = scene.continuum
+    if c.sliding != "yes" or c.slide_distance > 0:
+        return scene
+    from .fe.model import substrate_modulus
+    e_sub, _ = substrate_modulus(scene)
+    nu = scene.material.poisson_ratio
+    e_star, g = e_sub / (1 - nu * nu), e_sub / (2 * (1 + nu))
+    f = max(scene.load.normal_load)
+    a = (3 * f * scene.slider.radius / (4 * e_star)) ** (1 / 3)
+    mu = max(scene.coating.mu_low, scene.coating.mu_high)
+    return scene.replace({"continuum.slide_distance": 3 * 3 * mu * f * (2 - nu) / (16 * g * a)})
+
+
+def mesh_for(scene, level, comm, progress):
+    """(dolfinx mesh, facet tags, mesher summary) of the scene, built on rank 0 (no mesh PNG:
+    VTK crashes in a process that has loaded dolfinx, see continuum/fe/render.py)."""
+    from meshes.build import build_mesh
+    from . import compat
+    res = None
+    if comm.rank == 0:
+        res = build_mesh(scene, level=level, render=False,
+                         progress=(lambda m: _say(comm, "      " + m)) if progress else None)
+    path, summary = comm.bcast((str(res.msh_path), res.summary) if res else None, root=0)
+    mesh, _cells, facets = compat.read_msh(path, comm)
+    return mesh, facets, summary
+
+
+def point_record(model, state, curve, distance, target, wall):
+    """The per-point dict (SI) and per-bump arrays of a solved FeModel."""
+    sc, c = model.scene, model.cont
+    f_n = state["normal_force"]
+    bumps = state.get("bumps")
+    x_s = model.pb.slider.x0 + float(model.pb.slider.offset.value)
+    arrays = {}
+    if bumps is not None:
+        images = bumps["images"]
+        touching = bumps["force"] > 0
+        n_contacts = float(np.sum(images[touching]))
+        pm = np.repeat(bumps["pmax"][touching], np.rint(images[touching]).astype(int))
+        radius = float(np.max(np.hypot(bumps["x"][touching] - x_s, bumps["y"][touching]))) if touching.any() else 0.0
+        arrays = {k: np.asarray(v) for k, v in bumps.items()}
+        switched = bool(np.any(bumps["pmax"][touching] >= sc.coating.p_crit))
+    else:
+        n_contacts = 1.0 if f_n > 0 else 0.0
+        pm = np.array([state["pmax_max"]])
+        radius = state["contact_radius_area"]
+        switched = bool(state["pmax_max"] >= sc.coating.p_crit)
+    st = model.steppers
+    rec = dict(
+        normal_load=f_n, n_contacts=n_contacts, contact_radius=radius,
+        pmax_mean=float(pm.mean()) if len(pm) else 0.0, pmax_std=float(pm.std()) if len(pm) else 0.0,
+        pmax_max=state["pmax_max"], pmax_nodal=state["pmax_nodal"],
+        pmax_moment_max=state.get("pmax_moment_max"), pmax_shape_ratio=state.get("pmax_shape_ratio"),
+        friction_force=state["friction_force"] - state["friction_force_normal_part"],
+        cof=(state["friction_force"] - state["friction_force_normal_part"]) / f_n if f_n > 0 else math.nan,
+        friction_force_x=state["friction_force"], approach=float(model.pb.slider.approach.value),
+        switched=switched, wall_time=wall, iterations=model.counters["newton"],
+        target_load=target, modulus=model.modulus, substrate_modulus=model.e_sub,
+        element_order=c.element_order, dofs=model.dofs(), cells=model.summary.get("cells"),
+        mesh_size_min=model.summary.get("size_min"), level=model.summary.get("level"),
+        symmetry=model.summary["symmetry"], newton_iterations=model.counters["newton"],
+        linear_iterations=model.counters["linear"], solves=model.counters["solves"],
+        failed_solves=model.counters["failed_solves"],
+        mu_iterations=model.counters.get("mu_iterations", 0),
+        load_steps={k: len(s.steps) for k, s in st.items()},
+        step_cuts={k: s.total_cuts for k, s in st.items()},
+        load_iterations=model.load_iterations, slide_distance=distance,
+        slip_fraction=state["slip_fraction"], contact_area=state["contact_area"],
+        hertz_reference=_hertz(model, f_n), slide_curve=curve)
+    return rec, arrays
+
+
+def _hertz(model, f_n):
+    """Hertz of the slider on a flat of the FE's E* (context for a flat scene)."""
+    r = model.scene.slider.radius
+    return dict(contact_radius=float((3 * f_n * r / (4 * model.e_star)) ** (1 / 3)),
+                peak_pressure=float(hertz.peak_pressure(f_n, model.e_star, r)),
+                approach=float(hertz.overlap(f_n, model.e_star, r)))
+
+
+def solve_point(scene, mesh, facets, summary, f_n):
+    """One load point on a mesh; returns (FeModel, record, arrays, final state)."""
+    from .fe.model import FeModel
+    t0 = time.perf_counter()
+    model = FeModel(scene, mesh, facets, summary)
+    state = model.normal(f_n)
+    curve, distance = [], 0.0
+    model.normal_state = state
+    if scene.continuum.sliding == "yes":
+        state, curve, distance = model.slide(f_n, state)
+    rec, arrays = point_record(model, state, curve, distance, f_n, time.perf_counter() - t0)
+    rec["normal_phase"] = {k: model.normal_state.get(k) for k in (
+        "normal_force", "pmax_max", "pmax_nodal", "pmax_moment_max", "pmax_shape_ratio",
+        "contact_radius_area", "contact_area")}
+    return model, rec, arrays, state
+
+
+def solve_guarded(scene, level, comm, progress, f_n, mesh=None):
+    """solve_point under the contact-zone guard (continuum.zone_guard): while the contact of
+    the normal or the final state reaches the meshed zone's edge, re-plan the zone with a
+    larger [mesh] safety_factor, re-mesh and solve again. Returns (model, record, arrays,
+    mesh, scene): the mesh and scene finally used, for the variant's next loads."""
+    from . import zone_guard
+    from .fe.newton import ConvergenceError
+    t0, history = time.perf_counter(), []
+    while True:
+        mesh = mesh or mesh_for(scene, level, comm, progress)
+        model, rec, arrays, state = solve_point(scene, *mesh, f_n)
+        summary = mesh[2]
+        if not summary.get("bumps"):
+            return model, rec, arrays, mesh, scene
+        checks = [zone_guard.check(summary, s, scene.pattern) for s in (model.normal_state, state)]
+        history.append(checks[-1] if checks[0]["ok"] else checks[0])
+        if all(c["ok"] for c in checks):
+            break
+        bad = history[-1]
+        if len(history) > zone_guard.MAX_REPLANS:
+            raise ConvergenceError(
+                f"the contact at F_N = {f_n:g} N still reaches the meshed zone's edge after "
+                f"{zone_guard.MAX_REPLANS} re-plans (reach {bad['contact_reach']:.3g} m, zone "
+                f"{bad['zone_radius']:.3g} m); raise [mesh] safety_factor")
+        safety = zone_guard.replanned_safety(summary, bad, scene.pattern)
+        _say(comm, f"      zone guard: contact reaches the zone's edge (edge bumps touching "
+                   f"{bad['edge_touching']}, flat {bad['flat_force']:.3g} N at "
+                   f"{bad['contact_reach'] * 1e6:.2f} um; zone {bad['zone_radius'] * 1e6:.2f} um): "
+                   f"re-planning with safety_factor {safety:.3g}")
+        model.destroy()
+        scene, mesh = scene.replace({"mesh.safety_factor": safety}), None
+    rec.update(zone_replans=len(history) - 1, zone_guard=history,
+               wall_time=time.perf_counter() - t0)
+    return model, rec, arrays, mesh, scene
+
+
+class PointRunner:
+    """Cached, guarded load points of one scene variant in ``out_dir`` (points/<key>): the
+    variant's mesh and its zone-guard re-plan are kept between its loads."""
+
+    def __init__(self, variant, out_dir, level, comm, progress=True, fields=True, params=None):
+        self.variant, self.solved, self.mesh = variant, variant, None
+        self.out_dir, self.level, self.comm = Path(out_dir), level, comm
+        self.progress, self.fields, self.params = progress, fields, dict(params or {})
+        self.cache, self.version = PointCache(self.out_dir), code_version(FE_SOURCES)
+        self._vdict = variant.to_dict()
+        # [continuum] method per load; under 'auto' the FE mesh is planned for the FE's loads
+        self.methods, self.solved = split(variant, level)
+
+    def point(self, f_n):
+        """(record, reused) of the load point f_n [N]: from the cache, or solved and cached."""
+        comm = self.comm
+        key = key_of("fe-point", self._vdict, f_n, self.level, self.version)
+        rec = comm.bcast(self.cache.get(key) if comm.rank == 0 else None, root=0)
+        if rec is not None:
+            return rec, True
+        if self.methods.get(f_n) == "bem":
+            rec = bem_point(self.variant, f_n, self.level, self.params, self.cache, key, comm,
+                            self.progress)
+            return comm.bcast(rec, root=0), False
+        model, rec, arrays, self.mesh, self.solved = solve_guarded(
+            self.solved, self.level, comm, self.progress, f_n, self.mesh)
+        rec = dict(params=self.params, method="fe", **rec)
+        if self.fields:
+            from .fe.output import write_fields
+            rec["fields"] = [f"fields/{key}/{f}"
+                             for f in write_fields(model, self.out_dir / "fields" / key)]
+        model.destroy()
+        if comm.rank == 0:
+            rec = self.cache.put(key, rec, arrays or None)
+        return rec, False
+
+
+def run_fe(scene, out_dir, level=None, progress=True, fields=True, engine=None):
+    """Run ``scene`` through the continuum model; writes out_dir/results.json (rank 0).
+    ``engine`` (continuum.distributed.Engine) runs the variants, serially by default."""
+    from mpi4py import MPI
+
+    from .distributed import Engine
+    comm = MPI.COMM_WORLD
+    out_dir = Path(out_dir)
+    engine = engine or Engine()
+    results = {"kind": "fe", "scene": scene.to_dict(), "points": [], "versions": versions(),
+               "machine": machine(), "ranks": comm.size, "level": level, "engine": engine.describe(),
+               "command": f"superlub fe {scene.source or scene.name}"
+                          + (f" --level {level}" if level is not None else "")}
+    variants = scene.variants()
+    loads = scene.load.normal_load
+    t_start = time.perf_counter()
+    slots = [[] for _ in variants]
+
+    def write(i, recs):
+        slots[i] = recs
+        results["points"] = [r for s in slots for r in s]
+        if comm.rank == 0:
+            write_json(out_dir / "results.json", results)
+
+    tasks = [(params, variant, str(out_dir), level, progress and not engine.distributed, fields,
+              (i * len(loads), len(variants) * len(loads)))
+             for i, (params, variant) in enumerate(variants)]
+    if engine.distributed:
+        engine.map(fe_variant, tasks, on_result=write, label="fe", points=[len(loads)] * len(tasks))
+    else:
+        for i, task in enumerate(tasks):
+            fe_variant(*task, on_record=lambda recs, i=i: write(i, recs))
+    results["wall_time"] = time.perf_counter() - t_start
+    if comm.rank == 0:
+        write_json(out_dir / "results.json", results)
+    return results
+
+
+def fe_variant(params, variant, out_dir, level, progress, fields, counter=(0, 0), on_record=None):
+    """The load points of one variant, in order, on MPI.COMM_WORLD (cached in out_dir);
+    returns their records. ``on_record(records)`` after each (the serial study's write)."""
+    from mpi4py import MPI
+    comm = MPI.COMM_WORLD
+    runner = PointRunner(resolve_slide(variant), out_dir, level, comm, progress, fields, params)
+    recs = []
+    for n, f_n in enumerate(variant.load.normal_load):
+        rec, reused = runner.point(f_n)
+        recs.append(rec)
+        if on_record is not None:
+            on_record(recs)
+        if progress:
+            _say(comm, f"[{counter[0] + n + 1}/{counter[1]}] {_fmt(params)} F_N={f_n:g} N: "
+                       f"{point_line(rec, reused)}")
+    return recs
+
+
+def point_line(rec, reused):
+    """One progress line's summary of a point record."""
+    cost = "cached" if reused else f"{rec['wall_time']:.1f} s"
+    return (f"N={rec['n_contacts']:.0f} Pmax={rec['pmax_max'] / 1e9:.3f} GPa "
+            f"a={rec['contact_radius'] * 1e6:.2f} um COF={rec['cof']:.4f} dofs={rec['dofs']} "
+            f"{_iterations(rec)} ({cost})")
+
+
+def bem_point(scene, f_n, level, params, cache, key, comm, progress):
+    """A load point through the boundary elements (continuum/bem), on rank 0: the cached record."""
+    if comm.rank != 0:
+        return None
+    from .bem.point import solve_point as bem_solve
+    rec, arrays = bem_solve(scene, f_n, scene.mesh.refinement if level is None else level, progress)
+    return cache.put(key, dict(params=params, **rec), arrays or None)
+
+
+def _iterations(rec):
+    if rec.get("method") == "bem":
+        return f"cg={rec['iterations']}"
+    return f"newton={rec['newton_iterations']}"
+
+
+def _fmt(params):
+    return " ".join(f"{k.split('.')[-1]}={v:g}" if isinstance(v, (int, float)) else
+                    f"{k.split('.')[-1]}={v}" for k, v in params.items())

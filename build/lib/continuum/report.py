@@ -1,0 +1,347 @@
+"""superlub report: any results directory as one self-contained HTML page and a Markdown file.
+
+The report walks DIR (and its subdirectories) for study outputs, each a JSON file with a
+``kind``: ``results.json`` of ``superlub dem`` / ``fe`` / ``compare`` / ``refine``, and
+``summary.json`` of ``superlub mesh``, ``work_precision.json`` of ``superlub speed``. Each becomes a section: its scene (once per
+distinct scene), its tables (per-point keys, F_trans, failed solves, verdicts,
+convergence), its PNG images (embedded in the HTML as data URIs, linked from the
+Markdown), the commands that reproduce it, and the software versions and machine. A
+3D view of the P_max map of the largest load is rendered off-screen with pyvista for
+reduction results that kept per-contact arrays.
+"""
+from __future__ import annotations
+
+import base64
+import html
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from .results import atomic_write_text
+
+POINT_COLUMNS = (("params", "variant", None), ("normal_load", "F_N [N]", 1.0),
+                 ("n_contacts", "N", 1.0), ("pmax_max", "P_max [GPa]", 1e-9),
+                 ("pmax_mean", "mean P_max [GPa]", 1e-9), ("cof", "COF", 1.0),
+                 ("contact_radius", "a [um]", 1e6), ("dofs", "DOFs", 1.0),
+                 ("newton_iterations", "Newton its", 1.0), ("wall_time", "time [s]", 1.0))
+TITLES = {"dem": "Reduction sweep (superlub dem)", "fe": "Continuum model (superlub fe)",
+          "mesh": "Mesh (superlub mesh)", "compare": "Reduction against continuum (superlub compare)",
+          "refine": "Mesh refinement (superlub refine)", "work_precision": "Speed against error",
+          "transition": "The continuum's transition load (superlub transition)",
+          "design": "Design map and inverse design (superlub design)"}
+
+
+def find_results(root):
+    """[(path, data)] of every study output under ``root``, sorted by path."""
+    out = []
+    for f in sorted(Path(root).rglob("*.json")):
+        if f.name not in ("results.json", "summary.json", "work_precision.json") or "points" in f.parts:
+            continue
+        try:
+            data = json.loads(f.read_text())
+        except (OSError, json.JSONDecodeError):
+            continue
+        if isinstance(data, dict) and "kind" in data:
+            out.append((f, data))
+    # the runs a refine or compare study made (level-L/, fe/, ...) are shown by that study
+    owners = [f.parent for f, d in out if d["kind"] in ("refine", "compare", "design")]
+    return [(f, d) for f, d in out
+            if not any(o != f.parent and o in f.parents for o in owners)]
+
+
+class Doc:
+    """Builds the HTML and the Markdown side by side."""
+
+    def __init__(self, root):
+        self.root = Path(root)
+        self.html, self.md = [], []
+
+    def heading(self, text, level=2):
+        self.html.append(f"<h{level}>{html.escape(text)}</h{level}>")
+        self.md.append("#" * level + " " + text + "\n")
+
+    def para(self, text):
+        self.html.append(f"<p>{html.escape(text)}</p>")
+        self.md.append(text + "\n")
+
+    def code(self, lines):
+        self.html.append("<pre>" + html.escape("\n".join(lines)) + "</pre>")
+        self.md.append("```\n" + "\n".join(lines) + "\n```\n")
+
+    def table(self, header, rows):
+        if not rows:
+            return
+        h = "".join(f"<th>{html.escape(str(c))}</th>" for c in header)
+        body = "".join("<tr>" + "".join(f"<td>{html.escape(str(c))}</td>" for c in r) + "</tr>"
+                       for r in rows)
+        self.html.append(f"<table><thead><tr>{h}</tr></thead><tbody>{body}</tbody></table>")
+        self.md.append("| " + " | ".join(str(c) for c in header) + " |")
+        self.md.append("|" + "---|" * len(header))
+        self.md.extend("| " + " | ".join(str(c) for c in r) + " |" for r in rows)
+        self.md.append("")
+
+    def image(self, path, caption):
+        data = base64.b64encode(Path(path).read_bytes()).decode()
+        self.html.append(f'<figure><img src="data:image/png;base64,{data}" alt="{html.escape(caption)}">'
+                         f"<figcaption>{html.escape(caption)}</figcaption></figure>")
+        rel = Path(path).resolve().relative_to(self.root.resolve())
+        self.md.append(f"![{caption}]({rel.as_posix()})\n")
+
+    def page(self, title):
+        style = ("body{font-family:sans-serif;max-width:1100px;margin:auto;padding:1em}"
+                 "table{border-collapse:collapse;margin:0.5em 0}td,th{border:1px solid #bbb;"
+                 "padding:2px 6px;text-align:right}img{max-width:100%}pre{background:#f4f4f4;"
+                 "padding:0.5em;overflow-x:auto}.fail{color:#b00}.pass{color:#070}")
+        return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+                f"<title>{html.escape(title)}</title><style>{style}</style></head><body>"
+                f"<h1>{html.escape(title)}</h1>" + "\n".join(self.html) + "</body></html>\n",
+                f"# {title}\n\n" + "\n".join(self.md) + "\n")
+
+
+def fmt(v):
+    """A table cell: numbers to 4 significant digits, dicts as k=v."""
+    if v is None:
+        return "-"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    if isinstance(v, float):
+        return "nan" if math.isnan(v) else f"{v:.4g}"
+    if isinstance(v, dict):
+        return " ".join(f"{k.split('.')[-1]}={fmt(x)}" for k, x in v.items()) or "-"
+    return str(v)
+
+
+def _scene_section(doc, scene):
+    doc.heading(f"Scene {scene.get('name', '')}", 3)
+    rows = []
+    for sec, values in scene.items():
+        if isinstance(values, dict):
+            rows.extend((f"[{sec}]", k, fmt(v)) for k, v in values.items())
+    doc.table(("section", "key", "value (SI)"), rows)
+
+
+def _points(doc, points):
+    cols = [(k, title, s) for k, title, s in POINT_COLUMNS if any(k in p for p in points)]
+    ok = [p for p in points if "error" not in p]
+    doc.table([c[1] for c in cols],
+              [[fmt(p.get(k)) if s in (None, 1.0) or p.get(k) is None else fmt(p[k] * s)
+                for k, _, s in cols] for p in ok])
+    failed = [p for p in points if "error" in p]
+    if failed:
+        doc.heading("Failed solves", 4)
+        doc.table(("variant", "F_N [N]", "error"),
+                  [(fmt(p.get("params")), fmt(p.get("normal_load")), p["error"]) for p in failed])
+
+
+def _study_section(doc, path, data, seen_scenes, pyvista_ok):
+    kind = data["kind"]
+    rel = path.parent.resolve().relative_to(doc.root.resolve()).as_posix() or "."
+    doc.heading(f"{TITLES.get(kind, kind)}: {rel}")
+    scene = data.get("scene")
+    if isinstance(scene, dict):
+        key = json.dumps(scene, sort_keys=True)
+        if key not in seen_scenes:
+            seen_scenes.add(key)
+            _scene_section(doc, scene)
+    if kind == "mesh":
+        doc.table(("nodes", "cells", "bumps", "symmetry", "min quality", "median quality",
+                   "smallest edge [m]", "largest edge [m]", "time [s]"),
+                  [[fmt(data.get(k)) for k in ("nodes", "cells", "bumps_meshed", "symmetry",
+                                               "quality_min", "quality_median", "size_min",
+                                               "size_max", "time")]])
+        doc.table(("rule", "value"), [(k, fmt(v)) for k, v in data.get("rules", {}).items()])
+    if kind == "design":              # a map's cells are in its plots; tables summarise
+        _design_section(doc, data)
+    elif data.get("points"):
+        doc.heading("Load points", 3)
+        _points(doc, data["points"])
+    ft = data.get("f_trans")
+    if isinstance(ft, dict):             # compare: one value per model
+        doc.heading("Transition load F_trans", 3)
+        doc.table(("model", "F_trans [N]"),
+                  [(m, fmt(ft.get(m)) if ft.get(m) is not None else ft.get("fe_note", "-"))
+                   for m in ("tethered", "halfspace", "fe")])
+    elif ft and kind != "design":
+        doc.heading("Transition load F_trans", 3)
+        doc.table(("variant", "F_trans [N]", "bracket [N]"),
+                  [(fmt(r.get("params")), fmt(r.get("value")), fmt(r.get("bracket")))
+                   for r in ft])
+    if kind == "transition":
+        _transition_table(doc, data)
+    if data.get("friction"):
+        _friction_table(doc, data["friction"])
+    if data.get("verdicts"):
+        doc.heading("Verdicts", 3)
+        doc.table(("quantity", "reduction", "continuum", "difference", "tolerance", "verdict"),
+                  [(v["quantity"], fmt(v.get("reduction")), fmt(v.get("continuum")),
+                    fmt(v.get("difference")), fmt(v.get("tolerance")),
+                    "pass" if v.get("passed") else "FAIL") for v in data["verdicts"]])
+    if data.get("convergence"):
+        doc.heading("Convergence", 3)
+        doc.table(("quantity", "values (coarse to fine)", "observed order", "extrapolated",
+                   "GCI", "kind"),
+                  [(q, " ".join(fmt(x) for x in c["values"]), fmt(c["order"]),
+                    fmt(c["extrapolated"]), fmt(c["gci"]), c["kind"])
+                   for q, c in data["convergence"].items()])
+    if data.get("bump_forces"):
+        doc.heading("Per-bump forces between levels", 3)
+        doc.table(("F_N [N]", "levels", "bumps", "contacts", "max change / largest force", "RMS"),
+                  [(load, f"{st['levels'][0]} -> {st['levels'][1]}", st["bumps"],
+                    f"{st['contacts'][0]} -> {st['contacts'][1]}", fmt(st["max_change"]),
+                    fmt(st["rms_change"])) for load, steps in data["bump_forces"].items()
+                   for st in steps])
+    if data.get("entries"):
+        doc.heading(f"Work and precision at F_N = {fmt(data.get('normal_load'))} N", 3)
+        doc.table(("family", "setting", "time [s]", "errors", "largest", "reference"),
+                  [(e["family"], e["setting"], fmt(e["wall_time"]),
+                    fmt({k: v for k, v in e["errors"].items() if k != "worst"}),
+                    fmt(e["errors"]["worst"]), e["reference"]) for e in data["entries"]])
+    if kind == "dem" and pyvista_ok:
+        view = _pmax_view(path.parent, data)
+        if view is not None:
+            doc.image(view, "P_max of every contact at the largest load, 3D (pyvista)")
+    for png in sorted(path.parent.glob("*.png")):
+        doc.image(png, png.stem.replace("_", " "))
+    for p in data.get("points", []):
+        for f in p.get("fields", []):
+            if f.endswith(".png") and (path.parent / f).exists():
+                doc.image(path.parent / f, f"deformed surface coloured by pressure, "
+                                           f"F_N = {fmt(p.get('normal_load'))} N")
+    cmds = [c for c in (data.get("command"),) if c]
+    if cmds:
+        doc.heading("Reproduce", 4)
+        doc.code(cmds)
+
+
+def _design_section(doc, data):
+    """superlub design: the map's ranges and exponents, the inverse design, the check."""
+    if data.get("maps"):
+        f = [v for row in data["maps"]["f_trans"] for v in row if v is not None]
+        doc.heading("Map", 3)
+        doc.table(("key", "from", "to", "values", "paper's value"),
+                  [(k, fmt(v[0]), fmt(v[-1]), len(v), fmt(data["operating_point"].get(k)))
+                   for k, v in zip(data["keys"], data["values"])])
+        doc.para(f"{len(data['f_trans'])} cells with the {data['model']} reduction; F_trans "
+                 + (f"{fmt(min(f))} to {fmt(max(f))} N" if f else "none in range")
+                 + f" ({len(data['f_trans']) - len(f)} cells without one); "
+                 f"{sum(v for row in data['maps']['validated'] for v in row)} cells in the validated "
+                 f"region; {data.get('failed', 0)} failed solves.")
+        doc.heading("Exponents of F_trans", 3)
+        doc.table(("key", "fit", "local median", "at the operating point", "S limit", "O limit"),
+                  [(k, fmt(e.get("fit")), fmt(e["median"]), fmt(e["at_operating_point"]),
+                    fmt(e["spring_limit"]), fmt(e["overlap_limit"]))
+                   for k, e in data.get("exponents", {}).items()])
+    inv = data.get("inverse")
+    if inv:
+        doc.heading("Inverse design", 3)
+        doc.para(f"target F_trans >= {fmt(inv['f_trans_min'])} N; free: "
+                 + ", ".join(f"{k} in [{fmt(b[0])}, {fmt(b[1])}]" for k, b in inv["bounds"].items())
+                 + f"; {len(inv['feasible'])} of {len(inv['grid'])} grid designs feasible.")
+        if inv.get("design") is None:
+            doc.para(inv.get("note", "no design"))
+        else:
+            doc.table(("key", "reference", "design", "change"),
+                      [(k, fmt(inv["reference"][k]), fmt(v), f"{inv['relative_change'][k]:+.1%}")
+                       for k, v in inv["design"].items()])
+            doc.para(f"F_trans of the design {fmt(inv['design_f_trans'].get('value'))} N "
+                     f"(reference {fmt(inv.get('reference_f_trans'))} N); {inv['method']}; "
+                     f"{inv['evaluations']} F_trans searches.")
+    chk = data.get("check")
+    if chk:
+        doc.heading("Continuum check of the design", 3)
+        doc.table(("load [N]", "method", "continuum P_max [GPa]", "reduction P_max [GPa]",
+                   "continuum / P_crit", "continuum F_trans estimate [N]", "how"),
+                  [(fmt(chk["load"]), chk.get("method"), fmt(chk["continuum_pmax"] * 1e-9),
+                    fmt(chk["reduction_pmax"] * 1e-9), fmt(chk["continuum_over_p_crit"]),
+                    fmt(chk["continuum_f_trans_estimate"]), chk["estimate"])])
+
+
+def _transition_table(doc, data):
+    """F_trans per slider position: both reductions' and the continuum's with its error bar."""
+    doc.heading(f"F_trans at P_crit = {data['p_crit'] / 1e9:g} GPa per slider position", 3)
+    rows = []
+    for r in data["positions"]:
+        red = r["reductions"]
+        cont = (f"{r['f_trans'] * 1e3:.3f} +- {r['f_trans_error'] * r['f_trans'] * 1e3:.3f}"
+                if "f_trans" in r else r.get("error", "-"))
+        rows.append((f"{r['slider_x'] * 1e6:.2f}", f"{red['tethered']['at_position'] * 1e3:.3f}",
+                     f"{red['halfspace']['at_position'] * 1e3:.3f}", cont,
+                     " - ".join(f"{f * 1e3:.3f}" for f in r.get("bracket", [])) or "-",
+                     fmt(r.get("slope")), fmt(r.get("pmax_error")),
+                     fmt(r["f_trans_moment"] * 1e3) if r.get("f_trans_moment") else "-",
+                     fmt(r["f_trans_cell"] * 1e3) if r.get("f_trans_cell") else "-",
+                     len(r.get("points", []))))
+    doc.table(("slider x [um]", "tethered [mN]", "half-space [mN]", "continuum [mN]",
+               "bracket [mN]", "slope dlnP/dlnF", "P_max error", "from moments [mN]",
+               "from largest cell [mN]", "solves"), rows)
+    gov = data.get("governing")
+    if gov:
+        doc.para(f"Governing position: x = {gov['slider_x'] * 1e6:.2f} um, F_trans = "
+                 f"{gov['f_trans'] * 1e3:.3f} mN +- {gov['f_trans_error']:.1%}.")
+
+
+def _friction_table(doc, rows):
+    """compare's friction rows: the continuum's COF, both rules on its contacts, the reductions'."""
+    doc.heading("Friction: switch rules against the continuum", 3)
+    doc.table(("F_N [N]", "continuum rule", "continuum COF", "per-bump rule", "P_max -/+1 %",
+               "pointwise rule", "P_max -/+1 %", "tethered", "half-space", "switched / contacts",
+               "within 1 % of P_crit"),
+              [(fmt(r["load"]), r["rule"] or f"{r['method']} (normal)", fmt(r["cof"]),
+                fmt(r["rules"]["per_bump"][0]), f"{fmt(r['rules']['per_bump'][1])}..{fmt(r['rules']['per_bump'][2])}",
+                fmt(r["rules"]["pointwise"][0]), f"{fmt(r['rules']['pointwise'][1])}..{fmt(r['rules']['pointwise'][2])}",
+                fmt(r["reductions"]["tethered"]["cof_at_position"]),
+                fmt(r["reductions"]["halfspace"]["cof_at_position"]),
+                f"{r['switched']} / {r['contacts']}", r["knife_edge"]) for r in rows])
+
+
+def _pmax_view(directory, data):
+    """report_pmax_3d.png of the largest load's contacts (continuum.views, own process)."""
+    pts = [p for p in data.get("points", []) if p.get("arrays") and "error" not in p]
+    if not pts:
+        return None
+    p = max(pts, key=lambda r: r["normal_load"])
+    arrays = directory / p["arrays"]
+    if not arrays.exists():
+        return None
+    out = directory / "report_pmax_3d.png"
+    proc = subprocess.run([sys.executable, "-m", "continuum.views", "pmax", str(arrays), str(out),
+                           f"F_N = {p['normal_load']:g} N"], capture_output=True, text=True)
+    return out if proc.returncode == 0 and out.exists() else None
+
+
+def build_report(root, title=None):
+    """Write root/report.html and root/report.md; returns their paths."""
+    root = Path(root)
+    found = find_results(root)
+    if not found:
+        from dem_ref.errors import InputError
+        raise InputError(f"{root}: no results.json or summary.json with a 'kind' below it; "
+                         "run superlub dem / mesh / fe / compare / refine first")
+    doc = Doc(root)
+    try:
+        import pyvista  # noqa: F401
+        pyvista_ok = True
+    except ImportError:
+        pyvista_ok = False
+    seen = set()
+    for path, data in found:
+        _study_section(doc, path, data, seen, pyvista_ok)
+    doc.heading("Software and machine")
+    versions, machine = {}, {}
+    for _, data in found:
+        versions.update(data.get("versions", {}))
+        machine.update(data.get("machine", {}))
+    doc.table(("package", "version"), sorted((k, fmt(v)) for k, v in versions.items()))
+    doc.table(("machine", ""), sorted((k, fmt(v)) for k, v in machine.items()))
+    doc.heading("Commands")
+    doc.code([d["command"] for _, d in found if d.get("command")] + [f"superlub report {root}"])
+    page, md = doc.page(title or f"superlub report: {root.name}")
+    atomic_write_text(root / "report.html", page)
+    atomic_write_text(root / "report.md", md)
+    return root / "report.html", root / "report.md"

@@ -1,0 +1,60 @@
+"""Results are data: atomic JSON and npz files, a per-point cache, versions and machine.
+
+A study writes each finished solve under DIR/points/<key>.json (+ .npz arrays), the key
+hashing the resolved scene variant, the load and the code version, so an interrupted
+or repeated run reuses what it finished. results.json is rewritten atomically after
+every point: a reader never sees half a file.
+"""
+import json
+import os
+import platform
+import sys
+from importlib import metadata
+from pathlib import Path
+
+from dem_ref.store import atomic_write_text, code_version, key_of, write_json, write_npz  # noqa: F401
+
+
+# What a cached point depends on besides its scene and load: the sources of the layers
+# that compute it (a docstring edit in a report or study module keeps every point)
+FE_SOURCES = ("dem_ref", "meshes", "continuum/fe", "continuum/bem", "continuum/fe_study.py",
+              "continuum/zone_guard.py")
+DEM_SOURCES = ("dem_ref", "continuum/dem_study.py")
+
+
+def versions():
+    out = {"python": sys.version.split()[0], "superlub": code_version()}
+    for pkg in ("numpy", "numba", "pint", "matplotlib"):
+        try:
+            out[pkg] = metadata.version(pkg)
+        except metadata.PackageNotFoundError:
+            out[pkg] = None
+    return out
+
+
+def machine():
+    return {"platform": platform.platform(), "processor": platform.machine(),
+            "cpus": os.cpu_count(), "node": platform.node()}
+
+
+class PointCache:
+    """Finished solves of a study on disk: DIR/points/<key>.json and .npz."""
+
+    def __init__(self, directory):
+        self.dir = Path(directory) / "points"
+
+    def get(self, key):
+        f = self.dir / f"{key}.json"
+        if not f.exists():
+            return None
+        try:
+            return json.loads(f.read_text())
+        except (OSError, json.JSONDecodeError):
+            return None
+
+    def put(self, key, record, arrays=None):
+        if arrays is not None:
+            write_npz(self.dir / f"{key}.npz", arrays)
+            record = dict(record, arrays=f"points/{key}.npz")
+        write_json(self.dir / f"{key}.json", record)
+        return record

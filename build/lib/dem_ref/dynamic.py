@@ -1,0 +1,299 @@
+"""The paper's dynamic protocol (MODEL.md section 2, "Protocol (dynamic)").
+
+The slider (translations x and z; y held, no rotations) is pressed with F_N for
+``equilibration_time``, then a support pulls it along x at ``sliding_velocity`` through a
+spring of stiffness ``pulling_stiffness``; friction = the mean spring force over the
+sliding phase. Particles: Hertz normal force with viscoelastic damping, the modified
+Mindlin tangential force with its history, mu(P_max) per contact at every step,
+tethers, global viscous damping. Velocity Verlet.
+
+Cheaper settings, each checked in tests/test_dynamic.py against the plain protocol:
+- ``integrate = "near"``: only particles whose site lies within the reach of the slider
+  (plus a margin) are integrated; the others are at rest (ahead) or can no longer be
+  touched (behind). The lattice itself only covers the band the slider sweeps.
+- ``timestep_rule = "stability"``: dt = stability_fraction * 2 / omega_max, with
+  omega_max the fastest mode estimated from the quasi-static contact stiffnesses
+  (slider on all its contacts, normal and tangential; a particle on its tethers and
+  contact). Velocity Verlet is stable for omega dt < 2.
+- ``start = "equilibrium"``: particles and slider start at the quasi-static state, so
+  the equilibration phase may be short.
+"""
+import math
+import time
+
+import numpy as np
+from numba import njit
+
+from .coating import friction_coefficient, friction_coefficient_jit
+from . import hertz
+from .hertz import contact_radius_jit, damping_coefficient_jit, normal_force_jit, peak_pressure_jit
+from .lattice import Bumps
+from .mindlin import tangential_stiffness, tangential_stiffness_jit, update_history
+from .errors import InputError
+from .quasistatic import PointResult, QuasiStatic
+from .tethers import tether_force_jit, viscous_force_jit
+
+# accumulator slots
+A_SPRING, A_NSTEP, A_SAMPLES, A_NC, A_PSUM, A_PSQ, A_PMAX, A_RAD, A_LEAK = range(9)
+
+
+@njit(cache=True)
+def _forces(i0, i1, sx, sy, sz, u, v, xi, touching, fp, slider, vslider, y_s, prm, dt, stats):
+    """Contact, tether and damping forces on particles [i0, i1) and the contact force on the slider.
+
+    prm = [r_sum, e_eff, r_eff, g_eff, m_p, m_eff, tau, kx, kz, eta_n0, eta_t0, mu_lo, mu_hi,
+    p_crit, reach, pitch]. stats receives [contacts, sum P_max, sum P_max^2, max P_max, radius, leak].
+    Returns the contact force on the slider (fx, fz).
+    """
+    r_sum, e_eff, r_eff, g_eff, m_p, m_eff, tau, kx, kz = prm[0], prm[1], prm[2], prm[3], prm[4], prm[5], prm[6], prm[7], prm[8]
+    eta_n0, eta_t0, mu_lo, mu_hi, p_crit, reach = prm[9], prm[10], prm[11], prm[12], prm[13], prm[14]
+    n = np.empty(3)
+    vt = np.empty(3)
+    ft = np.empty(3)
+    fsx = 0.0
+    fsz = 0.0
+    for k in range(6):
+        stats[k] = 0.0
+    for i in range(i0, i1):
+        fp[i, 0] = tether_force_jit(u[i, 0], kx) + viscous_force_jit(m_p, v[i, 0], tau)
+        fp[i, 1] = tether_force_jit(u[i, 1], kx) + viscous_force_jit(m_p, v[i, 1], tau)
+        fp[i, 2] = tether_force_jit(u[i, 2], kz) + viscous_force_jit(m_p, v[i, 2], tau)
+        dx = sx[i] + u[i, 0] - slider[0]
+        dy = sy[i] + u[i, 1] - y_s
+        dz = sz[i] + u[i, 2] - slider[1]
+        ll = math.sqrt(dx * dx + dy * dy + dz * dz)
+        delta = r_sum - ll
+        if delta <= 0.0:
+            touching[i] = False
+            xi[i, 0] = xi[i, 1] = xi[i, 2] = 0.0
+            continue
+        if not touching[i]:
+            touching[i] = True
+            xi[i, 0] = xi[i, 1] = xi[i, 2] = 0.0
+        n[0], n[1], n[2] = dx / ll, dy / ll, dz / ll
+        a = contact_radius_jit(delta, r_eff)
+        f_n = normal_force_jit(delta, e_eff, r_eff)
+        rvx, rvy, rvz = v[i, 0] - vslider[0], v[i, 1], v[i, 2] - vslider[1]
+        vn = rvx * n[0] + rvy * n[1] + rvz * n[2]
+        vt[0], vt[1], vt[2] = rvx - vn * n[0], rvy - vn * n[1], rvz - vn * n[2]
+        fnd = f_n - damping_coefficient_jit(eta_n0, a, m_eff) * vn
+        p = peak_pressure_jit(f_n, e_eff, r_eff)
+        mu = friction_coefficient_jit(p, mu_lo, mu_hi, p_crit)
+        update_history(xi[i], n, vt, dt, tangential_stiffness_jit(g_eff, a), mu * f_n, ft)
+        eta_t = damping_coefficient_jit(eta_t0, a, m_eff)
+        cx = fnd * n[0] + ft[0] - eta_t * vt[0]
+        cy = fnd * n[1] + ft[1] - eta_t * vt[1]
+        cz = fnd * n[2] + ft[2] - eta_t * vt[2]
+        fp[i, 0] += cx
+        fp[i, 1] += cy
+        fp[i, 2] += cz
+        fsx -= cx
+        fsz -= cz
+        stats[0] += 1.0
+        stats[1] += p
+        stats[2] += p * p
+        stats[3] = max(stats[3], p)
+        stats[4] = max(stats[4], math.sqrt(dx * dx + dy * dy))
+        if abs(sx[i] - slider[0]) > reach:
+            stats[5] += 1.0
+    return fsx, fsz
+
+
+@njit(cache=True)
+def _advance(i0, i1, sx, x, half_width):
+    """Move the window [i0, i1) of x-sorted sites forward to cover x +- half_width."""
+    n_all = sx.shape[0]
+    while i1 < n_all and sx[i1] < x + half_width:
+        i1 += 1
+    while i0 < i1 and sx[i0] < x - half_width:
+        i0 += 1
+    return i0, i1
+
+
+@njit(cache=True)
+def _slider_force(fsx, fsz, t, t_eq, v_pull, k_pull, f_load, m_s, tau, slider, vslider, fs):
+    """Total force on the slider into fs = [x, z]: contacts, pulling spring, load, damping.
+
+    The support stands still until t_eq, then moves at v_pull. Returns the spring force.
+    """
+    x_sup = v_pull * (t - t_eq) if t > t_eq else 0.0
+    spring = k_pull * (x_sup - slider[0])
+    fs[0] = fsx + spring + viscous_force_jit(m_s, vslider[0], tau)
+    fs[1] = fsz - f_load + viscous_force_jit(m_s, vslider[1], tau)
+    return spring
+
+
+@njit(cache=True)
+def run_steps(n_steps, t, dt, t_eq, v_pull, k_pull, f_load, m_s, sample_steps, step0,
+              sx, sy, sz, u, v, xi, touching, fp, slider, vslider, y_s, prm, near, acc, trace,
+              window):
+    """Advance the system n_steps of velocity Verlet from time t; returns the new time.
+
+    slider = [X, Z], vslider = [VX, VZ]; acc accumulates the sliding phase (see A_*),
+    trace[k] = [t, spring force, Z, contacts] at every sample; window = [i0, i1] of the
+    integrated particles (x-sorted), advanced with the slider when near is True.
+    """
+    stats = np.zeros(6)
+    reach = prm[14]
+    tau = prm[6]
+    m_p = prm[4]
+    fs = np.empty(2)
+    i0, i1 = window[0], window[1]
+    if near:
+        i0, i1 = _advance(i0, i1, sx, slider[0], reach + 2.0 * prm[15])
+    fsx, fsz = _forces(i0, i1, sx, sy, sz, u, v, xi, touching, fp, slider, vslider, y_s, prm, dt, stats)
+    _slider_force(fsx, fsz, t, t_eq, v_pull, k_pull, f_load, m_s, tau, slider, vslider, fs)
+    h = 0.5 * dt / m_p
+    for step in range(n_steps):
+        for i in range(i0, i1):
+            for k in range(3):
+                v[i, k] += h * fp[i, k]
+                u[i, k] += dt * v[i, k]
+        for k in range(2):
+            vslider[k] += 0.5 * dt * fs[k] / m_s
+            slider[k] += dt * vslider[k]
+        t += dt
+        if near:
+            i0, i1 = _advance(i0, i1, sx, slider[0], reach + 2.0 * prm[15])
+        fsx, fsz = _forces(i0, i1, sx, sy, sz, u, v, xi, touching, fp, slider, vslider, y_s, prm, dt, stats)
+        spring = _slider_force(fsx, fsz, t, t_eq, v_pull, k_pull, f_load, m_s, tau, slider, vslider, fs)
+        for i in range(i0, i1):
+            for k in range(3):
+                v[i, k] += h * fp[i, k]
+        for k in range(2):
+            vslider[k] += 0.5 * dt * fs[k] / m_s
+        acc[A_LEAK] += stats[5]
+        if t > t_eq:
+            acc[A_SPRING] += spring
+            acc[A_NSTEP] += 1.0
+            if (step0 + step) % sample_steps == 0:
+                acc[A_SAMPLES] += 1.0
+                acc[A_NC] += stats[0]
+                acc[A_PSUM] += stats[1]
+                acc[A_PSQ] += stats[2]
+                acc[A_PMAX] = max(acc[A_PMAX], stats[3])
+                acc[A_RAD] += stats[4]
+        if (step0 + step) % sample_steps == 0:
+            k = int((step0 + step) // sample_steps)
+            if k < trace.shape[0]:
+                trace[k, 0] = t
+                trace[k, 1] = spring
+                trace[k, 2] = slider[1]
+                trace[k, 3] = stats[0]
+    window[0], window[1] = i0, i1
+    return t
+
+
+class Dynamic:
+    """The dynamic protocol for one scene; ``solve(f_n)`` returns a quasistatic.PointResult."""
+
+    def __init__(self, scene, progress=None):
+        if scene.tethers.model != "independent":
+            raise InputError(f"tethers.model = {scene.tethers.model!r} with dem.mode = 'dynamic': the "
+                             "dynamic protocol has independent tethers only; use mode = 'quasistatic' "
+                             "or model = 'independent'")
+        self.scene = scene
+        self.qs = QuasiStatic(scene)     # refuses a flat lattice; gives the start state and reach
+        self.c = self.qs.c
+        self.progress = progress
+
+    def timestep(self, qs_state):
+        """The scene's dt, or stability_fraction * 2 / omega_max from the quasi-static state."""
+        d = self.scene.dem
+        if d.timestep_rule == "fixed":
+            return d.timestep
+        return d.stability_fraction * 2.0 / self.omega_max(qs_state)
+
+    def omega_max(self, st):
+        """Fastest mode [rad/s]: slider on all contacts (normal, tangential) or one particle."""
+        c, sc = self.c, self.scene
+        delta = hertz.overlap(st["force"], c.e_eff, c.r_eff)
+        a = hertz.contact_radius(delta, c.r_eff)
+        k_n = hertz.normal_stiffness(delta, c.e_eff, c.r_eff)
+        k_t = tangential_stiffness(c.g_eff, a)
+        w_slider_z = math.sqrt(np.sum(k_n) / sc.slider.mass)
+        w_slider_x = math.sqrt((np.sum(k_t) + sc.dem.pulling_stiffness) / sc.slider.mass)
+        k_part = max(sc.tethers.k_z, sc.tethers.k_xy) + max(k_n.max(initial=0.0), k_t.max(initial=0.0))
+        w_part = math.sqrt(k_part / c.m_eff)
+        return max(w_slider_z, w_slider_x, w_part)
+
+    def solve(self, f_n):
+        sc, d, c = self.scene, self.scene.dem, self.c
+        t0 = time.perf_counter()
+        st = self.qs.solve_at(f_n, 0.0)
+        dt = self.timestep(st)
+        # reach: the QS contact radius with margin; a contact beyond it is counted as a leak
+        r_qs = np.max(np.hypot(st["site"][:, 0], st["site"][:, 1]))
+        reach = 1.3 * r_qs + 3.0 * sc.pattern.pitch
+        slide = d.sliding_velocity * d.sliding_time
+        bumps = Bumps(sc.pattern, -reach - 2 * sc.pattern.pitch, slide + reach + 2 * sc.pattern.pitch,
+                      -reach, reach)
+        order = np.argsort(bumps.xy[:, 0], kind="stable")
+        sx, sy, sz = bumps.xy[order, 0].copy(), bumps.xy[order, 1].copy(), bumps.dz[order].copy()
+        ids = bumps.ids[order]
+        n = len(sx)
+        u, v, xi = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3))
+        touching, fp = np.zeros(n, dtype=np.bool_), np.zeros((n, 3))
+        slider = np.array([0.0, 0.0])
+        if d.start == "equilibrium":
+            pos = {int(k): j for j, k in enumerate(ids)}
+            for k, disp in zip(st["ids"], st["displacement"]):
+                u[pos[int(k)]] = disp
+            slider[1] = st["z"]
+        else:
+            near_axis = sx ** 2 + sy ** 2 < reach ** 2
+            slider[1] = np.max(np.sqrt(np.maximum(c.r_sum ** 2 - sx[near_axis] ** 2 - sy[near_axis] ** 2, 0.0))
+                               + sz[near_axis])
+        vslider = np.zeros(2)
+        prm = np.array([c.r_sum, c.e_eff, c.r_eff, c.g_eff, c.m_particle, c.m_eff, d.damping_time,
+                        sc.tethers.k_xy, sc.tethers.k_z, d.normal_damping, d.tangential_damping,
+                        sc.coating.mu_low, sc.coating.mu_high, sc.coating.p_crit, reach, sc.pattern.pitch])
+        total = d.equilibration_time + d.sliding_time
+        n_steps = int(math.ceil(total / dt))
+        sample_steps = max(1, int(round(d.sample_every / dt)))
+        trace = np.full((n_steps // sample_steps + 2, 4), np.nan)
+        acc = np.zeros(9)
+        near = d.integrate == "near"
+        window = np.array([0, n]) if not near else np.array([0, 0])
+        t, done, chunk, last = 0.0, 0, 200_000, time.perf_counter()
+        while done < n_steps:
+            m = min(chunk, n_steps - done)
+            t = run_steps(m, t, dt, d.equilibration_time, d.sliding_velocity, d.pulling_stiffness,
+                          f_n, sc.slider.mass, sample_steps, done, sx, sy, sz, u, v, xi, touching,
+                          fp, slider, vslider, 0.0, prm, near, acc, trace, window)
+            done += m
+            if not np.isfinite(slider).all():
+                raise RuntimeError(f"dynamic run diverged at t = {t:.3g} s (dt = {dt:.3g} s); "
+                                   "use a smaller [dem] timestep or stability_fraction")
+            if self.progress and time.perf_counter() - last > 5.0:
+                last = time.perf_counter()
+                self.progress(f"dynamic F_N={f_n:g} N: {100 * done / n_steps:.0f}% of {n_steps} steps")
+        ns = max(acc[A_SAMPLES], 1.0)
+        nc = acc[A_NC] / ns
+        pmean = acc[A_PSUM] / max(acc[A_NC], 1.0)
+        pstd = math.sqrt(max(acc[A_PSQ] / max(acc[A_NC], 1.0) - pmean ** 2, 0.0))
+        friction = acc[A_SPRING] / max(acc[A_NSTEP], 1.0)
+        sel = touching
+        contacts = dict(ids=ids[sel], site=np.column_stack([sx[sel], sy[sel]]), dz=sz[sel],
+                        displacement=u[sel], trace=trace[np.isfinite(trace[:, 0])],
+                        slider=np.array([slider[0], 0.0, slider[1]]))
+        contacts.update(self._contact_state(sx[sel], sy[sel], sz[sel], u[sel], slider))
+        res = PointResult(
+            normal_load=float(f_n), n_contacts=float(nc), contact_radius=float(acc[A_RAD] / ns),
+            pmax_mean=float(pmean), pmax_std=float(pstd), pmax_max=float(acc[A_PMAX]),
+            friction_force=float(friction), cof=float(friction / f_n),
+            friction_force_x=float(friction), approach=float("nan"),
+            switched=bool(acc[A_PMAX] >= sc.coating.p_crit),
+            wall_time=time.perf_counter() - t0, iterations=int(n_steps), contacts=contacts,
+            extra=dict(timestep=dt, steps=int(n_steps), particles=int(n), leaks=int(acc[A_LEAK])))
+        return res
+
+    def _contact_state(self, sx, sy, sz, u, slider):
+        """Normal force, P_max and mu of the final contacts (the per-contact arrays)."""
+        c, co = self.c, self.scene.coating
+        d = np.column_stack([sx + u[:, 0] - slider[0], sy + u[:, 1], sz + u[:, 2] - slider[1]])
+        dist = np.linalg.norm(d, axis=1)
+        f = hertz.normal_force(c.r_sum - dist, c.e_eff, c.r_eff)
+        p = hertz.peak_pressure(f, c.e_eff, c.r_eff)
+        return dict(force=f, pmax=p, mu=friction_coefficient(p, co.mu_low, co.mu_high, co.p_crit),
+                    normal=d / dist[:, None])

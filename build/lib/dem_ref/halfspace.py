@@ -1,0 +1,392 @@
+"""Quasi-static reduction with the bumps coupled through the elastic half-space (docs/halfspace.md).
+
+Same lattice, caps, Hertz microcontacts and friction law as the tethered reduction
+(quasistatic.py, MODEL.md section 2); the independent tethers are replaced by the two
+elastic bodies (MODEL.md section 4, influence.py). For bump i with local Hertz overlap
+delta_i >= 0 and force f_i = k_H delta_i^1.5 (hertz.normal_force), the separation left
+at its apex is
+
+    h_i = delta_i + c_b f_i + sum_j!=i f_j / (pi E_eff r_ij)
+                  + beta_c sum_j!=i mu_j f_j dx_ij / r_ij^2 - delta0_i(Z),
+
+delta0_i(Z) = R + R_s - |c_i - C| the rigid interference of the undeformed bodies (the
+tethered model's overlap before its springs give way), c_b the cap's self compliance
+(tethers.body_compliance). Complementarity on every candidate bump:
+delta_i >= 0, h_i >= 0, delta_i h_i = 0; normal-load control: sum_i f_i (-m_z,i) = F_N
+with m = n + mu t as in the tethered model (n the centre line of the undeformed bodies,
+t the tangent of +x, mu(P_max) per contact).
+
+Solver: semismooth Newton (primal-dual active set) on min(delta, h) = 0, the load a
+bordered equation for the slider height Z. A Newton step on the active set A solves
+J x = rhs, J = I + (K + C M) diag(df/ddelta), through the symmetric system
+(I + S K S) y = S rhs - S C M S y, S^2 = df/ddelta = 2 E_eff a (hertz.normal_stiffness),
+by conjugate gradients projected on the load row, the Cerruti part C M (zero for
+identical materials) by defect correction to the same tolerance (hs_linear.py); every
+product with K or C is a lattice FFT convolution (influence.LatticeGrid). Globalisation:
+backtracking on the natural residual max(|min(delta, h)| / approach, |load| / F_N) with a
+non-monotone escape; when every penetrating bump is unloaded (df/ddelta = 0, no load row)
+the uncoupled step delta = -h. Friction states: Switches. Tolerances: |h_i| on A and the
+penetration -h_i off A below H_TOL times the approach, the load to LOAD_TOL F_N; a point
+that does not reach them raises RuntimeError naming the load and slider position.
+Warm starts: the previous slider position's overlaps, extrapolated linearly from the two
+before (equal steps); the candidate disc is checked by an elastic bound (_disc_short).
+"""
+import math
+
+import numpy as np
+
+from .hertz import contact_radius, normal_force, normal_stiffness, overlap, peak_pressure
+from .hs_linear import newton_step
+from .influence import LatticeInfluence, body_compliance, cap_height, cerruti_coefficient
+from .quasistatic import PeriodSolver
+
+H_TOL = 1e-10        # separation residual / rigid approach
+LOAD_TOL = 1e-10     # relative load residual
+MAX_NEWTON = 100
+MAX_FLIPS = 3        # mu flips of one contact before it is fixed at mu_high
+MAX_MICROCONTACT = 1 / 1.2   # largest Hertz radius / (p/2) of the coupling's range (a < p/2.4)
+
+
+class OutOfRange(RuntimeError):
+    """A load whose microcontacts are too large for the point-load coupling."""
+
+
+def contact_frame(d):
+    """Unit centre line n = d/|d| (slider -> bump) and tangent t of +x in its plane, for d (n, 3)."""
+    n = d / np.linalg.norm(d, axis=1)[:, None]
+    t = np.column_stack([1.0 - n[:, 0] ** 2, -n[:, 0] * n[:, 1], -n[:, 0] * n[:, 2]])
+    t /= np.linalg.norm(t, axis=1)[:, None]
+    return n, t
+
+
+class Switches:
+    """The friction-coefficient state of the candidate bumps of one solve (MODEL.md section 2).
+
+    A contact carries mu_high when its force reaches f_crit (P_max >= P_crit), reversibly.
+    Through the coupling (the load tilt mu t_z, the Cerruti term) a contact at P_crit can
+    contradict both states and flip between Newton iterations; after MAX_FLIPS flips it is
+    pinned at mu_high, the tethered solver's rule for a contact at P_crit. A pin is
+    confirmed at convergence: a pinned contact below f_crit is released to mu_low once;
+    only if it flips back is it left at mu_high (it then sits at P_crit both ways).
+    """
+
+    def __init__(self, hi, f_crit):
+        self.hi, self.f_crit = hi, f_crit
+        self.flips = np.zeros(len(hi), dtype=int)
+        self.pinned = np.zeros(len(hi), dtype=np.bool_)
+        self.released = np.zeros(len(hi), dtype=np.bool_)
+
+    def update(self, f):
+        """Set each contact's state from its force f [N]; returns how many states changed."""
+        want = (f >= self.f_crit) & (f > 0.0)
+        flip = (want != self.hi) & ~self.pinned
+        self.flips += flip
+        self.pinned |= self.flips >= MAX_FLIPS
+        new = np.where(self.pinned, f > 0.0, np.where(flip, want, self.hi))
+        changed = int(np.count_nonzero(new != self.hi))
+        self.hi = new
+        return changed
+
+    def release_unconfirmed(self, f):
+        """Release the pinned contacts below f_crit that were never released; True if any."""
+        sus = self.pinned & (f > 0.0) & (f < self.f_crit) & ~self.released
+        if sus.any():
+            self.hi = self.hi & ~sus
+            self.pinned &= ~sus
+            self.flips[sus] = MAX_FLIPS - 1
+            self.released |= sus
+        return bool(sus.any())
+
+    def mu(self, coating):
+        """Friction coefficient of every contact."""
+        return np.where(self.hi, coating.mu_high, coating.mu_low)
+
+
+class HalfSpace(PeriodSolver):
+    """The coupled quasi-static solver of one scene; the interface of quasistatic.QuasiStatic.
+
+    ``coupling=False`` keeps only the self term: independent bumps with compliance c_b
+    (with isotropic tethers and mu = 0 this is the tethered model with K = 1/c_b; tests).
+    ``cerruti=False`` drops the tangential-load term (to measure it; docs/halfspace.md).
+    """
+
+    def __init__(self, scene, coupling=True, cerruti=True):
+        super().__init__(scene)
+        m, s = scene.material, scene.slider
+        self.c_body = body_compliance(scene)
+        self.beta_c = cerruti_coefficient(m.youngs_modulus, m.poisson_ratio,
+                                          s.youngs_modulus, s.poisson_ratio) if cerruti else 0.0
+        self.influence = LatticeInfluence(scene.pattern.pitch, scene.pattern.orientation,
+                                          self.c.e_eff, self.c_body, self.beta_c, coupling)
+        p = scene.pattern
+        self.cap_height = cap_height(p.bump_radius, 0.5 * p.pitch)
+
+    # --- geometry ------------------------------------------------------------------
+    def approach_estimate(self, f_n):
+        """Rigid approach [m] at load f_n: the larger of the uncoupled overlap limit and the
+        smooth Hertz approach a^2/R_s plus the central bump's own overlap (an estimate)."""
+        c, rs = self.c, self.scene.slider.radius
+        a = (3.0 * f_n * rs / (4.0 * c.e_eff)) ** (1.0 / 3.0)
+        f_c = 3.0 * f_n / (2.0 * math.pi * a * a) * math.sqrt(3.0) / 2.0 * self.scene.pattern.pitch ** 2
+        smooth = a * a / rs + overlap(f_c, c.e_eff, c.r_eff) + self.c_body * f_c
+        return max(float(self.series.overlap_w0(f_n)), smooth)
+
+    def _candidate_radius(self, f_n):
+        """Starting disc radius [m]: 1.3 times the larger of the smooth Hertz and the uncoupled
+        contact radius, widened for the height scatter Dz (a bump Dz higher touches out to
+        sqrt(2 R_s (w0 + Dz))), plus two pitches; _disc_short enlarges it where needed."""
+        c, rs = self.c, self.scene.slider.radius
+        a = max((3.0 * f_n * rs / (4.0 * c.e_eff)) ** (1.0 / 3.0),
+                math.sqrt(2.0 * rs * float(self.series.overlap_w0(f_n))))
+        dz = self.scene.pattern.height_scatter
+        return math.sqrt(1.7 * a * a + 4.0 * rs * dz) + 2.0 * self.scene.pattern.pitch
+
+    def _disc_short(self, radius, z, st, x, y):
+        """None when no bump outside the disc of ``radius`` [m] can touch; else a larger radius.
+
+        A bump at distance rho >= radius from the slider axis separates by
+        h = u - delta0 with u >= F/(pi E_eff (rho + rho_f)) - |beta_c| mu_high F/(rho - rho_c)
+        (F the contact load, rho_f its force-weighted mean distance: Jensen on 1/r_ij,
+        r_ij <= rho + rho_j; rho_c the farthest contact), and delta0 <= the rigid
+        interference of the highest bump at rho. Checked on 256 radii out to where that
+        interference ends; it touches nowhere if h > 0 on all of them.
+        """
+        c, p = self.c, self.scene.pattern.pitch
+        dzt = float(np.max(self._pz)) - z
+        if c.r_sum ** 2 <= radius ** 2 + dzt ** 2:
+            return None
+        rho_end = math.sqrt(c.r_sum ** 2 - dzt ** 2)
+        f = st["force"]
+        if not len(f):
+            return 1.5 * radius
+        rj = np.hypot(st["site"][:, 0] - x, st["site"][:, 1] - y)
+        fs = float(f.sum())
+        rho_f, rho_c = float(np.dot(f, rj)) / fs, float(rj.max())
+        if rho_c >= radius:
+            return 1.5 * radius
+        rho = np.linspace(radius, rho_end, 256)
+        delta0 = (c.r_sum ** 2 - rho ** 2 - dzt ** 2) / (c.r_sum + np.sqrt(rho ** 2 + dzt ** 2))
+        mu = self.scene.coating.mu_high
+        u = fs / (math.pi * c.e_eff * (rho + rho_f)) - abs(self.beta_c) * mu * fs / (rho - rho_c)
+        bad = delta0 >= u
+        return float(rho[bad].max()) + 2.0 * p if bad.any() else None
+
+    def _new_bumps(self, old):
+        n = len(self._bumps)
+        delta, hi = np.zeros(n), np.zeros(n, dtype=np.bool_)
+        if old is not None:                        # keep the warm start of the bumps kept
+            order = np.argsort(old.ids)
+            k = np.clip(np.searchsorted(old.ids, self._bumps.ids, sorter=order), 0, len(order) - 1)
+            same = old.ids[order[k]] == self._bumps.ids
+            delta[same], hi[same] = self._delta[order[k][same]], self._hi[order[k][same]]
+        self._delta = delta                        # warm start: local Hertz overlaps
+        self._hi = hi                              # warm start: mu_high
+        self._trail = None                         # overlaps of the position before
+
+    def _initial_overlaps(self, f_n, dx, dy):
+        """Starting overlaps: F_N spread over a Hertz-like pressure profile whose radius is the
+        largest of the smooth Hertz and the uncoupled overlap-limit contact radius and p."""
+        c, rs = self.c, self.scene.slider.radius
+        a = max((3.0 * f_n * rs / (4.0 * c.e_eff)) ** (1.0 / 3.0),
+                math.sqrt(2.0 * rs * float(self.series.overlap_w0(f_n))), self.scene.pattern.pitch)
+        prof = np.sqrt(np.maximum(1.0 - (dx * dx + dy * dy) / (a * a), 0.0))
+        if not prof.any():
+            return np.zeros(len(dx))
+        return overlap(f_n * prof / prof.sum(), c.e_eff, c.r_eff)
+
+    # --- solves --------------------------------------------------------------------
+    def solve_at(self, f_n, x, y=0.0, z_guess=None, radius=None):
+        """Equilibrium at slider position (x, y) under load f_n; the dict of QuasiStatic.solve_at.
+
+        ``displacement`` is the substrate's normal displacement at each site (its share of
+        the coupled and self terms; no tangential displacement is computed), ``overlap`` the
+        local Hertz overlap delta_i, ``separation_residual`` max |h_i| on the contacts [m].
+        """
+        guess = [z_guess]
+
+        def solve(b, sel):
+            if guess[0] is None:        # a new load: start from the smooth profile
+                guess[0] = np.max(self._pz[sel]) + self.c.r_sum - self.approach_estimate(f_n)
+                self._delta[sel] = self._initial_overlaps(f_n, b.xy[sel, 0] - x, b.xy[sel, 1] - y)
+            st = self._complementarity(f_n, x, y, guess[0], b, sel)
+            guess[0] = st["z"]
+            return st["z"], st
+
+        if z_guess is None:
+            self._trail = None
+        prev = self._delta.copy() if z_guess is not None else None
+        _b, _sel, radius, st = self._in_disc(f_n, x, y, radius, solve)
+        self._trail = prev if prev is not None and len(prev) == len(self._delta) else None
+        st["radius"] = radius
+        return st
+
+    def _complementarity(self, f_n, x, y, z, b, sel):
+        """Semismooth Newton on min(delta, h) = 0 with the bordered load equation (module doc)."""
+        c = self.c
+        grid = self.influence.grid(b.ij[sel])
+        # approach zeta from Z_ref (the top bump just touching), so that the rigid
+        # interference delta0 = R + R_s - |d| keeps its digits (|d| ~ 5 mm, delta0 ~ 10 nm)
+        pz = self._pz[sel]
+        z_ref = float(pz.max()) + c.r_sum
+        zeta = z_ref - z
+        rho2 = (b.xy[sel, 0] - x) ** 2 + (b.xy[sel, 1] - y) ** 2
+        d = np.column_stack([b.xy[sel, 0] - x, b.xy[sel, 1] - y, pz])
+        delta = self._delta[sel].copy()
+        if self._trail is not None:                # the slider moves in equal steps: extrapolate
+            delta = np.maximum(2.0 * delta - self._trail[sel], 0.0)
+        if not delta.any():                        # no warm start: the smooth profile
+            delta = self._initial_overlaps(f_n, b.xy[sel, 0] - x, b.xy[sel, 1] - y)
+        sw = Switches(self._hi[sel].copy(), c.f_crit)
+        self.history = []
+
+        def geometry(zeta):
+            e = pz - pz.max() + zeta
+            d[:, 2] = e - c.r_sum
+            n, t = contact_frame(d)
+            delta0 = (e * (2.0 * c.r_sum - e) - rho2) / (c.r_sum + np.linalg.norm(d, axis=1))
+            return n, t, delta0
+
+        def merit(delta, h, err, scale):
+            return max(float(np.max(np.abs(np.minimum(delta, h)))) / scale, abs(err) / f_n)
+
+        n, t, delta0 = geometry(zeta)
+        f, h, u = self._separation(grid, delta, delta0, sw.hi)
+        it, stalls = 0, 0
+        for it in range(1, MAX_NEWTON + 1):
+            top = float(delta0.max())
+            scale = max(top, 1e-30)
+            res_h = float(np.max(np.abs(np.minimum(delta, h))))
+            flipped = sw.update(f)
+            if flipped and self.beta_c:              # the Cerruti load follows mu
+                f, h, u = self._separation(grid, delta, delta0, sw.hi)
+                res_h = float(np.max(np.abs(np.minimum(delta, h))))
+            mu = sw.mu(self.scene.coating)
+            v = -(n[:, 2] + mu * t[:, 2])            # vertical force per unit f on the slider
+            w = -n[:, 2]                             # d delta0 / d(-Z)
+            err = f_n - float(np.dot(v, f))
+            active = h < delta
+            self.history.append((res_h / scale, err / f_n, int(flipped), int(active.sum())))
+            if res_h <= H_TOL * scale and abs(err) <= LOAD_TOL * f_n and not flipped:
+                if not sw.release_unconfirmed(f):
+                    break
+                f, h, u = self._separation(grid, delta, delta0, sw.hi)
+                continue
+            idx = np.nonzero(active)[0]
+            if len(idx) == 0:                        # nothing touches: move the slider down
+                zeta += max(-top, 0.0) + 0.5 * self.approach_estimate(f_n)
+                n, t, delta0 = geometry(zeta)
+                f, h, u = self._separation(grid, delta, delta0, sw.hi)
+                continue
+            if not delta[idx].any():
+                # every penetrating bump is unloaded: the Newton matrix has no load row
+                # (df/ddelta = 0); take the uncoupled step, each closes its own penetration
+                delta[idx] = -h[idx]
+                f, h, u = self._separation(grid, delta, delta0, sw.hi)
+                continue
+            # semismooth Newton direction: off A the overlap goes to zero, on A the Newton
+            # step from that projected state, with the load bordered
+            proj = np.where(active, delta, 0.0)
+            hp = self._separation(grid, proj, delta0, sw.hi)[1] if np.any(delta[~active] > 0) else h
+            s = np.sqrt(normal_stiffness(delta[idx], c.e_eff, c.r_eff))
+            ga = self.influence.grid(b.ij[sel[idx]])     # the active set's own, smaller grid
+            eta = min(1e-2, max(1e-13, 0.1 * math.sqrt(res_h / scale)))
+            mu_a = mu[idx] if self.beta_c else None
+            dz_, x_a, _ = newton_step(ga, s, -hp[idx], w[idx], err, eta, mu_a)
+            lo, up = -0.5 * scale, max(scale, 1e-3 * self.approach_estimate(f_n))
+            if not lo <= dz_ <= up:                # safeguard: a bounded step at fixed Z
+                dz_ = min(max(dz_, lo), up)
+                x_a = newton_step(ga, s, -hp[idx] + dz_ * w[idx], None, 0.0, eta, mu_a)[1]
+            step = -delta.copy()
+            step[idx] = x_a
+            # backtracking on the natural residual max(|min(delta, h)| / approach, |load| / F_N):
+            # the first step that lowers it, else the lowest of the trials
+            m0 = merit(delta, h, err, scale)
+            alpha, best, full, ok = 1.0, None, None, False
+            for _ls in range(6):
+                d_t = np.maximum(delta + alpha * step, 0.0)
+                n_t, t_t, delta0_t = geometry(zeta + alpha * dz_)
+                f_t, h_t, u_t = self._separation(grid, d_t, delta0_t, sw.hi)
+                err_t = f_n - float(np.dot(-(n_t[:, 2] + mu * t_t[:, 2]), f_t))
+                m_t = merit(d_t, h_t, err_t, scale)
+                trial = (m_t, d_t, zeta + alpha * dz_, n_t, t_t, delta0_t, f_t, h_t, u_t)
+                full = full or trial
+                if best is None or m_t < best[0]:
+                    best = trial
+                if m_t <= (1.0 - 1e-4 * alpha) * m0:
+                    ok = True
+                    break
+                alpha *= 0.5
+            stalls = 0 if ok else stalls + 1
+            # two stalls in a row: take the full Newton step (non-monotone escape)
+            delta, zeta, n, t, delta0, f, h, u = (full if stalls >= 2 else best)[1:]
+            if stalls >= 2:
+                stalls = 0
+        else:
+            raise RuntimeError(f"half-space complementarity did not converge at F_N = {f_n:g} N, "
+                               f"slider at x = {x:.4g} m (separation residual {res_h:.3g} m, "
+                               f"load residual {err / f_n:.3g})")
+        if np.any(delta[~active] > 0.0):           # report the separated ones as separated
+            delta = np.where(active, delta, 0.0)
+            f, h, u = self._separation(grid, delta, delta0, sw.hi)
+        hi = sw.hi
+        self._delta[sel], self._hi[sel] = delta, hi
+        touch = f > 0.0
+        sub = (1.0 - self.scene.material.poisson_ratio ** 2) / self.scene.material.youngs_modulus * c.e_eff
+        disp = np.zeros((len(sel), 3))
+        disp[:, 2] = -(sub * (u - self.c_body * f) + self.c_body * f)
+        m = n + mu[:, None] * t
+        idx = sel[touch]
+        return dict(z=z_ref - zeta, iterations=it, residual=err / f_n, ids=b.ids[idx], site=b.xy[idx],
+                    dz=b.dz[idx], force=f[touch], direction=m[touch], displacement=disp[touch],
+                    normal=n[touch], mu=mu[touch], switched=hi[touch],
+                    pmax=peak_pressure(f[touch], c.e_eff, c.r_eff), overlap=delta[touch],
+                    separation_residual=res_h)
+
+    def _separation(self, grid, delta, delta0, hi):
+        """Forces f [N], separations h [m] and the normal-load displacements u [m] (the
+        Boussinesq and self terms, without Cerruti's) at the candidate bumps for overlaps delta."""
+        c, co = self.c, self.scene.coating
+        f = normal_force(delta, c.e_eff, c.r_eff)
+        u = grid.apply(f)[0]
+        h = delta + u - delta0
+        if self.beta_c:
+            h += grid.apply_cerruti(np.where(hi, co.mu_high, co.mu_low) * f)[0]
+        return f, h, u
+
+    def solve(self, f_n):
+        res = super().solve(f_n)
+        res.extra.update(self._ranges(res))
+        return res
+
+    def superlubric(self, f_n):
+        """True when no contact reaches P_crit along the period (the F_trans search's test).
+
+        Raises OutOfRange (a RuntimeError: the search reports "superlubric up to" the last
+        load in range) when the largest microcontact radius exceeds MAX_MICROCONTACT x p/2,
+        where the point-load coupling no longer holds (module doc, docs/halfspace.md).
+        """
+        c, half = self.c, 0.5 * self.scene.pattern.pitch
+        z_guess = radius = None
+        for x in self.positions:               # stops at the first position with a switch
+            st = self.solve_at(f_n, x, 0.0, z_guess, radius)
+            z_guess, radius = st["z"], st["radius"]
+            if len(st["force"]):
+                ratio = float(contact_radius(st["overlap"].max(), c.r_eff)) / half
+                if ratio > MAX_MICROCONTACT:
+                    raise OutOfRange(f"F_N = {f_n:g} N is beyond the point-load coupling's range: "
+                                     f"microcontact radius {ratio:.2f} x p/2 > {MAX_MICROCONTACT:.2f}")
+            if st["switched"].any():
+                return False
+        return True
+
+    def _ranges(self, res):
+        """Where the model holds: microcontact radius against p/2, local approach against the cap height."""
+        ct = res.contacts
+        c = self.c
+        if not len(ct["force"]):
+            return dict(model="halfspace", body_compliance=self.c_body)
+        a = contact_radius(overlap(ct["force"], c.e_eff, c.r_eff), c.r_eff)
+        local = overlap(ct["force"], c.e_eff, c.r_eff) + self.c_body * ct["force"]
+        return dict(model="halfspace", body_compliance=self.c_body,
+                    microcontact_ratio=float(a.max() / (0.5 * self.scene.pattern.pitch)),
+                    cap_approach_ratio=float(local.max() / self.cap_height))

@@ -1,0 +1,105 @@
+"""The linear algebra of one Newton step of the half-space reduction (dem_ref/halfspace.py).
+
+On the active set A (the bumps in contact) the Newton step x [m] on the local Hertz
+overlaps solves, with the approach increment dZ [m] bordered by the load row,
+
+    x + (K + C M) F' x = r0 + w dZ,        (S w) . y = err   (y = S x),
+
+F' = S^2 = df/ddelta = 2 E_eff a [N/m] (hertz.normal_stiffness), K [m/N] the Boussinesq
+lattice kernel (symmetric positive definite), C [m/N] the Cerruti kernel (beta_c dx/r^2,
+antisymmetric, zero for identical materials), M = diag(mu) the friction coefficients,
+w = -n_z [-] the approach's share of each rigid interference, err [N] the load residual.
+With y = S x it becomes the symmetric positive definite system (I + S K S) y = S r0 +
+dZ S w - S C M S y; the Cerruti part is moved to the right-hand side and iterated
+(defect correction, ``newton_step``), each pass a conjugate-gradient solve projected on
+the load row (Polonsky & Keer). Products with K and C are lattice FFT convolutions
+(influence.LatticeGrid), cost ~ M log M per product.
+"""
+import numpy as np
+
+MAX_CG = 500
+MAX_DEFECT = 40       # Cerruti defect-correction passes of one Newton step
+
+
+class NotPositiveDefinite(RuntimeError):
+    """The Newton matrix lost positive definiteness: the point-load coupling is out of range."""
+
+
+def projected_cg(op, b, tol, c=None, e=0.0, y0=None, maxit=MAX_CG):
+    """min 1/2 y.op(y) - b.y subject to c.y = e (c None: unconstrained), op SPD.
+
+    Conjugate gradients in the null space of c (Polonsky & Keer's load constraint),
+    started from y0 (projected on c.y = e) or from the minimum-norm feasible point;
+    stops at |projected residual| <= tol |b|. Returns (y, lam, iterations) with
+    op(y) = b + lam c (lam = 0 without c).
+    """
+    cc = float(np.dot(c, c)) if c is not None else 0.0
+    if y0 is None:
+        y = c * (e / cc) if cc > 0.0 else np.zeros_like(b)
+    else:
+        y = y0 + c * ((e - float(np.dot(c, y0))) / cc) if cc > 0.0 else y0.copy()
+    ru = b - op(y) if (cc > 0.0 or y0 is not None) else b.copy()   # unprojected residual
+    r = ru - c * (np.dot(c, ru) / cc) if cc > 0.0 else ru.copy()
+    p = r.copy()
+    rr = float(np.dot(r, r))
+    stop = (tol * float(np.linalg.norm(b))) ** 2
+    it = 0
+    for it in range(maxit):
+        if rr <= stop:
+            break
+        ap = op(p)
+        pap = float(np.dot(p, ap))
+        if pap <= 0.0:
+            raise NotPositiveDefinite(
+                "half-space Newton matrix not positive definite: the microcontacts are too "
+                "large for the point-load coupling (a > p/2.4, docs/halfspace.md)")
+        alpha = rr / pap
+        y += alpha * p
+        ru -= alpha * ap
+        r = ru - c * (np.dot(c, ru) / cc) if cc > 0.0 else ru.copy()
+        rr_new = float(np.dot(r, r))
+        p = r + (rr_new / rr) * p
+        rr = rr_new
+    lam = -float(np.dot(c, ru)) / cc if cc > 0.0 else 0.0
+    return y, lam, it
+
+
+def newton_step(grid, s, r0, w, err, tol, mu=None):
+    """The bordered Newton step of the module doc on one active set.
+
+    grid: influence.LatticeGrid of the active bumps; s [sqrt(N/m)] = sqrt(F'); r0 [m];
+    w [-] (None: dZ = 0, no load row); err [N]; tol: relative CG tolerance, also the
+    relative change of y that ends the Cerruti defect correction; mu: friction
+    coefficients for the Cerruti term (None or a grid without Cerruti: none).
+    Returns (dZ [m], x [m], CG iterations). Raises NotPositiveDefinite, or RuntimeError
+    when the defect correction does not contract (Cerruti term too large).
+    """
+    def op(z):
+        return z + s * grid.apply(s * z)[0]
+
+    c = None if w is None else s * w
+    b0 = s * r0
+    y, dz, its = projected_cg(op, b0, tol, c, err)
+    cerruti = mu is not None and grid.c_hat is not None
+    if cerruti:
+        prev = np.inf
+        for _k in range(MAX_DEFECT):
+            b = b0 - s * grid.apply_cerruti(mu * s * y)[0]
+            y_new, dz, n = projected_cg(op, b, tol, c, err, y0=y)
+            its += n
+            change = float(np.linalg.norm(y_new - y))
+            y = y_new
+            if change <= tol * max(float(np.linalg.norm(y)), 1e-300):
+                break
+            if change >= prev:
+                raise RuntimeError("half-space Cerruti defect correction does not contract "
+                                   f"(change {change:.3g} after {prev:.3g})")
+            prev = change
+        else:
+            raise RuntimeError(f"half-space Cerruti defect correction did not reach {tol:.1e} "
+                               f"in {MAX_DEFECT} passes")
+    sy = s * y
+    u = grid.apply(sy)[0]
+    if cerruti:
+        u = u + grid.apply_cerruti(mu * sy)[0]
+    return dz, r0 + (0.0 if w is None else dz * w) - u, its

@@ -1,0 +1,164 @@
+"""Elastic coupling of the bumps through the two bodies, and its product as a lattice FFT.
+
+docs/halfspace.md states every choice; MODEL.md section 4 is the physics (elastic bodies
+instead of independent springs). Both bodies are elastic half-spaces (small slopes:
+the slider's tilt over the contact, a/R_s < 0.02, is neglected here), so a point load on
+one bump moves the two surfaces apart at another bump, a distance r away:
+
+- normal load f (Boussinesq, both bodies):      f / (pi E_eff r)
+  with 1/E_eff = (1 - nu_b^2)/E_b + (1 - nu_s^2)/E_s (hertz.effective_modulus);
+- tangential load q along +x on the substrate, -q on the slider (Cerruti, both bodies):
+  beta_c q dx / r^2,  beta_c = [(1 - 2 nu_s)(1 + nu_s)/E_s - (1 - 2 nu_b)(1 + nu_b)/E_b] / (2 pi),
+  dx the x-offset from the loaded bump; beta_c = 0 for identical materials (Dundurs beta = 0).
+  Cerruti's u_z = -(1 - 2 nu)(1 + nu) q x / (2 pi E r^2) (z into the body): each surface
+  bulges out ahead of the traction it carries.
+
+A bump's own load is not a point load at its own site: its Hertz overlap (hertz.py, exact
+for a smooth half-space, displacement relative to infinity) already holds the whole
+displacement its own load causes there. What a cap standing proud of the substrate adds
+is the self term ``body_compliance`` [m/N] (default cap_compliance below).
+
+The influence of a lattice offset (i, j) is the same at every site, so the displacements
+of all bumps, u_i = sum_j K(ij_i - ij_j) f_j, are a linear convolution on the (i, j) index
+grid: zero-padded to at least 2n - 1 per axis and done by real FFTs, cost ~ M log M on the
+M = (2 n_i)(2 n_j) padded grid (LatticeGrid.apply).
+"""
+import math
+
+import numpy as np
+import scipy.fft as sfft
+
+from .lattice import lattice_offsets
+
+
+def boussinesq(r, e_eff):
+    """Relative normal displacement [m/N] of two half-spaces a distance r [m] from a unit normal point load."""
+    return 1.0 / (math.pi * e_eff * r)
+
+
+def cerruti_coefficient(e_b, nu_b, e_s, nu_s):
+    """beta_c [1/Pa]: relative normal displacement per tangential load q [N] is beta_c q dx / r^2.
+
+    beta_c = [(1 - 2 nu_s)(1 + nu_s)/E_s - (1 - 2 nu_b)(1 + nu_b)/E_b] / (2 pi) [1/Pa];
+    the substrate (b) carries +q along x, the slider (s) -q.
+    """
+    return ((1 - 2 * nu_s) * (1 + nu_s) / e_s - (1 - 2 * nu_b) * (1 + nu_b) / e_b) / (2 * math.pi)
+
+
+def dundurs_beta_rigid(nu):
+    """Dundurs' beta [-] of a rigid body on an elastic one of Poisson's ratio nu,
+    beta = (1 - 2 nu) / (2 (1 - nu)) (0.29 at nu = 0.3, 0 at 0.5): the continuum BEM's
+    normal-tangential coupling (continuum/bem/sliding.py), u = beta / (pi E*) int q (x - x') / |x - x'|^2 dA',
+    E* = E / (1 - nu^2), gap opening ahead of the traction q that the elastic body carries."""
+    return (1.0 - 2.0 * nu) / (2.0 * (1.0 - nu))
+
+
+def cap_height(bump_radius, base_radius):
+    """h [m] = R - sqrt(R^2 - b^2) of a spherical cap of apex radius R and base radius b
+    (b is capped at R: a hemisphere when the caps are sparser than 2 R)."""
+    return bump_radius - math.sqrt(bump_radius ** 2 - min(base_radius, bump_radius) ** 2)
+
+
+def cap_compliance(pattern, material):
+    """Closed-form self compliance of a bump's cap [m/N]: h / (pi b^2 E_b), b = p/2 (MODEL.md 4).
+
+    The cap as a column of its base area carrying the bump's load: the order of the
+    compliance the cap adds to the half-space Hertz contact at its apex. It holds while
+    the Hertz contact stays inside the cap (a < b) and the cap is low (h < b); with the
+    paper's values (R = 5 um, p = 3 um) it is 3.2e-7 m/N, about 1 % of the Hertz
+    compliance delta/f of a bump at 1 mN. A single-bump continuum calibration replaces it
+    (scene key tethers.body_compliance).
+    """
+    b = min(0.5 * pattern.pitch, pattern.bump_radius)
+    return cap_height(pattern.bump_radius, b) / (math.pi * b * b * material.youngs_modulus)
+
+
+def body_compliance(scene):
+    """The scene's tethers.body_compliance [m/N], with 'auto' resolved to cap_compliance."""
+    c = scene.tethers.body_compliance
+    return cap_compliance(scene.pattern, scene.material) if c == "auto" else float(c)
+
+
+def cell_compliance(pitch, e_eff):
+    """Mean-free reference [m/N]: displacement at a hexagonal cell's centre under its own
+    load spread uniformly over the cell, 2 sqrt(3) ln 3 / (pi E_eff p) = 1.211 / (E_eff p).
+
+    Not used by the solver (the Hertz overlap holds the own load's displacement); it is the
+    self term that makes the lattice sum a quadrature of the smooth Boussinesq integral,
+    used by tests for the smooth-Hertz limit and in docs/halfspace.md.
+    """
+    return 2.0 * math.sqrt(3.0) * math.log(3.0) / (math.pi * e_eff * pitch)
+
+
+class LatticeInfluence:
+    """The influence kernels of one scene on lattice offsets, and grids that apply them."""
+
+    def __init__(self, pitch, orientation, e_eff, self_compliance, beta_c=0.0, coupling=True):
+        self.pitch, self.orientation = pitch, orientation
+        self.e_eff, self.c_self, self.beta_c = e_eff, self_compliance, beta_c
+        self.coupling = coupling      # False: only the self term (independent bumps)
+        self._cache = {}
+
+    def kernel(self, di, dj):
+        """(K, C): normal kernel [m/N] and Cerruti kernel [m/N per unit tangential load] at offsets."""
+        ij = np.stack(np.broadcast_arrays(di, dj), axis=-1)
+        xy = lattice_offsets(ij, self.pitch, self.orientation)
+        r = np.hypot(xy[..., 0], xy[..., 1])
+        zero = r == 0.0
+        rr = np.where(zero, 1.0, r)
+        k = np.where(zero, self.c_self, boussinesq(rr, self.e_eff) if self.coupling else 0.0)
+        c = np.where(zero, 0.0, self.beta_c * xy[..., 0] / (rr * rr) if self.coupling else 0.0)
+        return k, c
+
+    def _spectra(self, ni, nj):
+        key = (ni, nj)
+        if key not in self._cache:
+            mi, mj = sfft.next_fast_len(2 * ni - 1, True), sfft.next_fast_len(2 * nj - 1, True)
+            a = np.arange(-(ni - 1), ni)
+            b = np.arange(-(nj - 1), nj)
+            k, c = self.kernel(a[:, None], b[None, :])
+            pk = np.zeros((mi, mj))
+            pc = np.zeros((mi, mj))
+            pk[np.ix_(a % mi, b % mj)] = k
+            pc[np.ix_(a % mi, b % mj)] = c
+            self._cache[key] = ((mi, mj), sfft.rfft2(pk), sfft.rfft2(pc) if self.beta_c else None)
+        return self._cache[key]
+
+    def grid(self, ij):
+        """A LatticeGrid for the sites with lattice indices ``ij`` (n, 2)."""
+        lo = ij.min(axis=0)
+        g = ij - lo
+        ni, nj = int(g[:, 0].max()) + 1, int(g[:, 1].max()) + 1
+        shape, kh, ch = self._spectra(ni, nj)
+        return LatticeGrid(g[:, 0] * shape[1] + g[:, 1], shape, (ni, nj), kh, ch)
+
+
+class LatticeGrid:
+    """u_i = sum_j K(ij_i - ij_j) f_j for one set of sites, by zero-padded real FFTs."""
+
+    def __init__(self, flat, shape, extent, k_hat, c_hat):
+        self.flat, self.shape, self.extent = flat, shape, extent
+        self.k_hat, self.c_hat = k_hat, c_hat
+
+    def _conv(self, vals, spec, sel=None):
+        vals = np.asarray(vals)
+        flat = self.flat if sel is None else self.flat[sel]
+        if vals.ndim == 1:                       # the solver's case: one load vector
+            buf = np.zeros(self.shape)
+            buf.flat[flat] = vals
+            out = sfft.irfft2(sfft.rfft2(buf) * spec, s=self.shape)
+            return out.ravel()[flat][None, :]
+        buf = np.zeros((vals.shape[0], self.shape[0] * self.shape[1]))
+        buf[:, flat] = vals
+        out = sfft.irfft2(sfft.rfft2(buf.reshape(-1, *self.shape)) * spec, s=self.shape)
+        return out.reshape(vals.shape[0], -1)[:, flat]
+
+    def apply(self, f, sel=None):
+        """Normal-load displacements [m] at the sites (or the subset ``sel``) of loads f (k, n) [N] there."""
+        return self._conv(f, self.k_hat, sel)
+
+    def apply_cerruti(self, q, sel=None):
+        """Normal displacements [m] from tangential loads q (k, n) [N] along +x on the substrate."""
+        if self.c_hat is None:
+            return np.zeros(np.atleast_2d(q).shape)
+        return self._conv(q, self.c_hat, sel)

@@ -1,0 +1,87 @@
+"""Hexagonal bump lattice: sites, ids, and the seeded height scatter (MODEL.md section 1).
+
+Sites are r = i a1 + j a2 with a1 = p (1, 0), a2 = p (1/2, sqrt(3)/2), rotated by the
+pattern's orientation. A site's id and its height offset dz depend only on (i, j) and
+the seed, never on which region was generated, so the DEM and the mesher (meshes/)
+agree bump by bump.
+"""
+import math
+
+import numpy as np
+
+_M64 = np.uint64(0xFFFFFFFFFFFFFFFF)
+
+
+def _zigzag(k):
+    """Map signed integers to unsigned: 0, -1, 1, -2, ... -> 0, 1, 2, 3, ..."""
+    k = np.asarray(k, dtype=np.int64)
+    return np.where(k >= 0, 2 * k, -2 * k - 1).astype(np.uint64)
+
+
+def site_ids(ij):
+    """Integer id of each site (i, j): Szudzik pairing of the zigzagged indices."""
+    a, b = _zigzag(ij[:, 0]).astype(np.int64), _zigzag(ij[:, 1]).astype(np.int64)
+    return np.where(a >= b, a * a + a + b, a + b * b)
+
+
+def _splitmix64(x):
+    with np.errstate(over="ignore"):
+        x = (x + np.uint64(0x9E3779B97F4A7C15)) & _M64
+        x = ((x ^ (x >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)) & _M64
+        x = ((x ^ (x >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)) & _M64
+        return x ^ (x >> np.uint64(31))
+
+
+def height_offsets(ij, height_scatter, seed):
+    """dz [m] of each site: uniform in [-Dz, Dz], a pure function of (seed, i, j)."""
+    if height_scatter == 0.0:
+        return np.zeros(len(ij))
+    with np.errstate(over="ignore"):
+        key = _splitmix64(np.uint64(seed) * np.uint64(0x632BE59BD9B4E019))
+        x = _splitmix64(key ^ _zigzag(ij[:, 0]))
+        x = _splitmix64(x ^ (_zigzag(ij[:, 1]) * np.uint64(0xD1B54A32D192ED03) & _M64))
+    u = (x >> np.uint64(11)).astype(np.float64) * 2.0 ** -53
+    return height_scatter * (2.0 * u - 1.0)
+
+
+def lattice_offsets(ij, pitch, orientation):
+    """Positions (n, 2) [m] of lattice offsets (i, j): i a1 + j a2, rotated by the orientation."""
+    c, s = math.cos(orientation), math.sin(orientation)
+    lx = pitch * (ij[..., 0] + 0.5 * ij[..., 1])
+    ly = pitch * (math.sqrt(3.0) / 2.0) * ij[..., 1]
+    return np.stack([c * lx - s * ly, s * lx + c * ly], axis=-1)
+
+
+def hex_sites(pitch, orientation, xmin, xmax, ymin, ymax):
+    """Lattice indices (n, 2) and positions (n, 2) [m] of all sites in the rectangle."""
+    c, s = math.cos(orientation), math.sin(orientation)
+    corners = np.array([[xmin, ymin], [xmax, ymin], [xmin, ymax], [xmax, ymax]])
+    # lattice coordinates of the corners bound the (i, j) range
+    rot = corners @ np.array([[c, -s], [s, c]])  # rotate back by -orientation
+    jf = rot[:, 1] / (pitch * math.sqrt(3.0) / 2.0)
+    j0, j1 = int(math.floor(jf.min())) - 1, int(math.ceil(jf.max())) + 1
+    i_all = rot[:, 0] / pitch
+    i0 = int(math.floor(i_all.min() - 0.5 * j1 - 0.5 * abs(j0))) - 1
+    i1 = int(math.ceil(i_all.max() + 0.5 * abs(j0) + 0.5 * abs(j1))) + 1
+    ii, jj = np.meshgrid(np.arange(i0, i1 + 1), np.arange(j0, j1 + 1), indexing="ij")
+    ij = np.column_stack([ii.ravel(), jj.ravel()])
+    xy = lattice_offsets(ij, pitch, orientation)
+    keep = (xy[:, 0] >= xmin) & (xy[:, 0] <= xmax) & (xy[:, 1] >= ymin) & (xy[:, 1] <= ymax)
+    return ij[keep], xy[keep]
+
+
+def areal_density(pitch):
+    """n_A [1/m^2] = 2 / (sqrt(3) p^2), bumps per unit area of the hexagonal lattice."""
+    return 2.0 / (math.sqrt(3.0) * pitch * pitch)
+
+
+class Bumps:
+    """The bumps of a region: lattice indices, ids, site positions and rest heights dz."""
+
+    def __init__(self, pattern, xmin, xmax, ymin, ymax):
+        self.ij, self.xy = hex_sites(pattern.pitch, pattern.orientation, xmin, xmax, ymin, ymax)
+        self.ids = site_ids(self.ij)
+        self.dz = height_offsets(self.ij, pattern.height_scatter, pattern.seed)
+
+    def __len__(self):
+        return len(self.ids)

@@ -1,0 +1,86 @@
+"""Content hashes and atomic files, shared by every layer (dem_ref <- meshes <- continuum).
+
+Results and meshes are cached on disk under a key that hashes what determines them
+(scene, options, code version); files are written through a temporary file and an
+atomic rename, so a reader never sees half a file and a crash leaves no torn output.
+"""
+import hashlib
+import json
+import os
+import tempfile
+from importlib import metadata
+from pathlib import Path
+
+import numpy as np
+
+
+def atomic_write_text(path, text):
+    """Write ``text`` to ``path`` through a temporary file and an atomic rename."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
+    try:
+        with os.fdopen(fd, "w") as fh:
+            fh.write(text)
+        os.chmod(tmp, 0o666 & ~_umask())          # mkstemp's 0600 -> the usual file mode
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def _umask():
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def write_json(path, data):
+    atomic_write_text(path, json.dumps(data, indent=1, default=_jsonable) + "\n")
+
+
+def write_npz(path, arrays):
+    """Atomically write a dict of arrays as .npz."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=".npz")
+    os.close(fd)
+    try:
+        np.savez_compressed(tmp, **arrays)
+        os.chmod(tmp, 0o666 & ~_umask())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def _jsonable(o):
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    if isinstance(o, np.bool_):
+        return bool(o)
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    raise TypeError(f"not JSON serialisable: {type(o).__name__}")
+
+
+def code_version(packages=("dem_ref", "meshes", "continuum"), root=None):
+    """The package version plus a hash of the sources of ``packages`` (a cache key part):
+    each entry a package or folder (every .py below it) or one .py file, relative to the
+    project root (``root``, default this checkout)."""
+    h = hashlib.sha256()
+    root = Path(root) if root is not None else Path(__file__).resolve().parent.parent
+    for pkg in packages:
+        path = root / pkg
+        files = [path] if path.is_file() else sorted(path.rglob("*.py"))
+        for f in files:
+            h.update(f.read_bytes())
+    return f"{metadata.version('superlub')}+{h.hexdigest()[:12]}"
+
+
+def key_of(*parts):
+    """A short stable hash of JSON-serialisable parts."""
+    blob = json.dumps(parts, sort_keys=True, default=_jsonable).encode()
+    return hashlib.sha256(blob).hexdigest()[:16]

@@ -1,0 +1,19 @@
+"""Tether springs and the global viscous damping of every body (MODEL.md section 2).
+
+Both work on floats or arrays, component by component, and compile under numba.
+"""
+from numba import njit
+
+
+def tether_force(u, k):
+    """F [N] = -K u: a tether of stiffness k [N/m] displaced by u [m] from its site."""
+    return -k * u
+
+
+def viscous_force(mass, velocity, tau):
+    """Global viscous damping F [N] = -(m / tau) v, tau [s]."""
+    return -(mass / tau) * velocity
+
+
+tether_force_jit = njit(cache=True)(tether_force)
+viscous_force_jit = njit(cache=True)(viscous_force)

@@ -1,0 +1,186 @@
+"""What a scene's mesh contains, decided before Gmsh runs (docs/meshes.md states each rule).
+
+plan(scene, level) applies, in order: the contact zone (meshes.zone), the symmetry
+cut, the cap geometry and its overlap check, the far-field block size, the graded
+size field and the node-count budget. Every number lands in Plan.rules, which the
+mesh's JSON summary reports, and every violation raises MeshError (one line, naming
+the [mesh] or [pattern] key to change).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from dem_ref.errors import InputError
+from dem_ref.params import hex_period
+
+from .sizes import SizeField, estimate_nodes
+from .zone import cap_height, predict
+
+PLATEAU = 1.2        # the finest size is held over 1.2 x the predicted contact radius
+WALL_GAP = 0.1       # with height scatter, pedestals and wells keep 10% of p/2 apart
+WALL_SIZE = 3.0      # elements along a pedestal / well wall: 3x its height
+SMALL_DZ = 0.2      # |dz| up to 0.2 h0: the sphere is cut at z = 0 (no pedestal or well)
+
+
+class MeshError(InputError):
+    """A scene whose mesh cannot or should not be built."""
+
+
+@dataclass
+class Caps:
+    """The meshed bumps: apex radius R, per bump its site, dz, cap height and base radius [m]."""
+    radius: float
+    nominal_base: float
+    nominal_height: float
+    ids: np.ndarray
+    ij: np.ndarray
+    xy: np.ndarray
+    dz: np.ndarray
+    height: np.ndarray       # h0 + dz: apex height over z = 0
+    base: np.ndarray         # base radius of each cap
+    base_z: np.ndarray       # height of its base: 0, or dz on a pedestal / in a well
+    fraction: np.ndarray     # share of the cap inside the model (1, 1/2, 1/4)
+    force: np.ndarray        # predicted contact force [N]
+    a_micro: np.ndarray      # predicted microcontact radius used for the size [m]
+
+    def __len__(self):
+        return len(self.ids)
+
+
+@dataclass
+class Plan:
+    level: int
+    symmetry: str            # "quarter" | "half" | "none"
+    box_lo: tuple            # block corners [m]
+    box_hi: tuple
+    caps: Caps
+    sizes: SizeField
+    estimated_nodes: float
+    rules: dict
+
+
+def symmetry(scene, slide, start=0.0):
+    """('quarter'|'half'|'none', reason): the cut the scene allows (docs/meshes.md).
+
+    The plane x = start (the slider's axis) is a mirror of the hexagonal lattice when start
+    is a multiple of half its period along x (hex_period: p at 0 deg, sqrt(3) p at 30 deg):
+    over a site (0) or midway between two (p/2)."""
+    if scene.mesh.symmetry == "none":
+        return "none", "[mesh] symmetry = 'none'"
+    p = scene.pattern
+    mirror_x = True
+    if p.lattice == "hex":
+        if p.height_scatter > 0.0:
+            return "none", "height scatter breaks the mirror symmetries"
+        ang = math.degrees(p.orientation) % 30.0
+        if not (math.isclose(ang, 0.0, abs_tol=1e-9) or math.isclose(ang, 30.0, abs_tol=1e-9)):
+            return "none", "the lattice orientation is not a multiple of 30 deg"
+        half_period = 0.5 * hex_period(p)
+        k = start / half_period
+        mirror_x = math.isclose(k, round(k), abs_tol=1e-9)
+    if slide > 0.0:
+        return "half", "sliding along x: mirror y -> -y"
+    if not mirror_x:
+        return "half", f"slider at x = {start:g} m, not a mirror of the lattice: mirror y -> -y"
+    return "quarter", ("normal loading, slider axis on a mirror of the lattice: "
+                       "mirrors x -> 2 x_s - x and y -> -y")
+
+
+def _caps(scene, zone, sym):
+    """Cap geometry of the zone's bumps (docs/meshes.md, "Geometry"), with the overlap check.
+
+    Every cap has apex radius R and its apex at z = h0 + dz_k, h0 = R - sqrt(R^2 - b0^2).
+    For |dz_k| <= SMALL_DZ h0 it is the sphere cut at z = 0 (base radius slightly off b0);
+    beyond, a cap of base radius b0 whose base sits at z = dz_k, on a cylindrical
+    pedestal (dz_k > 0) or in a well (dz_k < 0), so that no wall is thinner than
+    SMALL_DZ h0 (thin walls force slivers) and no cap grows into its neighbours.
+    """
+    p = scene.pattern
+    r, pitch, scatter = p.bump_radius, p.pitch, p.height_scatter > 0.0
+    b_max = pitch / 2.0 * (1.0 - WALL_GAP if scatter else 1.0)
+    b0 = scene.mesh.cap_base_radius or min(b_max, r)
+    if b0 > b_max * (1.0 + 1e-9) or b0 >= r:
+        why = (f"pedestals and wells of scattered bumps need a {WALL_GAP:g} gap: "
+               if scatter else "")
+        raise MeshError(f"[mesh] cap_base_radius = {b0:g} m: caps would overlap their neighbours "
+                        f"({why}allowed: cap_base_radius <= {min(b_max, r):g} m; 0 picks it)")
+    h0 = cap_height(r, b0)
+    lo_x = zone.start if sym == "quarter" else -np.inf
+    lo_y = 0.0 if sym in ("quarter", "half") else -np.inf
+    sel = (zone.xy[:, 0] + b0 > lo_x + 1e-6 * b0) & (zone.xy[:, 1] + b0 > lo_y + 1e-6 * b0)
+    frac = np.ones(len(zone.ids))
+    if sym == "quarter":
+        frac *= np.where(np.isclose(zone.xy[:, 0], zone.start, atol=1e-9 * pitch), 0.5, 1.0)
+    if sym in ("quarter", "half"):
+        frac *= np.where(np.isclose(zone.xy[:, 1], 0.0, atol=1e-9 * pitch), 0.5, 1.0)
+    dz = zone.dz[sel]
+    cut = np.abs(dz) <= SMALL_DZ * h0
+    base_z = np.where(cut, 0.0, dz)
+    base = np.where(cut, np.sqrt(np.maximum(r * r - (r - h0 - dz) ** 2, 0.0)), b0)
+    if base.size and base.max() > pitch / 2.0 * (1.0 + 1e-9):
+        raise MeshError(f"[mesh] cap_base_radius = {b0:g} m: caps raised by dz would overlap "
+                        f"their neighbours (base {base.max():g} m > p/2); lower cap_base_radius")
+    return Caps(r, b0, h0, zone.ids[sel], zone.ij[sel], zone.xy[sel], dz, h0 + dz, base,
+                base_z, frac[sel], zone.force[sel], zone.a_micro[sel])
+
+
+def plan(scene, level=None):
+    """The Plan of ``scene``'s mesh at refinement ``level`` (default: [mesh] refinement)."""
+    m = scene.mesh
+    level = m.refinement if level is None else int(level)
+    if level < 0:
+        raise MeshError(f"--level {level}: must be >= 0")
+    zone = predict(scene)
+    sym, why = symmetry(scene, zone.slide, zone.start)
+    flat = scene.pattern.lattice == "flat"
+    caps = _caps(scene, zone, sym) if not flat else None
+    a_c = zone.contact_radius
+    half_w = m.block_width * a_c + zone.slide
+    depth = m.block_depth * a_c
+    relief = float(np.ptp(np.r_[0.0, caps.height, caps.dz])) if caps is not None and len(caps) else 0.0
+    if depth <= 2.0 * relief:
+        raise MeshError(f"[mesh] block_depth = {m.block_depth:g} contact radii = {depth:g} m: "
+                        f"not thicker than twice the caps ({relief:g} m); raise block_depth")
+    need = zone.zone_radius + zone.slide + (scene.pattern.pitch if not flat else 0.0)
+    if half_w < need:
+        raise MeshError(f"[mesh] block_width = {m.block_width:g} contact radii: the block "
+                        f"half-width {half_w:g} m does not hold the contact zone ({need:g} m); "
+                        f"raise block_width to >= {need / a_c:.3g}")
+    x0 = zone.start
+    lo = (x0 if sym == "quarter" else x0 - half_w, 0.0 if sym != "none" else -half_w, -depth)
+    hi = (x0 + half_w, half_w, 0.0)
+    h_far = m.far_size * depth
+    if flat:
+        sizes = SizeField([[x0, 0.0, 0.0]], [m.flat_size * a_c], [PLATEAU * a_c], m.growth,
+                          h_far, level, length=zone.slide)
+        pts = sizes.p
+    else:
+        pts = np.column_stack([caps.xy, caps.height])
+        wall = caps.base_z != 0.0
+        rings = dict(radius=caps.base, z0=np.minimum(caps.base_z, 0.0),
+                     z1=np.maximum(caps.base_z, 0.0),
+                     h=np.where(wall, WALL_SIZE * np.abs(caps.base_z), np.inf))
+        sizes = SizeField(pts, m.apex_size * caps.a_micro, PLATEAU * caps.a_micro, m.growth,
+                          h_far, level, rings=rings)
+    est = estimate_nodes(sizes, lo, hi)
+    rules = dict(
+        load=zone.load, contact_radius=a_c, zone_models=zone.models or {},
+        safety_factor=m.safety_factor,
+        zone_radius=zone.zone_radius, slide_distance=zone.slide, slider_x=x0, symmetry=sym,
+        symmetry_reason=why, block_half_width=half_w, block_depth=depth,
+        block_width_factor=m.block_width, block_depth_factor=m.block_depth,
+        finest_size=sizes.finest, far_size=sizes.scale * h_far, growth=m.growth,
+        plateau_factor=PLATEAU, apex_size_factor=m.apex_size if not flat else m.flat_size,
+        level=level, size_scale=sizes.scale, estimated_nodes=est, max_nodes=m.max_nodes)
+    if caps is not None:
+        rules.update(cap_radius=caps.radius, cap_base_radius=caps.nominal_base,
+                     cap_height=caps.nominal_height, bumps_in_zone=len(zone.ids),
+                     bumps_meshed=len(caps))
+    if est > m.max_nodes:
+        raise MeshError(f"the mesh at level {level} is estimated at {est:.3g} nodes, above "
+                        f"[mesh] max_nodes = {m.max_nodes}; raise max_nodes, lower the level, "
+                        "or lower safety_factor / the largest load")
+    return Plan(level, sym, lo, hi, caps, sizes, est, rules)
