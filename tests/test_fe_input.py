@@ -38,3 +38,21 @@ def test_the_jit_build_log_becomes_one_line(capsys):
     assert capsys.readouterr().err.count("compiling forms") == 1
     warn = logging.LogRecord("root", logging.WARNING, __file__, 1, "real trouble", None, None)
     assert filt[0].filter(warn)
+
+
+def test_user_petsc_options_of_the_fixed_prefix_reach_each_solver():
+    """-superlub_<option> (PETSC_OPTIONS or the options database) lands on a solver's own
+    prefix, a flag without a value included; other options are left alone."""
+    from petsc4py import PETSc
+
+    from continuum.fe.newton import user_options
+    opts = PETSc.Options()
+    opts["superlub_ksp_rtol"] = "1e-3"
+    opts["superlub_snes_monitor"] = ""
+    try:
+        copied = user_options(opts, "fetest_")
+        assert set(copied) >= {"ksp_rtol", "snes_monitor"}
+        assert opts.getReal("fetest_ksp_rtol") == 1e-3 and opts.hasName("fetest_snes_monitor")
+    finally:
+        for k in ("superlub_ksp_rtol", "superlub_snes_monitor", "fetest_ksp_rtol", "fetest_snes_monitor"):
+            opts.delValue(k)

@@ -20,6 +20,23 @@ from .. import compat
 _PREFIX = itertools.count()
 
 
+USER_PREFIX = "superlub_"
+
+
+def user_options(opts, prefix):
+    """Copy the user's PETSc options of the fixed prefix USER_PREFIX onto this solver's own
+    ``prefix`` (each solver has a unique one), after the defaults, so that they win: e.g.
+    ``PETSC_OPTIONS="-superlub_snes_monitor -superlub_ksp_monitor" superlub fe SCENE``
+    (docs/continuum.md). Returns the keys copied."""
+    copied = []
+    for key, value in opts.getAll().items():
+        if key.startswith(USER_PREFIX):
+            name = key[len(USER_PREFIX):]
+            opts[prefix + name] = "" if value is None else value
+            copied.append(name)
+    return copied
+
+
 class ConvergenceError(InputError):
     """A solve that failed after step cutting; the message names the fix (scene keys)."""
 
@@ -99,6 +116,7 @@ class Snes:
             opts[p + "mg_levels_ksp_type"] = "chebyshev"
             opts[p + "mg_levels_pc_type"] = "jacobi"
             opts[p + "mg_levels_ksp_chebyshev_esteig_steps"] = 20
+        user_options(opts, p)
         self.snes.setFunction(self._F, self.b)
         self.snes.setJacobian(self._J, self.A, self.P)
         self.snes.setFromOptions()
