@@ -124,8 +124,8 @@ def law_errors(transition_dir):
     """[[slider_x [m], law [-]], ...] from a finished ``superlub transition`` whose field
     estimates are converged (the boundary elements at level >= 1, docs/bem.md: moments and
     largest cell within 0.05 % of each other at 16 cells per radius): per position, the
-    largest |field / pmax - 1| over its bracket solves, field = pmax_moment_max and
-    pmax_cell_max, pmax = Hertz of the bump force. That is how far the Hertz law behind
+    largest |field / pmax - 1| over its bracket solves (``_shape``: the moments and the
+    largest cell against Hertz of the bump force). That is how far the Hertz law behind
     ``pmax`` holds at the loads that decide F_trans (it drifts with load: 0.14 % at 13 mN,
     0.9 % at 1 N), to stand in for the law part of ``refine_errors`` when the FE's own
     field is too coarse to say."""
@@ -135,11 +135,8 @@ def law_errors(transition_dir):
     for r in res["positions"]:
         if "bracket" not in r:
             continue
-        ratios = [abs(p[k] / p["pmax_max"] - 1.0) for p in r["points"]
-                  if p["normal_load"] in r["bracket"]
-                  for k in ("pmax_moment_max", "pmax_cell_max") if p.get(k)]
-        if ratios:
-            out.append([r["slider_x"], max(ratios)])
+        out.append([r["slider_x"], max(_shape(p) for p in r["points"]
+                                           if p["normal_load"] in r["bracket"])])
     return out
 
 

@@ -88,9 +88,9 @@ def test_law_errors_read_a_converged_field_at_the_bracket_per_position(tmp_path)
     only (a solve outside the bracket is left out); pmax_error takes the nearest position's."""
     from continuum.results import write_json
     from continuum.transition_study import law_errors
-    pts = [dict(_pt(0.010), pmax_moment_max=1.99e9 * 1.0002, pmax_cell_max=1.99e9 * 1.0014),
-           dict(_pt(0.011), pmax_moment_max=2.01e9 * 1.0001, pmax_cell_max=2.01e9 * 1.0009),
-           dict(_pt(0.013), pmax_moment_max=2.05e9 * 1.05, pmax_cell_max=None)]
+    pts = [dict(_pt(0.010), pmax_shape_ratio=1.0002, pmax_cell_max=1.99e9 * 1.0014),
+           dict(_pt(0.011), pmax_shape_ratio=1.0001, pmax_cell_max=2.01e9 * 1.0009),
+           dict(_pt(0.013), pmax_shape_ratio=1.05, pmax_cell_max=None)]
     for p, pm in zip(pts, (1.99e9, 2.01e9, 2.05e9)):
         p["pmax_max"] = pm
     write_json(tmp_path / "results.json", dict(positions=[
