@@ -5,7 +5,8 @@
 Each case runs `superlub transition` on a validation scene into a fresh directory (so no
 cached point is reused) in a child process, and reports per slider position the solves,
 their DOFs (FE) or grid cells (BEM), the position's wall time, F_trans, and the whole
-run's wall time and peak memory (the child's maximum resident set). Target on this 2-core
+run's wall time and peak memory (the largest resident set of the children run so far: with
+several cases, run each alone for its own). Target on this 2-core
 machine: the bracket at P_crit = 2 GPa in at most 30 minutes per position. Cases:
 
 - ``bem-2gpa``: scenes/validation/transition-2gpa-bem.toml at level 0 (8 cells per radius),
