@@ -47,7 +47,7 @@ elif case == "hs":
     out = dict(times=times, cpu_times=cpu, particles=None, contacts=r.n_contacts, steps=r.iterations)
 elif case.startswith("scenes"):
     import glob, tempfile
-    from continuum.dem_study import run_dem
+    from continuum.studies.dem import run_dem
     model = "halfspace" if case == "scenes_hs" else None
     times, n = [], 0
     for _ in range(repeat):

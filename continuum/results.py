@@ -17,9 +17,14 @@ from dem_ref.store import atomic_write_text, code_version, key_of, write_json, w
 
 # What a cached point depends on besides its scene and load: the sources of the layers
 # that compute it (a docstring edit in a report or study module keeps every point)
-FE_SOURCES = ("dem_ref", "meshes", "continuum/fe", "continuum/bem", "continuum/fe_study.py",
-              "continuum/zone_guard.py")
-DEM_SOURCES = ("dem_ref", "continuum/dem_study.py")
+FE_SOURCES = ("dem_ref", "meshes", "continuum/fe", "continuum/bem", "continuum/studies/fe.py",
+              "continuum/studies/zone_guard.py")
+DEM_SOURCES = ("dem_ref", "continuum/studies/dem.py")
+
+
+def ok_points(results):
+    """The points of a results dict that were solved (failed ones carry ``error``)."""
+    return [p for p in results["points"] if "error" not in p]
 
 
 def versions():

@@ -1,7 +1,7 @@
 """The model's parameters as frozen dataclasses, in SI units, defaulting to the paper's values.
 
 Each field carries its unit and allowed range in ``metadata``; the scene reader
-(continuum/scene.py) validates a TOML file against exactly these fields, so the
+(continuum/scene/) validates a TOML file against exactly these fields, so the
 schema lives here once. Defaults: MODEL.md section 1.
 """
 from __future__ import annotations

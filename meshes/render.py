@@ -4,7 +4,7 @@ Left: the contact zone in 3D (relief x20), coloured by log10 of the local edge l
 right: the centre from above, with element edges. VTK renders off-screen (OSMesa when
 no display exists), set up here rather than by the user. Rendering runs in its own
 process (``python -m meshes.render DIR``, render_isolated): VTK aborts inside a process
-that has loaded dolfinx and PETSc (continuum/fe/render.py), and a mesh may be built from
+that has loaded dolfinx and PETSc (continuum/report/surface.py), and a mesh may be built from
 one.
 """
 import json

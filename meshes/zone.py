@@ -9,7 +9,7 @@ bump's force f_k (the larger of the two), hence its Hertz microcontact radius
 a_k = (3 f_k R_eff / (4 E_eff))^(1/3). Bumps are meshed within r_zone = safety_factor * a_c
 of the slider's path (the segment from x_s to x_s + slide distance along x); a bump in the
 zone that the reduction leaves open gets the floor radius A_FLOOR * a_max so that it is
-resolved if the continuum closes it (continuum.zone_guard checks after the solve that the
+resolved if the continuum closes it (continuum.studies.zone_guard checks after the solve that the
 contact stayed inside). A flat scene
 (lattice = "flat") has no bumps: its zone is the Hertz contact of the slider on the
 block, a = (3 F R_s / (4 E_eff))^(1/3) (MODEL.md section 4).

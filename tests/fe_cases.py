@@ -5,7 +5,7 @@ A flat test block is the mesher's: size h0 = flat_size * a within 1.2 a of the s
 path (a the Hertz radius), growing by ``growth`` per unit distance, capped at
 far_size * depth; half-width block_width * a (+ the slide distance), depth block_depth * a.
 The mesher picks the quarter model for normal loading and the half model for sliding
-(continuum.fe_study.resolve_slide fixes the slide distance first).
+(continuum.studies.fe.resolve_slide fixes the slide distance first).
 """
 import math
 
@@ -45,7 +45,7 @@ def patterned_scene(continuum=None, mesh=None, coating=None, pattern=None, load=
 
 def load_mesh(scene, out_dir, level=0):
     """(dolfinx mesh, facet tags, mesher summary) of ``scene`` built into ``out_dir``."""
-    from continuum import compat
+    from continuum.fe import compat
     from meshes.build import build_mesh
     comm = MPI.COMM_WORLD
     res = build_mesh(scene, level=level, out_dir=out_dir, render=False) if comm.rank == 0 else None
@@ -69,7 +69,7 @@ def run(scene, mesh, ft, summary, force):
 def solve_flat(out_dir, scene, force, n_a, width, symmetry="auto", growth=0.3, far_size=FAR_SIZE):
     """Mesh the flat scene (n_a elements across the Hertz radius at the centre, block
     half-width = depth = ``width`` contact radii) and run it; returns (model, state, curve)."""
-    from continuum.fe_study import resolve_slide
+    from continuum.studies.fe import resolve_slide
     scene = resolve_slide(scene.replace({
         "load.normal_load": (force,), "mesh.flat_size": 1.0 / n_a, "mesh.growth": growth,
         "mesh.block_width": float(width), "mesh.block_depth": float(width),

@@ -223,7 +223,7 @@ FE_KEYS = ("normal_load", "n_contacts", "contact_radius", "pmax_mean", "pmax_std
 def test_superlub_fe_runs_a_bem_scene_with_the_fe_keys(tmp_path):
     """run_fe dispatches each point to the BEM (no mesh is built) and writes the FE's keys,
     ``method = "bem"`` and the per-bump arrays through the same PointCache; a rerun reuses them."""
-    from continuum.fe_study import run_fe
+    from continuum.studies.fe import run_fe
     sc = patterned(load=1e-4).replace({"load.normal_load": (1e-4, 2e-4)})
     res = run_fe(sc, tmp_path, progress=False, fields=False)
     assert [p["method"] for p in res["points"]] == ["bem", "bem"]
@@ -274,7 +274,7 @@ def test_against_the_fe_on_the_patterned_scene(tmp_path):
     docs/bem.md)."""
     from pathlib import Path
 
-    from continuum.fe_study import run_fe
+    from continuum.studies.fe import run_fe
     from continuum.scene import load
     sc = load(Path(__file__).resolve().parent.parent / "scenes" / "validation" / "patterned.toml")
     fe = run_fe(sc.replace({"continuum.method": "fe"}), tmp_path, progress=False, fields=False)

@@ -10,8 +10,8 @@ import json
 import numpy as np
 import pytest
 
-from continuum.compare import analyse, interpolated_f_trans, matched_forces, verdict
-from continuum.dem_study import run_dem
+from continuum.studies.compare import analyse, interpolated_f_trans, matched_forces, verdict
+from continuum.studies.dem import run_dem
 from continuum.scene import from_dict
 
 LOADS = ("1 mN", "3 mN", "10 mN")
@@ -108,7 +108,7 @@ def test_a_compare_result_makes_a_report(runs, tmp_path):
 def test_holding_range_is_the_unbroken_run_of_passing_loads():
     """A reduction that passes at 1-5 mN, fails at 10 mN and passes again at 30 mN holds
     over 1-5 mN (the longest unbroken run), not 1-30 mN."""
-    from continuum.compare import holding_range
+    from continuum.studies.compare import holding_range
     holds = [(0.03, True), (0.001, True), (0.002, True), (0.005, True), (0.01, False)]
     assert holding_range(holds) == [0.001, 0.005]
     assert holding_range([(0.001, False), (0.002, True), (0.005, True)]) == [0.002, 0.005]

@@ -5,7 +5,7 @@ Map = dem: a 2 x 2 map (one key a list, the other a log range) of each reduction
 `superlub dem` run on each cell's scene alone (a scene with the cell's values set in
 its sections, no [sweep]): the load points (every number but the wall time), their
 per-contact arrays and the F_trans records are equal to the bit, because a cell runs the
-dem study's own variant code (continuum.dem_study.run_variant).
+dem study's own variant code (continuum.studies.dem.run_variant).
 
 Inverse design: the series model (dem_ref.analytic.SeriesReduction) with K_z far below
 (S limit) or far above (O limit) the Hertz stiffness, where F_trans = C R_eff^e_R P_crit^e_P
@@ -22,7 +22,7 @@ import numpy as np
 import pytest
 
 from continuum.cli.main import main
-from continuum.design.inverse import FD_STEP, inverse_design
+from continuum.studies.design.inverse import FD_STEP, inverse_design
 from continuum.scene import from_dict
 from dem_ref.analytic import SeriesReduction
 from dem_ref.errors import InputError
@@ -151,7 +151,7 @@ def test_bad_design_input_is_one_line(tmp_path, capsys, text, fragment):
 
 
 def test_unknown_model_is_an_input_error():
-    from continuum.design.study import model_name
+    from continuum.studies.design.study import model_name
     with pytest.raises(InputError, match="--model 'spring'"):
         model_name("spring")
 

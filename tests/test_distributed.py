@@ -1,4 +1,4 @@
-"""Studies on Dask (continuum/distributed.py) give the serial results, and a worker killed
+"""Studies on Dask (continuum/studies/distributed.py) give the serial results, and a worker killed
 mid-study costs no finished point.
 
 Distributed equals serial: the same sweep through `superlub dem` serially and on a
@@ -17,8 +17,8 @@ import time
 import pytest
 
 from continuum.cli.main import main
-from continuum.dem_study import run_dem
-from continuum.distributed import Engine
+from continuum.studies.dem import run_dem
+from continuum.studies.distributed import Engine
 from continuum.scene import from_dict, load
 
 SWEEP = """[load]
@@ -49,7 +49,7 @@ def test_distributed_equals_serial(tmp_path):
 
 def test_design_map_on_threads_equals_serial(tmp_path):
     """The design map on a threaded two-worker cluster (fast to start) and serially."""
-    from continuum.design.study import run_design
+    from continuum.studies.design.study import run_design
     sc = from_dict({"load": {"normal_load": ["1 mN"]},
                     "sweep": {"coating.p_crit": ["2 GPa", "3 GPa"], "pattern.bump_radius": ["4 um", "5 um"]}})
     serial = run_design(sc, tmp_path / "s", progress=False)
@@ -131,7 +131,7 @@ def test_scheduler_address_runs_on_that_clusters_workers(tmp_path):
     cluster started apart) runs its tasks there and gives the serial records."""
     from distributed import LocalCluster
 
-    from continuum.design.study import run_design
+    from continuum.studies.design.study import run_design
     sc = from_dict({"load": {"normal_load": ["1 mN"]},
                     "sweep": {"coating.p_crit": ["2 GPa", "3 GPa"], "pattern.bump_radius": ["4 um", "5 um"]}})
     serial = run_design(sc, tmp_path / "s", progress=False)

@@ -30,7 +30,7 @@ def apex_scene(continuum=None, coating=None, load=F1, pattern=None, mesh=None):
 
 
 def solve(scene, out_dir, force=F1):
-    from continuum.fe_study import resolve_slide
+    from continuum.studies.fe import resolve_slide
     scene = resolve_slide(scene)
     return run(scene, *load_mesh(scene, out_dir), force)
 

@@ -63,7 +63,7 @@ def test_per_bump_peak_pressure_converges_over_three_levels(tmp_path):
     the force), must converge with an observed order >= 1 (its change shrinks at least
     twofold per level), and at the finest level the field's own moment estimate must agree
     with pmax within 1 % (the 1 mN validation measured 0.1-0.25 % at 2 elements per radius)."""
-    from continuum.refinement import observed_order
+    from continuum.studies.convergence import observed_order
     sc = patterned_scene(continuum=dict(element_order=2, method="fe"), load=1e-4,
                          mesh=dict(apex_size=1.0, growth=1.0, far_size=0.2))
     centre = []

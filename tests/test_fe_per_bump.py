@@ -63,7 +63,7 @@ def test_per_bump_mu_and_friction_sum_on_a_patterned_scene(tmp_path):
     -1.2e-4, slip fraction 0.999994; 15 solves, 118 Newton, 0 mu re-solves (no bump near
     p_crit)."""
     from continuum.fe.model import FeModel
-    from continuum.fe_study import resolve_slide
+    from continuum.studies.fe import resolve_slide
     sc = resolve_slide(patterned_scene(dict(sliding="yes", friction_rule="per_bump"),
                                        coating=dict(mu_low=MU_LOW, mu_high=MU_HIGH)))
     mesh, ft, summary = load_mesh(sc, tmp_path)

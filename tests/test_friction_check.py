@@ -1,4 +1,4 @@
-"""The friction check (continuum/friction_check.py) on a continuum stand-in whose answer is known.
+"""The friction check (continuum/studies/friction_check.py) on a continuum stand-in whose answer is known.
 
 The stand-in "continuum" point is the tethered reduction's own contact set at 2 mN written in
 the continuum's per-bump format (ids, x, y, force, pmax, images 1), with P_crit put between
@@ -12,7 +12,7 @@ the first and the second ring of peak pressures. Then:
 import numpy as np
 import pytest
 
-from continuum.friction_check import friction_rows, knife_edge
+from continuum.studies.friction_check import friction_rows, knife_edge
 from continuum.scene import from_dict
 from dem_ref.quasistatic import QuasiStatic
 

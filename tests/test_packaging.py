@@ -37,7 +37,7 @@ def test_the_wheel_holds_every_subpackage_and_its_cli_runs_from_it(tmp_path):
     packages = {str(p.parent.relative_to(ROOT)) for top in ("dem_ref", "meshes", "continuum")
                 for p in (ROOT / top).rglob("__init__.py")}
     assert {p for p in packages if f"{p}/__init__.py" not in names} == set()
-    assert "continuum/design/validated.toml" in names
+    assert "continuum/studies/design/validated.toml" in names
     target = tmp_path / "site"
     subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "-q", "--target",
                     str(target), str(wheel)], check=True, cwd=tmp_path)

@@ -5,7 +5,7 @@ import numpy as np
 
 import pytest
 
-from continuum.refinement import analyse, fit_slope, gci, observed_order, richardson
+from continuum.studies.convergence import analyse, fit_slope, gci, observed_order, richardson
 
 
 @pytest.mark.parametrize("p, f0, c", [(1.0, 2.5, 0.7), (2.0, -1.0, 3.0), (1.37, 10.0, -0.2)])
@@ -49,7 +49,7 @@ def test_formulas_against_hand_values():
 def test_bump_force_change_between_levels(tmp_path):
     """Manufactured per-bump forces: level 1 = level 0 x (1 + 2 %) with bump 7 opening, so
     the largest change is bump 7's whole force over the finer level's largest force."""
-    from continuum.refine_study import bump_forces
+    from continuum.studies.refine import bump_forces
     ids = np.array([0, 1, 7])
     f0 = np.array([2e-4, 1e-4, 1e-5])
     f1 = np.array([2e-4, 1e-4, 0.0]) * 1.02

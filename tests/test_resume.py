@@ -56,8 +56,10 @@ def test_cache_keys_hash_the_solver_layers_not_the_report(tmp_path):
     for pkg in ("dem_ref", "meshes", "continuum"):
         shutil.copytree(root / pkg, copy / pkg, ignore=shutil.ignore_patterns("__pycache__"))
     before = {k: code_version(v, root=copy) for k, v in (("fe", FE_SOURCES), ("dem", DEM_SOURCES))}
-    (copy / "continuum" / "report.py").write_text((copy / "continuum" / "report.py").read_text() + "\n# edit\n")
-    (copy / "continuum" / "compare.py").write_text((copy / "continuum" / "compare.py").read_text() + "\n# edit\n")
+    page = copy / "continuum" / "report" / "page.py"
+    page.write_text(page.read_text() + "\n# edit\n")
+    study = copy / "continuum" / "studies" / "compare.py"
+    study.write_text(study.read_text() + "\n# edit\n")
     assert {k: code_version(v, root=copy) for k, v in (("fe", FE_SOURCES), ("dem", DEM_SOURCES))} == before
     model = copy / "continuum" / "fe" / "model.py"
     model.write_text(model.read_text() + "\n# edit\n")

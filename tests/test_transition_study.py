@@ -1,4 +1,4 @@
-"""The continuum F_trans search (continuum/transition_study.py) on references it must reproduce.
+"""The continuum F_trans search (continuum/studies/transition.py) on references it must reproduce.
 
 - On an exact power law P_max = c F^s (the S and O limits are such laws, MODEL.md section 3)
   the log-log interpolation between any bracket is exact, and one secant step from two
@@ -13,7 +13,7 @@ import math
 
 import pytest
 
-from continuum.transition_study import (SEED_SPREAD, bracket, interpolate, next_load,
+from continuum.studies.transition import (SEED_SPREAD, bracket, interpolate, next_load,
                                         pmax_error, reduction_transition_at)
 
 C, S, PC = 2.0e9 / 0.0137 ** 0.17, 0.17, 2.0e9
@@ -71,7 +71,7 @@ def test_refine_errors_read_a_refine_study(tmp_path):
     |pmax_moment / pmax - 1| at the finest level over bumps with at least half the top force."""
     import numpy as np
     from continuum.results import write_json
-    from continuum.transition_study import refine_errors
+    from continuum.studies.transition import refine_errors
     (tmp_path / "level-1" / "points").mkdir(parents=True)
     np.savez(tmp_path / "level-1" / "points" / "k.npz", force=np.array([10.0, 6.0, 1.0]),
              pmax=np.array([2.0, 1.7, 0.9]), pmax_moment=np.array([2.004, 1.7051, 0.8]))
@@ -87,7 +87,7 @@ def test_law_errors_read_a_converged_field_at_the_bracket_per_position(tmp_path)
     """law_errors: per position, the largest |field / Hertz - 1| over the two bracket solves
     only (a solve outside the bracket is left out); pmax_error takes the nearest position's."""
     from continuum.results import write_json
-    from continuum.transition_study import law_errors
+    from continuum.studies.transition import law_errors
     pts = [dict(_pt(0.010), pmax_shape_ratio=1.0002, pmax_cell_max=1.99e9 * 1.0014),
            dict(_pt(0.011), pmax_shape_ratio=1.0001, pmax_cell_max=2.01e9 * 1.0009),
            dict(_pt(0.013), pmax_shape_ratio=1.05, pmax_cell_max=None)]

@@ -1,4 +1,4 @@
-"""The contact-zone guard (continuum.zone_guard): the continuum's contact must stay inside the
+"""The contact-zone guard (continuum.studies.zone_guard): the continuum's contact must stay inside the
 meshed zone, or the zone is re-planned larger and the point solved again.
 
 - Geometry (no solve): the edge bumps of a planned zone are exactly the meshed bumps with a
@@ -28,7 +28,7 @@ def _summary(scene):
 
 @pytest.mark.parametrize("slider_x", [0.0, 1.5e-6])
 def test_edge_bumps_are_the_outer_ring_of_the_zone(slider_x):
-    from continuum import zone_guard
+    from continuum.studies import zone_guard
     sc = patterned_scene(continuum=dict(slider_x=slider_x))
     s = _summary(sc)
     edge = zone_guard.edge_mask(s, sc.pattern)
@@ -69,7 +69,7 @@ def _contact_set(results):
 
 @pytest.fixture(scope="module")
 def guarded_runs(tmp_path_factory):
-    from continuum.fe_study import run_fe
+    from continuum.studies.fe import run_fe
     out = {}
     for name, safety in (("default", 1.5), ("small", 1.0)):
         d = tmp_path_factory.mktemp(name)

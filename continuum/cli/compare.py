@@ -22,20 +22,20 @@ def add_arguments(p):
                    help="friction rows (COF of both switch rules on the continuum's contacts, "
                         "with their sensitivity) also when the continuum did not slide")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
-    from continuum.distributed import add_arguments as engine_arguments
+    from continuum.studies.distributed import add_arguments as engine_arguments
     engine_arguments(p, ranks=True)
 
 
 def run(args):
     from continuum import scene as scene_mod
-    from continuum.compare import run_compare
+    from continuum.studies.compare import run_compare
 
     scene = scene_mod.load(args.scene)
     out = args.out or Path("out") / scene.name / "compare"
     if args.continuum is not None and not (args.continuum / "results.json").exists():
         from dem_ref.errors import InputError
         raise InputError(f"--continuum {args.continuum}: no results.json there; run superlub fe first")
-    from continuum.distributed import from_args
+    from continuum.studies.distributed import from_args
     with from_args(args, progress=not args.quiet) as engine:
         res = run_compare(scene, out, level=args.level, progress=not args.quiet,
                           continuum_dir=args.continuum, friction=args.friction, engine=engine)

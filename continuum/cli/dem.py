@@ -6,7 +6,7 @@ elastic half-space), finds F_trans for each combination, and writes DIR/results.
 arrays DIR/points/*.npz and PNG plots. Default DIR: out/<scene name>/. A solve that does not
 converge is recorded in results.json with its error (the study goes on); each is printed at
 the end and the exit status is then 1. ``--workers N`` / ``--scheduler ADDRESS`` run the
-variants on Dask (continuum/distributed.py).
+variants on Dask (continuum/studies/distributed.py).
 """
 import sys
 from pathlib import Path
@@ -21,14 +21,14 @@ def add_arguments(p):
     p.add_argument("--out", type=Path, help="output directory (default: out/<scene name>)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
-    from continuum.distributed import add_arguments as engine_arguments
+    from continuum.studies.distributed import add_arguments as engine_arguments
     engine_arguments(p)
 
 
 def run(args):
     from continuum import scene as scene_mod
-    from continuum.dem_study import run_dem
-    from continuum.distributed import from_args
+    from continuum.studies.dem import run_dem
+    from continuum.studies.distributed import from_args
 
     scene = scene_mod.load(args.scene)
     out = args.out or Path("out") / scene.name
@@ -36,7 +36,7 @@ def run(args):
         results = run_dem(scene, out, mode=args.mode, progress=not args.quiet, model=args.model,
                           engine=engine)
     if not args.no_plots:
-        from continuum.dem_plots import plot_all
+        from continuum.report.dem import plot_all
         plot_all(results, out)
     failed = [r["error"] for r in results["points"] + results["f_trans"] if "error" in r]
     for msg in failed:
@@ -49,7 +49,7 @@ def run(args):
 def f_trans_summary(records):
     """'; F_trans 11.1 mN' or '; F_trans 11.1 mN (p_crit=2e+09), ...' (mN below 0.1 N)
     per variant with one, '' without any."""
-    from continuum.dem_study import format_params
+    from continuum.studies.dem import format_params
     parts = []
     for r in records:
         if "error" in r:

@@ -24,14 +24,14 @@ def add_arguments(p):
                    help="solve the inverse design's result with the boundary elements (~1 min at 1 N)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG maps")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
-    from continuum.distributed import add_arguments as engine_arguments
+    from continuum.studies.distributed import add_arguments as engine_arguments
     engine_arguments(p)
 
 
 def run(args):
     from continuum import scene as scene_mod
-    from continuum.design.run import run
-    from continuum.distributed import from_args
+    from continuum.studies.design.run import run
+    from continuum.studies.distributed import from_args
 
     scene = scene_mod.load(args.scene)
     out = args.out or Path("out") / scene.name / f"design-{args.model}"

@@ -17,13 +17,13 @@ def add_arguments(p):
     p.add_argument("--out", type=Path, help="output directory (default: out/<scene name>-fe)")
     p.add_argument("--no-fields", action="store_true", help="skip the XDMF fields and PNGs")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
-    from continuum.distributed import add_arguments as engine_arguments
+    from continuum.studies.distributed import add_arguments as engine_arguments
     engine_arguments(p, ranks=True)
 
 
 def run(args):
     from continuum import scene as scene_mod
-    from continuum.fe_study import run_fe
+    from continuum.studies.fe import run_fe
 
     scene = scene_mod.load(args.scene)
     if args.level is not None and args.level < 0:
@@ -31,7 +31,7 @@ def run(args):
     out = args.out or Path("out") / f"{scene.name}-fe"
     from mpi4py import MPI
 
-    from continuum.distributed import from_args
+    from continuum.studies.distributed import from_args
     engine = from_args(args, progress=not args.quiet)
     if engine.distributed and MPI.COMM_WORLD.size > 1:
         raise scene_mod.SceneError("--workers/--scheduler under mpirun: run superlub fe without "

@@ -7,7 +7,7 @@ Hertz; for a patterned scene the change of every bump's force between levels;
 ``--penalties`` adds the finest level at other penalty values to the work-precision
 diagram. Writes DIR/results.json, refine.png, work_precision.json/.png; each level's run
 is cached in DIR/level-L. Default DIR: out/<scene>/refine/. --workers N / --scheduler
-ADDRESS run the levels as Dask tasks (continuum/distributed.py).
+ADDRESS run the levels as Dask tasks (continuum/studies/distributed.py).
 """
 from pathlib import Path
 
@@ -20,19 +20,19 @@ def add_arguments(p):
                    help="extra penalty values kappa0 at the finest level for the work-precision "
                         "diagram, e.g. '10,1000'")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
-    from continuum.distributed import add_arguments as engine_arguments
+    from continuum.studies.distributed import add_arguments as engine_arguments
     engine_arguments(p, ranks=True)
 
 
 def run(args):
     from continuum import scene as scene_mod
-    from continuum.refine_study import parse_levels, parse_penalties, run_refine
+    from continuum.studies.refine import parse_levels, parse_penalties, run_refine
 
     scene = scene_mod.load(args.scene)
     levels = parse_levels(args.levels)
     penalties = parse_penalties(args.penalties)
     out = args.out or Path("out") / scene.name / "refine"
-    from continuum.distributed import from_args
+    from continuum.studies.distributed import from_args
     with from_args(args, progress=not args.quiet) as engine:
         res = run_refine(scene, out, levels, progress=not args.quiet, penalties=penalties,
                          engine=engine)

@@ -13,7 +13,7 @@ def add_arguments(p):
 
 
 def run(args):
-    from continuum.report import build_report
+    from continuum.report.page import build_report
     page, md = build_report(args.directory, args.title)
     print(f"superlub report: {page} and {md}")
     return 0

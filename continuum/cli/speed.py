@@ -18,8 +18,8 @@ def add_arguments(p):
 
 def run(args):
     from continuum import scene as scene_mod
-    from continuum.units import to_si
-    from continuum.work_precision import reduction_entries, write
+    from continuum.scene.units import to_si
+    from continuum.studies.speed import reduction_entries, write
     from meshes.build import stderr_progress
 
     scene = scene_mod.load(args.scene)

@@ -5,7 +5,7 @@ pressure reaches [coating] p_crit) from continuum solves that bracket it, per sl
 position (default: over a bump, x = 0, and between two bumps, x = p/2), with its error
 bar from the peak pressure's shape check and, with --refine, the per-bump force
 convergence of a ``superlub refine`` result, beside both reductions' F_trans
-(continuum/transition_study.py). Writes DIR/results.json and transition.png; every solve
+(continuum/studies/transition.py). Writes DIR/results.json and transition.png; every solve
 is cached in DIR/points. Default DIR: out/<scene>/transition/.
 """
 from pathlib import Path
@@ -35,7 +35,7 @@ def add_arguments(p):
 
 def parse_positions(text):
     """'0 um,1.5 um' -> [0.0, 1.5e-6] [m]; '' -> None (the default positions)."""
-    from continuum.units import to_si
+    from continuum.scene.units import to_si
     from dem_ref.errors import InputError
     if not text.strip():
         return None
@@ -48,7 +48,7 @@ def parse_positions(text):
 
 def run(args):
     from continuum import scene as scene_mod
-    from continuum.transition_study import TransitionStudy
+    from continuum.studies.transition import TransitionStudy
     from dem_ref.errors import InputError
 
     scene = scene_mod.load(args.scene)
@@ -58,7 +58,7 @@ def run(args):
     if args.refine is not None:
         if not (args.refine / "results.json").exists():
             raise InputError(f"--refine {args.refine}: no results.json there; run superlub refine first")
-        from continuum.transition_study import refine_errors
+        from continuum.studies.transition import refine_errors
         refine = refine_errors(args.refine)
     if args.law is not None:
         if refine is None:
@@ -66,7 +66,7 @@ def run(args):
         if not (args.law / "results.json").exists():
             raise InputError(f"--law {args.law}: no results.json there; run superlub transition "
                              "on the BEM scene first")
-        from continuum.transition_study import law_errors
+        from continuum.studies.transition import law_errors
         refine = dict(refine, law_by_position=law_errors(args.law), law_source=str(args.law))
     out = args.out or Path("out") / scene.name / "transition"
     if args.reanalyse:
@@ -86,11 +86,12 @@ def run(args):
 
 
 def reanalyse(scene, out, refine):
-    """Re-summarise a finished study's positions (continuum.transition_study.summarise)."""
+    """Re-summarise a finished study's positions (continuum.studies.transition.summarise)."""
     import json
 
     from continuum.results import write_json
-    from continuum.transition_study import governing, plot, summarise
+    from continuum.report.transition import plot
+    from continuum.studies.transition import governing, summarise
     from dem_ref.errors import InputError
     f = out / "results.json"
     if not f.exists():

@@ -24,7 +24,7 @@ from dem_ref.coating import mu_pointwise_values as friction_mu
 from dem_ref.contact import contact_constants
 from mpi4py import MPI
 
-from .. import compat
+from . import compat
 from .newton import ConvergenceError, Snes, Stepper, rigid_body_modes
 from .postprocess import PostProcess
 from .problem import ContactProblem

@@ -15,7 +15,7 @@ from petsc4py import PETSc
 
 from dem_ref.errors import InputError
 
-from .. import compat
+from . import compat
 
 _PREFIX = itertools.count()
 

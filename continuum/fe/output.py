@@ -1,11 +1,11 @@
 """Fields of a solved point: XDMF (ParaView, pyvista, meshio) and, in serial runs, a PNG of
-the deformed contact surface coloured by the contact pressure (continuum/fe/render.py)."""
+the deformed contact surface coloured by the contact pressure (continuum/report/surface.py)."""
 from pathlib import Path
 
 import numpy as np
 from dolfinx import fem
 
-from .. import compat
+from . import compat
 
 
 def write_fields(model, directory):
@@ -28,7 +28,7 @@ def write_fields(model, directory):
 
 
 def _png(u1, post, path, zoom, title):
-    """Hand the P1 arrays to continuum.fe.render in a fresh process (its docstring: why)."""
+    """Hand the P1 arrays to continuum.report.surface in a fresh process (its docstring: why)."""
     import subprocess
     import sys
     topology, cell_types, x = compat.vtk_grid_arrays(u1.function_space)
@@ -36,7 +36,7 @@ def _png(u1, post, path, zoom, title):
     np.savez(npz, topology=topology, cell_types=cell_types, x=x,
              displacement=u1.x.array.reshape(-1, 3), pressure=post.p_nodal.x.array,
              zoom=zoom, title=title)
-    subprocess.run([sys.executable, "-m", "continuum.fe.render", str(npz), str(path)],
+    subprocess.run([sys.executable, "-m", "continuum.report.surface", str(npz), str(path)],
                    check=True, capture_output=True)
     npz.unlink()
     return path.name

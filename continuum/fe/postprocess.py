@@ -9,7 +9,7 @@ cells carrying a cap facet) scaled to the full bump by 1 / the mesher's ``fracti
 cap's share inside the model; ``images`` = its copies in the full model), the equivalent
 contact radius sqrt(A_i / pi) and the slipping fraction of its normal force: where
 |s_T| > 10 eps, |t_T| > 0.995 mu p. Contact on the flat top: flat_force and its reach
-(continuum.zone_guard).
+(continuum.studies.zone_guard).
 
 Peak pressure of a bump, three estimators (docs/continuum.md, "Peak pressure"):
 - ``pmax``: Hertz of the bump's FE force, (6 f E*^2 / (pi^3 R_eff^2))^(1/3), E* the FE's,
@@ -42,7 +42,7 @@ from mpi4py import MPI
 from dem_ref import hertz
 from meshes import tags
 
-from .. import compat
+from . import compat
 from .newton import ConvergenceError
 
 SLIP_FACTOR = 10.0

@@ -19,7 +19,7 @@ from petsc4py import PETSc
 
 from meshes import tags
 
-from .. import compat
+from . import compat
 from . import friction
 from .slider import SphereSlider
 

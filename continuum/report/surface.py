@@ -1,6 +1,6 @@
 """PNG of the deformed contact surface coloured by pressure, from an npz of P1 arrays.
 
-Runs as its own process (``python -m continuum.fe.render IN.npz OUT.png``): VTK's scalar
+Runs as its own process (``python -m continuum.report.surface IN.npz OUT.png``): VTK's scalar
 bar crashes (a std::regex stack overflow) inside a process that has loaded dolfinx and
 PETSc, so output.py hands the arrays over instead of rendering in place. Imports numpy
 and pyvista only; VTK renders off-screen (OSMesa without a display).

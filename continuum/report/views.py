@@ -1,9 +1,9 @@
 """3D views for reports, rendered off-screen with pyvista in their own process.
 
-    python -m continuum.views pmax ARRAYS.npz OUT.png TITLE
+    python -m continuum.report.views pmax ARRAYS.npz OUT.png TITLE
 
-VTK aborts inside a process that has loaded dolfinx and PETSc (continuum/fe/render.py),
-so callers (continuum.report) run these as subprocesses.
+VTK aborts inside a process that has loaded dolfinx and PETSc (continuum/report/surface.py),
+so callers (continuum.report.page) run these as subprocesses.
 """
 import sys
 

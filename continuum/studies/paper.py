@@ -1,7 +1,7 @@
 """Markdown tables of the paper's studies from `superlub dem` results directories.
 
-    .venv/bin/python -m continuum.paper_summary out/paper
-    .venv/bin/python -m continuum.paper_summary out/paper out/paper_halfspace
+    .venv/bin/python -m continuum.studies.paper out/paper
+    .venv/bin/python -m continuum.studies.paper out/paper out/paper_halfspace
 
 reads out/paper/<study>/results.json for the scenes of scenes/paper/ and prints the
 numbers docs/dem.md quotes: F_trans per P_crit, F_trans(R) with its fitted exponent,

@@ -21,8 +21,8 @@ def check_design(scene, design, f_trans, model, out_dir, engine=None, progress=T
     """The BEM against the reduction at the design (dict of SI key values); returns a dict."""
     from dem_ref.analytic import SeriesReduction
 
-    from ..dem_study import _quasistatic
-    from ..fe_study import run_fe
+    from continuum.studies.dem import _quasistatic
+    from continuum.studies.fe import run_fe
     cap = scene.design.get("check_load", DEFAULT_CHECK_LOAD)
     f_check = min(f_trans, cap) if f_trans else cap
     variant = scene.replace(dict(design, **{"load.normal_load": (f_check,), "continuum.method": "bem",

@@ -4,7 +4,7 @@ Each level L (every element size halved per level, meshes/) is one ``superlub fe
 cached under DIR/level-L, so an interrupted study resumes and a repeated one costs
 nothing. For each load and quantity of interest the three finest levels give the
 observed order, the Richardson-extrapolated value and the grid convergence index
-(continuum.refinement). For a flat scene the Hertz solution is the reference as well.
+(continuum.studies.convergence). For a flat scene the Hertz solution is the reference as well.
 Writes DIR/results.json (kind "refine"), refine.png (log-log error against DOFs with
 fitted slopes) and work_precision.json / .png (error against wall time over the levels).
 """
@@ -15,9 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .refinement import analyse, fit_slope
-from .results import machine, versions, write_json
-from .work_precision import entry, plot as plot_wp
+from .convergence import analyse, fit_slope
+from continuum.results import machine, versions, write_json
+from .speed import entry
 
 QUANTITIES = ("approach", "pmax_max", "contact_radius", "n_contacts", "cof")
 HERTZ = {"approach": "approach", "pmax_max": "peak_pressure", "contact_radius": "contact_radius"}
@@ -143,7 +143,7 @@ def penalty_entries(scene, out_dir, level, penalties, convergence, progress, own
     """Continuum entries over penalty values kappa0 at one level: errors of pmax_max and
     the approach against the references of ``work_precision``. Each value's run is cached
     in DIR/penalty-<kappa0>."""
-    from .fe_study import run_fe
+    from .fe import run_fe
     out = []
     runs = [(scene.continuum.penalty, own)] if own else []
     runs += [(k, None) for k in penalties if k != scene.continuum.penalty]
@@ -160,39 +160,13 @@ def penalty_entries(scene, out_dir, level, penalties, convergence, progress, own
     return out
 
 
-def plot(levels, convergence, path):
-    """Log-log |value - reference| against DOFs, one line per quantity, fitted slope."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(6.5, 4.5))
-    for i, (key, c) in enumerate(convergence.items()):
-        ref = c.get("hertz", c["extrapolated"])
-        if ref is None or not math.isfinite(ref) or ref == 0:
-            continue
-        dofs = np.asarray(c["dofs"], float)
-        err = np.abs(np.asarray(c["values"]) - ref) / abs(ref)
-        keep = err > 0
-        if keep.sum() < 2:
-            continue
-        slope = np.polyfit(np.log(dofs[keep]), np.log(err[keep]), 1)[0]
-        ax.loglog(dofs[keep], err[keep], "o-", color=f"C{i % 10}",
-                  label=f"{key} vs {'Hertz' if 'hertz' in c else 'extrapolated'}: slope {slope:.2f}")
-    ax.set(xlabel="DOFs", ylabel="relative error", title=f"mesh refinement, levels {levels}")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=6)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-
-
 def run_refine(scene, out_dir, levels, progress=True, penalties=(), engine=None):
     """Run ``scene`` at every level (cached) and write the refinement study; ``penalties``
     adds work-precision entries over those kappa0 values at the finest level (the scene's
     own penalty is the level family's point there). ``engine``
-    (continuum.distributed.Engine) runs the levels, each a ``superlub fe`` run, as tasks."""
+    (continuum.studies.distributed.Engine) runs the levels, each a ``superlub fe`` run, as tasks."""
     from .distributed import Engine
-    from .fe_study import run_fe
+    from .fe import run_fe
     out_dir = Path(out_dir)
     engine = engine or Engine()
     tasks = [(scene, out_dir / f"level-{lv}", lv, progress and not engine.distributed, False)
@@ -212,6 +186,8 @@ def run_refine(scene, out_dir, levels, progress=True, penalties=(), engine=None)
                        + ",".join(str(lv) for lv in levels)
                        + (" --penalties " + ",".join(f"{k:g}" for k in penalties) if penalties else ""))
     write_json(out_dir / "results.json", res)
+    from continuum.report.refine import plot
+    from continuum.report.speed import plot as plot_wp
     plot(levels, conv, out_dir / "refine.png")
     wp = work_precision(levels, conv)
     if penalties:

@@ -5,7 +5,7 @@ rewritten atomically after each, so an interrupted sweep resumes where it stoppe
 A solve that fails (RuntimeError: a non-convergence) does not end the study: the point or
 F_trans search is recorded with ``error`` naming the variant and the load, its numbers
 left out, and results.json counts them under ``failed`` (never cached, so it is retried).
-The variants are the tasks of a continuum.distributed.Engine (serial by default): each
+The variants are the tasks of a continuum.studies.distributed.Engine (serial by default): each
 runs its loads and then its F_trans search with one solver, as the serial loop does.
 """
 import dataclasses
@@ -19,7 +19,7 @@ from dem_ref.transition import transition_load
 from meshes.build import stderr_progress
 
 from .distributed import Engine
-from .results import DEM_SOURCES, PointCache, code_version, key_of, machine, versions, write_json
+from continuum.results import DEM_SOURCES, PointCache, code_version, key_of, machine, versions, write_json
 
 
 def _solver(scene, mode, progress):
@@ -43,7 +43,7 @@ def run_dem(scene, out_dir, mode=None, progress=True, model=None, engine=None):
     """Run ``scene`` and write out_dir/results.json; returns the results dict.
 
     ``mode`` overrides dem.mode, ``model`` tethers.model ("independent" or "halfspace");
-    ``engine`` (continuum.distributed.Engine) runs the variants, serially by default.
+    ``engine`` (continuum.studies.distributed.Engine) runs the variants, serially by default.
     """
     out_dir = Path(out_dir)
     engine = engine or Engine()
@@ -150,11 +150,6 @@ def _failure(params, what, exc, **fields):
 
 def _count_failed(results):
     results["failed"] = sum("error" in r for r in results["points"] + results["f_trans"])
-
-
-def ok_points(results):
-    """The points of a results dict that were solved (failed ones carry ``error``)."""
-    return [p for p in results["points"] if "error" not in p]
 
 
 def _cost(rec, reused):

@@ -15,8 +15,8 @@ import numpy as np
 
 from dem_ref import hertz
 
-from .bem.method import split
-from .results import FE_SOURCES, PointCache, code_version, key_of, machine, versions, write_json
+from continuum.bem.method import split
+from continuum.results import FE_SOURCES, PointCache, code_version, key_of, machine, versions, write_json
 
 
 def _say(comm, msg):
@@ -32,7 +32,7 @@ def resolve_slide(scene):
     c = scene.continuum
     if c.sliding != "yes" or c.slide_distance > 0:
         return scene
-    from .fe.model import substrate_modulus
+    from continuum.fe.model import substrate_modulus
     e_sub, _ = substrate_modulus(scene)
     nu = scene.material.poisson_ratio
     e_star, g = e_sub / (1 - nu * nu), e_sub / (2 * (1 + nu))
@@ -44,9 +44,9 @@ def resolve_slide(scene):
 
 def mesh_for(scene, level, comm, progress):
     """(dolfinx mesh, facet tags, mesher summary) of the scene, built on rank 0 (no mesh PNG:
-    VTK crashes in a process that has loaded dolfinx, see continuum/fe/render.py)."""
+    VTK crashes in a process that has loaded dolfinx, see continuum/report/surface.py)."""
     from meshes.build import build_mesh
-    from . import compat
+    from continuum.fe import compat
     res = None
     if comm.rank == 0:
         res = build_mesh(scene, level=level, render=False,
@@ -111,7 +111,7 @@ def _hertz(model, f_n):
 
 def solve_point(scene, mesh, facets, summary, f_n):
     """One load point on a mesh; returns (FeModel, record, arrays, final state)."""
-    from .fe.model import FeModel
+    from continuum.fe.model import FeModel
     t0 = time.perf_counter()
     model = FeModel(scene, mesh, facets, summary)
     state = model.normal(f_n)
@@ -127,12 +127,12 @@ def solve_point(scene, mesh, facets, summary, f_n):
 
 
 def solve_guarded(scene, level, comm, progress, f_n, mesh=None):
-    """solve_point under the contact-zone guard (continuum.zone_guard): while the contact of
+    """solve_point under the contact-zone guard (continuum.studies.zone_guard): while the contact of
     the normal or the final state reaches the meshed zone's edge, re-plan the zone with a
     larger [mesh] safety_factor, re-mesh and solve again. Returns (model, record, arrays,
     mesh, scene): the mesh and scene finally used, for the variant's next loads."""
     from . import zone_guard
-    from .fe.newton import ConvergenceError
+    from continuum.fe.newton import ConvergenceError
     t0, history = time.perf_counter(), []
     while True:
         mesh = mesh or mesh_for(scene, level, comm, progress)
@@ -190,7 +190,7 @@ class PointRunner:
             self.solved, self.level, comm, self.progress, f_n, self.mesh)
         rec = dict(params=self.params, method="fe", **rec)
         if self.fields:
-            from .fe.output import write_fields
+            from continuum.fe.output import write_fields
             rec["fields"] = [f"fields/{key}/{f}"
                              for f in write_fields(model, self.out_dir / "fields" / key)]
         model.destroy()
@@ -201,7 +201,7 @@ class PointRunner:
 
 def run_fe(scene, out_dir, level=None, progress=True, fields=True, engine=None):
     """Run ``scene`` through the continuum model; writes out_dir/results.json (rank 0).
-    ``engine`` (continuum.distributed.Engine) runs the variants, serially by default."""
+    ``engine`` (continuum.studies.distributed.Engine) runs the variants, serially by default."""
     from mpi4py import MPI
 
     from .distributed import Engine
@@ -267,7 +267,7 @@ def bem_point(scene, f_n, level, params, cache, key, comm, progress):
     """A load point through the boundary elements (continuum/bem), on rank 0: the cached record."""
     if comm.rank != 0:
         return None
-    from .bem.point import solve_point as bem_solve
+    from continuum.bem.point import solve_point as bem_solve
     rec, arrays = bem_solve(scene, f_n, scene.mesh.refinement if level is None else level, progress)
     return cache.put(key, dict(params=params, **rec), arrays or None)
 

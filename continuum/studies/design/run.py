@@ -6,8 +6,8 @@ from pathlib import Path
 
 from dem_ref.errors import InputError
 
-from ..results import machine, versions, write_json
-from .region import load_region
+from continuum.results import machine, versions, write_json
+from .region import load_region, validated
 from .study import model_name, operating_point, run_design
 
 
@@ -32,6 +32,8 @@ def run(scene, out_dir, model, engine=None, check=False, plots=True, progress=Tr
     if scene.design.get("free"):
         from .inverse import inverse_design, reference
         inv = inverse_design(scene, out_dir, model, engine=engine, progress=progress)
+        for g in inv["grid"]:
+            g["validated"] = validated(res.get("region"), g["f_trans"], g["n_at_f_trans"], g["in_range"])
         res["inverse"] = inv
         res["reference"] = {k: _scene_value(scene, k) for k in res["keys"]} | reference(scene)
         if check and inv.get("design") is not None:
@@ -41,7 +43,7 @@ def run(scene, out_dir, model, engine=None, check=False, plots=True, progress=Tr
         res["command"] += " --check" if check else ""
     write_json(out_dir / "results.json", res)
     if plots:
-        from .plots import plot_all, plot_inverse
+        from continuum.report.design import plot_all, plot_inverse
         res["plots"] = [str(p.name) for p in (plot_all(res, out_dir) if "maps" in res else
                                               plot_inverse(res, out_dir))]
         write_json(out_dir / "results.json", res)

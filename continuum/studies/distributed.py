@@ -200,7 +200,7 @@ def run_under_mpi(fn, task, ranks):
         env.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
                    PYTHONPATH=os.pathsep.join(p for p in sys.path if p))
         proc = subprocess.run([mpirun, "-n", str(ranks), "--oversubscribe", sys.executable, "-m",
-                               "continuum.distributed", str(job), str(result)],
+                               "continuum.studies.distributed", str(job), str(result)],
                               env=env, capture_output=True, text=True)
         if proc.returncode or not result.exists():
             tail = (proc.stderr or proc.stdout).strip().splitlines()[-3:]

@@ -1,7 +1,7 @@
 """Design maps: F_trans and the COF over the two-key [sweep] grid of a scene (docs/design.md).
 
 Every cell is one scene variant run exactly as ``superlub dem`` runs it
-(continuum.dem_study.run_variant: the scene's loads, then the F_trans search, one solver,
+(continuum.studies.dem.run_variant: the scene's loads, then the F_trans search, one solver,
 the same cache keys), so the map's ``points`` and ``f_trans`` entries are those of
 ``superlub dem`` on the same scene. Per cell it adds (``cells``): the number of contacts
 and the largest P_max at F_trans (one more solve there), and the reduction's range
@@ -32,14 +32,14 @@ from dem_ref.halfspace import MAX_MICROCONTACT
 from dem_ref.influence import body_compliance, cap_height
 from dem_ref.transition import transition_load
 
-from ..dem_study import _quasistatic, run_variant
-from ..distributed import Engine
-from ..results import DEM_SOURCES, PointCache, code_version, key_of, machine, versions, write_json
+from continuum.studies.dem import _quasistatic, run_variant
+from continuum.studies.distributed import Engine
+from continuum.results import DEM_SOURCES, PointCache, code_version, key_of, machine, versions, write_json
 from .region import load_region, validated
 
 MODELS = {"tethered": "independent", "independent": "independent", "halfspace": "halfspace",
           "series": "series"}
-CELL_SOURCES = DEM_SOURCES + ("continuum/design/study.py",)
+CELL_SOURCES = DEM_SOURCES + ("continuum/studies/design/study.py",)
 WRITE_EVERY = 5.0     # s between the progress rewrites of results.json
 
 

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .results import atomic_write_text
+from continuum.results import atomic_write_text
 
 POINT_COLUMNS = (("params", "variant", None), ("normal_load", "F_N [N]", 1.0),
                  ("n_contacts", "N", 1.0), ("pmax_max", "P_max [GPa]", 1e-9),
@@ -301,7 +301,7 @@ def _friction_table(doc, rows):
 
 
 def _pmax_view(directory, data):
-    """report_pmax_3d.png of the largest load's contacts (continuum.views, own process)."""
+    """report_pmax_3d.png of the largest load's contacts (continuum.report.views, own process)."""
     pts = [p for p in data.get("points", []) if p.get("arrays") and "error" not in p]
     if not pts:
         return None
@@ -310,7 +310,7 @@ def _pmax_view(directory, data):
     if not arrays.exists():
         return None
     out = directory / "report_pmax_3d.png"
-    proc = subprocess.run([sys.executable, "-m", "continuum.views", "pmax", str(arrays), str(out),
+    proc = subprocess.run([sys.executable, "-m", "continuum.report.views", "pmax", str(arrays), str(out),
                            f"F_N = {p['normal_load']:g} N"], capture_output=True, text=True)
     return out if proc.returncode == 0 and out.exists() else None
 

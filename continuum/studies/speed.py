@@ -4,7 +4,7 @@ Each entry is one solve of a family of settings (the reduction's slider position
 period, its dynamic time step, the continuum's mesh level or penalty), with its wall
 time and its relative error in each quantity against the family's reference: analytic
 where one exists, else the most expensive setting or a Richardson-extrapolated value
-(continuum.refinement), named in the entry. Saved as work_precision.json (kind
+(continuum.studies.convergence), named in the entry. Saved as work_precision.json (kind
 "work_precision", read by superlub report) and work_precision.png.
 """
 from __future__ import annotations
@@ -13,7 +13,7 @@ import math
 import time
 from pathlib import Path
 
-from .results import machine, versions, write_json
+from continuum.results import machine, versions, write_json
 
 QUANTITIES = ("cof", "n_contacts", "pmax_mean", "pmax_max", "approach", "contact_radius")
 QS_POSITIONS = (1, 2, 4, 8, 16)
@@ -73,34 +73,12 @@ def reduction_entries(scene, f_n, dynamic=False, progress=None):
     return out
 
 
-def plot(entries, path, quantity="worst"):
-    """Log-log error in ``quantity`` (default: the worst of QUANTITIES) against wall time."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(6.5, 4.5))
-    families = list(dict.fromkeys(e["family"] for e in entries))
-    for i, fam in enumerate(families):
-        pts = [(e["wall_time"], e["errors"][quantity]) for e in entries
-               if e["family"] == fam and e["errors"][quantity] and math.isfinite(e["errors"][quantity])]
-        if pts:
-            t, err = zip(*sorted(pts))
-            ax.loglog(t, err, "o-", color=f"C{i}", label=fam)
-    label = "largest relative error" if quantity == "worst" else f"relative error in {quantity}"
-    ax.set(xlabel="wall time [s]", ylabel=label,
-           title="speed against error")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-
-
 def write(entries, out_dir, scene, f_n, command):
     """work_precision.json + work_precision.png in ``out_dir``; returns the results dict."""
     out_dir = Path(out_dir)
     res = dict(kind="work_precision", scene=scene.to_dict(), normal_load=f_n, entries=entries,
                versions=versions(), machine=machine(), command=command)
     write_json(out_dir / "work_precision.json", res)
+    from continuum.report.speed import plot
     plot(entries, out_dir / "work_precision.png")
     return res

@@ -41,7 +41,7 @@ from dem_ref.halfspace import HalfSpace
 from dem_ref.quasistatic import QuasiStatic
 from dem_ref.transition import bisect_transition, transition_load
 
-from .results import machine, versions, write_json
+from continuum.results import machine, versions, write_json
 
 SEED_SPREAD = 0.03    # first solves at (1 -/+ 3 %) x the reduction's F_trans
 MAX_SOLVES = 6        # continuum solves per position before giving up on a bracket
@@ -225,7 +225,7 @@ class TransitionStudy:
         """The continuum point at slider x [m] and load f [N] (cached). Loads up to the
         position's mesh load share one mesh, planned for that load (the variant's largest):
         a remeshed bracket would add each mesh's own discretisation error to the slope."""
-        from .fe_study import PointRunner, point_line
+        from .fe import PointRunner, point_line
         mesh_load = self._mesh_load.get(x, f)
         loads = (f, mesh_load) if f < mesh_load else (f,)
         variant = self.base.replace({"continuum.slider_x": x, "load.normal_load": loads})
@@ -278,6 +278,7 @@ class TransitionStudy:
         results["wall_time"] = time.perf_counter() - t0
         self._write(results)
         if self.comm.rank == 0:
+            from continuum.report.transition import plot
             plot(self.scene, results, self.out_dir / "transition.png")
         return results
 
@@ -299,39 +300,3 @@ def _brief(p):
     return {k: p.get(k) for k in keys}
 
 
-def plot(scene, results, path):
-    """transition.png: the largest P_max against F_N near P_crit, per slider position: the
-    continuum's solves and F_trans with its error bar, both reductions' curves and F_trans."""
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(6.4, 4.2))
-    pc = results["p_crit"]
-    for i, r in enumerate(results["positions"]):
-        x, tag = r["slider_x"], f"x_s = {r['slider_x'] * 1e6:.2f} um"
-        pts = sorted((p["normal_load"], p["pmax_max"]) for p in r["points"])
-        if pts:
-            f, p = zip(*pts)
-            ax.plot(np.asarray(f) * 1e3, np.asarray(p) / 1e9, "s", color=f"C{i}", ms=6,
-                    label=f"continuum, {tag}")
-        loads = [q for pair in (r["reductions"][m].values() for m in r["reductions"]) for q in pair if q]
-        grid = np.geomspace(0.8 * min(loads + [min(f)] if pts else loads),
-                            1.2 * max(loads + [max(f)] if pts else loads), 25)
-        for m, style in (("tethered", ":"), ("halfspace", "--")):
-            solver = (QuasiStatic if m == "tethered" else HalfSpace)(scene)
-            pm = [float(np.max(solver.solve_at(g, x, 0.0)["pmax"])) for g in grid]
-            ax.plot(grid * 1e3, np.asarray(pm) / 1e9, style, color=f"C{i}", lw=1,
-                    label=f"{'half-space' if m == 'halfspace' else m}, {tag}")
-        if "f_trans" in r:
-            e = r["f_trans_error"] * r["f_trans"]
-            ax.errorbar([r["f_trans"] * 1e3], [pc / 1e9], xerr=[[e * 1e3], [e * 1e3]], fmt="o",
-                        color=f"C{i}", mfc="white", capsize=4)
-    ax.axhline(pc / 1e9, color="k", lw=0.8)
-    ax.set_xscale("log")
-    from matplotlib.ticker import FormatStrFormatter
-    ax.xaxis.set_major_formatter(FormatStrFormatter("%g"))
-    ax.xaxis.set_minor_formatter(FormatStrFormatter("%g"))
-    ax.set(xlabel="normal load F_N [mN]", ylabel="largest bump peak pressure P_max [GPa]",
-           title=f"F_trans at P_crit = {pc / 1e9:g} GPa")
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)

@@ -24,7 +24,7 @@ def load_region(model, path=None):
     """The validated region of ``model`` ("independent" or "halfspace"): dict with
     normal_load (lo, hi) [N], n_contacts (lo, hi), source, file; None for other models."""
     from continuum.scene import from_dict, tomllib
-    from continuum.units import to_si
+    from continuum.scene.units import to_si
     if model not in MODELS:
         return None
     path = Path(path) if path else DEFAULT
@@ -49,7 +49,7 @@ def load_region(model, path=None):
 
 def _contacts(scene, loads):
     """The reduction's period-mean number of contacts on ``scene`` at each load."""
-    from continuum.dem_study import _quasistatic
+    from continuum.studies.dem import _quasistatic
     return tuple(float(_quasistatic(scene).solve(f).n_contacts) for f in loads)
 
 

@@ -13,6 +13,8 @@ import math
 
 import numpy as np
 
+from .figure import subplots
+
 # how people write each key: (label, unit, factor from SI)
 DISPLAY = {
     "pattern.pitch": ("pitch p", "um", 1e6), "pattern.bump_radius": ("bump radius R", "um", 1e6),
@@ -89,12 +91,9 @@ def _hatch(ax, xx, yy, mask, hatch, label):
 
 def plot_f_trans(res, path):
     """The F_trans map (module doc)."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     from matplotlib.colors import LogNorm
     f = _array(res["maps"]["f_trans"]) * 1e3
-    fig, ax = plt.subplots(figsize=(7.5, 5.5))
+    fig, ax = subplots(figsize=(7.5, 5.5))
     (xx, yy), factors = _axes(ax, res)
     ok = np.isfinite(f) & (f > 0)
     if ok.any():
@@ -125,21 +124,17 @@ def plot_f_trans(res, path):
     ax.legend(fontsize=7, loc="best", framealpha=0.85)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
-    plt.close(fig)
 
 
 def plot_cof(res, path):
     """The COF maps, one panel per load (module doc)."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     loads = list(res["maps"]["cof"])
     if not loads:
         return None
     n = len(loads)
     cols = min(n, 3)
     rows = math.ceil(n / cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(4.6 * cols, 3.9 * rows), squeeze=False)
+    fig, axes = subplots(rows, cols, figsize=(4.6 * cols, 3.9 * rows), squeeze=False)
     mu = (res["scene"]["coating"]["mu_low"], res["scene"]["coating"]["mu_high"])
     for ax, load in zip(axes.flat, loads):
         (xx, yy), factors = _axes(ax, res)
@@ -153,7 +148,6 @@ def plot_cof(res, path):
         ax.axis("off")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path
 
 
@@ -171,7 +165,6 @@ def plot_inverse(res, out_dir):
     (design_inverse.png); other numbers of free keys have no map. Returns the paths."""
     from pathlib import Path
 
-    from .region import validated
     inv = res["inverse"]
     keys = inv["free"]
     if len(keys) != 2:
@@ -185,9 +178,8 @@ def plot_inverse(res, out_dir):
             arr[pos[0][g[keys[0]]]][pos[1][g[keys[1]]]] = get(g)
         return arr
 
-    region = res.get("region")
     maps = dict(f_trans=grid(lambda g: g["f_trans"]), in_range=grid(lambda g: g["in_range"]),
-                validated=grid(lambda g: validated(region, g["f_trans"], g["n_at_f_trans"], g["in_range"])))
+                validated=grid(lambda g: g["validated"]))
     view = dict(res, keys=keys, values=values, maps=maps)
     path = Path(out_dir) / "design_inverse.png"
     plot_f_trans(view, path)

@@ -7,12 +7,7 @@ from dem_ref.analytic import series_model
 from dem_ref.contact import contact_constants
 from dem_ref.hertz import peak_pressure
 
-
-def _pyplot():
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
+from .figure import subplots
 
 
 def _label(params):
@@ -44,8 +39,7 @@ def _scene_of(results, params):
 
 def plot_cof(results, out):
     """COF and friction force against F_N; swept seeds become mean and spread (error bars)."""
-    plt = _pyplot()
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+    fig, (a1, a2) = subplots(1, 2, figsize=(10, 4))
     for i, (params, pts) in enumerate(_groups(results, drop=("pattern.seed",)).items()):
         loads = {}
         for p in pts:
@@ -68,13 +62,11 @@ def plot_cof(results, out):
     a1.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(out / "cof_vs_load.png", dpi=110)
-    plt.close(fig)
 
 
 def plot_contacts(results, out):
     """N and mean P_max against F_N with the S (springs) and O (overlap) limits."""
-    plt = _pyplot()
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+    fig, (a1, a2) = subplots(1, 2, figsize=(10, 4))
     for i, (params, pts) in enumerate(_groups(results).items()):
         f = np.array([p["normal_load"] for p in pts])
         color = f"C{i}"
@@ -96,17 +88,15 @@ def plot_contacts(results, out):
     a1.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(out / "contacts_vs_load.png", dpi=110)
-    plt.close(fig)
 
 
 def plot_pmax_map(results, out, point=None):
     """The P_max of every contact of one load point (default: the largest load of the first group)."""
-    plt = _pyplot()
     pts = next(iter(_groups(results).values()))
     p = point or pts[-1]
     arr = np.load(out / p["arrays"])
     sl = arr["slider"]
-    fig, ax = plt.subplots(figsize=(5.5, 4.5))
+    fig, ax = subplots(figsize=(5.5, 4.5))
     x, y = (arr["site"][:, 0] - sl[0]) * 1e6, (arr["site"][:, 1] - sl[1]) * 1e6
     sc = ax.scatter(x, y, c=arr["pmax"] / 1e9, s=12, cmap="viridis")
     p_crit = _scene_of(results, p["params"]).coating.p_crit
@@ -120,7 +110,6 @@ def plot_pmax_map(results, out, point=None):
         ax.legend(fontsize=7, loc="upper right")
     fig.tight_layout()
     fig.savefig(out / "pmax_map.png", dpi=110)
-    plt.close(fig)
 
 
 def plot_f_trans(results, out):
@@ -134,8 +123,7 @@ def plot_f_trans(results, out):
     if not keys or len(fts) < 2:
         (Path(out) / "f_trans.png").unlink(missing_ok=True)
         return
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(5.5, 4))
+    fig, ax = subplots(figsize=(5.5, 4))
     key = keys[0]
     others = [k for k in keys if k != key]
     series = {}
@@ -153,12 +141,11 @@ def plot_f_trans(results, out):
     ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(out / "f_trans.png", dpi=110)
-    plt.close(fig)
 
 
 def plot_all(results, out):
     """Every plot of a results dict into out/ (failed points, which carry ``error``, left out)."""
-    from continuum.dem_study import ok_points
+    from continuum.results import ok_points
     out = Path(out)
     results = dict(results, points=ok_points(results))
     if not results["points"]:

@@ -1,1 +1,0 @@
-"""Design maps, inverse design and their continuum check (docs/design.md)."""

@@ -1,0 +1,45 @@
+"""Figure of a `superlub transition` study: the largest P_max against F_N near P_crit."""
+from __future__ import annotations
+
+import numpy as np
+from matplotlib.ticker import FormatStrFormatter
+
+from dem_ref.halfspace import HalfSpace
+from dem_ref.quasistatic import QuasiStatic
+
+from .figure import subplots
+
+
+def plot(scene, results, path):
+    """transition.png: the largest P_max against F_N near P_crit, per slider position: the
+    continuum's solves and F_trans with its error bar, both reductions' curves and F_trans."""
+    fig, ax = subplots(figsize=(6.4, 4.2))
+    pc = results["p_crit"]
+    for i, r in enumerate(results["positions"]):
+        x, tag = r["slider_x"], f"x_s = {r['slider_x'] * 1e6:.2f} um"
+        pts = sorted((p["normal_load"], p["pmax_max"]) for p in r["points"])
+        if pts:
+            f, p = zip(*pts)
+            ax.plot(np.asarray(f) * 1e3, np.asarray(p) / 1e9, "s", color=f"C{i}", ms=6,
+                    label=f"continuum, {tag}")
+        loads = [q for pair in (r["reductions"][m].values() for m in r["reductions"]) for q in pair if q]
+        grid = np.geomspace(0.8 * min(loads + [min(f)] if pts else loads),
+                            1.2 * max(loads + [max(f)] if pts else loads), 25)
+        for m, style in (("tethered", ":"), ("halfspace", "--")):
+            solver = (QuasiStatic if m == "tethered" else HalfSpace)(scene)
+            pm = [float(np.max(solver.solve_at(g, x, 0.0)["pmax"])) for g in grid]
+            ax.plot(grid * 1e3, np.asarray(pm) / 1e9, style, color=f"C{i}", lw=1,
+                    label=f"{'half-space' if m == 'halfspace' else m}, {tag}")
+        if "f_trans" in r:
+            e = r["f_trans_error"] * r["f_trans"]
+            ax.errorbar([r["f_trans"] * 1e3], [pc / 1e9], xerr=[[e * 1e3], [e * 1e3]], fmt="o",
+                        color=f"C{i}", mfc="white", capsize=4)
+    ax.axhline(pc / 1e9, color="k", lw=0.8)
+    ax.set_xscale("log")
+    ax.xaxis.set_major_formatter(FormatStrFormatter("%g"))
+    ax.xaxis.set_minor_formatter(FormatStrFormatter("%g"))
+    ax.set(xlabel="normal load F_N [mN]", ylabel="largest bump peak pressure P_max [GPa]",
+           title=f"F_trans at P_crit = {pc / 1e9:g} GPa")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)

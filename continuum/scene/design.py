@@ -1,0 +1,64 @@
+"""The [design] section of a scene: the inverse design's target and free keys (docs/design.md)."""
+from __future__ import annotations
+
+from .schema import SECTIONS, SceneError, check_value, fields_of, key_meta
+from .sweep import flatten
+
+
+DESIGN_KEYS = ("f_trans_min", "free", "grid", "check_load", "validated")
+
+
+def design_section(raw, sections):
+    """The [design] section (inverse design, docs/design.md), SI:
+
+        f_trans_min = "1 N"                  the target: F_trans >= this
+        grid = 9                             coarse grid points per free key (feasible designs)
+        check_load = "1 N"                   largest load of the continuum check (BEM)
+        validated = "file.toml"              the validated-region file (default: the shipped one)
+        [design.free]
+        "pattern.bump_radius" = ["3 um", "10 um"]    free keys with their bounds (> 0)
+
+    The reference design is the scene's own value of each free key."""
+    if not isinstance(raw, dict):
+        raise SceneError("design: expected a [design] table")
+    bad = sorted(set(raw) - set(DESIGN_KEYS))
+    if bad:
+        raise SceneError(f"[design] {bad[0]}: unknown key; allowed: {', '.join(DESIGN_KEYS)}")
+    out = {}
+    if "f_trans_min" in raw:
+        out["f_trans_min"] = check_value("[design] f_trans_min", raw["f_trans_min"],
+                                    dict(fields_of(SECTIONS["load"])["normal_load"]))
+    if "check_load" in raw:
+        out["check_load"] = check_value("[design] check_load", raw["check_load"],
+                                   dict(fields_of(SECTIONS["load"])["normal_load"]))
+    if "grid" in raw:
+        g = raw["grid"]
+        if isinstance(g, bool) or not isinstance(g, int) or g < 2:
+            raise SceneError(f"[design] grid = {g!r}: expected an integer >= 2 (points per free key)")
+        out["grid"] = g
+    if "validated" in raw:
+        if not isinstance(raw["validated"], str):
+            raise SceneError(f"[design] validated = {raw['validated']!r}: expected a file path")
+        out["validated"] = raw["validated"]
+    free = raw.get("free", {})
+    if not isinstance(free, dict):
+        raise SceneError("[design] free: expected a [design.free] table of \"section.key\" = [lo, hi]")
+    out["free"] = {}
+    for key, bounds in flatten(free):
+        meta = key_meta(key, "[design.free]")
+        if not isinstance(bounds, list) or len(bounds) != 2:
+            raise SceneError(f"[design.free] {key} = {bounds!r}: expected [lower, upper], "
+                             'e.g. ["3 um", "10 um"]')
+        lo, hi = (check_value(f"[design.free] {key}[{i}]", b, meta) for i, b in enumerate(bounds))
+        if not 0 < lo < hi:
+            raise SceneError(f"[design.free] {key} = {bounds!r}: expected 0 < lower < upper "
+                             "(the design distance is measured in ln of each key)")
+        ref = getattr(sections[key.split(".")[0]], key.split(".")[1])
+        if not lo <= ref <= hi:
+            raise SceneError(f"[design.free] {key}: the reference design's value {ref:g} lies "
+                             f"outside [{lo:g}, {hi:g}]; set it in [{key.split('.')[0]}] or widen the bounds")
+        out["free"][key] = (lo, hi)
+    if out["free"] and "f_trans_min" not in out:
+        raise SceneError("[design] f_trans_min: missing; the inverse design needs a target, "
+                         'e.g. f_trans_min = "1 N"')
+    return out if (out["free"] or len(out) > 1) else {}

@@ -1,0 +1,85 @@
+"""Reading a scene: TOML text -> validated Scene (every section, the sweep, [design])."""
+from __future__ import annotations
+
+from pathlib import Path
+
+from continuum.bem.method import refusal as bem_refusal
+from .design import design_section
+from .schema import SECTIONS, Scene, SceneError, field_value, fields_of
+from .sweep import flatten, sweep_values
+
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python < 3.11
+    import tomli as tomllib
+
+
+def from_dict(data, name="scene", source=None):
+    """Validate a parsed TOML document into a Scene."""
+    sections, sweep_raw = {}, data.get("sweep", {})
+    for sec in data:
+        if sec not in ("sweep", "design") and sec not in SECTIONS:
+            raise SceneError(f"[{sec}]: unknown section; allowed: "
+                             + ", ".join(f"[{s}]" for s in list(SECTIONS) + ["sweep", "design"]))
+    for sec, cls in SECTIONS.items():
+        given = data.get(sec, {})
+        if not isinstance(given, dict):
+            raise SceneError(f"{sec} = {given!r}: expected a [{sec}] table")
+        fields = fields_of(cls)
+        for key in given:
+            if key not in fields:
+                raise SceneError(f"[{sec}] {key}: unknown key; allowed: {', '.join(fields)}")
+        values = {k: field_value(sec, k, v, fields[k]) for k, v in given.items()}
+        sections[sec] = cls(**values)
+    sweep = {}
+    if not isinstance(sweep_raw, dict):
+        raise SceneError("sweep: expected a [sweep] table of dotted keys")
+    for key, raw in flatten(sweep_raw):
+        parts = key.split(".")
+        if len(parts) != 2 or parts[0] not in SECTIONS or parts[1] not in fields_of(SECTIONS[parts[0]]):
+            raise SceneError(f"[sweep] {key}: not a scene key; allowed: section.key, "
+                             "e.g. \"coating.p_crit\"")
+        meta = fields_of(SECTIONS[parts[0]])[parts[1]]
+        if isinstance(meta["_default"], tuple):
+            raise SceneError(f"[sweep] {key}: a list-valued key cannot be swept; set it in [{parts[0]}]")
+        sweep[key] = sweep_values(key, raw, meta)
+    scene = Scene(name, sections, sweep, source, design_section(data.get("design", {}), sections))
+    for _params, variant in scene.variants():
+        _check_consistency(variant)
+    return scene
+
+
+def _check_consistency(scene):
+    """Rules across fields."""
+    p = scene.pattern
+    if p.height_scatter >= p.bump_radius:
+        raise SceneError(f"[pattern] height_scatter = {p.height_scatter:g} m: not below "
+                         f"bump_radius = {p.bump_radius:g} m; allowed: 0 <= Dz < R")
+    if scene.slider.radius <= p.bump_radius:
+        raise SceneError(f"[slider] radius = {scene.slider.radius:g} m: not larger than the "
+                         f"bump radius {p.bump_radius:g} m; allowed: R_s > R")
+    why = bem_refusal(scene)
+    if why:
+        raise SceneError(why)
+
+
+def load(path):
+    """Read and validate a scene file; the scene's name is the file's stem."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise SceneError(f"{path}: cannot read the scene file ({exc.strerror})") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise SceneError(f"{path}: not valid TOML ({exc})") from None
+    try:
+        return from_dict(data, name=path.stem, source=str(path))
+    except SceneError as exc:
+        raise SceneError(f"{path.name}: {exc}") from None
+
+
+def default():
+    """The paper's defaults (MODEL.md section 1) as a Scene."""
+    return from_dict({}, name="default")

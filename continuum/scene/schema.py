@@ -1,0 +1,149 @@
+"""The scene schema: its sections (dataclasses whose fields carry their SI unit and allowed
+range, from dem_ref.params, meshes.params, continuum.fe.params and continuum.bem.params),
+the resolved Scene, and the one-line check of a value against a field's metadata."""
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import math
+
+from dem_ref.errors import InputError
+from dem_ref.params import DEM_SECTIONS
+from meshes.params import Mesh
+
+from continuum.bem.params import Bem
+from continuum.fe.params import Continuum
+from .units import describe, to_si
+
+SECTIONS = dict(DEM_SECTIONS, mesh=Mesh)
+SECTIONS["continuum"] = Continuum
+SECTIONS["bem"] = Bem
+
+
+class SceneError(InputError):
+    """A scene file that does not validate."""
+
+
+class Scene:
+    """A validated scene: one dataclass instance per section, values in SI."""
+
+    def __init__(self, name, sections, sweep, source=None, design=None):
+        self.name = name
+        self.sections = sections
+        self.sweep = sweep          # {dotted key: tuple of SI values}
+        self.source = source
+        self.design = design or {}  # the [design] section (design_section), SI
+
+    def __getattr__(self, item):
+        try:
+            return self.__dict__["sections"][item]
+        except KeyError:
+            raise AttributeError(item) from None
+
+    def to_dict(self):
+        """The resolved scene (SI), as written into results.json."""
+        d = {k: _plain(dataclasses.asdict(v)) for k, v in self.sections.items()}
+        d["sweep"] = {k: list(v) for k, v in self.sweep.items()}
+        if self.design:
+            d["design"] = {k: ({f: list(b) for f, b in v.items()} if k == "free" else v)
+                           for k, v in self.design.items()}
+        d["name"] = self.name
+        return d
+
+    def replace(self, params):
+        """A copy with dotted keys set to SI values, e.g. {"coating.p_crit": 2e9}."""
+        sections = dict(self.sections)
+        for key, value in params.items():
+            sec, name = key.split(".")
+            sections[sec] = dataclasses.replace(sections[sec], **{name: value})
+        return Scene(self.name, sections, {}, self.source, self.design)
+
+    def variants(self):
+        """[(params, scene)] for every combination of the sweep (one, unswept, without);
+        a variant carries no [design] section (its points do not depend on it)."""
+        keys = list(self.sweep)
+        combos = itertools.product(*(self.sweep[k] for k in keys)) if keys else [()]
+        out = [(dict(zip(keys, c)), self.replace(dict(zip(keys, c)))) for c in combos]
+        for _params, variant in out:
+            variant.design = {}
+        return out
+
+
+def _plain(d):
+    return {k: (list(v) if isinstance(v, tuple) else v) for k, v in d.items()}
+
+
+def allowed(meta):
+    if meta["choices"]:
+        return "one of " + ", ".join(repr(c) for c in meta["choices"])
+    parts = []
+    if meta["lo"] is not None:
+        parts.append(("> " if meta["lo_open"] else ">= ") + f"{meta['lo']:g}")
+    if meta["hi"] is not None:
+        parts.append(("< " if meta["hi_open"] else "<= ") + f"{meta['hi']:g}")
+    what = "an integer" if meta["kind"] is int else describe(meta["unit"])
+    return what + (" " + " and ".join(parts) if parts else "") + (' or "auto"' if meta.get("auto") else "")
+
+
+def check_value(where, raw, meta):
+    """Convert and check one scalar against the field's metadata."""
+    def fail(reason):
+        raise SceneError(f"{where} = {raw!r}: {reason}; allowed: {allowed(meta)}")
+    if meta.get("auto") and raw == "auto":
+        return raw
+    if meta["kind"] is str:
+        if not isinstance(raw, str) or raw not in meta["choices"]:
+            fail("not an allowed choice")
+        return raw
+    if meta["kind"] is int:
+        if isinstance(raw, bool) or not isinstance(raw, int):
+            fail("expected an integer")
+        v = raw
+    else:
+        try:
+            v = to_si(raw, meta["unit"])
+        except ValueError as exc:
+            fail(str(exc))
+        if not math.isfinite(v):
+            fail("not a finite number")
+    lo, hi = meta["lo"], meta["hi"]
+    if lo is not None and (v <= lo if meta["lo_open"] else v < lo):
+        fail("out of range")
+    if hi is not None and (v >= hi if meta["hi_open"] else v > hi):
+        fail("out of range")
+    return v
+
+
+def field_value(sec, name, raw, meta):
+    where = f"[{sec}] {name}"
+    default = meta.get("_default")
+    if isinstance(default, tuple):
+        if not isinstance(raw, list):
+            raw = [raw]
+        if not raw:
+            raise SceneError(f"{where} = []: empty list; allowed: a non-empty list of {allowed(meta)}")
+        return tuple(check_value(f"{where}[{i}]", r, meta) for i, r in enumerate(raw))
+    if isinstance(raw, list):
+        raise SceneError(f"{where} = {raw!r}: a list here; allowed: one value "
+                         f"(sweep it in [sweep] \"{sec}.{name}\" = [...])")
+    return check_value(where, raw, meta)
+
+
+def fields_of(cls):
+    out = {}
+    for f in dataclasses.fields(cls):
+        meta = dict(f.metadata)
+        meta["_default"] = f.default
+        out[f.name] = meta
+    return out
+
+
+def key_meta(key, where):
+    """The field metadata of a dotted real-valued scene key, or a one-line SceneError."""
+    parts = key.split(".")
+    if len(parts) != 2 or parts[0] not in SECTIONS or parts[1] not in fields_of(SECTIONS[parts[0]]):
+        raise SceneError(f"{where} {key}: not a scene key; allowed: section.key, e.g. \"pattern.pitch\"")
+    meta = fields_of(SECTIONS[parts[0]])[parts[1]]
+    if meta["kind"] is not float or isinstance(meta["_default"], (tuple, str)):
+        raise SceneError(f"{where} {key}: not a real-valued scalar key")
+    return meta
