@@ -28,9 +28,10 @@ _HERE = Path(__file__).resolve().parent
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 sys.path[:0] = [str(_HERE.parent / "tests"), str(_HERE.parent)]
 
+from fe_cases import hertz_friction_share, hertz_reference, hertz_scene  # noqa: E402
+
 from continuum.bem.sliding import solve_sliding  # noqa: E402
 from dem_ref.coating import mu_pointwise_values  # noqa: E402
-from fe_cases import hertz_friction_share, hertz_reference, hertz_scene  # noqa: E402
 
 F = 1e-3
 MU1, MU2, RATIO = 0.01, 0.5, 0.7
@@ -61,7 +62,8 @@ def row(nu, coupling, mu, cells):
     return dict(cells=cells, beta=rec["beta"], share_effective=rec["share_effective"],
                 share_above=rec["share_above"], cof=rec["cof"],
                 ft_vs_integral=rec["cof"] / integral - 1.0,
-                ft_vs_smoothed=rec["cof"] / smoothed - 1.0, smoothed_share=smoothed, x_c_over_a=rec["pressure_centre"] / a,
+                ft_vs_smoothed=rec["cof"] / smoothed - 1.0, smoothed_share=smoothed,
+                x_c_over_a=rec["pressure_centre"] / a,
                 normal_part_over_ft=rec["normal_part"] / rec["friction_force"],
                 pmax_cell_over_p0=rec["pmax_cell"] / p0, pmax_moment_over_p0=rec["pmax_moment"] / p0,
                 radius_moments_over_a=rec["contact_radius_moments"] / a,

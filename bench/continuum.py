@@ -90,8 +90,8 @@ def hertz_levels(levels):
 
 def patterned(only=""):
     """The validation scene's level-0 P2 points: normal at 1 mN, 1 mN with sliding, 10 mN."""
-    from continuum.studies.fe import resolve_slide
     from continuum.scene import load
+    from continuum.studies.fe import resolve_slide
     base = load(Path(__file__).resolve().parent.parent / "scenes" / "validation" / "patterned.toml")
     cases = [("1 mN normal", 1e-3, "no"), ("1 mN + sliding", 1e-3, "yes"), ("10 mN normal", 1e-2, "no")]
     rows = []

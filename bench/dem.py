@@ -112,8 +112,10 @@ def main(argv=None):
                          times=r["times"]))
     print(f"{'case':44s} {'median':>10s} {'cpu':>9s} {'target':>8s} {'ok':>3s} {'particles':>9s} "
           f"{'contacts':>8s} {'steps':>9s} {'peak MiB':>8s}")
+    def fmt(v, f):
+        return f.format(v) if v is not None else "-"
+
     for r in rows:
-        fmt = lambda v, f: (f.format(v) if v is not None else "-")
         tgt = f"{r['target_s']:7.3g}s" if r["target_s"] is not None else "       -"
         cpu = f"{r['cpu_median_s']:8.4f}s" if r["cpu_median_s"] is not None else "        -"
         print(f"{r['label']:44s} {r['median_s']:9.4f}s {cpu} {tgt} {'yes' if r['meets_target'] else 'NO':>3s} "

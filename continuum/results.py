@@ -14,7 +14,6 @@ from pathlib import Path
 
 from dem_ref.store import atomic_write_text, code_version, key_of, write_json, write_npz  # noqa: F401
 
-
 # What a cached point depends on besides its scene and load: the sources of the layers
 # that compute it (a docstring edit in a report or study module keeps every point)
 FE_SOURCES = ("dem_ref", "meshes", "continuum/fe", "continuum/bem", "continuum/studies/fe.py",

@@ -24,12 +24,12 @@ import time
 import numpy as np
 from numba import njit
 
-from .coating import friction_coefficient, friction_coefficient_jit
 from . import hertz
+from .coating import friction_coefficient, friction_coefficient_jit
+from .errors import InputError
 from .hertz import contact_radius_jit, damping_coefficient_jit, normal_force_jit, peak_pressure_jit
 from .lattice import Bumps
 from .mindlin import tangential_stiffness, tangential_stiffness_jit, update_history
-from .errors import InputError
 from .quasistatic import PointResult, QuasiStatic
 from .tethers import tether_force_jit, viscous_force_jit
 
@@ -45,7 +45,8 @@ def _forces(i0, i1, sx, sy, sz, u, v, xi, touching, fp, slider, vslider, y_s, pr
     p_crit, reach, pitch]. stats receives [contacts, sum P_max, sum P_max^2, max P_max, radius, leak].
     Returns the contact force on the slider (fx, fz).
     """
-    r_sum, e_eff, r_eff, g_eff, m_p, m_eff, tau, kx, kz = prm[0], prm[1], prm[2], prm[3], prm[4], prm[5], prm[6], prm[7], prm[8]
+    r_sum, e_eff, r_eff, g_eff, m_p = prm[0], prm[1], prm[2], prm[3], prm[4]
+    m_eff, tau, kx, kz = prm[5], prm[6], prm[7], prm[8]
     eta_n0, eta_t0, mu_lo, mu_hi, p_crit, reach = prm[9], prm[10], prm[11], prm[12], prm[13], prm[14]
     n = np.empty(3)
     vt = np.empty(3)

@@ -25,7 +25,7 @@ from numba import njit, prange
 from .analytic import series_model
 from .contact import contact_constants
 from .errors import InputError
-from .hertz import contact_radius, peak_pressure
+from .hertz import peak_pressure
 from .lattice import Bumps
 from .params import hex_period
 

@@ -23,7 +23,8 @@ import numpy as np
 from dem_ref.store import code_version, key_of, write_json
 
 from . import tags
-from .plan import MeshError, plan as make_plan
+from .plan import MeshError
+from .plan import plan as make_plan
 from .quality import edge_lengths, mean_ratio, signed_volumes
 
 SCENE_KEYS = ("pattern", "material", "tethers", "slider", "coating", "load", "dem", "mesh")

@@ -15,9 +15,10 @@ from __future__ import annotations
 
 import math
 
-import gmsh
 import numpy as np
 from scipy.spatial import cKDTree
+
+import gmsh
 
 from . import tags
 

@@ -3,6 +3,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy.integrate import trapezoid
 
 from dem_ref.analytic import SeriesModel
 from dem_ref.hertz import critical_force
@@ -21,7 +22,7 @@ def _integrated_load(model, w0, n=20001):
             mid = 0.5 * (lo + hi)
             lo, hi = (mid, hi) if model.approach(mid) < wi else (lo, mid)
         f[i] = 0.5 * (lo + hi)
-    return np.trapz(f * N_A * 2 * math.pi * r, r)
+    return trapezoid(f * N_A * 2 * math.pi * r, r)
 
 
 @pytest.mark.parametrize("k_z", [1e3, 1.1e5, 1e8])

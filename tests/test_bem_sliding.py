@@ -12,12 +12,12 @@ import math
 
 import numpy as np
 import pytest
+from fe_cases import hertz_friction_share, hertz_reference, hertz_scene
 from scipy.integrate import dblquad
 
 from continuum.bem.influence import CerrutiInfluence, cerruti_kernel
 from continuum.bem.sliding import CouplingNotSettled, dundurs_beta, solve_sliding
 from dem_ref.coating import mu_pointwise_values
-from fe_cases import hertz_friction_share, hertz_reference, hertz_scene
 
 F = 1e-3
 MU1, MU2, RATIO, SMOOTHING = 0.01, 0.5, 0.7, 0.02     # tests/test_fe_friction.py's pointwise case

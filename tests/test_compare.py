@@ -10,9 +10,9 @@ import json
 import numpy as np
 import pytest
 
+from continuum.scene import from_dict
 from continuum.studies.compare import analyse, interpolated_f_trans, matched_forces, verdict
 from continuum.studies.dem import run_dem
-from continuum.scene import from_dict
 
 LOADS = ("1 mN", "3 mN", "10 mN")
 

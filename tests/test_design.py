@@ -22,8 +22,8 @@ import numpy as np
 import pytest
 
 from continuum.cli.main import main
-from continuum.studies.design.inverse import FD_STEP, inverse_design
 from continuum.scene import from_dict
+from continuum.studies.design.inverse import FD_STEP, inverse_design
 from dem_ref.analytic import SeriesReduction
 from dem_ref.errors import InputError
 from dem_ref.transition import RTOL

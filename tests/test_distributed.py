@@ -17,9 +17,9 @@ import time
 import pytest
 
 from continuum.cli.main import main
+from continuum.scene import from_dict, load
 from continuum.studies.dem import run_dem
 from continuum.studies.distributed import Engine
-from continuum.scene import from_dict, load
 
 SWEEP = """[load]
 normal_load = ["1 mN", "10 mN", "0.1 N"]

@@ -13,7 +13,6 @@ tests/test_bem_sliding.py), which the pressure-switched test's reference include
 """
 import numpy as np
 import pytest
-
 from fe_cases import hertz_reference, hertz_scene, solve_flat
 
 F = 1e-3
@@ -81,8 +80,9 @@ def test_pressure_switched_mu_matches_hertz_integral(tmp_path):
     pressure kappa <g>_+ (mu_pressure = "quadrature") it was +15.5 % at 2.5 and -2.75 % at
     5 against the uncoupled integral: that pressure oscillates from facet to facet and
     over-states the load above p_crit (docs/continuum.md)."""
-    from dem_ref.coating import mu_pointwise_values
     from fe_cases import hertz_friction_share
+
+    from dem_ref.coating import mu_pointwise_values
     mu1, mu2 = 0.01, 0.5
     sc0 = hertz_scene()
     _a, p0, _d = hertz_reference(sc0, F)

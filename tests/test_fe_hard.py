@@ -13,9 +13,10 @@ import math
 
 import numpy as np
 import pytest
+from fe_cases import load_mesh, run
+from scipy.integrate import trapezoid
 
 from continuum.fe.newton import ConvergenceError
-from fe_cases import load_mesh, run
 
 F1 = 1e-6
 # coarse P1 variant (2 elements per microcontact radius): for checks that hold at any resolution
@@ -111,7 +112,7 @@ def smoothed_switch_share(tc, w):
     S = int_0^1 3 t^2 (1 + tanh((t - tc) / w)) / 2 dt, t = p / p0, tc = p_crit / p0,
     w = smoothing p_crit / p0 (p dA / F = 3 t^2 dt for p = p0 sqrt(1 - r^2 / a^2))."""
     t = np.linspace(0.0, 1.0, 400001)
-    return float(np.trapz(3 * t * t * 0.5 * (1 + np.tanh((t - tc) / w)), t))
+    return float(trapezoid(3 * t * t * 0.5 * (1 + np.tanh((t - tc) / w)), t))
 
 
 # the FE's peak pressure is within this of Hertz (P2, 5 elements across a: -0.3 to -0.5 %,
@@ -168,9 +169,10 @@ def test_height_scatter_centre_open_and_contacts_match_the_reduction(tmp_path):
     and 47 (FE 75.8 / 24.2 uN, reduction 69.4 / 30.6 uN: the per-bump split is not
     asserted, it depends on K_z); 17 solves, 87 Newton / 2101 linear iterations, about
     3 min."""
+    from fe_cases import COARSE
+
     from dem_ref.lattice import height_offsets
     from dem_ref.quasistatic import QuasiStatic
-    from fe_cases import COARSE
     load = 1e-4
     dz = height_offsets(NEIGHBOURS, SCATTER, SCATTER_SEED)
     assert dz[0] < dz[1:].min(), "the seed must put the central bump below its neighbours"

@@ -12,7 +12,6 @@ import math
 
 import numpy as np
 import pytest
-
 from fe_cases import hertz_reference, hertz_scene, solve_flat
 
 F = 1e-3
@@ -106,8 +105,9 @@ def test_moment_peak_pressure_converges_at_second_order(tmp_path):
     P_max: -13.4 % and -4.3 %); order log2(6.41 / 1.24) = 2.4. Asserted: order >= 1.8 and
     level 1 within 2 %, against Hertz (the block's far-field error, +0.2 % in force, is
     below both)."""
-    from continuum.scene import load
     from fe_cases import load_mesh, run
+
+    from continuum.scene import load
     sc = load("scenes/demo/hertz.toml")
     _a, p0, _d = hertz_reference(sc, F)
     err = []

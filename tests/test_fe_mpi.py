@@ -2,8 +2,9 @@
 
 Both runs solve the same coarse half-model Hertz contact with sliding in a subprocess,
 with constant mu and with the pointwise pressure-switched mu (p_crit = 0.7 p0), whose
-projected pressure is a parallel surface solve (measured: F_t equal to 1.4e-13); the solver tolerances (SNES rtol 1e-9, load 1e-4 relative but the same secant
-path) leave partition-dependent differences far below 1e-6.
+projected pressure is a parallel surface solve (measured: F_t equal to 1.4e-13); the solver
+tolerances (SNES rtol 1e-9, load 1e-4 relative but the same secant path) leave
+partition-dependent differences far below 1e-6.
 """
 import json
 import os
@@ -37,7 +38,8 @@ def _run(tmp_path, ranks, coating):
     cmd = [sys.executable, str(script)]
     if ranks > 1:
         cmd = [shutil.which("mpirun"), "-n", str(ranks), "--oversubscribe"] + cmd
-    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", PYTHONPATH=str(Path(__file__).parent.parent) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    path = str(Path(__file__).parent.parent) + os.pathsep + os.environ.get("PYTHONPATH", "")
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", PYTHONPATH=path)
     subprocess.run(cmd, check=True, capture_output=True, env=env, timeout=600)
     return json.loads(out.read_text())
 

@@ -13,7 +13,6 @@ of 20 contact radii): the assertions hold at any resolution.
 """
 import numpy as np
 import pytest
-
 from fe_cases import load_mesh, patterned_scene, run
 
 F = 1e-3

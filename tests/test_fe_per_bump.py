@@ -17,9 +17,9 @@ References, independent of the FE:
 """
 import numpy as np
 import pytest
+from fe_cases import hertz_reference, hertz_scene, load_mesh, patterned_scene, solve_flat
 
 from dem_ref.coating import friction_coefficient
-from fe_cases import hertz_reference, hertz_scene, load_mesh, patterned_scene, solve_flat
 
 F = 1e-3
 MU_LOW, MU_HIGH = 0.01, 0.5

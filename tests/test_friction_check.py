@@ -12,8 +12,8 @@ the first and the second ring of peak pressures. Then:
 import numpy as np
 import pytest
 
-from continuum.studies.friction_check import friction_rows, knife_edge
 from continuum.scene import from_dict
+from continuum.studies.friction_check import friction_rows, knife_edge
 from dem_ref.quasistatic import QuasiStatic
 
 F = 2e-3

@@ -4,9 +4,10 @@ recomputed here from the quasi-static reduction, refinement, determinism, bad in
 """
 import math
 
-import meshio
 import numpy as np
 import pytest
+
+import meshio
 
 from dem_ref.halfspace import HalfSpace
 from dem_ref.lattice import Bumps

@@ -70,7 +70,9 @@ def test_translation_by_lattice_vectors_and_mirror_y(scene_factory):
         np.testing.assert_allclose(np.sort(moved["force"]), np.sort(base["force"]), rtol=1e-8)
     mirror = qs.solve_at(0.03, 0.7e-6, -0.4e-6)
     np.testing.assert_allclose(np.sort(mirror["force"]), np.sort(base["force"]), rtol=1e-8)
-    fy = lambda s: np.sum(s["force"] * s["direction"][:, 1])
+    def fy(s):
+        return np.sum(s["force"] * s["direction"][:, 1])
+
     assert fy(mirror) == pytest.approx(-fy(base), rel=1e-6, abs=1e-15)
 
 

@@ -2,7 +2,6 @@
 import math
 
 import numpy as np
-
 import pytest
 
 from continuum.studies.convergence import analyse, fit_slope, gci, observed_order, richardson

@@ -49,6 +49,7 @@ def test_cache_keys_hash_the_solver_layers_not_the_report(tmp_path):
     FE_SOURCES, DEM_SOURCES): editing a report or study module keeps every cached point,
     editing the FE solver does not."""
     import shutil
+
     from continuum.results import DEM_SOURCES, FE_SOURCES
     from dem_ref.store import code_version
     root = Path(__file__).resolve().parent.parent

@@ -13,8 +13,14 @@ import math
 
 import pytest
 
-from continuum.studies.transition import (SEED_SPREAD, bracket, interpolate, next_load,
-                                        pmax_error, reduction_transition_at)
+from continuum.studies.transition import (
+    SEED_SPREAD,
+    bracket,
+    interpolate,
+    next_load,
+    pmax_error,
+    reduction_transition_at,
+)
 
 C, S, PC = 2.0e9 / 0.0137 ** 0.17, 0.17, 2.0e9
 
@@ -70,6 +76,7 @@ def test_refine_errors_read_a_refine_study(tmp_path):
     """force = a third of the most loaded bump's change between levels; law = the largest
     |pmax_moment / pmax - 1| at the finest level over bumps with at least half the top force."""
     import numpy as np
+
     from continuum.results import write_json
     from continuum.studies.transition import refine_errors
     (tmp_path / "level-1" / "points").mkdir(parents=True)

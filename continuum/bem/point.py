@@ -6,7 +6,8 @@ pmax_std, pmax_max, approach, switched, wall_time, iterations, dofs, cells, leve
 and ``method = "bem"``; friction_force and cof are NaN (frictionless normal contact).
 pmax_* are Hertz of each bump's force, as the FE's (bumps.py); pmax_moment_max and
 pmax_shape_ratio (moment estimate / Hertz of the most loaded bump) check it, the largest
-cell pressure is ``pmax_cell_max``; a flat scene's pmax_max is the moment estimate. The approach d is measured from the highest apex, as the FE's.
+cell pressure is ``pmax_cell_max``; a flat scene's pmax_max is the moment estimate. The
+approach d is measured from the highest apex, as the FE's.
 
 Start: the half-space reduction's per-bump forces at the slider's position as Hertz
 pressure discs (dem_ref.halfspace; a flat scene: the Hertz pressure), scaled to F_N.

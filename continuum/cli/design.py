@@ -65,12 +65,15 @@ def summary(res):
             ft = inv["design_f_trans"]["value"]
             lines.append(f"  inverse design: {len(inv['feasible'])} of {len(inv['grid'])} grid designs feasible; "
                          "closest to the reference: "
-                         + ", ".join(f"{k} = {v:.4g} ({inv['relative_change'][k]:+.1%})" for k, v in inv["design"].items())
+                         + ", ".join(f"{k} = {v:.4g} ({inv['relative_change'][k]:+.1%})"
+                                     for k, v in inv["design"].items())
                          + f", F_trans = {ft:.5g} N ({inv['evaluations']} F_trans searches)")
     chk = res.get("check")
     if chk:
-        lines.append(f"  continuum check ({chk['method']}) at {chk['load']:g} N: P_max {chk['continuum_pmax'] / 1e9:.4g} GPa "
-                     f"= {chk['continuum_over_p_crit']:.4f} P_crit; the reduction's {chk['reduction_pmax'] / 1e9:.4g} GPa; "
+        lines.append(f"  continuum check ({chk['method']}) at {chk['load']:g} N: "
+                     f"P_max {chk['continuum_pmax'] / 1e9:.4g} GPa "
+                     f"= {chk['continuum_over_p_crit']:.4f} P_crit; "
+                     f"the reduction's {chk['reduction_pmax'] / 1e9:.4g} GPa; "
                      f"continuum F_trans ~ {chk['continuum_f_trans_estimate']:.4g} N ({chk['estimate']})")
     return lines
 

@@ -18,7 +18,8 @@ SUBCOMMANDS = {
     "transition": ("continuum.cli.transition", "the continuum's F_trans from solves that bracket it, with error bars"),
     "refine": ("continuum.cli.refine", "mesh refinement study: observed order, Richardson, GCI"),
     "speed": ("continuum.cli.speed", "speed against error (work-precision diagram) at one load"),
-    "design": ("continuum.cli.design", "design maps of F_trans and COF over two keys; inverse design to a target F_trans"),
+    "design": ("continuum.cli.design",
+               "design maps of F_trans and COF over two keys; inverse design to a target F_trans"),
     "report": ("continuum.cli.report", "HTML + Markdown report of a results directory"),
 }
 

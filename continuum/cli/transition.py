@@ -89,8 +89,8 @@ def reanalyse(scene, out, refine):
     """Re-summarise a finished study's positions (continuum.studies.transition.summarise)."""
     import json
 
-    from continuum.results import write_json
     from continuum.report.transition import plot
+    from continuum.results import write_json
     from continuum.studies.transition import governing, summarise
     from dem_ref.errors import InputError
     f = out / "results.json"

@@ -5,6 +5,7 @@ version change edits this file only. Written against dolfinx 0.5.2 (Debian); the
 spellings are selected by ``NEW_API``.
 """
 import numpy as np
+
 import dolfinx
 import dolfinx.fem.petsc
 import ufl

@@ -14,15 +14,15 @@ recompute every bump's peak pressure (or project the pressure), reset mu, until 
 value of mu moves by more than MU_TOL (mu_high - mu_low).
 """
 import math
-import time
 
 import numpy as np
+
+from mpi4py import MPI
 
 from dem_ref import hertz
 from dem_ref.coating import friction_coefficient
 from dem_ref.coating import mu_pointwise_values as friction_mu
 from dem_ref.contact import contact_constants
-from mpi4py import MPI
 
 from . import compat
 from .newton import ConvergenceError, Snes, Stepper, rigid_body_modes

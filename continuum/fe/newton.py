@@ -11,6 +11,7 @@ scene keys to change: never a silent wrong answer.
 import itertools
 
 import numpy as np
+
 from petsc4py import PETSc
 
 from dem_ref.errors import InputError

@@ -3,6 +3,7 @@ the deformed contact surface coloured by the contact pressure (continuum/report/
 from pathlib import Path
 
 import numpy as np
+
 from dolfinx import fem
 
 from . import compat

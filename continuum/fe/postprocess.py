@@ -34,6 +34,7 @@ quadrature-point pressure gives 0.724 / 0.670, the P2 projection 0.682 / 0.646, 
 lumped P1 average 0.519 / 0.631 (docs/continuum.md, Friction).
 """
 import numpy as np
+
 import ufl
 from dolfinx import fem
 from dolfinx import mesh as dmesh

@@ -13,14 +13,14 @@ mu_pressure = "projected"); ``lagged_mu`` says which. Boundary conditions (meshe
 u_x = 0, SYM_Y u_y = 0, SIDES and the top free outside the contact.
 """
 import numpy as np
+
 import ufl
 from dolfinx import fem
 from petsc4py import PETSc
 
 from meshes import tags
 
-from . import compat
-from . import friction
+from . import compat, friction
 from .slider import SphereSlider
 
 

@@ -8,7 +8,6 @@ import numpy as np
 
 from .figure import subplots
 
-
 MODELS = ("tethered", "halfspace", "fe")
 
 

@@ -2,8 +2,8 @@
 
 The report walks DIR (and its subdirectories) for study outputs, each a JSON file with a
 ``kind``: ``results.json`` of ``superlub dem`` / ``fe`` / ``compare`` / ``refine``, and
-``summary.json`` of ``superlub mesh``, ``work_precision.json`` of ``superlub speed``. Each becomes a section: its scene (once per
-distinct scene), its tables (per-point keys, F_trans, failed solves, verdicts,
+``summary.json`` of ``superlub mesh``, ``work_precision.json`` of ``superlub speed``. Each
+becomes a section: its scene (once per distinct scene), its tables (per-point keys, F_trans, failed solves, verdicts,
 convergence), its PNG images (embedded in the HTML as data URIs, linked from the
 Markdown), the commands that reproduce it, and the software versions and machine. A
 3D view of the P_max map of the largest load is rendered off-screen with pyvista for
@@ -286,6 +286,11 @@ def _transition_table(doc, data):
                  f"{gov['f_trans'] * 1e3:.3f} mN +- {gov['f_trans_error']:.1%}.")
 
 
+def _rule_cells(rule):
+    """A rule's COF and its band at P_max -/+ 1 %: two table cells."""
+    return fmt(rule[0]), f"{fmt(rule[1])}..{fmt(rule[2])}"
+
+
 def _friction_table(doc, rows):
     """compare's friction rows: the continuum's COF, both rules on its contacts, the reductions'."""
     doc.heading("Friction: switch rules against the continuum", 3)
@@ -293,8 +298,7 @@ def _friction_table(doc, rows):
                "pointwise rule", "P_max -/+1 %", "tethered", "half-space", "switched / contacts",
                "within 1 % of P_crit"),
               [(fmt(r["load"]), r["rule"] or f"{r['method']} (normal)", fmt(r["cof"]),
-                fmt(r["rules"]["per_bump"][0]), f"{fmt(r['rules']['per_bump'][1])}..{fmt(r['rules']['per_bump'][2])}",
-                fmt(r["rules"]["pointwise"][0]), f"{fmt(r['rules']['pointwise'][1])}..{fmt(r['rules']['pointwise'][2])}",
+                *_rule_cells(r["rules"]["per_bump"]), *_rule_cells(r["rules"]["pointwise"]),
                 fmt(r["reductions"]["tethered"]["cof_at_position"]),
                 fmt(r["reductions"]["halfspace"]["cof_at_position"]),
                 f"{r['switched']} / {r['contacts']}", r["knife_edge"]) for r in rows])

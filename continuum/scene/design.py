@@ -4,7 +4,6 @@ from __future__ import annotations
 from .schema import SECTIONS, SceneError, check_value, fields_of, key_meta
 from .sweep import flatten
 
-
 DESIGN_KEYS = ("f_trans_min", "free", "grid", "check_load", "validated")
 
 

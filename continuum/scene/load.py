@@ -4,6 +4,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from continuum.bem.method import refusal as bem_refusal
+
 from .design import design_section
 from .schema import SECTIONS, Scene, SceneError, field_value, fields_of
 from .sweep import flatten, sweep_values

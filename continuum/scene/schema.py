@@ -7,12 +7,12 @@ import dataclasses
 import itertools
 import math
 
+from continuum.bem.params import Bem
+from continuum.fe.params import Continuum
 from dem_ref.errors import InputError
 from dem_ref.params import DEM_SECTIONS
 from meshes.params import Mesh
 
-from continuum.bem.params import Bem
-from continuum.fe.params import Continuum
 from .units import describe, to_si
 
 SECTIONS = dict(DEM_SECTIONS, mesh=Mesh)

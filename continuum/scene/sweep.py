@@ -3,7 +3,6 @@ from __future__ import annotations
 
 from .schema import SceneError, check_value
 
-
 RANGE_KEYS = ("from", "to", "count", "spacing")
 RANGE_EXAMPLE = '{from = "3 um", to = "10 um", count = 40, spacing = "log"}'
 

@@ -317,10 +317,11 @@ def run_compare(scene, out_dir, level=None, progress=True, continuum_dir=None, f
     the single-bump continuum) as tasks, serially by default."""
     import json
 
+    from continuum.results import machine, versions, write_json
+
     from .dem import run_dem
     from .distributed import Engine
     from .fe import run_fe
-    from continuum.results import machine, versions, write_json
     out_dir = Path(out_dir)
     engine = engine or Engine()
     say = progress and not engine.distributed
@@ -341,6 +342,7 @@ def run_compare(scene, out_dir, level=None, progress=True, continuum_dir=None, f
     res = analyse(scene, runs, [p for p in single_res["points"] if "error" not in p])
     if scene.continuum.sliding == "yes" or friction:
         from dem_ref.halfspace import HalfSpace
+
         from .friction_check import friction_rows
         fe_dir, fe = runs["fe"]
         pts = [p for p in fe["points"] if "error" not in p]

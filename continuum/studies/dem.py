@@ -13,13 +13,13 @@ import sys
 import time
 from pathlib import Path
 
+from continuum.results import DEM_SOURCES, PointCache, code_version, key_of, machine, versions, write_json
 from dem_ref.halfspace import HalfSpace
 from dem_ref.quasistatic import PeriodSolver, QuasiStatic
 from dem_ref.transition import transition_load
 from meshes.build import stderr_progress
 
 from .distributed import Engine
-from continuum.results import DEM_SOURCES, PointCache, code_version, key_of, machine, versions, write_json
 
 
 def _solver(scene, mode, progress):

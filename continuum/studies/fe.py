@@ -13,10 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
-from dem_ref import hertz
-
 from continuum.bem.method import split
 from continuum.results import FE_SOURCES, PointCache, code_version, key_of, machine, versions, write_json
+from dem_ref import hertz
 
 
 def _say(comm, msg):
@@ -45,8 +44,8 @@ def resolve_slide(scene):
 def mesh_for(scene, level, comm, progress):
     """(dolfinx mesh, facet tags, mesher summary) of the scene, built on rank 0 (no mesh PNG:
     VTK crashes in a process that has loaded dolfinx, see continuum/report/surface.py)."""
-    from meshes.build import build_mesh
     from continuum.fe import compat
+    from meshes.build import build_mesh
     res = None
     if comm.rank == 0:
         res = build_mesh(scene, level=level, render=False,
@@ -131,8 +130,9 @@ def solve_guarded(scene, level, comm, progress, f_n, mesh=None):
     the normal or the final state reaches the meshed zone's edge, re-plan the zone with a
     larger [mesh] safety_factor, re-mesh and solve again. Returns (model, record, arrays,
     mesh, scene): the mesh and scene finally used, for the variant's next loads."""
-    from . import zone_guard
     from continuum.fe.newton import ConvergenceError
+
+    from . import zone_guard
     t0, history = time.perf_counter(), []
     while True:
         mesh = mesh or mesh_for(scene, level, comm, progress)

@@ -15,8 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .convergence import analyse, fit_slope
 from continuum.results import machine, versions, write_json
+
+from .convergence import analyse, fit_slope
 from .speed import entry
 
 QUANTITIES = ("approach", "pmax_max", "contact_radius", "n_contacts", "cof")
@@ -63,7 +64,6 @@ def analyse_levels(levels, per_level, flat):
     table = {}
     for f in loads:
         pts = [_by_load(per_level[lv])[f] for lv in levels]
-        conv = {}
         for q in QUANTITIES:
             vals = [p.get(q) for p in pts]
             if any(v is None or not math.isfinite(v) for v in vals):

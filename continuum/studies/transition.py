@@ -37,11 +37,10 @@ from pathlib import Path
 
 import numpy as np
 
+from continuum.results import machine, versions, write_json
 from dem_ref.halfspace import HalfSpace
 from dem_ref.quasistatic import QuasiStatic
 from dem_ref.transition import bisect_transition, transition_load
-
-from continuum.results import machine, versions, write_json
 
 SEED_SPREAD = 0.03    # first solves at (1 -/+ 3 %) x the reduction's F_trans
 MAX_SOLVES = 6        # continuum solves per position before giving up on a bracket

@@ -4,7 +4,8 @@ The BEM (continuum/bem, docs/bem.md: 1 N in about a minute on this machine) solv
 design's frictionless normal contact at F_check = min(F_trans of the design, [design]
 check_load, default 1 N), slider over a bump. Its largest per-bump peak pressure
 (``pmax_max``, Hertz of the bump force as the FE's) is compared with P_crit and with the
-reduction's at the same load and slider position (over a bump, the reduction's position 0). When F_check < F_trans the continuum's transition load is
+reduction's at the same load and slider position (over a bump, the reduction's position 0).
+When F_check < F_trans the continuum's transition load is
 estimated from the local slope s = d ln P_max / d ln F_N of the reduction there:
 F_trans,continuum ~ F_check (P_crit / P_max,BEM)^(1/s), an extrapolation (said so in the
 record). The run is a ``superlub fe`` study in DIR/check (cached).
@@ -19,10 +20,9 @@ SLOPE_STEP = 1.05             # the reduction's P_max at F and 1.05 F for the lo
 
 def check_design(scene, design, f_trans, model, out_dir, engine=None, progress=True):
     """The BEM against the reduction at the design (dict of SI key values); returns a dict."""
-    from dem_ref.analytic import SeriesReduction
-
     from continuum.studies.dem import _quasistatic
     from continuum.studies.fe import run_fe
+    from dem_ref.analytic import SeriesReduction
     cap = scene.design.get("check_load", DEFAULT_CHECK_LOAD)
     f_check = min(f_trans, cap) if f_trans else cap
     variant = scene.replace(dict(design, **{"load.normal_load": (f_check,), "continuum.method": "bem",

@@ -31,11 +31,11 @@ import time
 
 import numpy as np
 
+from continuum.results import DEM_SOURCES, code_version
+from continuum.studies.distributed import Engine
 from dem_ref.errors import InputError
 from dem_ref.transition import RTOL
 
-from continuum.studies.distributed import Engine
-from continuum.results import DEM_SOURCES, code_version
 from .study import CELL_SOURCES, design_cell, model_name
 
 FD_STEP = 0.02        # forward-difference step in u = ln(x / x_ref)

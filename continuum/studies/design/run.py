@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from continuum.results import machine, versions, write_json
 from dem_ref.errors import InputError
 
-from continuum.results import machine, versions, write_json
 from .region import load_region, validated
 from .study import model_name, operating_point, run_design
 

@@ -26,15 +26,15 @@ from pathlib import Path
 
 import numpy as np
 
+from continuum.results import DEM_SOURCES, PointCache, code_version, key_of, machine, versions, write_json
+from continuum.studies.dem import _quasistatic, run_variant
+from continuum.studies.distributed import Engine
 from dem_ref.analytic import SeriesReduction
 from dem_ref.errors import InputError
 from dem_ref.halfspace import MAX_MICROCONTACT
 from dem_ref.influence import body_compliance, cap_height
 from dem_ref.transition import transition_load
 
-from continuum.studies.dem import _quasistatic, run_variant
-from continuum.studies.distributed import Engine
-from continuum.results import DEM_SOURCES, PointCache, code_version, key_of, machine, versions, write_json
 from .region import load_region, validated
 
 MODELS = {"tethered": "independent", "independent": "independent", "halfspace": "halfspace",
