@@ -86,10 +86,6 @@ class SeriesModel:
         return self.load(critical_force(p_crit, self.e_eff, self.r_eff))
 
     # --- spring limit S: f = K_z w -----------------------------------------------------
-    def spring_load(self, w0):
-        """F_N = pi n_A K_z R_s w0^2."""
-        return math.pi * self.n_a * self.k_z * self.r_s * w0 ** 2
-
     def spring_fmax(self, f_n):
         """f_max = K_z w0 = sqrt(F_N K_z / (pi n_A R_s)) ∝ F_N^(1/2)."""
         return np.sqrt(f_n * self.k_z / (math.pi * self.n_a * self.r_s))
@@ -104,10 +100,6 @@ class SeriesModel:
         return math.pi * self.n_a * self.r_s * f_c ** 2 / self.k_z
 
     # --- overlap limit O: f = k_H w^1.5 ------------------------------------------------
-    def overlap_load(self, w0):
-        """F_N = (4 pi / 5) n_A k_H R_s w0^(5/2)."""
-        return 0.8 * math.pi * self.n_a * self.k_h * self.r_s * w0 ** 2.5
-
     def overlap_w0(self, f_n):
         return (np.asarray(f_n) / (0.8 * math.pi * self.n_a * self.k_h * self.r_s)) ** 0.4
 

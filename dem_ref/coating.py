@@ -3,9 +3,23 @@ import numpy as np
 from numba import njit
 
 
+def switched(p_max, p_crit):
+    """The coating's switch (MODEL.md section 2): True where P_max >= P_crit [Pa], so the
+    contact carries mu_high; reversible (no memory). Arrays or scalars. Any quantity that
+    grows monotonically with P_max may stand for it with its own threshold (a bump force
+    against f_crit, the force at which the Hertz P_max reaches P_crit)."""
+    return np.asarray(p_max) >= p_crit
+
+
+@njit(cache=True)
+def switched_jit(p_max, p_crit):
+    """Scalar twin of switched for the numba kernels."""
+    return p_max >= p_crit
+
+
 def friction_coefficient(p_max, mu_low, mu_high, p_crit):
-    """mu(P_max) = mu_low if P_max < P_crit else mu_high; reversible (no memory)."""
-    return np.where(p_max < p_crit, mu_low, mu_high)
+    """mu(P_max) = mu_high where switched(P_max, P_crit), else mu_low."""
+    return np.where(switched(p_max, p_crit), mu_high, mu_low)
 
 
 def mu_pointwise_values(p, mu_low, mu_high, p_crit, smoothing):
@@ -16,7 +30,7 @@ def mu_pointwise_values(p, mu_low, mu_high, p_crit, smoothing):
     continuum/fe/friction.mu_pointwise."""
     p = np.asarray(p, dtype=float)
     if smoothing <= 0.0:
-        return np.where(p < p_crit, mu_low, mu_high)
+        return friction_coefficient(p, mu_low, mu_high, p_crit)
     w = smoothing * p_crit
     return mu_low + (mu_high - mu_low) * 0.5 * (1.0 + np.tanh((p - p_crit) / w))
 
@@ -24,7 +38,7 @@ def mu_pointwise_values(p, mu_low, mu_high, p_crit, smoothing):
 @njit(cache=True)
 def friction_coefficient_jit(p_max, mu_low, mu_high, p_crit):
     """Scalar twin of friction_coefficient for the numba kernels."""
-    return mu_low if p_max < p_crit else mu_high
+    return mu_high if switched_jit(p_max, p_crit) else mu_low
 
 
 def cof_per_bump(force, p_max, mu_low, mu_high, p_crit):

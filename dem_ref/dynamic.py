@@ -18,14 +18,17 @@ Cheaper settings, each checked in tests/test_dynamic.py against the plain protoc
 - ``start = "equilibrium"``: particles and slider start at the quasi-static state, so
   the equilibration phase may be short.
 """
+from __future__ import annotations
+
 import math
 import time
+from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
 
 from . import hertz
-from .coating import friction_coefficient, friction_coefficient_jit
+from .coating import friction_coefficient, friction_coefficient_jit, switched
 from .errors import InputError
 from .hertz import contact_radius_jit, damping_coefficient_jit, normal_force_jit, peak_pressure_jit
 from .lattice import Bumps
@@ -185,6 +188,25 @@ def run_steps(n_steps, t, dt, t_eq, v_pull, k_pull, f_load, m_s, sample_steps, s
     return t
 
 
+@dataclass
+class Particles:
+    """The bumps of a dynamic run, x-sorted: rest sites (sx, sy) [m] and height offsets sz
+    [m], ids, tether displacements u [m], velocities v [m/s], Mindlin histories xi [m],
+    contact flags, forces fp [N]; the slider's (x, z) [m] and the reach [m] beyond which a
+    contact counts as a leak."""
+    sx: np.ndarray
+    sy: np.ndarray
+    sz: np.ndarray
+    ids: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    xi: np.ndarray
+    touching: np.ndarray
+    fp: np.ndarray
+    slider: np.ndarray
+    reach: float
+
+
 class Dynamic:
     """The dynamic protocol for one scene; ``solve(f_n)`` returns a quasistatic.PointResult."""
 
@@ -218,76 +240,91 @@ class Dynamic:
         w_part = math.sqrt(k_part / c.m_eff)
         return max(w_slider_z, w_slider_x, w_part)
 
-    def solve(self, f_n):
-        sc, d, c = self.scene, self.scene.dem, self.c
+    def solve(self, f_n: float) -> PointResult:
+        """The paper's protocol at normal load f_n [N] (module doc): the PointResult of the
+        quasi-static solver, averaged over the sliding phase."""
         t0 = time.perf_counter()
         st = self.qs.solve_at(f_n, 0.0)
         dt = self.timestep(st)
+        ps = self._particles(st)
+        acc, trace, n_steps = self._integrate(f_n, dt, ps)
+        return self._result(f_n, dt, ps, acc, trace, n_steps, t0)
+
+    def _particles(self, st):
+        """The bumps along the slider's path, x-sorted, at rest: displaced to the
+        quasi-static state ``st`` with the slider at its height ([dem] start "equilibrium"),
+        or undisplaced with the slider just touching the highest ("contact")."""
+        sc, c = self.scene, self.c
         # reach: the QS contact radius with margin; a contact beyond it is counted as a leak
-        r_qs = np.max(np.hypot(st["site"][:, 0], st["site"][:, 1]))
-        reach = 1.3 * r_qs + 3.0 * sc.pattern.pitch
-        slide = d.sliding_velocity * d.sliding_time
+        reach = 1.3 * np.max(np.hypot(st["site"][:, 0], st["site"][:, 1])) + 3.0 * sc.pattern.pitch
+        slide = sc.dem.sliding_velocity * sc.dem.sliding_time
         bumps = Bumps(sc.pattern, -reach - 2 * sc.pattern.pitch, slide + reach + 2 * sc.pattern.pitch,
                       -reach, reach)
         order = np.argsort(bumps.xy[:, 0], kind="stable")
-        sx, sy, sz = bumps.xy[order, 0].copy(), bumps.xy[order, 1].copy(), bumps.dz[order].copy()
-        ids = bumps.ids[order]
-        n = len(sx)
-        u, v, xi = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3))
-        touching, fp = np.zeros(n, dtype=np.bool_), np.zeros((n, 3))
-        slider = np.array([0.0, 0.0])
-        if d.start == "equilibrium":
-            pos = {int(k): j for j, k in enumerate(ids)}
+        n = len(order)
+        ps = Particles(sx=bumps.xy[order, 0].copy(), sy=bumps.xy[order, 1].copy(), sz=bumps.dz[order].copy(),
+                       ids=bumps.ids[order], u=np.zeros((n, 3)), v=np.zeros((n, 3)), xi=np.zeros((n, 3)),
+                       touching=np.zeros(n, dtype=np.bool_), fp=np.zeros((n, 3)), slider=np.array([0.0, 0.0]),
+                       reach=reach)
+        if sc.dem.start == "equilibrium":
+            pos = {int(k): j for j, k in enumerate(ps.ids)}
             for k, disp in zip(st["ids"], st["displacement"]):
-                u[pos[int(k)]] = disp
-            slider[1] = st["z"]
+                ps.u[pos[int(k)]] = disp
+            ps.slider[1] = st["z"]
         else:
-            near_axis = sx ** 2 + sy ** 2 < reach ** 2
-            slider[1] = np.max(np.sqrt(np.maximum(c.r_sum ** 2 - sx[near_axis] ** 2 - sy[near_axis] ** 2, 0.0))
-                               + sz[near_axis])
-        vslider = np.zeros(2)
+            near_axis = ps.sx ** 2 + ps.sy ** 2 < reach ** 2
+            ps.slider[1] = np.max(np.sqrt(np.maximum(c.r_sum ** 2 - ps.sx[near_axis] ** 2
+                                                     - ps.sy[near_axis] ** 2, 0.0)) + ps.sz[near_axis])
+        return ps
+
+    def _integrate(self, f_n, dt, ps):
+        """Velocity Verlet over equilibration and sliding (run_steps in chunks, progress every
+        5 s); returns the accumulators, the sampled trace and the number of steps."""
+        sc, d, c = self.scene, self.scene.dem, self.c
         prm = np.array([c.r_sum, c.e_eff, c.r_eff, c.g_eff, c.m_particle, c.m_eff, d.damping_time,
                         sc.tethers.k_xy, sc.tethers.k_z, d.normal_damping, d.tangential_damping,
-                        sc.coating.mu_low, sc.coating.mu_high, sc.coating.p_crit, reach, sc.pattern.pitch])
-        total = d.equilibration_time + d.sliding_time
-        n_steps = int(math.ceil(total / dt))
+                        sc.coating.mu_low, sc.coating.mu_high, sc.coating.p_crit, ps.reach, sc.pattern.pitch])
+        n_steps = int(math.ceil((d.equilibration_time + d.sliding_time) / dt))
         sample_steps = max(1, int(round(d.sample_every / dt)))
         trace = np.full((n_steps // sample_steps + 2, 4), np.nan)
         acc = np.zeros(9)
         near = d.integrate == "near"
-        window = np.array([0, n]) if not near else np.array([0, 0])
+        window = np.array([0, len(ps.sx)]) if not near else np.array([0, 0])
+        vslider = np.zeros(2)
         t, done, chunk, last = 0.0, 0, 200_000, time.perf_counter()
         while done < n_steps:
             m = min(chunk, n_steps - done)
             t = run_steps(m, t, dt, d.equilibration_time, d.sliding_velocity, d.pulling_stiffness,
-                          f_n, sc.slider.mass, sample_steps, done, sx, sy, sz, u, v, xi, touching,
-                          fp, slider, vslider, 0.0, prm, near, acc, trace, window)
+                          f_n, sc.slider.mass, sample_steps, done, ps.sx, ps.sy, ps.sz, ps.u, ps.v, ps.xi,
+                          ps.touching, ps.fp, ps.slider, vslider, 0.0, prm, near, acc, trace, window)
             done += m
-            if not np.isfinite(slider).all():
+            if not np.isfinite(ps.slider).all():
                 raise RuntimeError(f"dynamic run diverged at t = {t:.3g} s (dt = {dt:.3g} s); "
                                    "use a smaller [dem] timestep or stability_fraction")
             if self.progress and time.perf_counter() - last > 5.0:
                 last = time.perf_counter()
                 self.progress(f"dynamic F_N={f_n:g} N: {100 * done / n_steps:.0f}% of {n_steps} steps")
+        return acc, trace, n_steps
+
+    def _result(self, f_n, dt, ps, acc, trace, n_steps, t0):
+        """The PointResult: sliding-phase averages of the accumulators, the final contacts."""
         ns = max(acc[A_SAMPLES], 1.0)
-        nc = acc[A_NC] / ns
         pmean = acc[A_PSUM] / max(acc[A_NC], 1.0)
         pstd = math.sqrt(max(acc[A_PSQ] / max(acc[A_NC], 1.0) - pmean ** 2, 0.0))
         friction = acc[A_SPRING] / max(acc[A_NSTEP], 1.0)
-        sel = touching
-        contacts = dict(ids=ids[sel], site=np.column_stack([sx[sel], sy[sel]]), dz=sz[sel],
-                        displacement=u[sel], trace=trace[np.isfinite(trace[:, 0])],
-                        slider=np.array([slider[0], 0.0, slider[1]]))
-        contacts.update(self._contact_state(sx[sel], sy[sel], sz[sel], u[sel], slider))
-        res = PointResult(
-            normal_load=float(f_n), n_contacts=float(nc), contact_radius=float(acc[A_RAD] / ns),
+        sel = ps.touching
+        contacts = dict(ids=ps.ids[sel], site=np.column_stack([ps.sx[sel], ps.sy[sel]]), dz=ps.sz[sel],
+                        displacement=ps.u[sel], trace=trace[np.isfinite(trace[:, 0])],
+                        slider=np.array([ps.slider[0], 0.0, ps.slider[1]]))
+        contacts.update(self._contact_state(ps.sx[sel], ps.sy[sel], ps.sz[sel], ps.u[sel], ps.slider))
+        return PointResult(
+            normal_load=float(f_n), n_contacts=float(acc[A_NC] / ns), contact_radius=float(acc[A_RAD] / ns),
             pmax_mean=float(pmean), pmax_std=float(pstd), pmax_max=float(acc[A_PMAX]),
             friction_force=float(friction), cof=float(friction / f_n),
             friction_force_x=float(friction), approach=float("nan"),
-            switched=bool(acc[A_PMAX] >= sc.coating.p_crit),
+            switched=bool(switched(acc[A_PMAX], self.scene.coating.p_crit)),
             wall_time=time.perf_counter() - t0, iterations=int(n_steps), contacts=contacts,
-            extra=dict(timestep=dt, steps=int(n_steps), particles=int(n), leaks=int(acc[A_LEAK])))
-        return res
+            extra=dict(timestep=dt, steps=int(n_steps), particles=len(ps.sx), leaks=int(acc[A_LEAK])))
 
     def _contact_state(self, sx, sy, sz, u, slider):
         """Normal force, P_max and mu of the final contacts (the per-contact arrays)."""

@@ -31,14 +31,19 @@ that does not reach them raises RuntimeError naming the load and slider position
 Warm starts: the previous slider position's overlaps, extrapolated linearly from the two
 before (equal steps); the candidate disc is checked by an elastic bound (_disc_short).
 """
+from __future__ import annotations
+
 import math
+from typing import NamedTuple
 
 import numpy as np
 
-from .hertz import contact_radius, normal_force, normal_stiffness, overlap, peak_pressure
+from .coating import switched
+from .hertz import contact_radius, normal_force, normal_stiffness, overlap, peak_pressure, radius_at_force
 from .hs_linear import newton_step
-from .influence import LatticeInfluence, body_compliance, cap_height, cerruti_coefficient
-from .quasistatic import PeriodSolver
+from .influence import LatticeInfluence, body_compliance, cerruti_coefficient
+from .lattice import cap_height
+from .quasistatic import PeriodSolver, PointResult
 
 H_TOL = 1e-10        # separation residual / rigid approach
 LOAD_TOL = 1e-10     # relative load residual
@@ -57,6 +62,43 @@ def contact_frame(d):
     t = np.column_stack([1.0 - n[:, 0] ** 2, -n[:, 0] * n[:, 1], -n[:, 0] * n[:, 2]])
     t /= np.linalg.norm(t, axis=1)[:, None]
     return n, t
+
+
+class Trial(NamedTuple):
+    """One iterate of the complementarity solve: its merit (natural residual, nan when not
+    evaluated), overlaps delta [m], approach zeta [m] from the top bump just touching, the
+    contact normals n and tangents t, the rigid interference delta0 [m], and at delta the
+    forces f [N], separations h [m] and normal-load displacements u [m] (_separation)."""
+    merit: float
+    delta: np.ndarray
+    zeta: float
+    n: np.ndarray
+    t: np.ndarray
+    delta0: np.ndarray
+    f: np.ndarray
+    h: np.ndarray
+    u: np.ndarray
+
+
+class Disc:
+    """The candidate bumps' fixed geometry in one solve: apex heights pz [m] and offsets
+    (dx, dy) [m] from the slider axis. The approach zeta is measured from Z_ref (the top
+    bump just touching), so that the rigid interference delta0 = R + R_s - |d| keeps its
+    digits (|d| ~ 5 mm, delta0 ~ 10 nm)."""
+
+    def __init__(self, r_sum, pz, dx, dy):
+        self.r_sum, self.pz = r_sum, pz
+        self.z_ref = float(pz.max()) + r_sum
+        self.rho2 = dx ** 2 + dy ** 2
+        self.d = np.column_stack([dx, dy, pz])
+
+    def frame(self, zeta):
+        """(n, t, delta0 [m]) at approach zeta [m]: contact_frame and the rigid interference."""
+        e = self.pz - self.pz.max() + zeta
+        self.d[:, 2] = e - self.r_sum
+        n, t = contact_frame(self.d)
+        delta0 = (e * (2.0 * self.r_sum - e) - self.rho2) / (self.r_sum + np.linalg.norm(self.d, axis=1))
+        return n, t, delta0
 
 
 class Switches:
@@ -78,7 +120,7 @@ class Switches:
 
     def update(self, f):
         """Set each contact's state from its force f [N]; returns how many states changed."""
-        want = (f >= self.f_crit) & (f > 0.0)
+        want = switched(f, self.f_crit) & (f > 0.0)
         flip = (want != self.hi) & ~self.pinned
         self.flips += flip
         self.pinned |= self.flips >= MAX_FLIPS
@@ -89,7 +131,7 @@ class Switches:
 
     def release_unconfirmed(self, f):
         """Release the pinned contacts below f_crit that were never released; True if any."""
-        sus = self.pinned & (f > 0.0) & (f < self.f_crit) & ~self.released
+        sus = self.pinned & (f > 0.0) & ~switched(f, self.f_crit) & ~self.released
         if sus.any():
             self.hi = self.hi & ~sus
             self.pinned &= ~sus
@@ -126,7 +168,7 @@ class HalfSpace(PeriodSolver):
         """Rigid approach [m] at load f_n: the larger of the uncoupled overlap limit and the
         smooth Hertz approach a^2/R_s plus the central bump's own overlap (an estimate)."""
         c, rs = self.c, self.scene.slider.radius
-        a = (3.0 * f_n * rs / (4.0 * c.e_eff)) ** (1.0 / 3.0)
+        a = float(radius_at_force(f_n, c.e_eff, rs))
         f_c = 3.0 * f_n / (2.0 * math.pi * a * a) * math.sqrt(3.0) / 2.0 * self.scene.pattern.pitch ** 2
         smooth = a * a / rs + overlap(f_c, c.e_eff, c.r_eff) + self.c_body * f_c
         return max(float(self.series.overlap_w0(f_n)), smooth)
@@ -136,7 +178,7 @@ class HalfSpace(PeriodSolver):
         contact radius, widened for the height scatter Dz (a bump Dz higher touches out to
         sqrt(2 R_s (w0 + Dz))), plus two pitches; _disc_short enlarges it where needed."""
         c, rs = self.c, self.scene.slider.radius
-        a = max((3.0 * f_n * rs / (4.0 * c.e_eff)) ** (1.0 / 3.0),
+        a = max(float(radius_at_force(f_n, c.e_eff, rs)),
                 math.sqrt(2.0 * rs * float(self.series.overlap_w0(f_n))))
         dz = self.scene.pattern.height_scatter
         return math.sqrt(1.7 * a * a + 4.0 * rs * dz) + 2.0 * self.scene.pattern.pitch
@@ -187,7 +229,7 @@ class HalfSpace(PeriodSolver):
         """Starting overlaps: F_N spread over a Hertz-like pressure profile whose radius is the
         largest of the smooth Hertz and the uncoupled overlap-limit contact radius and p."""
         c, rs = self.c, self.scene.slider.radius
-        a = max((3.0 * f_n * rs / (4.0 * c.e_eff)) ** (1.0 / 3.0),
+        a = max(float(radius_at_force(f_n, c.e_eff, rs)),
                 math.sqrt(2.0 * rs * float(self.series.overlap_w0(f_n))), self.scene.pattern.pitch)
         prof = np.sqrt(np.maximum(1.0 - (dx * dx + dy * dy) / (a * a), 0.0))
         if not prof.any():
@@ -195,7 +237,8 @@ class HalfSpace(PeriodSolver):
         return overlap(f_n * prof / prof.sum(), c.e_eff, c.r_eff)
 
     # --- solves --------------------------------------------------------------------
-    def solve_at(self, f_n, x, y=0.0, z_guess=None, radius=None):
+    def solve_at(self, f_n: float, x: float, y: float = 0.0, z_guess: float | None = None,
+                 radius: float | None = None) -> dict:
         """Equilibrium at slider position (x, y) under load f_n; the dict of QuasiStatic.solve_at.
 
         ``displacement`` is the substrate's normal displacement at each site (its share of
@@ -222,124 +265,137 @@ class HalfSpace(PeriodSolver):
 
     def _complementarity(self, f_n, x, y, z, b, sel):
         """Semismooth Newton on min(delta, h) = 0 with the bordered load equation (module doc)."""
-        c = self.c
         grid = self.influence.grid(b.ij[sel])
-        # approach zeta from Z_ref (the top bump just touching), so that the rigid
-        # interference delta0 = R + R_s - |d| keeps its digits (|d| ~ 5 mm, delta0 ~ 10 nm)
-        pz = self._pz[sel]
-        z_ref = float(pz.max()) + c.r_sum
-        zeta = z_ref - z
-        rho2 = (b.xy[sel, 0] - x) ** 2 + (b.xy[sel, 1] - y) ** 2
-        d = np.column_stack([b.xy[sel, 0] - x, b.xy[sel, 1] - y, pz])
-        delta = self._delta[sel].copy()
-        if self._trail is not None:                # the slider moves in equal steps: extrapolate
-            delta = np.maximum(2.0 * delta - self._trail[sel], 0.0)
-        if not delta.any():                        # no warm start: the smooth profile
-            delta = self._initial_overlaps(f_n, b.xy[sel, 0] - x, b.xy[sel, 1] - y)
-        sw = Switches(self._hi[sel].copy(), c.f_crit)
+        disc = Disc(self.c.r_sum, self._pz[sel], b.xy[sel, 0] - x, b.xy[sel, 1] - y)
+        sw = Switches(self._hi[sel].copy(), self.c.f_crit)
+        cur = self._trial(grid, disc, self._start_overlaps(f_n, x, y, b, sel), disc.z_ref - z, sw.hi)
         self.history = []
-
-        def geometry(zeta):
-            e = pz - pz.max() + zeta
-            d[:, 2] = e - c.r_sum
-            n, t = contact_frame(d)
-            delta0 = (e * (2.0 * c.r_sum - e) - rho2) / (c.r_sum + np.linalg.norm(d, axis=1))
-            return n, t, delta0
-
-        def merit(delta, h, err, scale):
-            return max(float(np.max(np.abs(np.minimum(delta, h)))) / scale, abs(err) / f_n)
-
-        n, t, delta0 = geometry(zeta)
-        f, h, u = self._separation(grid, delta, delta0, sw.hi)
         it, stalls = 0, 0
         for it in range(1, MAX_NEWTON + 1):
-            top = float(delta0.max())
-            scale = max(top, 1e-30)
-            res_h = float(np.max(np.abs(np.minimum(delta, h))))
-            flipped = sw.update(f)
+            scale = max(float(cur.delta0.max()), 1e-30)
+            res_h = float(np.max(np.abs(np.minimum(cur.delta, cur.h))))
+            flipped = sw.update(cur.f)
             if flipped and self.beta_c:              # the Cerruti load follows mu
-                f, h, u = self._separation(grid, delta, delta0, sw.hi)
-                res_h = float(np.max(np.abs(np.minimum(delta, h))))
+                cur = self._trial(grid, disc, cur.delta, cur.zeta, sw.hi, cur)
+                res_h = float(np.max(np.abs(np.minimum(cur.delta, cur.h))))
             mu = sw.mu(self.scene.coating)
-            v = -(n[:, 2] + mu * t[:, 2])            # vertical force per unit f on the slider
-            w = -n[:, 2]                             # d delta0 / d(-Z)
-            err = f_n - float(np.dot(v, f))
-            active = h < delta
+            err = f_n - self._lift(cur, mu)
+            active = cur.h < cur.delta
             self.history.append((res_h / scale, err / f_n, int(flipped), int(active.sum())))
             if res_h <= H_TOL * scale and abs(err) <= LOAD_TOL * f_n and not flipped:
-                if not sw.release_unconfirmed(f):
+                if not sw.release_unconfirmed(cur.f):
                     break
-                f, h, u = self._separation(grid, delta, delta0, sw.hi)
+                cur = self._trial(grid, disc, cur.delta, cur.zeta, sw.hi, cur)
                 continue
             idx = np.nonzero(active)[0]
             if len(idx) == 0:                        # nothing touches: move the slider down
-                zeta += max(-top, 0.0) + 0.5 * self.approach_estimate(f_n)
-                n, t, delta0 = geometry(zeta)
-                f, h, u = self._separation(grid, delta, delta0, sw.hi)
+                zeta = cur.zeta + max(-float(cur.delta0.max()), 0.0) + 0.5 * self.approach_estimate(f_n)
+                cur = self._trial(grid, disc, cur.delta, zeta, sw.hi)
                 continue
-            if not delta[idx].any():
+            if not cur.delta[idx].any():
                 # every penetrating bump is unloaded: the Newton matrix has no load row
                 # (df/ddelta = 0); take the uncoupled step, each closes its own penetration
-                delta[idx] = -h[idx]
-                f, h, u = self._separation(grid, delta, delta0, sw.hi)
+                delta = cur.delta.copy()
+                delta[idx] = -cur.h[idx]
+                cur = self._trial(grid, disc, delta, cur.zeta, sw.hi, cur)
                 continue
-            # semismooth Newton direction: off A the overlap goes to zero, on A the Newton
-            # step from that projected state, with the load bordered
-            proj = np.where(active, delta, 0.0)
-            hp = self._separation(grid, proj, delta0, sw.hi)[1] if np.any(delta[~active] > 0) else h
-            s = np.sqrt(normal_stiffness(delta[idx], c.e_eff, c.r_eff))
-            ga = self.influence.grid(b.ij[sel[idx]])     # the active set's own, smaller grid
-            eta = min(1e-2, max(1e-13, 0.1 * math.sqrt(res_h / scale)))
-            mu_a = mu[idx] if self.beta_c else None
-            dz_, x_a, _ = newton_step(ga, s, -hp[idx], w[idx], err, eta, mu_a)
-            lo, up = -0.5 * scale, max(scale, 1e-3 * self.approach_estimate(f_n))
-            if not lo <= dz_ <= up:                # safeguard: a bounded step at fixed Z
-                dz_ = min(max(dz_, lo), up)
-                x_a = newton_step(ga, s, -hp[idx] + dz_ * w[idx], None, 0.0, eta, mu_a)[1]
-            step = -delta.copy()
-            step[idx] = x_a
-            # backtracking on the natural residual max(|min(delta, h)| / approach, |load| / F_N):
-            # the first step that lowers it, else the lowest of the trials
-            m0 = merit(delta, h, err, scale)
-            alpha, best, full, ok = 1.0, None, None, False
-            for _ls in range(6):
-                d_t = np.maximum(delta + alpha * step, 0.0)
-                n_t, t_t, delta0_t = geometry(zeta + alpha * dz_)
-                f_t, h_t, u_t = self._separation(grid, d_t, delta0_t, sw.hi)
-                err_t = f_n - float(np.dot(-(n_t[:, 2] + mu * t_t[:, 2]), f_t))
-                m_t = merit(d_t, h_t, err_t, scale)
-                trial = (m_t, d_t, zeta + alpha * dz_, n_t, t_t, delta0_t, f_t, h_t, u_t)
-                full = full or trial
-                if best is None or m_t < best[0]:
-                    best = trial
-                if m_t <= (1.0 - 1e-4 * alpha) * m0:
-                    ok = True
-                    break
-                alpha *= 0.5
+            step, dz_ = self._newton_direction(grid, b, sel, cur, active, idx, sw.hi, mu, err, res_h, scale, f_n)
+            best, full, ok = self._line_search(grid, disc, cur, step, dz_, mu, err, scale, f_n, sw.hi)
             stalls = 0 if ok else stalls + 1
             # two stalls in a row: take the full Newton step (non-monotone escape)
-            delta, zeta, n, t, delta0, f, h, u = (full if stalls >= 2 else best)[1:]
+            cur = full if stalls >= 2 else best
             if stalls >= 2:
                 stalls = 0
         else:
             raise RuntimeError(f"half-space complementarity did not converge at F_N = {f_n:g} N, "
                                f"slider at x = {x:.4g} m (separation residual {res_h:.3g} m, "
                                f"load residual {err / f_n:.3g})")
-        if np.any(delta[~active] > 0.0):           # report the separated ones as separated
-            delta = np.where(active, delta, 0.0)
-            f, h, u = self._separation(grid, delta, delta0, sw.hi)
-        hi = sw.hi
-        self._delta[sel], self._hi[sel] = delta, hi
+        if np.any(cur.delta[~active] > 0.0):           # report the separated ones as separated
+            cur = self._trial(grid, disc, np.where(active, cur.delta, 0.0), cur.zeta, sw.hi, cur)
+        return self._state(b, sel, disc, cur, sw.hi, mu, it, err / f_n, res_h)
+
+    def _start_overlaps(self, f_n, x, y, b, sel):
+        """The overlaps [m] a solve starts from: the previous position's, extrapolated when
+        the slider moves in equal steps, else the smooth profile (_initial_overlaps)."""
+        delta = self._delta[sel].copy()
+        if self._trail is not None:
+            delta = np.maximum(2.0 * delta - self._trail[sel], 0.0)
+        if not delta.any():
+            delta = self._initial_overlaps(f_n, b.xy[sel, 0] - x, b.xy[sel, 1] - y)
+        return delta
+
+    def _trial(self, grid, disc, delta, zeta, hi, same_zeta=None):
+        """The iterate at overlaps delta [m] and approach zeta [m]; ``same_zeta``: an iterate
+        at this zeta whose frame and rigid interference are reused (a geometry not recomputed)."""
+        if same_zeta is not None:
+            n, t, delta0 = same_zeta.n, same_zeta.t, same_zeta.delta0
+        else:
+            n, t, delta0 = disc.frame(zeta)
+        f, h, u = self._separation(grid, delta, delta0, hi)
+        return Trial(math.nan, delta, zeta, n, t, delta0, f, h, u)
+
+    @staticmethod
+    def _lift(cur, mu):
+        """Vertical force [N] on the slider: sum_i f_i (-m_z,i), m = n + mu t."""
+        return float(np.dot(-(cur.n[:, 2] + mu * cur.t[:, 2]), cur.f))
+
+    def _newton_direction(self, grid, b, sel, cur, active, idx, hi, mu, err, res_h, scale, f_n):
+        """Semismooth Newton direction (step in delta [m], dz in zeta [m]): off the active set
+        the overlap goes to zero, on it the Newton step from that projected state, the load
+        bordered; a step of zeta outside [-scale/2, max(scale, 1e-3 approach)] is clamped and
+        the overlaps re-solved at that fixed zeta."""
+        c, delta = self.c, cur.delta
+        proj = np.where(active, delta, 0.0)
+        hp = self._separation(grid, proj, cur.delta0, hi)[1] if np.any(delta[~active] > 0) else cur.h
+        s = np.sqrt(normal_stiffness(delta[idx], c.e_eff, c.r_eff))
+        ga = self.influence.grid(b.ij[sel[idx]])     # the active set's own, smaller grid
+        eta = min(1e-2, max(1e-13, 0.1 * math.sqrt(res_h / scale)))
+        mu_a = mu[idx] if self.beta_c else None
+        w = -cur.n[:, 2]                             # d delta0 / d(-Z)
+        dz_, x_a, _ = newton_step(ga, s, -hp[idx], w[idx], err, eta, mu_a)
+        lo, up = -0.5 * scale, max(scale, 1e-3 * self.approach_estimate(f_n))
+        if not lo <= dz_ <= up:                # safeguard: a bounded step at fixed Z
+            dz_ = min(max(dz_, lo), up)
+            x_a = newton_step(ga, s, -hp[idx] + dz_ * w[idx], None, 0.0, eta, mu_a)[1]
+        step = -delta.copy()
+        step[idx] = x_a
+        return step, dz_
+
+    def _line_search(self, grid, disc, cur, step, dz_, mu, err, scale, f_n, hi):
+        """Backtracking on the natural residual max(|min(delta, h)| / approach, |load| / F_N):
+        the first step that lowers it, else the lowest of the trials; returns (best, full
+        step, whether it decreased)."""
+        def merit(tr, err_t):
+            return max(float(np.max(np.abs(np.minimum(tr.delta, tr.h)))) / scale, abs(err_t) / f_n)
+
+        m0 = merit(cur, err)
+        alpha, best, full = 1.0, None, None
+        for _ls in range(6):
+            tr = self._trial(grid, disc, np.maximum(cur.delta + alpha * step, 0.0), cur.zeta + alpha * dz_, hi)
+            tr = tr._replace(merit=merit(tr, f_n - self._lift(tr, mu)))
+            full = full or tr
+            if best is None or tr.merit < best.merit:
+                best = tr
+            if tr.merit <= (1.0 - 1e-4 * alpha) * m0:
+                return best, full, True
+            alpha *= 0.5
+        return best, full, False
+
+    def _state(self, b, sel, disc, cur, hi, mu, iterations, load_residual, res_h):
+        """Store the converged overlaps and switches; the contact state dict of solve_at."""
+        c = self.c
+        self._delta[sel], self._hi[sel] = cur.delta, hi
+        f, n = cur.f, cur.n
         touch = f > 0.0
         sub = (1.0 - self.scene.material.poisson_ratio ** 2) / self.scene.material.youngs_modulus * c.e_eff
         disp = np.zeros((len(sel), 3))
-        disp[:, 2] = -(sub * (u - self.c_body * f) + self.c_body * f)
-        m = n + mu[:, None] * t
+        disp[:, 2] = -(sub * (cur.u - self.c_body * f) + self.c_body * f)
+        m = n + mu[:, None] * cur.t
         idx = sel[touch]
-        return dict(z=z_ref - zeta, iterations=it, residual=err / f_n, ids=b.ids[idx], site=b.xy[idx],
-                    dz=b.dz[idx], force=f[touch], direction=m[touch], displacement=disp[touch],
-                    normal=n[touch], mu=mu[touch], switched=hi[touch],
-                    pmax=peak_pressure(f[touch], c.e_eff, c.r_eff), overlap=delta[touch],
+        return dict(z=disc.z_ref - cur.zeta, iterations=iterations, residual=load_residual, ids=b.ids[idx],
+                    site=b.xy[idx], dz=b.dz[idx], force=f[touch], direction=m[touch],
+                    displacement=disp[touch], normal=n[touch], mu=mu[touch], switched=hi[touch],
+                    pmax=peak_pressure(f[touch], c.e_eff, c.r_eff), overlap=cur.delta[touch],
                     separation_residual=res_h)
 
     def _separation(self, grid, delta, delta0, hi):
@@ -353,12 +409,12 @@ class HalfSpace(PeriodSolver):
             h += grid.apply_cerruti(np.where(hi, co.mu_high, co.mu_low) * f)[0]
         return f, h, u
 
-    def solve(self, f_n):
+    def solve(self, f_n: float) -> PointResult:
         res = super().solve(f_n)
         res.extra.update(self._ranges(res))
         return res
 
-    def superlubric(self, f_n):
+    def superlubric(self, f_n: float) -> bool:
         """True when no contact reaches P_crit along the period (the F_trans search's test).
 
         Raises OutOfRange (a RuntimeError: the search reports "superlubric up to" the last

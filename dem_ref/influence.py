@@ -28,7 +28,7 @@ import math
 import numpy as np
 import scipy.fft as sfft
 
-from .lattice import lattice_offsets
+from .lattice import cap_height, lattice_offsets
 
 
 def boussinesq(r, e_eff):
@@ -53,12 +53,6 @@ def dundurs_beta_rigid(nu):
     return (1.0 - 2.0 * nu) / (2.0 * (1.0 - nu))
 
 
-def cap_height(bump_radius, base_radius):
-    """h [m] = R - sqrt(R^2 - b^2) of a spherical cap of apex radius R and base radius b
-    (b is capped at R: a hemisphere when the caps are sparser than 2 R)."""
-    return bump_radius - math.sqrt(bump_radius ** 2 - min(base_radius, bump_radius) ** 2)
-
-
 def cap_compliance(pattern, material):
     """Closed-form self compliance of a bump's cap [m/N]: h / (pi b^2 E_b), b = p/2 (MODEL.md 4).
 
@@ -77,17 +71,6 @@ def body_compliance(scene):
     """The scene's tethers.body_compliance [m/N], with 'auto' resolved to cap_compliance."""
     c = scene.tethers.body_compliance
     return cap_compliance(scene.pattern, scene.material) if c == "auto" else float(c)
-
-
-def cell_compliance(pitch, e_eff):
-    """Mean-free reference [m/N]: displacement at a hexagonal cell's centre under its own
-    load spread uniformly over the cell, 2 sqrt(3) ln 3 / (pi E_eff p) = 1.211 / (E_eff p).
-
-    Not used by the solver (the Hertz overlap holds the own load's displacement); it is the
-    self term that makes the lattice sum a quadrature of the smooth Boussinesq integral,
-    used by tests for the smooth-Hertz limit and in docs/halfspace.md.
-    """
-    return 2.0 * math.sqrt(3.0) * math.log(3.0) / (math.pi * e_eff * pitch)
 
 
 class LatticeInfluence:

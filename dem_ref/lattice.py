@@ -85,3 +85,9 @@ class Bumps:
 
     def __len__(self):
         return len(self.ids)
+
+
+def cap_height(bump_radius, base_radius):
+    """h [m] = R - sqrt(R^2 - b^2) of a spherical cap of apex radius R and base radius b
+    (b is capped at R: a hemisphere when the caps are sparser than 2 R)."""
+    return bump_radius - math.sqrt(bump_radius ** 2 - min(base_radius, bump_radius) ** 2)

@@ -19,6 +19,13 @@ def effective_shear_modulus(e1, nu1, e2, nu2):
     return 1.0 / ((2.0 - nu1) / shear_modulus(e1, nu1) + (2.0 - nu2) / shear_modulus(e2, nu2))
 
 
+def full_slip_distance(mu, f_n, a, g, nu):
+    """Cattaneo-Mindlin tangential displacement [m] at which a Hertz contact of radius a [m]
+    under f_n [N] slides fully: 3 mu f_n (2 - nu) / (16 G a), G [Pa] the shear modulus of
+    an elastic body on a rigid one (Johnson, Contact Mechanics, eq. 7.40 at Q = mu P)."""
+    return 3.0 * mu * f_n * (2.0 - nu) / (16.0 * g * a)
+
+
 def tangential_stiffness(g_eff, a):
     """k_t a [N/m] = 8 G_eff a, the Mindlin stiffness of a contact of radius a [m]."""
     return 8.0 * g_eff * a

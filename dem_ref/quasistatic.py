@@ -15,6 +15,8 @@ on s = sqrt(delta), so delta to ~2e-12), the direction n to 1e-10 (its effect on
 at P_crit stops it; each point records its largest residual as load_residual). These
 are 1e6 below the model's own scatter (a fraction of a per cent from the lattice).
 """
+from __future__ import annotations
+
 import math
 import time
 from dataclasses import dataclass, field
@@ -23,6 +25,7 @@ import numpy as np
 from numba import njit, prange
 
 from .analytic import series_model
+from .coating import switched_jit
 from .contact import contact_constants
 from .errors import InputError
 from .hertz import peak_pressure
@@ -125,11 +128,11 @@ def _load(px, py, pz, X, Y, Z, kx, ky, kz, r_sum, k_h, mu_low, mu_high, f_crit, 
             mu_out[i] = 0.0
             sw[i] = False
             continue
-        if (res[0] >= f_crit) != hi:
+        if switched_jit(res[0], f_crit) != hi:
             hi = not hi
             _particle(px[i] - X, py[i] - Y, pz[i] - Z, kx, ky, kz, r_sum, k_h,
                       mu_high if hi else mu_low, res, warm[i])
-            if (res[0] >= f_crit) != hi and not hi:
+            if switched_jit(res[0], f_crit) != hi and not hi:
                 hi = True
                 _particle(px[i] - X, py[i] - Y, pz[i] - Z, kx, ky, kz, r_sum, k_h,
                           mu_high, res, warm[i])
@@ -272,7 +275,7 @@ class PeriodSolver:
             return None
         return 1.5 * radius
 
-    def solve(self, f_n):
+    def solve(self, f_n: float) -> PointResult:
         """One load point: solve every slider position along the period and average."""
         t0 = time.perf_counter()
         z_guess, radius, states = None, None, []
@@ -282,7 +285,7 @@ class PeriodSolver:
             states.append(st)
         return period_average(f_n, states, self.positions, self.c.r_sum, t0)
 
-    def superlubric(self, f_n):
+    def superlubric(self, f_n: float) -> bool:
         """True when no contact reaches P_crit at any slider position along the period:
         solve()'s positions in its order, stopping at the first one with a switched contact
         (the F_trans search's test; the period average is not needed)."""
@@ -337,7 +340,8 @@ class QuasiStatic(PeriodSolver):
         self._warm = np.zeros((n, 4))
 
     # --- solves --------------------------------------------------------------------
-    def solve_at(self, f_n, x, y=0.0, z_guess=None, radius=None):
+    def solve_at(self, f_n: float, x: float, y: float = 0.0, z_guess: float | None = None,
+                 radius: float | None = None) -> dict:
         """Equilibrium at slider position (x, y) under load f_n; returns a dict of arrays."""
         sc = self.scene
         t = sc.tethers

@@ -5,12 +5,16 @@ loads), in log F to a relative tolerance RTOL. "Below P_crit" means at every sli
 position along the lattice period; the pressure of each contact grows monotonically
 with the load at fixed slider position, so the bracket is valid.
 """
+from __future__ import annotations
+
 import math
+from collections.abc import Callable
 
 RTOL = 1e-4
 
 
-def bisect_transition(superlubric, lo, hi, rtol=RTOL):
+def bisect_transition(superlubric: Callable[[float], bool], lo: float, hi: float,
+                      rtol: float = RTOL) -> tuple[float, float]:
     """Bisect between a superlubric load lo and a failed load hi [N]; returns (lo, hi, n)."""
     n = 0
     while hi / lo > 1.0 + rtol:
@@ -23,7 +27,7 @@ def bisect_transition(superlubric, lo, hi, rtol=RTOL):
     return lo, hi, n
 
 
-def transition_load(solver, f_min, rtol=RTOL, f_cap=1e6):
+def transition_load(solver, f_min: float, rtol: float = RTOL, f_cap: float = 1e6) -> dict:
     """F_trans [N] of a QuasiStatic solver, searched from the smallest load f_min upward.
 
     Returns a dict: value (None when f_min already fails), bracket [lo, hi],

@@ -14,10 +14,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from dem_ref.errors import InputError
+from dem_ref.lattice import cap_height
 from dem_ref.params import hex_period
 
 from .sizes import SizeField, estimate_nodes
-from .zone import cap_height, predict
+from .zone import predict
 
 PLATEAU = 1.2        # the finest size is held over 1.2 x the predicted contact radius
 WALL_GAP = 0.1       # with height scatter, pedestals and wells keep 10% of p/2 apart

@@ -16,7 +16,6 @@ block, a = (3 F R_s / (4 E_eff))^(1/3) (MODEL.md section 4).
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -141,9 +140,3 @@ def hertz_radius(scene, load):
     """Hertz contact radius [m] of the slider on a flat block at ``load`` [N]."""
     c = contact_constants(scene.pattern, scene.material, scene.slider, scene.coating)
     return float(hertz.radius_at_force(load, c.e_eff, scene.slider.radius))
-
-
-def cap_height(bump_radius, base_radius):
-    """h [m] = R - sqrt(R^2 - b^2): height of a spherical cap of apex radius R, base b."""
-    return bump_radius - math.sqrt(bump_radius ** 2 - base_radius ** 2)
-

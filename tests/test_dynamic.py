@@ -53,14 +53,49 @@ def test_equilibrium_start_equals_contact_start(scene_factory):
     assert warm.n_contacts == pytest.approx(cold.n_contacts, rel=0.02)
 
 
-def test_mu_switch_in_dynamics_is_reversible(scene_factory):
-    """Above F_trans (2 GPa, 0.1 N) contacts switch to mu_high; the final per-contact
-    coefficients follow their own pressures, both ways."""
-    dyn, sc = _dyn(scene_factory, 0.1, "2 GPa", sliding_time="3 us")
-    c = dyn.contacts
-    hi = c["pmax"] >= sc.coating.p_crit
-    assert hi.any() and (~hi).any()
-    assert (c["mu"][hi] == 0.5).all() and (c["mu"][~hi] == 0.01).all()
+def _contact_force(prm, delta, c, xi, touching, v_slide, dt=1e-5):
+    """One call of the dynamic protocol's force kernel on one bump under the slider at
+    overlap delta [m], the slider moving along x at v_slide [m/s] for one step dt [s] (10 um
+    at 1 m/s, far beyond the Mindlin slip distance: full slip): the bump's tangential
+    contact force F_t,x [N] (tethers and damping zero) and its Hertz normal force [N]."""
+    import numpy as np
+
+    from dem_ref.dynamic import _forces
+    one = np.zeros(1)
+    fp, stats = np.zeros((1, 3)), np.zeros(6)
+    slider = np.array([0.0, c.r_sum - delta])      # centre straight above the bump
+    _forces(0, 1, one, one.copy(), one.copy(), np.zeros((1, 3)), np.zeros((1, 3)), xi, touching,
+            fp, slider, np.array([v_slide, 0.0]), 0.0, prm, dt, stats)
+    return fp[0, 0], -fp[0, 2]
+
+
+def test_the_kernels_mu_switches_on_loading_and_back_on_unloading(scene_factory):
+    """The force kernel's own mu (not a recomputation): load one bump past P_crit while it
+    slides (|F_t| = mu_high F_n, the Coulomb limit of a contact in full slip), unload it
+    below P_crit keeping its tangential history (|F_t| = mu_low F_n: the switch has no
+    memory, MODEL.md section 2), load it again (mu_high). The overlaps put the Hertz peak
+    pressure at 1.2 and 0.8 P_crit, computed from P_max = (6 F E*^2 / pi^3 R*^2)^(1/3)."""
+    import math
+
+    import numpy as np
+
+    from dem_ref.contact import contact_constants
+    sc = scene_factory(coating={"p_crit": "2 GPa"})
+    co = sc.coating
+    c = contact_constants(sc.pattern, sc.material, sc.slider, co)
+    prm = np.array([c.r_sum, c.e_eff, c.r_eff, c.g_eff, 1e-15, 1e-15, 1e-6, 0.0, 0.0, 0.0, 0.0,
+                    co.mu_low, co.mu_high, co.p_crit, 1.0, sc.pattern.pitch])
+
+    def overlap_at(ratio):
+        """delta [m] whose Hertz P_max is ratio * P_crit: a = pi R* P / (2 E*), delta = a^2 / R*."""
+        a = math.pi * c.r_eff * ratio * co.p_crit / (2.0 * c.e_eff)
+        return a * a / c.r_eff
+
+    xi, touching = np.zeros((1, 3)), np.zeros(1, dtype=np.bool_)
+    for ratio, v_slide, mu in ((1.2, 1.0, co.mu_high), (0.8, 0.0, co.mu_low), (1.2, 1.0, co.mu_high)):
+        ft, fn = _contact_force(prm, overlap_at(ratio), c, xi, touching, v_slide)
+        assert fn > 0 and touching[0]
+        assert abs(ft) == pytest.approx(mu * fn, rel=1e-9), (ratio, ft / fn)
 
 
 @pytest.mark.slow

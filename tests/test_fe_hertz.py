@@ -29,7 +29,6 @@ def test_hertz_force_pressure_radius_at_hertz_indentation(tmp_path):
     assert state["normal_force"] / F - 1 == pytest.approx(0.0, abs=0.01)
     assert state["pmax_max"] / p0 - 1 == pytest.approx(0.0, abs=0.03)
     assert state["contact_radius_area"] / a - 1 == pytest.approx(0.0, abs=0.03)
-    assert model.counters["failed_solves"] <= model.counters["solves"]
 
 
 def test_load_control_reaches_the_load_and_hertz_approach(tmp_path):

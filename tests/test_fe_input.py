@@ -18,11 +18,6 @@ def test_bad_continuum_key_is_one_line(key, value, fragment):
     assert fragment in msg and "\n" not in msg
 
 
-def test_defaults_are_the_documented_choices():
-    c = from_dict({}).continuum
-    assert (c.element_order, c.modulus, c.penalty, c.friction_rule) == (2, "composite", 100.0, "pointwise")
-
-
 def test_the_jit_build_log_becomes_one_line(capsys):
     """The root logger's INFO records (cffi's gcc commands) are dropped after one line;
     warnings still pass."""

@@ -10,12 +10,11 @@ import pytest
 import meshio
 
 from dem_ref.halfspace import HalfSpace
-from dem_ref.lattice import Bumps
+from dem_ref.lattice import Bumps, cap_height
 from dem_ref.quasistatic import QuasiStatic
 from meshes import tags
 from meshes.build import build_mesh, content_hash
 from meshes.plan import MeshError, plan
-from meshes.zone import cap_height
 
 SMALL = dict(load={"normal_load": "0.3 mN"}, mesh={"safety_factor": 1.2})
 

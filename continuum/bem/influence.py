@@ -100,13 +100,8 @@ class Convolution:
         j = np.r_[np.arange(self.n2), -np.arange(1, self.n2)]
         sign = np.sign(i) if odd_x else np.ones(len(i))
         full[np.ix_(i % self.m1, j % self.m2)] = (sign[:, None] * quad[np.abs(i)][:, np.abs(j)])
-        self.self_coefficient = float(quad[0, 0])
         self.k_hat = sfft.rfft2(full, workers=WORKERS)
         self.products = 0
-
-    @property
-    def padded_shape(self):
-        return self.m1, self.m2
 
     def apply(self, p):
         """Displacements [m] at every cell centre for cell loads p (n1, n2) [Pa]."""

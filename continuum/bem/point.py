@@ -24,6 +24,7 @@ import time
 import numpy as np
 
 from dem_ref import hertz
+from dem_ref.coating import switched
 
 from .bumps import per_bump, whole
 from .grid import plan_grid
@@ -122,7 +123,7 @@ def record(scene, grid, surf, sol, op, e_star, f_n):
         contact_radius=radius, pmax_mean=float(pm.mean()) if len(pm) else 0.0,
         pmax_std=float(pm.std()) if len(pm) else 0.0, pmax_max=pmax_max, pmax_cell_max=pmax_cell,
         friction_force=math.nan, cof=math.nan, approach=sol.approach, z_top=surf.z_top,
-        switched=bool(pmax_max >= scene.coating.p_crit), iterations=sol.iterations,
+        switched=bool(switched(pmax_max, scene.coating.p_crit)), iterations=sol.iterations,
         cg_residual=sol.residual, gap_residual=sol.gap_residual, penetration=sol.penetration,
         target_load=f_n, modulus=scene.continuum.modulus, e_star=e_star, dofs=grid.cells,
         cells=grid.cells, cells_in_contact=in_contact, contact_area=in_contact * area,

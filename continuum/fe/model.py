@@ -23,6 +23,7 @@ from dem_ref import hertz
 from dem_ref.coating import friction_coefficient
 from dem_ref.coating import mu_pointwise_values as friction_mu
 from dem_ref.contact import contact_constants
+from dem_ref.mindlin import full_slip_distance, shear_modulus
 
 from . import compat
 from .newton import ConvergenceError, Snes, Stepper, rigid_body_modes
@@ -277,7 +278,7 @@ class FeModel:
     def _slip_distance(self, state):
         """Three Cattaneo-Mindlin full-slip distances [m] (module docstring)."""
         co, nu = self.scene.coating, self.scene.material.poisson_ratio
-        g = self.e_sub / (2.0 * (1.0 + nu))
+        g = shear_modulus(self.e_sub, nu)
         mu = max(co.mu_low, co.mu_high)
         dist = []
         pairs = [(state["normal_force"], state["contact_radius_area"])]
@@ -286,7 +287,7 @@ class FeModel:
             pairs += [(f, a) for f, a in zip(b["force"], b["contact_radius"]) if f > 0]
         for f, a in pairs:
             if a > 0:
-                dist.append(3.0 * mu * f * (2.0 - nu) / (16.0 * g * a))
+                dist.append(full_slip_distance(mu, f, a, g, nu))
         return 3.0 * max(dist)
 
     def _bump_mu(self, state):

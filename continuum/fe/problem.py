@@ -18,6 +18,7 @@ import ufl
 from dolfinx import fem
 from petsc4py import PETSc
 
+from dem_ref.mindlin import shear_modulus
 from meshes import tags
 
 from . import compat, friction
@@ -77,7 +78,7 @@ class ContactProblem:
     # --- forms ----------------------------------------------------------------------
     def sigma(self, w):
         e, nu = self.youngs, self.poisson
-        lam, g = e * nu / ((1 + nu) * (1 - 2 * nu)), e / (2 * (1 + nu))
+        lam, g = e * nu / ((1 + nu) * (1 - 2 * nu)), shear_modulus(e, nu)
         eps = ufl.sym(ufl.grad(w))
         return lam * ufl.tr(eps) * ufl.Identity(3) + 2 * g * eps
 

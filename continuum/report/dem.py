@@ -4,6 +4,7 @@ from pathlib import Path
 import numpy as np
 
 from dem_ref.analytic import series_model
+from dem_ref.coating import switched
 from dem_ref.contact import contact_constants
 from dem_ref.hertz import peak_pressure
 
@@ -100,7 +101,7 @@ def plot_pmax_map(results, out, point=None):
     x, y = (arr["site"][:, 0] - sl[0]) * 1e6, (arr["site"][:, 1] - sl[1]) * 1e6
     sc = ax.scatter(x, y, c=arr["pmax"] / 1e9, s=12, cmap="viridis")
     p_crit = _scene_of(results, p["params"]).coating.p_crit
-    failed = arr["pmax"] >= p_crit
+    failed = switched(arr["pmax"], p_crit)
     ax.scatter(x[failed], y[failed], s=30, facecolors="none", edgecolors="r", lw=0.6,
                label=f"P_max >= P_crit ({p_crit / 1e9:g} GPa)")
     fig.colorbar(sc, label="P_max [GPa]")

@@ -15,7 +15,7 @@ except ModuleNotFoundError:  # Python < 3.11
     import tomli as tomllib
 
 
-def from_dict(data, name="scene", source=None):
+def from_dict(data: dict, name: str = "scene", source: str | None = None) -> Scene:
     """Validate a parsed TOML document into a Scene."""
     sections, sweep_raw = {}, data.get("sweep", {})
     for sec in data:
@@ -64,7 +64,7 @@ def _check_consistency(scene):
         raise SceneError(why)
 
 
-def load(path):
+def load(path: str | Path) -> Scene:
     """Read and validate a scene file; the scene's name is the file's stem."""
     path = Path(path)
     try:
@@ -81,6 +81,6 @@ def load(path):
         raise SceneError(f"{path.name}: {exc}") from None
 
 
-def default():
+def default() -> Scene:
     """The paper's defaults (MODEL.md section 1) as a Scene."""
     return from_dict({}, name="default")

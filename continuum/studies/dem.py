@@ -8,10 +8,13 @@ left out, and results.json counts them under ``failed`` (never cached, so it is 
 The variants are the tasks of a continuum.studies.distributed.Engine (serial by default): each
 runs its loads and then its F_trans search with one solver, as the serial loop does.
 """
+from __future__ import annotations
+
 import dataclasses
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from continuum.results import DEM_SOURCES, PointCache, code_version, key_of, machine, versions, write_json
 from dem_ref.halfspace import HalfSpace
@@ -20,6 +23,9 @@ from dem_ref.transition import transition_load
 from meshes.build import stderr_progress
 
 from .distributed import Engine
+
+if TYPE_CHECKING:
+    from continuum.scene import Scene
 
 
 def _solver(scene, mode, progress):
@@ -39,7 +45,8 @@ def format_params(params):
     return " ".join(f"{k.split('.')[-1]}={v:g}" for k, v in params.items())
 
 
-def run_dem(scene, out_dir, mode=None, progress=True, model=None, engine=None):
+def run_dem(scene: Scene, out_dir: str | Path, mode: str | None = None, progress: bool = True,
+            model: str | None = None, engine: Engine | None = None) -> dict:
     """Run ``scene`` and write out_dir/results.json; returns the results dict.
 
     ``mode`` overrides dem.mode, ``model`` tethers.model ("independent" or "halfspace");

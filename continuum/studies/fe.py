@@ -16,6 +16,8 @@ import numpy as np
 from continuum.bem.method import split
 from continuum.results import FE_SOURCES, PointCache, code_version, key_of, machine, versions, write_json
 from dem_ref import hertz
+from dem_ref.coating import switched
+from dem_ref.mindlin import full_slip_distance, shear_modulus
 
 
 def _say(comm, msg):
@@ -34,11 +36,11 @@ def resolve_slide(scene):
     from continuum.fe.model import substrate_modulus
     e_sub, _ = substrate_modulus(scene)
     nu = scene.material.poisson_ratio
-    e_star, g = e_sub / (1 - nu * nu), e_sub / (2 * (1 + nu))
     f = max(scene.load.normal_load)
-    a = (3 * f * scene.slider.radius / (4 * e_star)) ** (1 / 3)
+    a = float(hertz.radius_at_force(f, e_sub / (1 - nu * nu), scene.slider.radius))
     mu = max(scene.coating.mu_low, scene.coating.mu_high)
-    return scene.replace({"continuum.slide_distance": 3 * 3 * mu * f * (2 - nu) / (16 * g * a)})
+    slip = full_slip_distance(mu, f, a, shear_modulus(e_sub, nu), nu)
+    return scene.replace({"continuum.slide_distance": 3 * slip})
 
 
 def mesh_for(scene, level, comm, progress):
@@ -69,12 +71,12 @@ def point_record(model, state, curve, distance, target, wall):
         pm = np.repeat(bumps["pmax"][touching], np.rint(images[touching]).astype(int))
         radius = float(np.max(np.hypot(bumps["x"][touching] - x_s, bumps["y"][touching]))) if touching.any() else 0.0
         arrays = {k: np.asarray(v) for k, v in bumps.items()}
-        switched = bool(np.any(bumps["pmax"][touching] >= sc.coating.p_crit))
+        any_switched = bool(np.any(switched(bumps["pmax"][touching], sc.coating.p_crit)))
     else:
         n_contacts = 1.0 if f_n > 0 else 0.0
         pm = np.array([state["pmax_max"]])
         radius = state["contact_radius_area"]
-        switched = bool(state["pmax_max"] >= sc.coating.p_crit)
+        any_switched = bool(switched(state["pmax_max"], sc.coating.p_crit))
     st = model.steppers
     rec = dict(
         normal_load=f_n, n_contacts=n_contacts, contact_radius=radius,
@@ -84,7 +86,7 @@ def point_record(model, state, curve, distance, target, wall):
         friction_force=state["friction_force"] - state["friction_force_normal_part"],
         cof=(state["friction_force"] - state["friction_force_normal_part"]) / f_n if f_n > 0 else math.nan,
         friction_force_x=state["friction_force"], approach=float(model.pb.slider.approach.value),
-        switched=switched, wall_time=wall, iterations=model.counters["newton"],
+        switched=any_switched, wall_time=wall, iterations=model.counters["newton"],
         target_load=target, modulus=model.modulus, substrate_modulus=model.e_sub,
         element_order=c.element_order, dofs=model.dofs(), cells=model.summary.get("cells"),
         mesh_size_min=model.summary.get("size_min"), level=model.summary.get("level"),
@@ -103,7 +105,7 @@ def point_record(model, state, curve, distance, target, wall):
 def _hertz(model, f_n):
     """Hertz of the slider on a flat of the FE's E* (context for a flat scene)."""
     r = model.scene.slider.radius
-    return dict(contact_radius=float((3 * f_n * r / (4 * model.e_star)) ** (1 / 3)),
+    return dict(contact_radius=float(hertz.radius_at_force(f_n, model.e_star, r)),
                 peak_pressure=float(hertz.peak_pressure(f_n, model.e_star, r)),
                 approach=float(hertz.overlap(f_n, model.e_star, r)))
 

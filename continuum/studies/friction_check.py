@@ -25,7 +25,7 @@ import math
 
 import numpy as np
 
-from dem_ref.coating import cof_per_bump, cof_pointwise_hertz
+from dem_ref.coating import cof_per_bump, cof_pointwise_hertz, switched
 
 DELTA = 0.01      # the P_max error the sensitivity is reported for (1 %)
 RULES = {"per_bump": cof_per_bump, "pointwise": cof_pointwise_hertz}
@@ -62,7 +62,7 @@ def reduction_row(solver, load, x):
     return dict(cof_at_position=cof_per_bump(st["force"], st["pmax"], c.mu_low, c.mu_high, c.p_crit),
                 cof_period=float(solver.solve(load).cof),
                 rules=rule_cofs(st["force"], st["pmax"], c),
-                switched=int(np.sum(st["pmax"] >= c.p_crit)), contacts=int(len(st["force"])))
+                switched=int(np.sum(switched(st["pmax"], c.p_crit))), contacts=int(len(st["force"])))
 
 
 def friction_rows(scene, points, arrays, reductions):
@@ -80,7 +80,8 @@ def friction_rows(scene, points, arrays, reductions):
         slid = p.get("method", "fe") == "fe" and p.get("slide_distance", 0.0) > 0
         rows.append(dict(load=load, rule=rule if slid else None, cof=p["cof"] if slid else None,
                          method=p.get("method", "fe"), slip_fraction=p.get("slip_fraction") if slid else None,
-                         rules=rule_cofs(f, pm, scene.coating), switched=int(np.sum(pm >= scene.coating.p_crit)),
+                         rules=rule_cofs(f, pm, scene.coating),
+                         switched=int(np.sum(switched(pm, scene.coating.p_crit))),
                          contacts=int(len(f)), knife_edge=n_edge, margin=margin,
                          reductions={name: reduction_row(s, load, x) for name, s in reductions.items()}))
     return rows

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -19,6 +20,11 @@ from continuum.results import machine, versions, write_json
 
 from .convergence import analyse, fit_slope
 from .speed import entry
+
+if TYPE_CHECKING:
+    from continuum.scene import Scene
+
+    from .distributed import Engine
 
 QUANTITIES = ("approach", "pmax_max", "contact_radius", "n_contacts", "cof")
 HERTZ = {"approach": "approach", "pmax_max": "peak_pressure", "contact_radius": "contact_radius"}
@@ -160,7 +166,8 @@ def penalty_entries(scene, out_dir, level, penalties, convergence, progress, own
     return out
 
 
-def run_refine(scene, out_dir, levels, progress=True, penalties=(), engine=None):
+def run_refine(scene: Scene, out_dir: str | Path, levels: list[int], progress: bool = True,
+               penalties: tuple[float, ...] = (), engine: Engine | None = None) -> dict:
     """Run ``scene`` at every level (cached) and write the refinement study; ``penalties``
     adds work-precision entries over those kappa0 values at the finest level (the scene's
     own penalty is the level family's point there). ``engine``

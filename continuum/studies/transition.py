@@ -38,6 +38,7 @@ from pathlib import Path
 import numpy as np
 
 from continuum.results import machine, versions, write_json
+from dem_ref.coating import switched
 from dem_ref.halfspace import HalfSpace
 from dem_ref.quasistatic import QuasiStatic
 from dem_ref.transition import bisect_transition, transition_load
@@ -57,7 +58,7 @@ def reduction_transition_at(solver, x, p_crit, f_ref, rtol=RTOL):
     """F_N [N] at which the largest P_max of ``solver`` (a QuasiStatic or HalfSpace) with
     the slider fixed at (x, 0) reaches p_crit; f_ref [N] seeds the bracket."""
     def ok(f):
-        return float(np.max(solver.solve_at(f, x, 0.0)["pmax"], initial=0.0)) < p_crit
+        return not switched(float(np.max(solver.solve_at(f, x, 0.0)["pmax"], initial=0.0)), p_crit)
     lo, hi = 0.5 * f_ref, 2.0 * f_ref
     while not ok(lo):
         lo, hi = 0.5 * lo, lo
@@ -75,8 +76,8 @@ def interpolate(below, above, p_crit):
 
 def bracket(points, p_crit):
     """(largest solve below p_crit, smallest at or above), either None when missing."""
-    below = [p for p in points if p["pmax_max"] < p_crit]
-    above = [p for p in points if p["pmax_max"] >= p_crit]
+    above = [p for p in points if switched(p["pmax_max"], p_crit)]
+    below = [p for p in points if not switched(p["pmax_max"], p_crit)]
     return (max(below, key=lambda p: p["normal_load"]) if below else None,
             min(above, key=lambda p: p["normal_load"]) if above else None)
 
@@ -92,7 +93,7 @@ def next_load(points, p_crit, slope):
         slope = min(max(s, SLOPE_RANGE[0] * slope), SLOPE_RANGE[1] * slope)
     p = pts[0]
     f = p["normal_load"] * (p_crit / p["pmax_max"]) ** (1.0 / slope)
-    return f * (1.0 + SEED_SPREAD if p["pmax_max"] < p_crit else 1.0 - SEED_SPREAD)
+    return f * (1.0 - SEED_SPREAD if switched(p["pmax_max"], p_crit) else 1.0 + SEED_SPREAD)
 
 
 def refine_errors(refine_dir):

@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import math
 
+from dem_ref.coating import switched
+
 DEFAULT_CHECK_LOAD = 1.0      # N: the BEM's affordable load here (docs/bem.md)
 SLOPE_STEP = 1.05             # the reduction's P_max at F and 1.05 F for the local slope
 
@@ -43,7 +45,7 @@ def check_design(scene, design, f_trans, model, out_dir, engine=None, progress=T
                continuum_pmax_cell=pt.get("pmax_cell_max"), continuum_contacts=pt["n_contacts"],
                reduction_pmax=p1, reduction_slope=slope, p_crit=p_crit,
                continuum_over_p_crit=pt["pmax_max"] / p_crit, reduction_over_continuum=p1 / pt["pmax_max"],
-               superlubric_in_continuum=bool(pt["pmax_max"] < p_crit), wall_time=pt["wall_time"],
+               superlubric_in_continuum=not bool(switched(pt["pmax_max"], p_crit)), wall_time=pt["wall_time"],
                directory=str(out_dir), method=pt.get("method"))
     out["continuum_f_trans_estimate"] = f_check * (p_crit / pt["pmax_max"]) ** (1.0 / slope)
     out["estimate"] = ("at F_trans of the design" if f_check == f_trans else

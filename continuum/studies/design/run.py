@@ -3,6 +3,7 @@ section), the continuum check and the plots, into one results.json (kind "design
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from continuum.results import machine, versions, write_json
 from dem_ref.errors import InputError
@@ -10,8 +11,13 @@ from dem_ref.errors import InputError
 from .region import load_region, validated
 from .study import model_name, operating_point, run_design
 
+if TYPE_CHECKING:
+    from continuum.scene import Scene
+    from continuum.studies.distributed import Engine
 
-def run(scene, out_dir, model, engine=None, check=False, plots=True, progress=True):
+
+def run(scene: Scene, out_dir: str | Path, model: str, engine: Engine | None = None, check: bool = False,
+        plots: bool = True, progress: bool = True) -> dict:
     """Map and/or inverse design of ``scene`` into out_dir; returns the results dict."""
     out_dir = Path(out_dir)
     model = model_name(model)

@@ -32,7 +32,8 @@ from continuum.studies.distributed import Engine
 from dem_ref.analytic import SeriesReduction
 from dem_ref.errors import InputError
 from dem_ref.halfspace import MAX_MICROCONTACT
-from dem_ref.influence import body_compliance, cap_height
+from dem_ref.influence import body_compliance
+from dem_ref.lattice import cap_height
 from dem_ref.transition import transition_load
 
 from .region import load_region, validated
