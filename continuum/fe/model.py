@@ -44,10 +44,16 @@ def substrate_modulus(scene):
 
 
 class FeModel:
-    """The continuum model of ``scene`` on a mesh (dolfinx mesh, facet tags, mesher summary)."""
+    """The continuum model of ``scene`` on a mesh (dolfinx mesh, facet tags, mesher summary).
 
-    def __init__(self, scene, mesh, facet_tags, summary):
+    ``progress`` (continuum.fe.progress.Progress or None): the increments and Newton
+    iterations as progress lines. ``on_state(model, stage)``: called at every accepted
+    increment (normal loading and its load corrections, each sliding increment after its
+    lagged-mu fixed point, the final load balance of the slide): the field series."""
+
+    def __init__(self, scene, mesh, facet_tags, summary, progress=None, on_state=None):
         self.scene, self.cont, self.summary = scene, scene.continuum, summary
+        self.progress, self.on_state, self._stage = progress, on_state, "normal loading"
         self.e_sub, self.modulus = substrate_modulus(scene)
         nu = scene.material.poisson_ratio
         self.e_star = self.e_sub / (1.0 - nu * nu)
@@ -75,9 +81,13 @@ class FeModel:
             res, jac = ((pb.residual_normal, pb.jacobian_normal) if phase == "normal"
                         else (pb.residual_slide, pb.jacobian_slide))
             problem = compat.nonlinear_problem(res, pb.u, pb.bcs, jac, {})
+            monitor = None
+            if self.progress is not None:
+                def monitor(it, rnorm):
+                    self.progress.newton(self._stage, it, rnorm * self.post.factor)
             self._snes[phase] = Snes(problem, pb.u, symmetric=(phase == "normal"), rtol=c.snes_rtol,
                                      atol=1.0, max_it=c.snes_max_it, linear_solver=c.linear_solver,
-                                     ksp_rtol=c.ksp_rtol, nullspace=self.nullspace)
+                                     ksp_rtol=c.ksp_rtol, nullspace=self.nullspace, monitor=monitor)
         return self._snes[phase]
 
     def _solve(self, phase):
@@ -106,6 +116,13 @@ class FeModel:
         self._saved[:] = self.pb.u.x.array
         keep = self._history[:-1] if replace else self._history
         self._history = (keep + [(self._value, self._saved.copy())])[-2:]
+        if not replace and not self._stage.startswith("sliding"):
+            self._emit()
+
+    def _emit(self):
+        """An accepted increment: hand the state to ``on_state`` (the field series)."""
+        if self.on_state is not None:
+            self.on_state(self, self._stage)
 
     def _restore(self):
         self.pb.u.x.array[:] = self._saved
@@ -120,8 +137,15 @@ class FeModel:
             (v0, u0), (v1, u1) = ([self._history[0]] * 2 + self._history)[-2:]
             if v1 != v0 and value != v1:
                 self.pb.u.x.array[:] = u1 + (u1 - u0) * ((value - v1) / (v1 - v0))
-        return Stepper(apply, lambda: self._solve(phase), self._save, self._restore,
-                       self.cont.max_step_cuts, what)
+        stepper = Stepper(apply, lambda: self._solve(phase), self._save, self._restore,
+                          self.cont.max_step_cuts, what)
+        stepper.progress = self.progress
+        return stepper
+
+    def _plan(self, stage, increments):
+        """Tell the progress lines how many increments ``stage`` is expected to take."""
+        if self.progress is not None:
+            self.progress.plan(stage, increments)
 
     # --- phases ---------------------------------------------------------------------
     def normal(self, target):
@@ -131,9 +155,18 @@ class FeModel:
         self.steppers = {"normal": self._stepper(self.pb.slider.approach, "normal", "normal loading")}
         d = c.indentation if c.control == "indentation" else self.approach_estimate(target)
         st = self.steppers["normal"]
+        self._stage = "normal loading"
+        self._plan("normal loading", c.load_steps)
+        if c.control == "force":
+            self._plan("load balance", 2)
+        if c.sliding == "yes":
+            self._plan("sliding", c.slide_steps)
+            if c.control == "force":
+                self._plan("sliding: load balance", 1)
         st.march(0.0, d, c.load_steps)
         self.load_iterations = 0
         if c.control == "force":
+            self._stage = "load balance"
             self._balance(target, st, "normal")
         return self.post.evaluate()
 
@@ -215,6 +248,8 @@ class FeModel:
                 stepper.march(d, d_new, 1)
             d = d_new
             f = self.post.normal_force()
+            if self.progress is not None:
+                self.progress.balance(self._stage, f, target)
         raise ConvergenceError(f"{phase}: normal load {target:g} N not reached within "
                                f"{MAX_LOAD_ITERATIONS} approach corrections (F_N = {f:g} N); "
                                "allowed fixes: [continuum] load_tolerance, penalty")
@@ -248,6 +283,8 @@ class FeModel:
         curve = []
         stepper = self._stepper(self.pb.slider.offset, "slide", "sliding")
         self.steppers["slide"] = stepper
+        stepper.progress = None         # one line per increment, after its mu fixed point
+        self._stage = "sliding"
         if pb.lagged_mu:
             self._aitken = None
             self._update_mu(normal_state)
@@ -256,6 +293,7 @@ class FeModel:
             start = x
             for k in range(1, n_steps + 1):
                 x_next = start + distance * k / n_steps
+                newton = self.counters["newton"]
                 stepper.march(x, x_next, 1)
                 x = x_next
                 if pb.lagged_mu:
@@ -263,15 +301,24 @@ class FeModel:
                 ev = self.post.evaluate()
                 curve.append(dict(offset=x, friction_force=ev["friction_force"],
                                   normal_force=ev["normal_force"], slip_fraction=ev["slip_fraction"]))
+                self._emit()
+                if self.progress is not None:
+                    self.progress.increment("sliding", x, 0.0, distance, self.counters["newton"] - newton)
             if curve[-1]["slip_fraction"] >= 0.999:
                 break
             n_steps = max(1, n_steps // 2)
+            self._plan("sliding", n_steps)
+            if self.progress is not None:
+                self.progress.say(f"sliding: slip fraction {curve[-1]['slip_fraction']:.4f} < 0.999, "
+                                  f"{n_steps} more increments")
         if c.control == "force":
             balance = self._stepper(pb.slider.approach, "slide", "sliding: load balance")
             self.steppers["slide_balance"] = balance
+            self._stage = "sliding: load balance"
             self._balance(target, balance, "slide")
             if pb.lagged_mu:
                 self._mu_fixed_point("slide")
+            self._emit()
         return self.post.evaluate(), curve, distance
 
     def _slip_distance(self, state):

@@ -72,7 +72,8 @@ class Snes:
     REBUILD_GROWTH, REBUILD_SLACK = 1.5, 5
 
     def __init__(self, problem, u, *, symmetric, rtol, atol, max_it, linear_solver, ksp_rtol,
-                 nullspace):
+                 nullspace, monitor=None):
+        """``monitor(iteration, residual norm)``: called at every Newton iteration (progress)."""
         self.problem, self.u = problem, u
         self.pc_builds = 0
         self._fresh, self._fresh_its = False, 0
@@ -121,6 +122,8 @@ class Snes:
         self.snes.setFunction(self._F, self.b)
         self.snes.setJacobian(self._J, self.A, self.P)
         self.snes.setFromOptions()
+        if monitor is not None:
+            self.snes.setMonitor(lambda _snes, it, rnorm: monitor(it, rnorm))
         self.x = compat.petsc_vec_of(u).copy()
 
     def set_atol(self, atol):
@@ -201,7 +204,8 @@ class Stepper:
 
     ``apply(value)`` sets the load, ``solve()`` returns SolveStats, ``save()`` and
     ``restore()`` keep/reset the last converged state. Each accepted step is recorded
-    (value, newton, linear iterations, cuts so far).
+    (value, newton, linear iterations, cuts so far) and, when ``progress`` (a
+    continuum.fe.progress.Progress) is set, reported with each cut.
     """
 
     GROW, EASY = 1.5, 8
@@ -210,6 +214,7 @@ class Stepper:
         self.apply, self.solve, self.save, self.restore = apply, solve, save, restore
         self.max_cuts, self.what = max_cuts, what
         self.steps, self.failed, self.total_cuts = [], [], 0
+        self.progress = None
 
     def march(self, start, end, n_steps):
         """Go from ``start`` (converged) to ``end``, first increment (end - start) / n_steps.
@@ -236,10 +241,14 @@ class Stepper:
                         f"{self.what}: Newton did not converge at {target:.6g} after {cuts - 1} "
                         f"step cuts (last SNES reason {stats.reason}); allowed fixes: [continuum] "
                         "max_step_cuts, load_steps/slide_steps, penalty, snes_max_it")
+                if self.progress is not None:
+                    self.progress.cut(self.what, target, stats.reason)
                 step *= 0.5
                 continue
             self.save()
             self.steps.append(dict(value=target, newton=stats.newton, linear=stats.linear, cuts=cuts))
+            if self.progress is not None:
+                self.progress.increment(self.what, target, start, end, stats.newton)
             value, cuts = target, 0
             if stats.newton <= self.EASY:
                 step *= self.GROW

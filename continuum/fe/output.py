@@ -1,5 +1,6 @@
-"""Fields of a solved point: XDMF (ParaView, pyvista, meshio) and, in serial runs, a PNG of
-the deformed contact surface coloured by the contact pressure (continuum/report/surface.py)."""
+"""Fields of a solved point: the XDMF time series over its increments (continuum/fe/series.py)
+and, in serial runs, a PNG of the deformed contact surface coloured by the contact pressure
+(continuum/report/surface.py); the directory they go in, named by the point."""
 from pathlib import Path
 
 import numpy as np
@@ -9,23 +10,37 @@ from dolfinx import fem
 from . import compat
 
 
-def write_fields(model, directory):
-    """directory/fields.xdmf with P1 displacement [m], pressure [Pa], slip |s_T| [m]; returns names."""
-    directory = Path(directory)
-    directory.mkdir(parents=True, exist_ok=True)
+def point_dir_name(f_n, params):
+    """'F=1mN_friction_rule=pointwise' of a load f_n [N] and a variant's swept keys: the
+    load in N, mN or uN to 4 significant digits, each key by its last part."""
+    scale, unit = (1.0, "N") if f_n >= 0.1 else (1e-3, "mN") if f_n >= 1e-4 else (1e-6, "uN")
+    parts = [f"F={f_n / scale:.4g}{unit}"]
+    for k, v in (params or {}).items():
+        parts.append(f"{k.split('.')[-1]}={v:.4g}" if isinstance(v, float) else f"{k.split('.')[-1]}={v}")
+    return "_".join(p.replace("/", "-").replace(" ", "") for p in parts)
+
+
+def open_series(model, directory):
+    """A FieldSeries writing ``model``'s fields into ``directory`` at each increment."""
+    from .series import FieldSeries
+    series = FieldSeries(model, directory)
+    model.on_state = series.write
+    return series
+
+
+def write_png(model, directory):
+    """directory/surface.png of the final state (serial runs only); returns the names written."""
     pb, post = model.pb, model.post
+    if pb.mesh.comm.size != 1:
+        return []
     post.nodal_fields()
     V1 = compat.vector_space(pb.mesh, 1)
     u1 = fem.Function(V1, name="displacement")
     u1.interpolate(pb.u)
-    compat.xdmf_write(pb.mesh.comm, directory / "fields.xdmf", pb.mesh, [u1, post.p_nodal, post.s_nodal])
-    files = ["fields.xdmf", "fields.h5"]
-    if pb.mesh.comm.size == 1:
-        # patterned: the mesher's contact zone; flat: three Hertz-like contact radii
-        zone = model.summary.get("rules", {}).get("zone_radius") if model.summary.get("bumps") else None
-        zoom = zone or 3.0 * max(model.normal_state["contact_radius_area"], 1e-12)
-        files.append(_png(u1, post, directory / "surface.png", zoom, model.scene.name))
-    return files
+    # patterned: the mesher's contact zone; flat: three Hertz-like contact radii
+    zone = model.summary.get("rules", {}).get("zone_radius") if model.summary.get("bumps") else None
+    zoom = zone or 3.0 * max(model.normal_state["contact_radius_area"], 1e-12)
+    return [_png(u1, post, Path(directory) / "surface.png", zoom, model.scene.name)]
 
 
 def _png(u1, post, path, zoom, title):

@@ -108,24 +108,48 @@ def _hertz(model, f_n):
                 approach=float(hertz.overlap(f_n, model.e_star, r)))
 
 
-def solve_point(scene, mesh, facets, summary, f_n):
-    """One load point on a mesh; returns (FeModel, record, arrays, final state)."""
+def solve_point(scene, mesh, facets, summary, f_n, progress=None, fields_dir=None):
+    """One load point on a mesh; returns (FeModel, record, arrays, final state).
+
+    ``progress``: a continuum.fe.progress.Progress (or None: silent); ``fields_dir``: write
+    the field series (and the PNG) there, the record's ``fields`` naming the files."""
     from continuum.fe.model import FeModel
     t0 = time.perf_counter()
-    model = FeModel(scene, mesh, facets, summary)
-    state = model.normal(f_n)
-    curve, distance = [], 0.0
-    model.normal_state = state
-    if scene.continuum.sliding == "yes":
-        state, curve, distance = model.slide(f_n, state)
+    model = FeModel(scene, mesh, facets, summary, progress=progress)
+    series = None
+    try:
+        if fields_dir is not None:
+            from continuum.fe.output import open_series
+            series = open_series(model, fields_dir)
+        if progress is not None:
+            progress.say(f"model: {model.dofs()} DOFs, P{scene.continuum.element_order}, "
+                         f"F_N = {f_n:g} N" + (", then sliding" if scene.continuum.sliding == "yes" else ""))
+        state, curve, distance = _phases(model, scene, f_n)
+    except BaseException:
+        if series is not None:
+            series.close()
+        model.destroy()
+        raise
     rec, arrays = point_record(model, state, curve, distance, f_n, time.perf_counter() - t0)
+    if series is not None:
+        from continuum.fe.output import write_png
+        rec["fields"] = series.close() + write_png(model, fields_dir)
     rec["normal_phase"] = {k: model.normal_state.get(k) for k in (
         "normal_force", "pmax_max", "pmax_nodal", "pmax_moment_max", "pmax_shape_ratio",
         "contact_radius_area", "contact_area")}
     return model, rec, arrays, state
 
 
-def solve_guarded(scene, level, comm, progress, f_n, mesh=None):
+def _phases(model, scene, f_n):
+    """Normal loading to f_n [N], then sliding if the scene asks: (state, curve, distance)."""
+    state = model.normal(f_n)
+    model.normal_state = state
+    if scene.continuum.sliding == "yes":
+        return model.slide(f_n, state)
+    return state, [], 0.0
+
+
+def solve_guarded(scene, level, comm, progress, f_n, mesh=None, fields_dir=None):
     """solve_point under the contact-zone guard (continuum.studies.zone_guard): while the contact of
     the normal or the final state reaches the meshed zone's edge, re-plan the zone with a
     larger [mesh] safety_factor, re-mesh and solve again. Returns (model, record, arrays,
@@ -136,7 +160,7 @@ def solve_guarded(scene, level, comm, progress, f_n, mesh=None):
     t0, history = time.perf_counter(), []
     while True:
         mesh = mesh or mesh_for(scene, level, comm, progress)
-        model, rec, arrays, state = solve_point(scene, *mesh, f_n)
+        model, rec, arrays, state = solve_point(scene, *mesh, f_n, _progress(comm, progress), fields_dir)
         summary = mesh[2]
         if not summary.get("bumps"):
             return model, rec, arrays, mesh, scene
@@ -160,6 +184,14 @@ def solve_guarded(scene, level, comm, progress, f_n, mesh=None):
     rec.update(zone_replans=len(history) - 1, zone_guard=history,
                wall_time=time.perf_counter() - t0)
     return model, rec, arrays, mesh, scene
+
+
+def _progress(comm, progress):
+    """A point's Progress (rank 0 prints), or None when the study is silent."""
+    if not progress:
+        return None
+    from continuum.fe.progress import Progress
+    return Progress(rank=comm.rank)
 
 
 class PointRunner:
@@ -186,13 +218,16 @@ class PointRunner:
             rec = bem_point(self.variant, f_n, self.level, self.params, self.cache, key, comm,
                             self.progress)
             return comm.bcast(rec, root=0), False
-        model, rec, arrays, self.mesh, self.solved = solve_guarded(
-            self.solved, self.level, comm, self.progress, f_n, self.mesh)
-        rec = dict(params=self.params, method="fe", **rec)
+        name = None
         if self.fields:
-            from continuum.fe.output import write_fields
-            rec["fields"] = [f"fields/{key}/{f}"
-                             for f in write_fields(model, self.out_dir / "fields" / key)]
+            from continuum.fe.output import point_dir_name
+            name = point_dir_name(f_n, self.params)
+        model, rec, arrays, self.mesh, self.solved = solve_guarded(
+            self.solved, self.level, comm, self.progress, f_n, self.mesh,
+            fields_dir=self.out_dir / "fields" / name if name else None)
+        rec = dict(params=self.params, method="fe", **rec)
+        if name:
+            rec["fields"] = [f"fields/{name}/{f}" for f in rec.get("fields", [])]
         model.destroy()
         if comm.rank == 0:
             rec = self.cache.put(key, rec, arrays or None)
@@ -229,30 +264,75 @@ def run_fe(scene, out_dir, level=None, progress=True, fields=True, engine=None):
     if engine.distributed:
         engine.map(fe_variant, tasks, on_result=write, label="fe", points=[len(loads)] * len(tasks))
     else:
+        clock = StudyClock(len(variants) * len(loads))
         for i, task in enumerate(tasks):
-            fe_variant(*task, on_record=lambda recs, i=i: write(i, recs))
+            fe_variant(*task, on_record=lambda recs, i=i: write(i, recs), clock=clock)
+    results["failed"] = sum("error" in r for r in results["points"])
     results["wall_time"] = time.perf_counter() - t_start
     if comm.rank == 0:
         write_json(out_dir / "results.json", results)
     return results
 
 
-def fe_variant(params, variant, out_dir, level, progress, fields, counter=(0, 0), on_record=None):
+def fe_variant(params, variant, out_dir, level, progress, fields, counter=(0, 0), on_record=None,
+               clock=None):
     """The load points of one variant, in order, on MPI.COMM_WORLD (cached in out_dir);
-    returns their records. ``on_record(records)`` after each (the serial study's write)."""
+    returns their records. ``on_record(records)`` after each (the serial study's write).
+    A point whose solve fails (ConvergenceError, a PETSc error) is recorded with ``error``
+    (continuum.studies.dem's pattern, never cached) and the next load still runs.
+    ``clock``: the study's StudyClock for the progress lines' estimate (default: this
+    variant's own)."""
     from mpi4py import MPI
+
+    from continuum.fe.newton import ConvergenceError
     comm = MPI.COMM_WORLD
     runner = PointRunner(resolve_slide(variant), out_dir, level, comm, progress, fields, params)
+    clock = clock or StudyClock(counter[1] or len(variant.load.normal_load))
     recs = []
     for n, f_n in enumerate(variant.load.normal_load):
-        rec, reused = runner.point(f_n)
+        head = f"[{counter[0] + n + 1}/{counter[1]}] {_fmt(params)} F_N={f_n:g} N"
+        if progress:
+            _say(comm, f"{head}: solving; {clock.line()}")
+        t0 = time.perf_counter()
+        try:
+            rec, reused = runner.point(f_n)
+        except (ConvergenceError, RuntimeError) as exc:
+            rec, reused = _failure(params, f_n, exc), False
+        clock.done(None if reused else time.perf_counter() - t0)
         recs.append(rec)
         if on_record is not None:
             on_record(recs)
         if progress:
-            _say(comm, f"[{counter[0] + n + 1}/{counter[1]}] {_fmt(params)} F_N={f_n:g} N: "
-                       f"{point_line(rec, reused)}")
+            _say(comm, f"{head}: " + (f"FAILED {rec['error']}" if "error" in rec else point_line(rec, reused)))
     return recs
+
+
+def _failure(params, f_n, exc):
+    """The record of a failed point: the variant, the load [N] and the solver's message."""
+    return dict(params=params, normal_load=f_n, target_load=f_n,
+                error=f"{_fmt(params) or 'scene'}, F_N = {f_n:g} N: {exc}")
+
+
+class StudyClock:
+    """Points done and left in a study, and an estimate of the time left: the points left
+    times the mean wall time of the points solved so far (cached ones cost nothing)."""
+
+    def __init__(self, total):
+        self.total, self.finished, self.solved, self.seconds = total, 0, 0, 0.0
+
+    def done(self, seconds=None):
+        """A point finished: ``seconds`` of solving, None if it came from the cache."""
+        self.finished += 1
+        if seconds is not None:
+            self.solved += 1
+            self.seconds += seconds
+
+    def line(self):
+        """'2 of 5 points done, 3 left, ETA ~4.1 min' (no ETA before a point was solved)."""
+        from continuum.fe.progress import duration
+        left = max(0, self.total - self.finished)
+        eta = f", ETA ~{duration(left * self.seconds / self.solved)}" if self.solved else ""
+        return f"{self.finished} of {self.total} points done, {left} left{eta}"
 
 
 def point_line(rec, reused):
