@@ -1,0 +1,59 @@
+"""continuum.api: scenes from dicts with units, one-line errors, figures that leave the
+caller's matplotlib backend alone (the studies themselves: tests/test_tutorial.py)."""
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from continuum import api
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def test_a_scene_from_a_dict_converts_units_and_keeps_the_defaults():
+    sc = api.scene({"coating": {"p_crit": "4 GPa"}, "load": {"normal_load": ["1 mN", "0.2 N"]}})
+    assert sc.coating.p_crit == pytest.approx(4e9)
+    assert sc.load.normal_load == pytest.approx((1e-3, 0.2))
+    assert sc.pattern.bump_radius == pytest.approx(5e-6)       # MODEL.md's default
+
+
+def test_with_values_sets_keys_with_units_and_unsweeps_them():
+    sc = api.scene(ROOT / "scenes" / "default.toml")
+    assert "coating.p_crit" in sc.sweep
+    out = api.with_values(sc, {"coating.p_crit": "3 GPa", "pattern.pitch": "4 um"})
+    assert out.sweep == {} and out.coating.p_crit == pytest.approx(3e9)
+    assert out.pattern.pitch == pytest.approx(4e-6) and out.source is None
+    assert sc.pattern.pitch == pytest.approx(3e-6)             # the original is unchanged
+
+
+@pytest.mark.parametrize("call,fragment", [
+    (lambda sc: api.with_values(sc, {"coating.pcrit": "2 GPa"}), "coating.pcrit: not a scene key"),
+    (lambda sc: api.with_values(sc, {"coating.p_crit": "2 m"}), "[coating] p_crit = '2 m': wrong dimension"),
+    (lambda sc: api.reduction(sc, model="springs"), "model = 'springs': not a reduction"),
+    (lambda sc: api.reduction_point(sc, "1 mN"), "the scene has a [sweep]"),
+])
+def test_bad_input_is_a_one_line_error_naming_the_key(call, fragment):
+    sc = api.scene(ROOT / "scenes" / "default.toml")
+    with pytest.raises(api.SceneError) as exc:
+        call(sc)
+    assert fragment in str(exc.value) and "\n" not in str(exc.value)
+
+
+def test_figures_leave_the_callers_backend_and_pyplot_alone():
+    code = """
+import sys
+from pathlib import Path
+import matplotlib
+from continuum import api
+pt = api.Point(1e-3, 31.0, 8e-6, 1.26e9, 0.84e9, 1e-5, 0.01, {})
+hi = api.Point(3e-2, 130.0, 2e-5, 2.3e9, 1.2e9, 8e-3, 0.26, {})
+st = api.Study("halfspace", [pt, hi], [api.FTrans(1.4e-2)], Path("."), {})
+figs = [api.cof_figure(st), api.pmax_figure(st, p_crit=2e9), api.slide_figure(st)]
+print(matplotlib.get_backend(), "matplotlib.pyplot" in sys.modules, len(figs[0].axes[0].lines))
+"""
+    env = {"MPLBACKEND": "svg", "PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
+    backend, pyplot, lines = out.stdout.split()
+    assert backend.lower() == "svg" and pyplot == "False"
+    assert int(lines) == 2        # the COF line and the F_trans mark
