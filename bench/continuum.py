@@ -6,7 +6,7 @@
 Each level is a graded quarter block of the mesher (tests/fe_cases.py), P2, 1 mN at the Hertz
 indentation, block 1000 contact radii. ``--rules`` adds the speed-up of two "model only
 what the scene needs" rules on the paper's patterned scene at 1 mN, normal loading, P1 on
-the coarse test mesh (tests/test_fe_patterned.py): the quarter model against the full one
+the coarse test mesh (tests/fe/test_fe_patterned.py): the quarter model against the full one
 ([mesh] symmetry = "none"), and the cropped zone (safety_factor 1.5) against bumps meshed
 twice as far (safety_factor 3). ``--patterned`` adds the issue's patterned rows:
 scenes/validation/patterned.toml (P2, level 0) at 1 mN normal, 1 mN normal then sliding,

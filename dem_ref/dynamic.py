@@ -7,7 +7,7 @@ sliding phase. Particles: Hertz normal force with viscoelastic damping, the modi
 Mindlin tangential force with its history, mu(P_max) per contact at every step,
 tethers, global viscous damping. Velocity Verlet.
 
-Cheaper settings, each checked in tests/test_dynamic.py against the plain protocol:
+Cheaper settings, each checked in tests/dem/test_dynamic.py against the plain protocol:
 - ``integrate = "near"``: only particles whose site lies within the reach of the slider
   (plus a margin) are integrated; the others are at rest (ahead) or can no longer be
   touched (behind). The lattice itself only covers the band the slider sweeps.

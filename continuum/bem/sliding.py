@@ -23,7 +23,7 @@ u_z = -(1 - 2 nu)(1 + nu) / (2 pi E') int q(x') (x - x') / |x - x'|^2 dA'. So th
 (influence.CerrutiInfluence; beta the Dundurs constant of a rigid body on (E', nu),
 dem_ref.influence.dundurs_beta_rigid, 0.29 at nu = 0.3, 0 at nu = 0.5). Ahead of the
 traction the surface sinks, behind it rises: the pressure moves backwards, against the
-sliding (its centre x_c < 0; the FE's is the same to 1.7 %, tests/test_bem_sliding.py).
+sliding (its centre x_c < 0; the FE's is the same to 1.7 %, tests/bem/test_bem_sliding.py).
 dem_ref.influence.cerruti_coefficient (the half-space reduction's term for dissimilar
 materials) has the opposite sign (docs/bem.md).
 

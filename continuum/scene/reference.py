@@ -4,7 +4,7 @@
     python -m continuum.scene.reference docs/scenes.md     rewrite the generated block
     python -m continuum.scene.reference                    print it
 
-tests/test_scene_reference.py checks that the block in docs/scenes.md is current.
+tests/studies/test_scene_reference.py checks that the block in docs/scenes.md is current.
 """
 from __future__ import annotations
 

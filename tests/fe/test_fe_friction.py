@@ -9,7 +9,7 @@ full sliding at Q = mu F; the pressure-switched integral of a Hertz contact,
 rigid-on-elastic normal-tangential coupling (Dundurs beta = 0.29 at nu = 0.3) shifts the
 pressure antisymmetrically, which leaves F and the p > p_crit integral unchanged to first
 order; at second order it lowers the pressure-switched F_t by 3.50 % (the coupled BEM,
-tests/test_bem_sliding.py), which the pressure-switched test's reference includes.
+tests/bem/test_bem_sliding.py), which the pressure-switched test's reference includes.
 """
 import numpy as np
 import pytest
@@ -56,7 +56,7 @@ def test_cattaneo_mindlin_force_displacement(constant_mu):
 # The coupled reference's shift of the pointwise F_t from the uncoupled smoothed Hertz
 # integral at nu = 0.3, p_crit = 0.7 p0, mu 0.01 / 0.5 (the BEM with Cerruti's coupling,
 # 32-128 cells per a: -3.505 / -3.497 / -3.496 %; asserted to +-0.05 % by
-# tests/test_bem_sliding.py::test_coupling_lowers_the_pointwise_friction).
+# tests/bem/test_bem_sliding.py::test_coupling_lowers_the_pointwise_friction).
 COUPLING_SHIFT = -0.0350
 
 
@@ -69,7 +69,7 @@ def test_pressure_switched_mu_matches_hertz_integral(tmp_path):
     coupled BEM's (rigid slider on (E', nu = 0.3), Dundurs beta = 0.29: the pressure moves
     backwards, its peak drops, less load lies above p_crit). Measured at 5 elements across a
     (32k DOFs, 25 solves, 16 mu fixed-point re-solves, about 150 s alone, 8 min on 2 shared
-    cores): F_t +2.30 % above the coupled reference (tests/test_bem_sliding.py, slow, which
+    cores): F_t +2.30 % above the coupled reference (tests/bem/test_bem_sliding.py, slow, which
     also checks the FE's pressure centre against the BEM's: 1.7 %); against the uncoupled
     integral it is -1.33 %, a pass by cancellation of the coupling (-3.50 %) against the
     discretisation error. The tolerance, 3 %, is the FE's discretisation error at 5

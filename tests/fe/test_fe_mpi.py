@@ -33,12 +33,12 @@ if MPI.COMM_WORLD.rank == 0:
 def _run(tmp_path, ranks, coating):
     out = tmp_path / f"r{ranks}.json"
     script = tmp_path / "run.py"
-    script.write_text(SCRIPT.format(tests=str(Path(__file__).parent), mesh=str(tmp_path / f"m{ranks}"),
+    script.write_text(SCRIPT.format(tests=str(Path(__file__).resolve().parents[1]), mesh=str(tmp_path / f"m{ranks}"),
                                     out=str(out), coating=coating))
     cmd = [sys.executable, str(script)]
     if ranks > 1:
         cmd = [shutil.which("mpirun"), "-n", str(ranks), "--oversubscribe"] + cmd
-    path = str(Path(__file__).parent.parent) + os.pathsep + os.environ.get("PYTHONPATH", "")
+    path = str(Path(__file__).resolve().parents[2]) + os.pathsep + os.environ.get("PYTHONPATH", "")
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", PYTHONPATH=path)
     subprocess.run(cmd, check=True, capture_output=True, env=env, timeout=600)
     return json.loads(out.read_text())

@@ -209,7 +209,7 @@ def _paper_cases():
 
     from continuum.scene import load
     out = []
-    for f in sorted((Path(__file__).parent.parent / "scenes" / "paper").glob("*.toml")):
+    for f in sorted((Path(__file__).resolve().parents[2] / "scenes" / "paper").glob("*.toml")):
         variants = load(f).variants()
         for params, sc in (variants[0], variants[-1]):
             out.append(pytest.param(sc.replace({"load.normal_load": (1e-3,)}),

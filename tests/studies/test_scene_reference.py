@@ -8,7 +8,7 @@ from continuum.scene import SECTIONS
 from continuum.scene.reference import BEGIN, END, reference
 from continuum.scene.schema import fields_of
 
-DOC = Path(__file__).resolve().parent.parent / "docs" / "scenes.md"
+DOC = Path(__file__).resolve().parents[2] / "docs" / "scenes.md"
 
 
 def test_the_docs_key_tables_are_current():

@@ -20,7 +20,7 @@ from continuum.bem.sliding import CouplingNotSettled, dundurs_beta, solve_slidin
 from dem_ref.coating import mu_pointwise_values
 
 F = 1e-3
-MU1, MU2, RATIO, SMOOTHING = 0.01, 0.5, 0.7, 0.02     # tests/test_fe_friction.py's pointwise case
+MU1, MU2, RATIO, SMOOTHING = 0.01, 0.5, 0.7, 0.02     # tests/fe/test_fe_friction.py's pointwise case
 
 
 def scene(rule="pointwise", ratio=RATIO, mu=(MU1, MU2), nu=0.3, cells=32.0):
@@ -182,7 +182,7 @@ def test_coupling_lowers_the_pointwise_friction():
 
 @pytest.mark.slow
 def test_fe_pointwise_against_the_coupled_reference(tmp_path):
-    """The FE's pointwise case of tests/test_fe_friction.py (half model, P2, 5 elements across
+    """The FE's pointwise case of tests/fe/test_fe_friction.py (half model, P2, 5 elements across
     a, projected pressure; the FE has the coupling in its elasticity) against the coupled BEM
     reference of the same model (rigid slider on (E', nu = 0.3), 32 cells per a). Measured
     (about 6 min on 2 shared cores): FE F_t / F_N 0.32752, BEM 0.32014: the FE is +2.31 %

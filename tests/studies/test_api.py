@@ -1,5 +1,5 @@
 """continuum.api: scenes from dicts with units, one-line errors, figures that leave the
-caller's matplotlib backend alone (the studies themselves: tests/test_tutorial.py)."""
+caller's matplotlib backend alone (the studies themselves: tests/studies/test_tutorial.py)."""
 import subprocess
 import sys
 from pathlib import Path
@@ -8,7 +8,7 @@ import pytest
 
 from continuum import api
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_a_scene_from_a_dict_converts_units_and_keeps_the_defaults():

@@ -11,7 +11,7 @@ import pytest
 from continuum.cli.main import SUBCOMMANDS, build_parser, main
 from continuum.scene import load
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 SCENES = sorted((ROOT / "scenes").rglob("*.toml"))
 
 

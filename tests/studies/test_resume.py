@@ -52,7 +52,7 @@ def test_cache_keys_hash_the_solver_layers_not_the_report(tmp_path):
 
     from continuum.results import DEM_SOURCES, FE_SOURCES
     from dem_ref.store import code_version
-    root = Path(__file__).resolve().parent.parent
+    root = Path(__file__).resolve().parents[2]
     copy = tmp_path / "tree"
     for pkg in ("dem_ref", "meshes", "continuum"):
         shutil.copytree(root / pkg, copy / pkg, ignore=shutil.ignore_patterns("__pycache__"))

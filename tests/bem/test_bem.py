@@ -276,7 +276,7 @@ def test_against_the_fe_on_the_patterned_scene(tmp_path):
 
     from continuum.scene import load
     from continuum.studies.fe import run_fe
-    sc = load(Path(__file__).resolve().parent.parent / "scenes" / "validation" / "patterned.toml")
+    sc = load(Path(__file__).resolve().parents[2] / "scenes" / "validation" / "patterned.toml")
     fe = run_fe(sc.replace({"continuum.method": "fe"}), tmp_path, progress=False, fields=False)
     p = fe["points"][0]
     assert p["method"] == "fe"
