@@ -43,7 +43,7 @@ from .hertz import contact_radius, normal_force, normal_stiffness, overlap, peak
 from .hs_linear import newton_step
 from .influence import LatticeInfluence, body_compliance, cerruti_coefficient
 from .lattice import cap_height
-from .quasistatic import PeriodSolver, PointResult
+from .quasistatic import ContactState, PeriodSolver, PointResult
 
 H_TOL = 1e-10        # separation residual / rigid approach
 LOAD_TOL = 1e-10     # relative load residual
@@ -238,7 +238,7 @@ class HalfSpace(PeriodSolver):
 
     # --- solves --------------------------------------------------------------------
     def solve_at(self, f_n: float, x: float, y: float = 0.0, z_guess: float | None = None,
-                 radius: float | None = None) -> dict:
+                 radius: float | None = None) -> ContactState:
         """Equilibrium at slider position (x, y) under load f_n; the dict of QuasiStatic.solve_at.
 
         ``displacement`` is the substrate's normal displacement at each site (its share of
@@ -260,7 +260,7 @@ class HalfSpace(PeriodSolver):
         prev = self._delta.copy() if z_guess is not None else None
         _b, _sel, radius, st = self._in_disc(f_n, x, y, radius, solve)
         self._trail = prev if prev is not None and len(prev) == len(self._delta) else None
-        st["radius"] = radius
+        st.radius = radius
         return st
 
     def _complementarity(self, f_n, x, y, z, b, sel):
@@ -392,7 +392,7 @@ class HalfSpace(PeriodSolver):
         disp[:, 2] = -(sub * (cur.u - self.c_body * f) + self.c_body * f)
         m = n + mu[:, None] * cur.t
         idx = sel[touch]
-        return dict(z=disc.z_ref - cur.zeta, iterations=iterations, residual=load_residual, ids=b.ids[idx],
+        return ContactState(z=disc.z_ref - cur.zeta, iterations=iterations, residual=load_residual, ids=b.ids[idx],
                     site=b.xy[idx], dz=b.dz[idx], force=f[touch], direction=m[touch],
                     displacement=disp[touch], normal=n[touch], mu=mu[touch], switched=hi[touch],
                     pmax=peak_pressure(f[touch], c.e_eff, c.r_eff), overlap=cur.delta[touch],

@@ -19,7 +19,8 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from collections.abc import Mapping
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 from numba import njit, prange
@@ -187,6 +188,46 @@ def solve_position(px, py, pz, X, Y, f_n, z_guess, kx, ky, kz, r_sum, k_h,
 
 
 @dataclass
+class ContactState(Mapping):
+    """The equilibrium at one slider position (solve_at of both reductions): slider height
+    z [m], solver iterations and relative load residual, the candidate disc's radius [m];
+    per contact (n,): ids, rest site (x, y) [m], height offset dz [m], normal force [N],
+    force direction m = n + mu t, displacement [m] (3,), centre line n, mu, switched, P_max
+    [Pa]; the half-space solver adds the local Hertz overlap [m] and its separation
+    residual [m]. Read as attributes or, like the dict it replaces, by key."""
+    z: float
+    iterations: int
+    residual: float
+    ids: np.ndarray
+    site: np.ndarray
+    dz: np.ndarray
+    force: np.ndarray
+    direction: np.ndarray
+    displacement: np.ndarray
+    normal: np.ndarray
+    mu: np.ndarray
+    switched: np.ndarray
+    pmax: np.ndarray
+    radius: float | None = None
+    overlap: np.ndarray | None = None
+    separation_residual: float | None = None
+
+    def __getitem__(self, key):
+        if key not in self._keys():
+            raise KeyError(key)
+        return getattr(self, key)
+
+    def __iter__(self):
+        return iter(self._keys())
+
+    def __len__(self):
+        return len(self._keys())
+
+    def _keys(self):
+        return [f.name for f in fields(self) if getattr(self, f.name) is not None]
+
+
+@dataclass
 class PointResult:
     """One load point: statistics over the slider positions, per-contact arrays of position 0."""
     normal_load: float
@@ -341,7 +382,7 @@ class QuasiStatic(PeriodSolver):
 
     # --- solves --------------------------------------------------------------------
     def solve_at(self, f_n: float, x: float, y: float = 0.0, z_guess: float | None = None,
-                 radius: float | None = None) -> dict:
+                 radius: float | None = None) -> ContactState:
         """Equilibrium at slider position (x, y) under load f_n; returns a dict of arrays."""
         sc = self.scene
         t = sc.tethers
@@ -368,7 +409,7 @@ class QuasiStatic(PeriodSolver):
         touch = out[:, 0] > 0.0
         idx = sel[touch]
         o = out[touch]
-        return dict(z=z, iterations=its, residual=resid, radius=radius, ids=b.ids[idx], site=b.xy[idx],
+        return ContactState(z=z, iterations=its, residual=resid, radius=radius, ids=b.ids[idx], site=b.xy[idx],
                     dz=b.dz[idx], force=o[:, 0], direction=o[:, 1:4], displacement=o[:, 4:7],
                     normal=o[:, 7:10], mu=mu[touch], switched=sw[touch],
                     pmax=peak_pressure(o[:, 0], self.c.e_eff, self.c.r_eff))

@@ -234,14 +234,14 @@ def _paper_variant(name, **params):
     raise AssertionError(f"no variant {params} in {name}")
 
 
-def _assert_equilibrium(hs, f_n, st):
+def _assert_equilibrium(hs, f_n, st, slider_xy):
     """Load balance, no tension, and complementarity by an independent dense sum over the
     candidate bumps with a rigid overlap (the others cannot touch: u >= 0 without Cerruti's
     term, all are checked with it)."""
     assert -np.sum(st["force"] * st["direction"][:, 2]) == pytest.approx(f_n, rel=1e-9)
     assert np.all(st["force"] > 0)
     b = hs.bumps(st["radius"])
-    x, y = st["slider_xy"]
+    x, y = slider_xy
     c = hs.c
     d = np.column_stack([b.xy[:, 0] - x, b.xy[:, 1] - y, b.dz - st["z"]])
     delta0 = c.r_sum - np.linalg.norm(d, axis=1)
@@ -267,9 +267,8 @@ def test_height_scatter_point_that_cycled_converges(scene_factory):
     left every penetrating bump unloaded, a step the bordered Newton matrix cannot take."""
     hs = HalfSpace(_paper_variant("height_scatter", **{"pattern.height_scatter": 2.5e-7, "pattern.seed": 2}))
     st = hs.solve_at(1e-3, 0.0)
-    st["slider_xy"] = (0.0, 0.0)
     assert st["iterations"] < 30
-    _assert_equilibrium(hs, 1e-3, st)
+    _assert_equilibrium(hs, 1e-3, st, (0.0, 0.0))
 
 
 def test_cerruti_point_at_p_crit_converges_with_consistent_mu(scene_factory):
@@ -280,13 +279,12 @@ def test_cerruti_point_at_p_crit_converges_with_consistent_mu(scene_factory):
     assert hs.beta_c > 0
     x = hs.positions[1]
     st = hs.solve_at(0.5, x)
-    st["slider_xy"] = (x, 0.0)
     assert st["iterations"] < 40
     # the Cerruti term is in the Newton step: quadratic convergence (lagged, each step would
     # leave its share, ~5 % of the coupling, of the error)
     res = [h[0] for h in hs.history]
     assert any(b < 1e-3 * a for a, b in zip(res, res[1:]) if a < 1e-4)
-    _assert_equilibrium(hs, 0.5, st)
+    _assert_equilibrium(hs, 0.5, st, (x, 0.0))
     f_crit = hs.c.f_crit
     wrong = (st["force"] >= f_crit) != st["switched"]
     assert np.all(st["force"][wrong] < f_crit)        # only contacts pinned at mu_high ...
