@@ -9,15 +9,26 @@ $(STAMP): pyproject.toml tools/bootstrap.sh
 	bash tools/bootstrap.sh
 	touch $(STAMP)
 
-# The main job (docs/report.md): the reductions' sweep of the default scene, the continuum
-# model at two loads, a 3-level refinement study of the Hertz check, one HTML report.
-# Each step is its own process (VTK cannot render next to dolfinx) and is cached; a step
-# that fails (recorded in its results.json) does not stop the report.
+# The main job (docs/report.md): does the tethered reduction hold on the paper's pattern, up to
+# which load, and what F_trans does each model give? The cross-check of both reductions against
+# the boundary-element continuum at 1-17 mN, the reductions' sweep of the default scene, the
+# dynamic protocol at 10 mN, the continuum sliding on a Hertz contact, a 3-level refinement of
+# the Hertz check; one HTML report that opens with the verdict. Each step is its own process
+# (VTK cannot render next to dolfinx), cached, logged in out/demo/logs/ and recorded in
+# out/demo/steps.json: a failed step does not stop the others or the report, which shows it
+# as FAILED, and `steps check` then makes `make demo` exit non-zero.
+DEMO := out/demo
+STEP := $(VENV)/bin/python -m continuum.report.steps
+
 demo: $(STAMP)
-	-$(VENV)/bin/superlub dem scenes/default.toml --out out/demo/dem
-	-$(VENV)/bin/superlub fe scenes/demo/patterned.toml --out out/demo/fe
-	-$(VENV)/bin/superlub refine scenes/demo/hertz.toml --levels 0..2 --out out/demo/refine
-	$(VENV)/bin/superlub report out/demo --title "superlub demo: the default scene"
+	@rm -f $(DEMO)/steps.json
+	-$(STEP) run $(DEMO) compare -- $(VENV)/bin/superlub compare scenes/demo/compare.toml --friction --out $(DEMO)/compare
+	-$(STEP) run $(DEMO) dem -- $(VENV)/bin/superlub dem scenes/default.toml --out $(DEMO)/dem
+	-$(STEP) run $(DEMO) dynamic -- $(VENV)/bin/superlub dem scenes/demo/dynamic.toml --out $(DEMO)/dynamic
+	-$(STEP) run $(DEMO) sliding -- $(VENV)/bin/superlub fe scenes/demo/sliding.toml --out $(DEMO)/sliding
+	-$(STEP) run $(DEMO) refine -- $(VENV)/bin/superlub refine scenes/demo/hertz.toml --levels 0..2 --out $(DEMO)/refine
+	$(VENV)/bin/superlub report $(DEMO) --title "superlub demo: does the tethered reduction hold on the paper's pattern?"
+	@$(STEP) check $(DEMO)
 
 test: $(STAMP)
 	$(VENV)/bin/python -m pytest

@@ -102,7 +102,7 @@ def test_a_compare_result_makes_a_report(runs, tmp_path):
     write_json(tmp_path / "compare" / "results.json", dict(res, scene=sc.to_dict()))
     assert main(["report", str(tmp_path)]) == 0
     page = (tmp_path / "report.html").read_text()
-    assert "Transition load F_trans" in page and "Verdicts" in page and "(half-space)" in page
+    assert "Transition load F_trans" in page and "Verdict: " in page and "(half-space)" in page
 
 
 def test_holding_range_is_the_unbroken_run_of_passing_loads():

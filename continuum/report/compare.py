@@ -1,5 +1,6 @@
-"""Figures of a `superlub compare` result (continuum.studies.compare): per-bump forces, each
-reduction's error against load, the scaling exponents."""
+"""Figures of a `superlub compare` result (continuum.studies.compare): per-bump forces against
+distance and as maps over the lattice, each reduction's error against load, COF and friction
+force against load with F_trans, the scaling exponents. Axes in mN, um, GPa."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -9,11 +10,15 @@ import numpy as np
 from .figure import subplots
 
 MODELS = ("tethered", "halfspace", "fe")
+NAMES = {"tethered": "tethered", "halfspace": "half-space", "fe": "continuum"}
 
 
 def plot(res, out_dir):
-    """compare_forces.png (per-bump force against distance) and compare_scaling.png."""
+    """compare_forces.png (per-bump force against distance), compare_maps.png,
+    compare_errors.png, compare_friction.png and compare_scaling.png."""
     out_dir = Path(out_dir)
+    plot_maps(res, out_dir / "compare_maps.png")
+    plot_friction(res, out_dir / "compare_friction.png")
     loads = sorted({f["load"] for f in res["forces"] if "r" in f})
     if loads:
         fig, axes = subplots(1, len(loads), figsize=(4.2 * len(loads), 3.6), squeeze=False)
@@ -21,11 +26,11 @@ def plot(res, out_dir):
             for i, f in enumerate(x for x in res["forces"] if x["load"] == load and "r" in x):
                 r = np.asarray(f["r"]) * 1e6
                 if i == 0:
-                    ax.plot(r, np.asarray(f["continuum"]) * 1e3, "ks", ms=4, label="continuum (FE)")
+                    ax.plot(r, np.asarray(f["continuum"]) * 1e3, "ks", ms=4, label="continuum")
                 ax.plot(r, np.asarray(f["reduction"]) * 1e3, "o", mfc="none", color=f"C{i}",
-                        label=f"{f['model']} ({f['mismatch']:.1%})")
+                        label=f"{NAMES[f['model']]} ({f['mismatch']:.1%} RMS)")
             ax.set(xlabel="distance from the contact centre [um]", ylabel="bump force [mN]",
-                   title=f"F_N = {load:g} N")
+                   title=f"F_N = {load * 1e3:g} mN")
             ax.legend(fontsize=7)
         fig.tight_layout()
         fig.savefig(out_dir / "compare_forces.png", dpi=110)
@@ -39,8 +44,9 @@ def plot(res, out_dir):
             if pts:
                 x, y = zip(*pts)
                 s = res["exponents"][q][m]
-                ax.loglog(x, np.asarray(y) * scale, "o-", color=f"C{i}", label=f"{m}: slope {s:.3f}")
-        ax.set(xlabel="F_N [N]", ylabel=unit,
+                ax.loglog(np.asarray(x) * 1e3, np.asarray(y) * scale, "o-", color=f"C{i}",
+                          label=f"{NAMES[m]}: slope {s:.3f}")
+        ax.set(xlabel="normal load F_N [mN]", ylabel=unit,
                title=f"S limit {res['exponents'][q]['S']:.3f}, O limit {res['exponents'][q]['O']:.3f}")
         ax.legend(fontsize=7)
     fig.tight_layout()
@@ -69,5 +75,126 @@ def plot_errors(res, path):
             ax.axhline(tol, ls="--", color="k", lw=0.8, label=f"tolerance {tol:.0%}")
         ax.set(xlabel="normal load F_N [mN]", ylabel="difference to the continuum", title=title)
         ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
+DIFF = " - "          # a difference panel's title: "tethered - continuum"
+MAP_ROWS = (("force", "bump force [uN]", 1e6), ("pmax", "P_max [GPa]", 1e-9))
+
+
+def map_load(res):
+    """The load [N] the maps show: the largest at which both reductions have per-bump data."""
+    loads = [f["load"] for f in res["forces"] if "x" in f]
+    both = [f for f in set(loads) if loads.count(f) == 2]
+    return max(both or loads, default=None)
+
+
+def _map_values(entries, quantity):
+    """{panel title: per-bump values} of one quantity at one load: the tethered, half-space
+    and continuum values, and each reduction minus the continuum."""
+    key = {"force": ("reduction", "continuum"), "pmax": ("pmax_reduction", "pmax_continuum")}[quantity]
+    cont = np.asarray(entries[0][key[1]])
+    panels = {NAMES[e["model"]]: np.asarray(e[key[0]]) for e in entries}
+    panels["continuum"] = cont
+    for e in entries:
+        panels[f"{NAMES[e['model']]}{DIFF}continuum"] = np.asarray(e[key[0]]) - cont
+    return panels
+
+
+def plot_maps(res, path):
+    """Per-bump maps over the lattice at ``map_load``: force and P_max of the tethered and
+    half-space reductions and the continuum (one colour scale per row), and each reduction
+    minus the continuum (diverging, symmetric). Each bump is a disc of 0.45 pitch at its
+    site (grey: no contact), over the bumps the continuum solved, zoomed to the touching ones."""
+    load = map_load(res)
+    entries = [f for f in res["forces"] if f["load"] == load and "x" in f]
+    if not entries:
+        return
+    from matplotlib import colormaps
+    from matplotlib.collections import PatchCollection
+    from matplotlib.patches import Circle
+    x, y = np.asarray(entries[0]["x"]) * 1e6, np.asarray(entries[0]["y"]) * 1e6
+    pitch = res["scene"]["pattern"]["pitch"] * 1e6 if "scene" in res else _pitch(x, y)
+    touching = np.asarray(entries[0]["continuum"]) > 0
+    reach = float(np.max(np.hypot(x[touching], y[touching]), initial=0.0)) + 1.5 * pitch
+    show = np.hypot(x, y) <= reach
+    titles = list(_map_values(entries, "force"))
+    fig, axes = subplots(2, len(titles), figsize=(3.3 * len(titles), 6.4), squeeze=False)
+    for row, (q, label, scale) in zip(axes, MAP_ROWS):
+        panels = _map_values(entries, q)
+        top = max(float(np.max(v[show], initial=0.0)) for k, v in panels.items() if DIFF not in k)
+        diff = max((float(np.max(np.abs(v[show]), initial=0.0)) for k, v in panels.items() if DIFF in k),
+                   default=0.0) or 1.0
+        for ax, (title, v) in zip(row, panels.items()):
+            signed = DIFF in title
+            cmap = colormaps["RdBu_r" if signed else "viridis"].with_extremes(bad="0.9")
+            discs = PatchCollection([Circle((a, b), 0.45 * pitch) for a, b in zip(x[show], y[show])],
+                                    cmap=cmap, edgecolor="0.6", lw=0.3)
+            vals = v[show] * scale
+            discs.set_array(vals if signed else np.ma.masked_equal(vals, 0.0))
+            discs.set_clim(*((-diff * scale, diff * scale) if signed else (0.0, top * scale)))
+            ax.add_collection(discs)
+            ax.set(xlim=(-reach, reach), ylim=(-reach, reach), aspect="equal", title=title,
+                   xlabel="x [um]", ylabel="y [um]" if ax is row[0] else None)
+            fig.colorbar(discs, ax=ax, shrink=0.75, label=label if ax is row[0] or signed else None)
+    fig.suptitle(f"per-bump force and peak pressure at F_N = {load * 1e3:g} mN "
+                 "(slider over the bump at the origin)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
+def _pitch(x, y):
+    d = np.hypot(x[:, None] - x[None], y[:, None] - y[None])
+    return float(np.min(d[d > 0])) if d.size > 1 else 1.0
+
+
+def _cof_series(res):
+    """[(label, loads [N], COF, style)] of every model that has a COF: the reductions' (over
+    the lattice period), the continuum's own sliding COF where it slid, both switch rules on
+    the continuum's contacts where compare ran --friction."""
+    rows = res["rows"]
+    out = []
+    for i, m in enumerate(MODELS):
+        pts = [(r["normal_load"], r[f"cof_{m}"]) for r in rows if r.get(f"cof_{m}") is not None]
+        if pts:
+            label = NAMES[m] + (" (sliding)" if m == "fe" else ", lattice-period mean")
+            out.append((label, *zip(*pts), f"C{i}o-"))
+    fr = res.get("friction") or []
+    for rule, style in (("per_bump", "C2s--"), ("pointwise", "C3^--")):
+        pts = [(r["load"], r["rules"][rule][0]) for r in fr]
+        if pts:
+            out.append((f"continuum contacts, {rule.replace('_', '-')} rule", *zip(*pts), style))
+    return out
+
+
+def plot_friction(res, path):
+    """COF and friction force against F_N for every model on one pair of axes, each
+    model's F_trans a vertical line (the continuum's with its error band)."""
+    series = _cof_series(res)
+    if not series:
+        return
+    fig, (a1, a2) = subplots(1, 2, figsize=(10.5, 4))
+    for label, f, cof, style in series:
+        f = np.asarray(f)
+        a1.plot(f * 1e3, cof, style, ms=5, label=label)
+        a2.plot(f * 1e3, np.asarray(cof) * f * 1e3, style, ms=5, label=label)
+    ft = res["f_trans"]
+    for i, m in enumerate(MODELS):
+        v = ft.get(m)
+        if v is None:
+            continue
+        for ax in (a1, a2):
+            ax.axvline(v * 1e3, color=f"C{i}", ls=":", lw=1.2, label=f"F_trans {NAMES[m]} {v * 1e3:.3g} mN"
+                       if ax is a1 else None)
+            if m == "fe" and ft.get("fe_range"):
+                ax.axvspan(ft["fe_range"][0] * 1e3, ft["fe_range"][1] * 1e3, color=f"C{i}", alpha=0.15)
+    for ax in (a1, a2):
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("normal load F_N [mN]")
+    a1.set(ylabel="COF", title="coefficient of friction")
+    a2.set(ylabel="friction force [mN]", title="friction force")
+    a1.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=110)

@@ -9,17 +9,32 @@ from dem_ref.hertz import peak_pressure
 
 from .figure import subplots
 
+# swept keys as people name them: (symbol, name, scale, unit)
+KEYS = {"p_crit": ("P_crit", "critical pressure", 1e9, "GPa"),
+        "bump_radius": ("R", "bump radius", 1e-6, "um"),
+        "youngs_modulus": ("E", "Young's modulus", 1e9, "GPa"),
+        "height_scatter": ("Dz", "height scatter", 1e-9, "nm"),
+        "k_z": ("K_z", "tether stiffness", 1.0, "N/m"), "seed": ("seed", "seed", 1.0, "")}
+
+
+def _key(name):
+    return KEYS.get(name.split(".")[-1], (name.split(".")[-1], name.split(".")[-1], 1.0, ""))
+
 
 def _label(params):
     if not params:
         return "scene"
     parts = []
     for k, v in params.items():
-        name = k.split(".")[-1]
-        unit = {"p_crit": (1e9, "GPa"), "bump_radius": (1e-6, "um"), "youngs_modulus": (1e9, "GPa"),
-                "height_scatter": (1e-9, "nm"), "k_z": (1.0, "N/m")}.get(name, (1.0, ""))
-        parts.append(f"{name}={v / unit[0]:g} {unit[1]}".strip())
+        sym, _name, scale, unit = _key(k)
+        parts.append(f"{sym} = {v / scale:g} {unit}".strip())
     return ", ".join(parts)
+
+
+def axis_label(key):
+    """'critical pressure P_crit [GPa]' of a scene key."""
+    sym, name, _scale, unit = _key(key)
+    return f"{name} {sym}" + (f" [{unit}]" if unit else "")
 
 
 def _groups(results, drop=()):
@@ -45,20 +60,20 @@ def plot_cof(results, out):
         for p in pts:
             loads.setdefault(p["normal_load"], []).append(p)
         f = sorted(loads)
-        for ax, key in ((a1, "cof"), (a2, "friction_force")):
-            vals = [[p[key] for p in loads[x]] for x in f]
-            ax.errorbar(f, [np.mean(v) for v in vals], yerr=[np.std(v) for v in vals],
+        for ax, key, scale in ((a1, "cof", 1.0), (a2, "friction_force", 1e3)):
+            vals = [[p[key] * scale for p in loads[x]] for x in f]
+            ax.errorbar(np.asarray(f) * 1e3, [np.mean(v) for v in vals], yerr=[np.std(v) for v in vals],
                         fmt="o-", ms=4, capsize=2, color=f"C{i % 10}", label=_label(dict(params)))
         if len(results["f_trans"]) <= 10:
             for ft in results["f_trans"]:
                 if ft["value"] and all(ft["params"].get(k) == v for k, v in params):
-                    a1.axvline(ft["value"], ls=":", color=f"C{i % 10}")
+                    a1.axvline(ft["value"] * 1e3, ls=":", color=f"C{i % 10}")
     for ax in (a1, a2):
         ax.set_xscale("log")
         ax.set_yscale("log")
-    a1.set(xlabel="normal load F_N [N]", ylabel="COF",
+    a1.set(xlabel="normal load F_N [mN]", ylabel="COF",
            title="COF (dotted: F_trans; bars: spread over seeds)")
-    a2.set(xlabel="normal load F_N [N]", ylabel="friction force [N]", title="friction force")
+    a2.set(xlabel="normal load F_N [mN]", ylabel="friction force [mN]", title="friction force")
     a1.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(out / "cof_vs_load.png", dpi=110)
@@ -70,20 +85,20 @@ def plot_contacts(results, out):
     for i, (params, pts) in enumerate(_groups(results).items()):
         f = np.array([p["normal_load"] for p in pts])
         color = f"C{i}"
-        a1.loglog(f, [p["n_contacts"] for p in pts], "o", color=color, label=_label(dict(params)))
-        a2.loglog(f, [p["pmax_mean"] for p in pts], "o", color=color, label=_label(dict(params)))
+        a1.loglog(f * 1e3, [p["n_contacts"] for p in pts], "o", color=color, label=_label(dict(params)))
+        a2.loglog(f * 1e3, [p["pmax_mean"] / 1e9 for p in pts], "o", color=color, label=_label(dict(params)))
         sc = _scene_of(results, params)
         c = contact_constants(sc.pattern, sc.material, sc.slider, sc.coating)
         s = series_model(sc.pattern, sc.tethers, sc.slider, c)
         ff = np.geomspace(f.min(), f.max(), 50)
         # the limit lines are the central (largest) contact's P_max
-        a1.loglog(ff, s.spring_n_contacts(ff), "--", color=color, lw=0.8)
-        a1.loglog(ff, s.overlap_n_contacts(ff), ":", color=color, lw=0.8)
-        a2.loglog(ff, peak_pressure(s.spring_fmax(ff), c.e_eff, c.r_eff), "--", color=color, lw=0.8)
-        a2.loglog(ff, peak_pressure(s.overlap_fmax(ff), c.e_eff, c.r_eff), ":", color=color, lw=0.8)
-        a2.loglog(f, [p["pmax_max"] for p in pts], "^", color=color, ms=4, mfc="none")
-    a1.set(xlabel="F_N [N]", ylabel="contacts N", title="N  (-- S limit, : O limit)")
-    a2.set(xlabel="F_N [N]", ylabel="P_max [Pa]",
+        a1.loglog(ff * 1e3, s.spring_n_contacts(ff), "--", color=color, lw=0.8)
+        a1.loglog(ff * 1e3, s.overlap_n_contacts(ff), ":", color=color, lw=0.8)
+        a2.loglog(ff * 1e3, peak_pressure(s.spring_fmax(ff), c.e_eff, c.r_eff) / 1e9, "--", color=color, lw=0.8)
+        a2.loglog(ff * 1e3, peak_pressure(s.overlap_fmax(ff), c.e_eff, c.r_eff) / 1e9, ":", color=color, lw=0.8)
+        a2.loglog(f * 1e3, [p["pmax_max"] / 1e9 for p in pts], "^", color=color, ms=4, mfc="none")
+    a1.set(xlabel="normal load F_N [mN]", ylabel="bumps in contact N", title="N  (-- S limit, : O limit)")
+    a2.set(xlabel="normal load F_N [mN]", ylabel="peak pressure P_max [GPa]",
            title="P_max: mean (o), max (^); lines S (--), O (:)")
     a1.legend(fontsize=7)
     fig.tight_layout()
@@ -105,7 +120,7 @@ def plot_pmax_map(results, out, point=None):
                label=f"P_max >= P_crit ({p_crit / 1e9:g} GPa)")
     fig.colorbar(sc, label="P_max [GPa]")
     ax.set(aspect="equal", xlabel="x [um]", ylabel="y [um]",
-           title=f"P_max map, F_N = {p['normal_load']:g} N, {_label(p['params'])}")
+           title=f"P_max map, F_N = {p['normal_load'] * 1e3:g} mN, {_label(p['params'])}")
     if failed.any():
         ax.legend(fontsize=7, loc="upper right")
     fig.tight_layout()
@@ -125,11 +140,12 @@ def plot_f_trans(results, out):
         return
     fig, ax = subplots(figsize=(5.5, 4))
     key = keys[0]
+    scale = _key(key)[2]
     others = [k for k in keys if k != key]
     series = {}
     for ft in fts:
         series.setdefault(tuple((k, ft["params"][k]) for k in others), []).append(
-            (ft["params"][key], ft["value"]))
+            (ft["params"][key] / scale, ft["value"] * 1e3))
     for i, (rest, xy) in enumerate(series.items()):
         xy = np.array(sorted(xy))
         lab = _label(dict(rest)) if rest else ""
@@ -137,7 +153,7 @@ def plot_f_trans(results, out):
             slope = np.polyfit(np.log(xy[:, 0]), np.log(xy[:, 1]), 1)[0]
             lab = f"{lab} slope {slope:.2f}".strip()
         ax.loglog(xy[:, 0], xy[:, 1], "o-", color=f"C{i}", label=lab)
-    ax.set(xlabel=key, ylabel="F_trans [N]", title="transition load")
+    ax.set(xlabel=axis_label(key), ylabel="transition load F_trans [mN]", title="transition load")
     ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(out / "f_trans.png", dpi=110)
@@ -154,3 +170,32 @@ def plot_all(results, out):
     plot_contacts(results, out)
     plot_pmax_map(results, out)
     plot_f_trans(results, out)
+    plot_trace(results, out)
+
+
+def plot_trace(results, out):
+    """spring_force.png: the dynamic protocol's pulling-spring force against time at each
+    load (stored per point as ``trace``), its mean over the sliding phase (the friction
+    force) dashed, the start of the pull dotted. Quasi-static results have no trace."""
+    pts = [p for p in results["points"] if p.get("arrays")]
+    traces = []
+    for p in pts:
+        with np.load(Path(out) / p["arrays"]) as a:
+            if "trace" in a.files and len(a["trace"]):
+                traces.append((p, a["trace"]))
+    if not traces:
+        (Path(out) / "spring_force.png").unlink(missing_ok=True)
+        return
+    t_eq = results["scene"]["dem"]["equilibration_time"] * 1e6
+    fig, ax = subplots(figsize=(7, 4))
+    for i, (p, tr) in enumerate(traces):
+        ax.plot(tr[:, 0] * 1e6, tr[:, 1] * 1e3, color=f"C{i}", lw=0.8,
+                label=f"F_N = {p['normal_load'] * 1e3:g} mN, {_label(p['params'])}")
+        ax.axhline(p["friction_force"] * 1e3, color=f"C{i}", ls="--", lw=1,
+                   label=f"mean over the pull: {p['friction_force'] * 1e3:.4g} mN (COF {p['cof']:.4f})")
+    ax.axvline(t_eq, color="k", ls=":", lw=0.8, label="pull starts")
+    ax.set(xlabel="time [us]", ylabel="pulling-spring force [mN]",
+           title="dynamic protocol: the spring force the slider is pulled with")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(Path(out) / "spring_force.png", dpi=110)

@@ -2,12 +2,15 @@
 
 The report walks DIR (and its subdirectories) for study outputs, each a JSON file with a
 ``kind``: ``results.json`` of ``superlub dem`` / ``fe`` / ``compare`` / ``refine``, and
-``summary.json`` of ``superlub mesh``, ``work_precision.json`` of ``superlub speed``. Each
-becomes a section: its scene (once per distinct scene), its tables (per-point keys, F_trans, failed solves, verdicts,
-convergence), its PNG images (embedded in the HTML as data URIs, linked from the
-Markdown), the commands that reproduce it, and the software versions and machine. A
-3D view of the P_max map of the largest load is rendered off-screen with pyvista for
-reduction results that kept per-contact arrays.
+``summary.json`` of ``superlub mesh``, ``work_precision.json`` of ``superlub speed``. It
+opens with the verdict of every compare result and the steps of the job that wrote DIR
+(continuum.report.verdict, DIR/steps.json: a failed step is shown as FAILED). Then each
+study is a section: the scene's values that differ from the defaults (once per distinct
+scene), its tables (only the columns a run computed: a continuum point that did not slide
+has no COF), its PNG images (embedded in the HTML as data URIs, linked from the Markdown),
+the command that reproduces it. Last the software versions and machine, every command,
+and an appendix with every resolved scene. A 3D view of the P_max map of the largest load
+is rendered off-screen with pyvista (own process) for reductions that kept their arrays.
 """
 from __future__ import annotations
 
@@ -23,7 +26,7 @@ import numpy as np
 
 from continuum.results import atomic_write_text
 
-POINT_COLUMNS = (("params", "variant", None), ("normal_load", "F_N [N]", 1.0),
+POINT_COLUMNS = (("params", "variant", None), ("normal_load", "F_N [mN]", 1e3),
                  ("n_contacts", "N", 1.0), ("pmax_max", "P_max [GPa]", 1e-9),
                  ("pmax_mean", "mean P_max [GPa]", 1e-9), ("cof", "COF", 1.0),
                  ("contact_radius", "a [um]", 1e6), ("dofs", "DOFs", 1.0),
@@ -117,106 +120,252 @@ def fmt(v):
     return str(v)
 
 
-def _scene_section(doc, scene):
-    doc.heading(f"Scene {scene.get('name', '')}", 3)
+# how a scene value is shown: SI unit -> (scale, unit people use)
+DISPLAY_UNITS = {"m": (1e6, "um"), "Pa": (1e9, "GPa"), "N": (1e3, "mN"), "s": (1e6, "us")}
+
+
+def _scene_value(sec, key, value):
+    """A scene value in the units people use ('5 um', '2 GPa', '1, 2 mN')."""
+    from continuum.scene.schema import SECTIONS, fields_of
+    unit = fields_of(SECTIONS[sec]).get(key, {}).get("unit") if sec in SECTIONS else None
+    scale, shown = DISPLAY_UNITS.get(unit, (1.0, unit or ""))
+    if isinstance(value, (list, tuple)):
+        return ", ".join(fmt(v * scale if isinstance(v, float) else v) for v in value) + f" {shown}".rstrip()
+    if isinstance(value, float):
+        return f"{fmt(value * scale)} {shown}".rstrip()
+    return fmt(value)
+
+
+def scene_changes(scene):
+    """[(section, key, value, default)] of the scene's values that differ from the defaults
+    (the paper's, MODEL.md section 1), formatted; a sweep as its own rows."""
+    from continuum.scene import from_dict
+    defaults = from_dict({}).to_dict()
     rows = []
     for sec, values in scene.items():
-        if isinstance(values, dict):
-            rows.extend((f"[{sec}]", k, fmt(v)) for k, v in values.items())
-    doc.table(("section", "key", "value (SI)"), rows)
+        if sec == "sweep":
+            rows.extend(("[sweep]", k, ", ".join(fmt(x) for x in v), "-") for k, v in values.items())
+        elif isinstance(values, dict) and sec in defaults:
+            rows.extend((f"[{sec}]", k, _scene_value(sec, k, v), _scene_value(sec, k, defaults[sec].get(k)))
+                        for k, v in values.items() if v != defaults[sec].get(k))
+    return rows
+
+
+def _scene_section(doc, scene):
+    """The scene's values that differ from the defaults (the full scene: the appendix)."""
+    doc.heading(f"Scene {scene.get('name', '')}: what differs from the defaults", 3)
+    rows = scene_changes(scene)
+    if rows:
+        doc.table(("section", "key", "value", "default"), rows)
+    else:
+        doc.para("The paper's defaults throughout.")
+
+
+def _appendix(doc, scenes):
+    """Every distinct resolved scene, every key, as the solver saw it (SI)."""
+    if not scenes:
+        return
+    doc.heading("Appendix: the resolved scenes")
+    for scene in scenes:
+        doc.heading(f"Scene {scene.get('name', '')}", 3)
+        rows = []
+        for sec, values in scene.items():
+            if isinstance(values, dict):
+                rows.extend((f"[{sec}]", k, fmt(v)) for k, v in values.items())
+        doc.table(("section", "key", "value (SI)"), rows)
+
+
+def computed(point, key):
+    """True when ``point`` has a computed value for ``key``: present, not NaN, and for COF
+    and friction force a point that slid (a continuum point without its sliding phase stores
+    0 or NaN there: not a result)."""
+    v = point.get(key)
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return False
+    if key in ("cof", "friction_force") and point.get("method") in ("fe", "bem"):
+        return point.get("method") == "fe" and (point.get("slide_distance") or 0.0) > 0
+    return True
 
 
 def _points(doc, points):
-    cols = [(k, title, s) for k, title, s in POINT_COLUMNS if any(k in p for p in points)]
     ok = [p for p in points if "error" not in p]
+    cols = [(k, title, s) for k, title, s in POINT_COLUMNS if any(computed(p, k) for p in ok)]
     doc.table([c[1] for c in cols],
-              [[fmt(p.get(k)) if s in (None, 1.0) or p.get(k) is None else fmt(p[k] * s)
-                for k, _, s in cols] for p in ok])
+              [[fmt(p[k] if s is None else p[k] * s) if computed(p, k) else "-" for k, _, s in cols]
+               for p in ok])
     failed = [p for p in points if "error" in p]
     if failed:
         doc.heading("Failed solves", 4)
-        doc.table(("variant", "F_N [N]", "error"),
-                  [(fmt(p.get("params")), fmt(p.get("normal_load")), p["error"]) for p in failed])
+        doc.table(("variant", "F_N [mN]", "error"),
+                  [(fmt(p.get("params")), fmt(p["normal_load"] * 1e3) if p.get("normal_load") else "-",
+                    p["error"]) for p in failed])
 
 
-def _study_section(doc, path, data, seen_scenes, pyvista_ok):
+def _study_section(doc, path, data, seen_scenes, pyvista_ok, steps=()):
+    """One study: its heading (marked when its step failed), the scene's changes (once per
+    distinct scene), its tables, its images, the command that reproduces it."""
     kind = data["kind"]
-    rel = path.parent.resolve().relative_to(doc.root.resolve()).as_posix() or "."
+    rel = _rel(doc, path.parent)
     doc.heading(f"{TITLES.get(kind, kind)}: {rel}")
+    for st in steps:
+        doc.para(f"FAILED: step {st['name']} exited with {st['returncode']} in this run; "
+                 + ("these results are from an earlier run." if st["stale"] else
+                    "what it wrote before failing follows."))
     scene = data.get("scene")
     if isinstance(scene, dict):
         key = json.dumps(scene, sort_keys=True)
         if key not in seen_scenes:
-            seen_scenes.add(key)
+            seen_scenes[key] = scene
             _scene_section(doc, scene)
-    if kind == "mesh":
-        doc.table(("nodes", "cells", "bumps", "symmetry", "min quality", "median quality",
-                   "smallest edge [m]", "largest edge [m]", "time [s]"),
-                  [[fmt(data.get(k)) for k in ("nodes", "cells", "bumps_meshed", "symmetry",
-                                               "quality_min", "quality_median", "size_min",
-                                               "size_max", "time")]])
-        doc.table(("rule", "value"), [(k, fmt(v)) for k, v in data.get("rules", {}).items()])
-    if kind == "design":              # a map's cells are in its plots; tables summarise
+    for table in TABLES:
+        table(doc, data)
+    _images(doc, path, data, pyvista_ok)
+    if data.get("command"):
+        doc.heading("Reproduce", 4)
+        doc.code([data["command"]])
+
+
+def _rel(doc, directory):
+    return Path(directory).resolve().relative_to(doc.root.resolve()).as_posix() or "."
+
+
+def _mesh_table(doc, data):
+    if data["kind"] != "mesh":
+        return
+    doc.table(("nodes", "cells", "bumps", "symmetry", "min quality", "median quality",
+               "smallest edge [m]", "largest edge [m]", "time [s]"),
+              [[fmt(data.get(k)) for k in ("nodes", "cells", "bumps_meshed", "symmetry",
+                                           "quality_min", "quality_median", "size_min",
+                                           "size_max", "time")]])
+    doc.table(("rule", "value"), [(k, fmt(v)) for k, v in data.get("rules", {}).items()])
+
+
+def _points_table(doc, data):
+    if data["kind"] == "design":              # a map's cells are in its plots; tables summarise
         _design_section(doc, data)
     elif data.get("points"):
         doc.heading("Load points", 3)
         _points(doc, data["points"])
+
+
+def _f_trans_table(doc, data):
     ft = data.get("f_trans")
-    if isinstance(ft, dict):             # compare: one value per model
-        doc.heading("Transition load F_trans", 3)
-        doc.table(("model", "F_trans [N]"),
-                  [(m, fmt(ft.get(m)) if ft.get(m) is not None else ft.get("fe_note", "-"))
-                   for m in ("tethered", "halfspace", "fe")])
-    elif ft and kind != "design":
-        doc.heading("Transition load F_trans", 3)
-        doc.table(("variant", "F_trans [N]", "bracket [N]"),
-                  [(fmt(r.get("params")), fmt(r.get("value")), fmt(r.get("bracket")))
-                   for r in ft])
-    if kind == "transition":
-        _transition_table(doc, data)
+    if isinstance(ft, dict) or not ft or data["kind"] == "design":
+        return                               # compare: in the verdict
+    doc.heading("Transition load F_trans", 3)
+    doc.table(("variant", "F_trans [mN]", "bracket [mN]"),
+              [(fmt(r.get("params")), fmt(r["value"] * 1e3) if r.get("value") else "none in range",
+                " - ".join(fmt(b * 1e3) for b in r.get("bracket") or []) or "-") for r in ft])
+
+
+def _compare_tables(doc, data):
+    if data["kind"] != "compare":
+        return
+    from .verdict import compare_rows, verdict_table
+    doc.heading("Side by side", 3)
+    header, rows = compare_rows(data)
+    doc.table(header, rows)
     if data.get("friction"):
         _friction_table(doc, data["friction"])
-    if data.get("verdicts"):
-        doc.heading("Verdicts", 3)
-        doc.table(("quantity", "reduction", "continuum", "difference", "tolerance", "verdict"),
-                  [(v["quantity"], fmt(v.get("reduction")), fmt(v.get("continuum")),
-                    fmt(v.get("difference")), fmt(v.get("tolerance")),
-                    "pass" if v.get("passed") else "FAIL") for v in data["verdicts"]])
-    if data.get("convergence"):
-        doc.heading("Convergence", 3)
-        doc.table(("quantity", "values (coarse to fine)", "observed order", "extrapolated",
-                   "GCI", "kind"),
-                  [(q, " ".join(fmt(x) for x in c["values"]), fmt(c["order"]),
-                    fmt(c["extrapolated"]), fmt(c["gci"]), c["kind"])
-                   for q, c in data["convergence"].items()])
-    if data.get("bump_forces"):
-        doc.heading("Per-bump forces between levels", 3)
-        doc.table(("F_N [N]", "levels", "bumps", "contacts", "max change / largest force", "RMS"),
-                  [(load, f"{st['levels'][0]} -> {st['levels'][1]}", st["bumps"],
-                    f"{st['contacts'][0]} -> {st['contacts'][1]}", fmt(st["max_change"]),
-                    fmt(st["rms_change"])) for load, steps in data["bump_forces"].items()
-                   for st in steps])
-    if data.get("entries"):
-        doc.heading(f"Work and precision at F_N = {fmt(data.get('normal_load'))} N", 3)
-        doc.table(("family", "setting", "time [s]", "errors", "largest", "reference"),
-                  [(e["family"], e["setting"], fmt(e["wall_time"]),
-                    fmt({k: v for k, v in e["errors"].items() if k != "worst"}),
-                    fmt(e["errors"]["worst"]), e["reference"]) for e in data["entries"]])
-    if kind == "dem" and pyvista_ok:
+    doc.heading("Every check", 3)
+    doc.table(*verdict_table(data["verdicts"]))
+    _calibration(doc, data)
+
+
+def _calibration(doc, data):
+    cal = data.get("calibration") or {}
+    doc.heading("Tether stiffness K_z and the neighbours' share", 3)
+    doc.table(("scene K_z [N/m]", "single-bump K_z [N/m]", "fitted K_z [N/m]", "fit cost"),
+              [(fmt(cal.get("k_z_scene")), fmt(cal.get("k_z_single_bump")), fmt(cal.get("k_z_fit")),
+                fmt(cal.get("fit_cost")))])
+    if cal.get("single_bump_note"):
+        doc.para(cal["single_bump_note"] + ".")
+    doc.table(("F_N [mN]", "neighbours' share of the substrate deflection: median", "max"),
+              [(fmt(r["load"] * 1e3), fmt(r["median"]), fmt(r["max"]))
+               for r in data.get("neighbour_share", [])])
+
+
+def _convergence_table(doc, data):
+    if not data.get("convergence"):
+        return
+    slid = any(computed(p, "cof") for p in data.get("points", []))
+    doc.heading("Convergence", 3)
+    doc.table(("quantity", "values (coarse to fine)", "observed order", "extrapolated",
+               "GCI", "kind"),
+              [(q, " ".join(fmt(x) for x in c["values"]), fmt(c["order"]),
+                fmt(c["extrapolated"]), fmt(c["gci"]), c["kind"])
+               for q, c in data["convergence"].items()
+               if slid or q.split(" @")[0] not in ("cof", "friction_force")])
+
+
+def _bump_forces_table(doc, data):
+    if not data.get("bump_forces"):
+        return
+    doc.heading("Per-bump forces between levels", 3)
+    doc.table(("F_N [N]", "levels", "bumps", "contacts", "max change / largest force", "RMS"),
+              [(load, f"{st['levels'][0]} -> {st['levels'][1]}", st["bumps"],
+                f"{st['contacts'][0]} -> {st['contacts'][1]}", fmt(st["max_change"]),
+                fmt(st["rms_change"])) for load, steps in data["bump_forces"].items()
+               for st in steps])
+
+
+def _work_precision_table(doc, data):
+    if not data.get("entries"):
+        return
+    doc.heading(f"Work and precision at F_N = {fmt(data.get('normal_load'))} N", 3)
+    doc.table(("family", "setting", "time [s]", "errors", "largest", "reference"),
+              [(e["family"], e["setting"], fmt(e["wall_time"]),
+                fmt({k: v for k, v in e["errors"].items() if k != "worst"}),
+                fmt(e["errors"]["worst"]), e["reference"]) for e in data["entries"]])
+
+
+def _transition(doc, data):
+    if data["kind"] == "transition":
+        _transition_table(doc, data)
+
+
+def _friction_only(doc, data):
+    if data.get("friction") and data["kind"] != "compare":
+        _friction_table(doc, data["friction"])
+
+
+TABLES = (_mesh_table, _points_table, _f_trans_table, _transition, _friction_only, _compare_tables,
+          _convergence_table, _bump_forces_table, _work_precision_table)
+
+
+def _images(doc, path, data, pyvista_ok):
+    """The study's PNGs (those the verdict showed left out), the figures the report draws
+    itself (the FE's slide curves, the 3D view), the FE's field pictures."""
+    from .verdict import VERDICT_FIGURES
+    if data["kind"] == "fe":
+        from .fe import plot_slide_curves
+        plot_slide_curves(data, path.parent)
+    if data["kind"] == "dem" and pyvista_ok:
         view = _pmax_view(path.parent, data)
         if view is not None:
             doc.image(view, "P_max of every contact at the largest load, 3D (pyvista)")
+    skip = VERDICT_FIGURES if data["kind"] == "compare" else {}
     for png in sorted(path.parent.glob("*.png")):
-        doc.image(png, png.stem.replace("_", " "))
+        if png.name not in skip and png.name != "report_pmax_3d.png":
+            doc.image(png, CAPTIONS.get(png.name, png.stem.replace("_", " ")))
     for p in data.get("points", []):
         for f in p.get("fields", []):
             if f.endswith(".png") and (path.parent / f).exists():
                 doc.image(path.parent / f, f"deformed surface coloured by pressure, "
                                            f"F_N = {fmt(p.get('normal_load'))} N")
-    cmds = [c for c in (data.get("command"),) if c]
-    if cmds:
-        doc.heading("Reproduce", 4)
-        doc.code(cmds)
+
+
+CAPTIONS = {
+    "compare_maps.png": "per-bump force and peak pressure over the lattice: both reductions, the "
+                        "continuum and their differences",
+    "compare_forces.png": "per-bump force against distance from the contact centre",
+    "compare_scaling.png": "bumps in contact and largest P_max against load, fitted slopes",
+    "slide_curve.png": "the continuum's friction force against slide distance",
+    "spring_force.png": "dynamic protocol: pulling-spring force against time",
+    "cof_vs_load.png": "COF and friction force against load",
+    "contacts_vs_load.png": "bumps in contact and P_max against load with the S and O limits",
+    "pmax_map.png": "P_max of every contact at the largest load",
+}
 
 
 def _design_section(doc, data):
@@ -320,22 +469,51 @@ def _pmax_view(directory, data):
 
 
 def build_report(root, title=None):
-    """Write root/report.html and root/report.md; returns their paths."""
+    """Write root/report.html and root/report.md; returns their paths. The report opens with
+    the verdict of every compare result and the job's steps (continuum.report.verdict), then
+    one section per study, the software, the commands, and the resolved scenes."""
+    from .verdict import step_records, steps_section, verdict_section
     root = Path(root)
     found = find_results(root)
-    if not found:
+    steps = step_records(root, found)
+    if not found and not steps:
         from dem_ref.errors import InputError
         raise InputError(f"{root}: no results.json or summary.json with a 'kind' below it; "
                          "run superlub dem / mesh / fe / compare / refine first")
     doc = Doc(root)
+    failed = [st for st in steps if st["returncode"] != 0]
+    for path, data in found:
+        if data["kind"] == "compare":
+            verdict_section(doc, path, data, _steps_of(failed, path))
+    if failed and not any(d["kind"] == "compare" for _, d in found):
+        doc.heading("Verdict")
+        doc.para("No cross-check result: " + ", ".join(f"step {st['name']} FAILED" for st in failed) + ".")
+    steps_section(doc, steps)
+    seen = {}
+    for path, data in found:
+        _study_section(doc, path, data, seen, _pyvista_ok(), _steps_of(failed, path))
+    _software(doc, found, root)
+    _appendix(doc, list(seen.values()))
+    page, md = doc.page(title or f"superlub report: {root.name}")
+    atomic_write_text(root / "report.html", page)
+    atomic_write_text(root / "report.md", md)
+    return root / "report.html", root / "report.md"
+
+
+def _steps_of(steps, path):
+    """The steps whose --out directory is this study's."""
+    return [st for st in steps if st.get("dir") == path.parent.resolve()]
+
+
+def _pyvista_ok():
     try:
         import pyvista  # noqa: F401
-        pyvista_ok = True
     except ImportError:
-        pyvista_ok = False
-    seen = set()
-    for path, data in found:
-        _study_section(doc, path, data, seen, pyvista_ok)
+        return False
+    return True
+
+
+def _software(doc, found, root):
     doc.heading("Software and machine")
     versions, machine = {}, {}
     for _, data in found:
@@ -345,7 +523,3 @@ def build_report(root, title=None):
     doc.table(("machine", ""), sorted((k, fmt(v)) for k, v in machine.items()))
     doc.heading("Commands")
     doc.code([d["command"] for _, d in found if d.get("command")] + [f"superlub report {root}"])
-    page, md = doc.page(title or f"superlub report: {root.name}")
-    atomic_write_text(root / "report.html", page)
-    atomic_write_text(root / "report.md", md)
-    return root / "report.html", root / "report.md"

@@ -167,15 +167,15 @@ def verdict(quantity, reduction, continuum, tol_key=None, load=None, absolute=Fa
                 difference=diff, tolerance=tol, passed=bool(diff <= tol), why=why)
 
 
-def f_trans_verdict(reduction, continuum, note, loads):
+def f_trans_verdict(reduction, continuum, note, loads, quantity="F_trans"):
     """F_trans check; when the continuum's lies outside its loads, agree on the side."""
     if continuum is not None or not loads:
-        return verdict("F_trans", reduction, continuum, tol_key="f_trans")
+        return verdict(quantity, reduction, continuum, tol_key="f_trans")
     tol, why = TOLERANCES["f_trans"]
     above = note.startswith("above")
     passed = (reduction is None or reduction > max(loads)) if above else (
         reduction is not None and reduction < min(loads))
-    return dict(quantity="F_trans", load=None, reduction=reduction, continuum=note,
+    return dict(quantity=quantity, load=None, reduction=reduction, continuum=note,
                 difference=None, tolerance=tol, passed=bool(passed),
                 why=why + f"; the continuum's F_trans is {note}: the reduction's must be too")
 
@@ -189,51 +189,113 @@ def _dz_of(scene, ids, reach):
 
 
 def analyse(scene, runs, single=None):
-    """The compare results from finished runs {model: (directory, results dict)}."""
+    """The compare results from finished runs {model: (directory, results dict)}; ``single``
+    the single-bump continuum points (None: no calibration from them)."""
     from dem_ref.contact import contact_constants
     c = contact_constants(scene.pattern, scene.material, scene.slider, scene.coating)
-    fe_dir, fe = runs["fe"]
+    fe_pts, fe_arr = _continuum_points(scene, *runs["fe"])
+    rows, forces, verdicts, holds = _per_load(scene, runs, fe_pts, fe_arr)
+    loads = [r["normal_load"] for r in rows]
+    exponents = _exponents(rows, verdicts)
+    f_trans = _f_trans(scene, runs, fe_pts)
+    verdicts.append(f_trans_verdict(f_trans["tethered"], f_trans["fe"], f_trans["fe_note"], loads))
+    verdicts.append(f_trans_verdict(f_trans["halfspace"], f_trans["fe"], f_trans["fe_note"], loads,
+                                    quantity="F_trans (half-space)"))
+    calib = {"k_z_scene": scene.tethers.k_z}
+    calib["k_z_single_bump"] = single_bump_kz(single, c) if single else math.nan
+    if any(fe_arr):
+        calib["k_z_fit"], calib["fit_cost"] = fit_kz(scene, fe_pts, fe_arr)
+    share = [neighbour_share(scene, p, fa, calib["k_z_single_bump"], c) for p, fa in zip(fe_pts, fe_arr)]
+    res = dict(kind="compare", rows=[_row_table(r) for r in rows], forces=forces,
+               exponents=exponents, f_trans=f_trans, calibration=calib,
+               neighbour_share=[dict(load=f, median=s[0], max=s[1]) for f, s in zip(loads, share)],
+               verdicts=verdicts,
+               holds=dict(loads=loads, passed=[holds["tethered"].get(f, False) for f in loads],
+                          range=holding_range(holds["tethered"].items())),
+               holds_halfspace=dict(passed=[holds["halfspace"].get(f, False) for f in loads],
+                                    range=holding_range(holds["halfspace"].items())),
+               continuum_slid=any(slid(p) for p in fe_pts))
+    res["summary"] = verdict_summary(res)
+    return res
+
+
+def slid(point):
+    """True when a continuum point ran its sliding phase (an FE point with a slide distance):
+    only then are its COF and friction force computed (a normal-only FE point stores 0,
+    a boundary-element point NaN)."""
+    return point.get("method", "fe") == "fe" and (point.get("slide_distance") or 0.0) > 0
+
+
+def _continuum_points(scene, fe_dir, fe):
+    """(finished points, their per-bump arrays with the bumps' dz) of the continuum run."""
     fe_pts = [p for p in fe["points"] if "error" not in p]
     fe_arr = [load_arrays(fe_dir, p) for p in fe_pts]
-    for p, fa in zip(fe_pts, fe_arr):
+    for fa in fe_arr:
         if fa:
             fa["dz"] = _dz_of(scene, fa["ids"], 4 * max(np.hypot(fa["x"], fa["y"]).max(), 1e-9))
-    rows, forces, verdicts = [], [], []
+    return fe_pts, fe_arr
+
+
+def _per_load(scene, runs, fe_pts, fe_arr):
+    """Per continuum load: the side-by-side row, the per-bump force entries, the verdicts and
+    whether each reduction passes all its checks there ({model: {load: passed}})."""
     by_load = {m: {p["normal_load"]: p for p in runs[m][1]["points"] if "error" not in p}
                for m in ("tethered", "halfspace")}
-    holds, holds_hs = [], []
+    rows, forces, verdicts = [], [], []
+    holds = {"tethered": {}, "halfspace": {}}
     for p, fa in zip(fe_pts, fe_arr):
         target = p.get("target_load", p["normal_load"])
         row = dict(normal_load=target, fe=p)
-        oks = {}
         for m in ("tethered", "halfspace"):
             d = by_load[m].get(target)
-            row[m] = d
             if d is None:
+                row[m] = None
                 continue
             arr = load_arrays(runs[m][0], d)
-            d = row[m] = dict(d, **_at_origin(arr))
-            entry = dict(model=m, load=target)
-            if fa and arr:
-                ids, r, f_dem, f_fe = matched_forces(arr, fa)
-                entry.update(ids=ids.tolist(), r=r.tolist(), reduction=f_dem.tolist(),
-                             continuum=f_fe.tolist(), mismatch=force_mismatch(f_dem, f_fe))
+            row[m] = dict(d, **_at_origin(arr))
+            entry, vs = _model_checks(scene, m, row[m], arr, p, fa, target)
             forces.append(entry)
-            tag = "" if m == "tethered" else " (half-space)"
-            vs = [verdict("n_contacts" + tag, _origin(d, "n_contacts"), p["n_contacts"], load=target,
-                          floor=1.0, tol_key="n_contacts"),
-                  verdict("pmax_max" + tag, _origin(d, "pmax_max"), p["pmax_max"], load=target,
-                          tol_key="pmax_max")]
-            if scene.continuum.sliding == "yes":
-                vs.append(verdict("cof" + tag, d["cof"], p["cof"], load=target, tol_key="cof"))
-            if "mismatch" in entry:
-                vs.append(verdict("forces" + tag, entry["mismatch"], 0.0, load=target, absolute=True,
-                                  tol_key="forces"))
             verdicts.extend(vs)
-            oks[m] = all(v["passed"] for v in vs)
-        holds.append((target, oks.get("tethered", False)))
-        holds_hs.append((target, oks.get("halfspace", False)))
+            holds[m][target] = all(v["passed"] for v in vs)
+        for m in holds:
+            holds[m].setdefault(target, False)
         rows.append(row)
+    return rows, forces, verdicts, holds
+
+
+def _model_checks(scene, model, d, arr, p, fa, load):
+    """(per-bump force entry, verdicts) of one reduction ``d`` against the continuum point
+    ``p`` at ``load`` [N]; ``arr``, ``fa`` their per-contact / per-bump arrays."""
+    entry = dict(model=model, load=load)
+    if fa and arr:
+        ids, r, f_dem, f_fe = matched_forces(arr, fa)
+        entry.update(ids=ids.tolist(), r=r.tolist(), x=np.asarray(fa["x"]).tolist(),
+                     y=np.asarray(fa["y"]).tolist(), reduction=f_dem.tolist(),
+                     continuum=f_fe.tolist(), pmax_reduction=_by_id(arr, "pmax", ids).tolist(),
+                     pmax_continuum=np.asarray(fa["pmax"]).tolist(),
+                     mismatch=force_mismatch(f_dem, f_fe))
+    tag = "" if model == "tethered" else " (half-space)"
+    vs = [verdict("n_contacts" + tag, _origin(d, "n_contacts"), p["n_contacts"], load=load,
+                  floor=1.0, tol_key="n_contacts"),
+          verdict("pmax_max" + tag, _origin(d, "pmax_max"), p["pmax_max"], load=load,
+                  tol_key="pmax_max")]
+    if scene.continuum.sliding == "yes" and slid(p):
+        vs.append(verdict("cof" + tag, d["cof"], p["cof"], load=load, tol_key="cof"))
+    if "mismatch" in entry:
+        vs.append(verdict("forces" + tag, entry["mismatch"], 0.0, load=load, absolute=True,
+                          tol_key="forces"))
+    return entry, vs
+
+
+def _by_id(arr, key, ids):
+    """arr[key] of the bumps ``ids`` (0 where the reduction has no contact)."""
+    table = dict(zip(np.asarray(arr.get("ids", [])).tolist(), np.asarray(arr.get(key, [])).tolist()))
+    return np.array([table.get(int(k), 0.0) for k in ids])
+
+
+def _exponents(rows, verdicts):
+    """Fitted exponents of N and P_max per model beside the S and O limits; appends the
+    tethered reduction's exponent verdicts."""
     loads = [r["normal_load"] for r in rows]
     exponents = {}
     for q in ("n_contacts", "pmax_max"):
@@ -243,24 +305,154 @@ def analyse(scene, runs, single=None):
         exponents[q].update(LIMITS[q])
         verdicts.append(verdict(f"exponent of {q}", exponents[q]["tethered"], exponents[q]["fe"],
                                 tol_key="exponent", absolute=True))
-    f_trans = {}
+    return exponents
+
+
+def _f_trans(scene, runs, fe_pts):
+    """F_trans [N] per model: the reductions' own searches (bisection to 1e-4 relative over
+    the lattice period, dem_ref.transition), the continuum's interpolated with its error bar
+    (continuum_f_trans)."""
+    out = {}
     for m in ("tethered", "halfspace"):
         fts = runs[m][1].get("f_trans") or []
-        f_trans[m] = fts[0].get("value") if fts else None
-    f_trans["fe"], f_trans["fe_note"] = interpolated_f_trans(fe_pts, scene.coating.p_crit)
-    verdicts.append(f_trans_verdict(f_trans["tethered"], f_trans["fe"], f_trans["fe_note"], loads))
-    calib = {"k_z_scene": scene.tethers.k_z}
-    calib["k_z_single_bump"] = single_bump_kz(single, c) if single else math.nan
-    if any(fe_arr):
-        calib["k_z_fit"], calib["fit_cost"] = fit_kz(scene, fe_pts, fe_arr)
-    share = [neighbour_share(scene, p, fa, calib["k_z_single_bump"], c) for p, fa in zip(fe_pts, fe_arr)]
-    return dict(kind="compare", rows=[_row_table(r) for r in rows], forces=forces,
-                exponents=exponents, f_trans=f_trans, calibration=calib,
-                neighbour_share=[dict(load=f, median=s[0], max=s[1]) for f, s in zip(loads, share)],
-                verdicts=verdicts,
-                holds=dict(loads=[f for f, _ in holds], passed=[ok for _, ok in holds],
-                           range=holding_range(holds)),
-                holds_halfspace=dict(passed=[ok for _, ok in holds_hs], range=holding_range(holds_hs)))
+        out[m] = fts[0].get("value") if fts else None
+    ft = continuum_f_trans(fe_pts, scene.coating.p_crit)
+    out.update(fe=ft["value"], fe_note=ft["note"], fe_error=ft.get("error"),
+               fe_range=ft.get("range"), fe_bracket=ft.get("bracket"),
+               fe_error_parts=ft.get("parts"))
+    return out
+
+
+def continuum_f_trans(points, p_crit):
+    """The continuum's F_trans [N] from its solves, with a relative error bar.
+
+    Between the two loads that bracket P_crit, log P_max is interpolated linearly in log
+    F_N (interpolated_f_trans). Error parts, in quadrature: the deciding bump's P_max error
+    dP/P (the shape check of the bracket solves, continuum.studies.transition.pmax_error)
+    over the bracket's slope s; and the interpolation's own error, the shift of the
+    crossing when a quadratic in log-log through the bracket and its nearest third solve
+    replaces the line (without a third solve the interpolation error is unknown: no error
+    bar). Returns dict(value, note, error, range, bracket, parts)."""
+    from .transition import bracket, interpolate, pmax_error
+    value, note = interpolated_f_trans(points, p_crit)
+    if value is None:
+        return dict(value=None, note=note)
+    pts = sorted((p for p in points if "error" not in p), key=lambda p: p["normal_load"])
+    lo, hi = bracket(pts, p_crit)
+    _, s = interpolate(lo, hi, p_crit)
+    d_p, _parts = pmax_error(lo, hi)
+    parts = dict(pmax=d_p, slope=s, from_pmax=d_p / s, interpolation=_quadratic_shift(pts, lo, hi, p_crit, value))
+    out = dict(value=value, note=note, bracket=[lo["normal_load"], hi["normal_load"]], parts=parts)
+    if parts["interpolation"] is not None:
+        err = math.hypot(parts["from_pmax"], parts["interpolation"])
+        out.update(error=err, range=[value * (1 - err), value * (1 + err)])
+    return out
+
+
+def _quadratic_shift(pts, lo, hi, p_crit, linear):
+    """|F_quadratic / F_linear - 1| of the P_crit crossing (continuum_f_trans), None without
+    a third solve next to the bracket."""
+    i = pts.index(lo)
+    third = [q for q in (pts[i - 1] if i > 0 else None, pts[i + 2] if i + 2 < len(pts) else None) if q]
+    if not third:
+        return None
+    near = min(third, key=lambda q: abs(math.log(q["normal_load"] / linear)))
+    x = np.log([p["normal_load"] for p in (lo, hi, near)])
+    y = np.log([p["pmax_max"] for p in (lo, hi, near)])
+    a, b, c0 = np.polyfit(x, y, 2)
+    roots = np.roots([a, b, c0 - math.log(p_crit)])
+    roots = [float(r.real) for r in roots if abs(r.imag) < 1e-12 and x[0] - 1e-12 <= r.real <= x[1] + 1e-12]
+    if not roots:
+        return None
+    return abs(math.exp(roots[0]) / linear - 1.0)
+
+
+NAMES = {"tethered": "tethered", "halfspace": "half-space", "fe": "continuum"}
+
+
+def verdict_summary(res):
+    """The verdict a report opens with: per reduction the load range [N] where it holds, its
+    checks grouped by quantity (tolerance, loads passed, worst difference and where), its
+    F_trans beside the continuum's, and one sentence of reading (``reading``)."""
+    loads = res["holds"]["loads"]
+    out = dict(loads=loads, reductions={}, f_trans=res["f_trans"])
+    for m, key, tag in (("tethered", "holds", ""), ("halfspace", "holds_halfspace", " (half-space)")):
+        mine = [v for v in res["verdicts"] if v["quantity"].endswith(tag) and
+                (tag or "(half-space)" not in v["quantity"])]
+        passed = res[key]["passed"]
+        rng = res[key]["range"]
+        fails = [f for f, ok in zip(loads, passed) if not ok and (rng is None or f > rng[1])]
+        out["reductions"][m] = dict(range=rng, fails_from=min(fails) if fails else None,
+                                    loads_passed=sum(passed), checks=_grouped(mine, tag),
+                                    failed_at=_failed_quantities(mine, min(fails) if fails else None, tag))
+    out["reading"] = reading(out)
+    return out
+
+
+def _grouped(verdicts, tag):
+    """Verdicts grouped by quantity (the model's tag dropped): tolerance, passed / of, the
+    worst difference and its load."""
+    groups = {}
+    for v in verdicts:
+        groups.setdefault(v["quantity"][: len(v["quantity"]) - len(tag)], []).append(v)
+    out = []
+    for q, vs in groups.items():
+        diffs = [v for v in vs if v["difference"] is not None]
+        worst = max(diffs, key=lambda v: v["difference"] / max(v["tolerance"], 1e-300), default=None)
+        out.append(dict(quantity=q, tolerance=vs[0]["tolerance"], why=vs[0]["why"],
+                        passed=sum(v["passed"] for v in vs), of=len(vs),
+                        worst=worst["difference"] if worst else None,
+                        worst_load=worst["load"] if worst else None))
+    return out
+
+
+def _failed_quantities(verdicts, load, tag):
+    """The quantities (tag dropped) failing at ``load`` [N]."""
+    return [v["quantity"][: len(v["quantity"]) - len(tag)] for v in verdicts
+            if load is not None and v["load"] == load and not v["passed"]]
+
+
+def _mn(f):
+    return f"{f * 1e3:.3g} mN"
+
+
+QUANTITY_NAMES = {"n_contacts": "bumps in contact", "pmax_max": "largest P_max",
+                  "forces": "per-bump forces", "cof": "COF"}
+
+
+def reading(summary):
+    """One sentence: where each reduction holds over the loads checked, and how its F_trans
+    stands to the continuum's (inside its error bar or how far off)."""
+    loads = summary["loads"]
+    parts = []
+    for m, r in summary["reductions"].items():
+        if r["range"] is None:
+            parts.append(f"the {NAMES[m]} reduction holds at none of them")
+        elif r["loads_passed"] == len(loads):
+            parts.append(f"the {NAMES[m]} reduction holds at every one")
+        else:
+            fail = (f" and fails at {_mn(r['fails_from'])} ("
+                    + ", ".join(QUANTITY_NAMES.get(q, q) for q in r["failed_at"]) + ")"
+                    if r["fails_from"] is not None else "")
+            parts.append(f"the {NAMES[m]} reduction holds from {_mn(r['range'][0])} to "
+                         f"{_mn(r['range'][1])}{fail}")
+    text = f"Over {_mn(loads[0])} to {_mn(loads[-1])}, " + " and ".join(parts)
+    ft = summary["f_trans"]
+    if ft["fe"] is None:
+        return text + f"; the continuum's F_trans lies {ft['fe_note']}, beyond the loads run."
+    err = ft.get("fe_error")
+    text += f"; the continuum's F_trans is {_mn(ft['fe'])}" + (f" +- {err:.1%}" if err else " (no error bar)")
+    rel = []
+    for m in ("halfspace", "tethered"):
+        v = ft.get(m)
+        if v is None:
+            rel.append(f"the {NAMES[m]} reduction finds none")
+            continue
+        d = v / ft["fe"] - 1.0
+        inside = err is not None and abs(d) <= err
+        where = f"inside its error bar ({d:+.1%})" if inside else f"{abs(d):.1%} {'low' if d < 0 else 'high'}"
+        rel.append(f"the {NAMES[m]} reduction's {_mn(v)} is {where}")
+    return text + ": " + ", ".join(rel) + "."
 
 
 def holding_range(holds):
@@ -299,7 +491,8 @@ def _row_table(row):
     for m in MODELS:
         d = row.get(m)
         for q in ("n_contacts", "pmax_max", "cof", "contact_radius"):
-            out[f"{q}_{m}"] = d.get(q) if d else None
+            computed = d and (m != "fe" or q != "cof" or slid(d))
+            out[f"{q}_{m}"] = d.get(q) if computed else None
         if m != "fe" and d:
             for q in ("n_contacts", "pmax_max"):
                 out[f"{q}_{m}_origin"] = _origin(d, q)
@@ -314,7 +507,8 @@ def run_compare(scene, out_dir, level=None, progress=True, continuum_dir=None, f
     (its results.json and points/) instead of solving them here. ``friction``: the friction
     rows (continuum/studies/friction_check.py) also for a scene without sliding. ``engine``
     (continuum.studies.distributed.Engine) runs the four studies (two reductions, the continuum,
-    the single-bump continuum) as tasks, serially by default."""
+    the single-bump continuum, by the scene's own [continuum] method) as tasks, serially by
+    default."""
     import json
 
     from continuum.results import machine, versions, write_json
@@ -325,38 +519,62 @@ def run_compare(scene, out_dir, level=None, progress=True, continuum_dir=None, f
     out_dir = Path(out_dir)
     engine = engine or Engine()
     say = progress and not engine.distributed
-    single = single_bump_scene(scene)
+    single, single_note = _single_bump(scene)
     jobs = [(run_dem, (scene.replace({"tethers.model": m}), out_dir / name, None, say))
             for name, m in (("tethered", "independent"), ("halfspace", "halfspace"))]
     if continuum_dir is None:
         jobs.append((run_fe, (scene, out_dir / "fe", level, say, False)))
-    jobs.append((run_fe, (single.replace({"continuum.method": "fe"}), out_dir / "fe_single", level,
-                          say, False)))
+    if single is not None:
+        jobs.append((run_fe, (single, out_dir / "fe_single", level, say, False)))
     done = engine.map(_call, jobs, label="compare")
     runs = {"tethered": (out_dir / "tethered", done[0]), "halfspace": (out_dir / "halfspace", done[1])}
     if continuum_dir is not None:
         runs["fe"] = (Path(continuum_dir), json.loads((Path(continuum_dir) / "results.json").read_text()))
     else:
         runs["fe"] = (out_dir / "fe", done[2])
-    single_res = done[-1]
-    res = analyse(scene, runs, [p for p in single_res["points"] if "error" not in p])
+    single_pts = [p for p in done[-1]["points"] if "error" not in p] if single is not None else None
+    res = analyse(scene, runs, single_pts)
+    res["calibration"].update(single_bump_method=scene.continuum.method, single_bump_note=single_note)
     if scene.continuum.sliding == "yes" or friction:
-        from dem_ref.halfspace import HalfSpace
-
-        from .friction_check import friction_rows
-        fe_dir, fe = runs["fe"]
-        pts = [p for p in fe["points"] if "error" not in p]
-        res["friction"] = friction_rows(scene, pts, [load_arrays(fe_dir, p) for p in pts],
-                                        {"tethered": QuasiStatic(scene), "halfspace": HalfSpace(scene)})
+        res["friction"] = _friction(scene, *runs["fe"])
     res.update(scene=scene.to_dict(), versions=versions(), machine=machine(),
                command=f"superlub compare {scene.source or scene.name}"
                        + (f" --level {level}" if level is not None else "")
-                       + (f" --continuum {continuum_dir}" if continuum_dir is not None else ""),
-               single_bump_loads=list(single.load.normal_load))
+                       + (f" --continuum {continuum_dir}" if continuum_dir is not None else "")
+                       + (" --friction" if friction else ""),
+               single_bump_loads=list(single.load.normal_load) if single is not None else [])
     write_json(out_dir / "results.json", res)
     from continuum.report.compare import plot
     plot(res, out_dir)
     return res
+
+
+def _single_bump(scene):
+    """(the single-bump FE scene or None, a note) of the K_z calibration. Under
+    ``[continuum] method = "bem"`` it is skipped: at the single-apex loads the boundary
+    elements' cells (8 per microcontact radius, a few nm) make a ~2500^2 grid, minutes per
+    point, and on a half-space Hertz already holds the substrate's share, so their
+    single-bump K_z would be the cap's compliance alone, not the FE block's. The fit of
+    the tethered reduction's per-bump forces to the continuum's (k_z_fit) still runs.
+    Also None when the height scatter leaves no load at which only the central apex touches."""
+    if scene.continuum.method == "bem":
+        return None, ("no single-bump K_z: the scene's continuum is the boundary elements "
+                      "(a half-space: no block compliance to calibrate; the fitted K_z still runs)")
+    try:
+        single = single_bump_scene(scene)
+    except ValueError as exc:
+        return None, f"no single-bump K_z: {exc}"
+    return single.replace({"continuum.method": "fe"}), "single-bump K_z from the FE (fe_single)"
+
+
+def _friction(scene, fe_dir, fe):
+    """compare's friction rows (continuum.studies.friction_check) on the continuum's points."""
+    from dem_ref.halfspace import HalfSpace
+
+    from .friction_check import friction_rows
+    pts = [p for p in fe["points"] if "error" not in p]
+    return friction_rows(scene, pts, [load_arrays(fe_dir, p) for p in pts],
+                         {"tethered": QuasiStatic(scene), "halfspace": HalfSpace(scene)})
 
 
 def _call(fn, args):

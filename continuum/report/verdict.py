@@ -1,0 +1,148 @@
+"""The opening of a report: the verdict of each `superlub compare` result and the job's steps.
+
+For each reduction (tethered, half-space): the load range where every check passes, the
+first load where one fails and which, its checks by quantity with their tolerances, and
+F_trans of every model (the continuum's with its error bar, or where it lies when the loads
+do not bracket it), then the reading sentence (continuum.studies.compare.reading) and the
+two figures that show it: each model's error against load, COF and friction force
+against load with F_trans marked.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+VERDICT_FIGURES = {"compare_errors.png": "each reduction's difference to the continuum against "
+                                         "load, tolerances dashed: where each holds",
+                   "compare_friction.png": "COF and friction force against load for every model, "
+                                           "F_trans dotted (the continuum's error bar shaded)"}
+NAMES = {"tethered": "tethered", "halfspace": "half-space", "fe": "continuum"}
+QUANTITIES = {"n_contacts": "bumps in contact", "pmax_max": "largest P_max", "forces": "per-bump forces",
+              "cof": "COF", "F_trans": "F_trans", "exponent of n_contacts": "exponent of N",
+              "exponent of pmax_max": "exponent of P_max"}
+
+
+def _fmt(v, digits=4):
+    return "-" if v is None else f"{v:.{digits}g}"
+
+
+def _mn(f):
+    return "-" if f is None else f"{f * 1e3:.4g} mN"
+
+
+def _range(r):
+    return "nowhere in the loads run" if r is None else f"{_mn(r[0])} to {_mn(r[1])}"
+
+
+def verdict_section(doc, path, data, failed_steps=()):
+    """The verdict of one compare result (module docstring)."""
+    s = data.get("summary")
+    if s is None:
+        from continuum.studies.compare import verdict_summary
+        s = verdict_summary(data)
+    rel = Path(path).parent.resolve().relative_to(doc.root.resolve()).as_posix()
+    doc.heading(f"Verdict: {data.get('scene', {}).get('name', '')} ({rel})")
+    for st in failed_steps:
+        doc.para(f"FAILED: step {st['name']} exited with {st['returncode']}: this verdict is from "
+                 "an earlier run." if st["stale"] else f"FAILED: step {st['name']} exited with "
+                 f"{st['returncode']}.")
+    doc.para(s["reading"][0].upper() + s["reading"][1:])
+    doc.heading("Where each reduction holds", 3)
+    doc.table(("reduction", "holds", "loads passing", "first failing load (what fails)"),
+              [(NAMES[m], _range(r["range"]), f"{r['loads_passed']} of {len(s['loads'])}",
+                f"{_mn(r['fails_from'])} ({', '.join(QUANTITIES.get(q, q) for q in r['failed_at'])})"
+                if r["fails_from"] is not None else "-") for m, r in s["reductions"].items()])
+    doc.heading("The checks and their tolerances", 3)
+    doc.table(("reduction", "check", "tolerance", "passed", "worst difference (at)", "why this tolerance"),
+              [(NAMES[m], QUANTITIES.get(c["quantity"], c["quantity"]), f"{c['tolerance']:.3g}",
+                f"{c['passed']} of {c['of']}", _worst(c), c["why"])
+               for m, r in s["reductions"].items() for c in r["checks"]])
+    _f_trans_table(doc, data)
+    for name, caption in VERDICT_FIGURES.items():
+        if (Path(path).parent / name).exists():
+            doc.image(Path(path).parent / name, caption)
+
+
+def _worst(c):
+    if c["worst"] is None:
+        return "-"
+    return f"{c['worst']:.3g}" + (f" ({_mn(c['worst_load'])})" if c["worst_load"] is not None else "")
+
+
+def _f_trans_table(doc, data):
+    ft = data["f_trans"]
+    p_crit = data.get("scene", {}).get("coating", {}).get("p_crit")
+    doc.heading("Transition load F_trans" + (f" at P_crit = {p_crit / 1e9:g} GPa" if p_crit else ""), 3)
+    rows = [(NAMES[m], _mn(ft.get(m)) if ft.get(m) is not None else "none in range",
+             "bisection to 1e-4 (relative)", "the reduction's own search over the lattice period")
+            for m in ("tethered", "halfspace")]
+    if ft.get("fe") is None:
+        rows.append(("continuum", f"{ft.get('fe_note', '-')} (beyond the continuum's loads)", "-",
+                     "no two continuum loads bracket P_crit"))
+    else:
+        parts = ft.get("fe_error_parts") or {}
+        err = ft.get("fe_error")
+        how = (f"log-log between {' and '.join(_mn(b) for b in ft['fe_bracket'])}; parts: P_max "
+               f"{_fmt(parts.get('pmax'), 2)} over slope {_fmt(parts.get('slope'), 3)}, interpolation "
+               f"{_fmt(parts.get('interpolation'), 2)}")
+        rows.append(("continuum", _mn(ft["fe"]), f"+- {err:.1%} ({_mn(ft['fe'] * err)})" if err else
+                     "unknown (no third load next to the bracket)", how))
+    doc.table(("model", "F_trans", "error bar", "how"), rows)
+
+
+def compare_rows(data):
+    """(header, rows) of compare's side-by-side table: per load each model's bumps in
+    contact, largest P_max, COF and contact radius, only the columns some row computed."""
+    cols = [("n_contacts", "N", 1.0, "_origin"), ("pmax_max", "P_max [GPa]", 1e-9, "_origin"),
+            ("cof", "COF", 1.0, ""), ("contact_radius", "a [um]", 1e6, "")]
+    keys = []
+    for q, title, scale, origin in cols:
+        for m in ("tethered", "halfspace", "fe"):
+            k = f"{q}_{m}" + (origin if m != "fe" else "")
+            if any(r.get(k) is not None for r in data["rows"]):
+                keys.append((k, f"{title} {NAMES[m]}", scale))
+    header = ["F_N [mN]"] + [t for _, t, _ in keys]
+    rows = [[_fmt(r["normal_load"] * 1e3)] + [_fmt(r[k] * s) if r.get(k) is not None else "-"
+                                               for k, _, s in keys] for r in data["rows"]]
+    return header, rows
+
+
+def verdict_table(verdicts):
+    """(header, rows) of every check: quantity, load, both values, difference, tolerance."""
+    return (("check", "F_N [mN]", "reduction", "continuum", "difference", "tolerance", "verdict"),
+            [(v["quantity"], _fmt(v["load"] * 1e3) if v.get("load") else "-",
+              v["reduction"] if isinstance(v.get("reduction"), str) else _fmt(v.get("reduction")),
+              v["continuum"] if isinstance(v.get("continuum"), str) else _fmt(v.get("continuum")),
+              _fmt(v.get("difference"), 3), _fmt(v.get("tolerance"), 3),
+              "pass" if v.get("passed") else "FAIL") for v in verdicts])
+
+
+def step_records(root, found):
+    """The job's steps (continuum.report.steps) with ``stale`` (True when a failed step's
+    output directory holds a results.json older than the step's start) and ``dirs``."""
+    from .steps import read
+    out = []
+    for st in read(root):
+        st = dict(st, stale=False)
+        if st.get("out"):
+            d = Path(st["out"]).resolve()
+            res = [f for f, _ in found if f.parent.resolve() == d]
+            st["stale"] = bool(st["returncode"] and res and res[0].stat().st_mtime < st["started"])
+            st["dir"] = d
+        out.append(st)
+    return out
+
+
+def steps_section(doc, steps):
+    """The steps of the job that made this directory, a failed one as FAILED with its log's end."""
+    if not steps:
+        return
+    doc.heading("Steps of this run")
+    doc.table(("step", "outcome", "time [s]", "command"),
+              [(s["name"], "ok" if s["returncode"] == 0 else f"FAILED (exit {s['returncode']})",
+                f"{s['seconds']:.0f}", s["command"]) for s in steps])
+    for s in steps:
+        if s["returncode"] != 0:
+            log = Path(doc.root) / s["log"]
+            tail = log.read_text(errors="replace").splitlines()[-15:] if log.exists() else ["(no log)"]
+            doc.heading(f"Step {s['name']} FAILED: the end of its log ({s['log']})", 4)
+            doc.code(tail)
