@@ -121,7 +121,7 @@ def fmt(v):
 
 
 # how a scene value is shown: SI unit -> (scale, unit people use)
-DISPLAY_UNITS = {"m": (1e6, "um"), "Pa": (1e9, "GPa"), "N": (1e3, "mN"), "s": (1e6, "us")}
+DISPLAY_UNITS = {"m": (1e6, "um"), "Pa": (1e-9, "GPa"), "N": (1e3, "mN"), "s": (1e6, "us")}
 
 
 def _scene_value(sec, key, value):
@@ -176,11 +176,11 @@ def _appendix(doc, scenes):
 
 
 def computed(point, key):
-    """True when ``point`` has a computed value for ``key``: present, not NaN, and for COF
-    and friction force a point that slid (a continuum point without its sliding phase stores
-    0 or NaN there: not a result)."""
+    """True when ``point`` has a computed value for ``key``: present, not NaN, not an empty
+    variant (an unswept scene), and for COF and friction force a point that slid (a
+    continuum point without its sliding phase stores 0 or NaN there: not a result)."""
     v = point.get(key)
-    if v is None or (isinstance(v, float) and math.isnan(v)):
+    if v is None or v == {} or (isinstance(v, float) and math.isnan(v)):
         return False
     if key in ("cof", "friction_force") and point.get("method") in ("fe", "bem"):
         return point.get("method") == "fe" and (point.get("slide_distance") or 0.0) > 0
@@ -265,6 +265,9 @@ def _compare_tables(doc, data):
     doc.heading("Side by side", 3)
     header, rows = compare_rows(data)
     doc.table(header, rows)
+    doc.para("The reductions' N and P_max: slider over the bump at the origin, where the "
+             "continuum's stands (what the checks compare); their COF and contact radius a: "
+             "over the lattice period.")
     if data.get("friction"):
         _friction_table(doc, data["friction"])
     doc.heading("Every check", 3)
@@ -273,16 +276,20 @@ def _compare_tables(doc, data):
 
 
 def _calibration(doc, data):
+    """K_z: the scene's, the single-bump continuum's (when it ran), the fitted one; the
+    neighbours' share of each bump's substrate deflection (needs the single-bump K_z)."""
     cal = data.get("calibration") or {}
+    cols = [(k, title) for k, title in (("k_z_scene", "scene K_z [N/m]"),
+                                        ("k_z_single_bump", "single-bump K_z [N/m]"),
+                                        ("k_z_fit", "fitted K_z [N/m]"), ("fit_cost", "fit cost"))
+            if computed(cal, k)]
     doc.heading("Tether stiffness K_z and the neighbours' share", 3)
-    doc.table(("scene K_z [N/m]", "single-bump K_z [N/m]", "fitted K_z [N/m]", "fit cost"),
-              [(fmt(cal.get("k_z_scene")), fmt(cal.get("k_z_single_bump")), fmt(cal.get("k_z_fit")),
-                fmt(cal.get("fit_cost")))])
+    doc.table([t for _, t in cols], [[fmt(cal[k]) for k, _ in cols]])
     if cal.get("single_bump_note"):
         doc.para(cal["single_bump_note"] + ".")
+    share = [r for r in data.get("neighbour_share", []) if computed(r, "median")]
     doc.table(("F_N [mN]", "neighbours' share of the substrate deflection: median", "max"),
-              [(fmt(r["load"] * 1e3), fmt(r["median"]), fmt(r["max"]))
-               for r in data.get("neighbour_share", [])])
+              [(fmt(r["load"] * 1e3), fmt(r["median"]), fmt(r["max"])) for r in share])
 
 
 def _convergence_table(doc, data):
@@ -441,12 +448,19 @@ def _rule_cells(rule):
 
 
 def _friction_table(doc, rows):
-    """compare's friction rows: the continuum's COF, both rules on its contacts, the reductions'."""
+    """compare's friction rows: the continuum's COF (only when some point slid), both rules
+    on its contacts, the reductions' COF with the slider where the continuum's stands."""
+    slid = any(r["cof"] is not None for r in rows)
     doc.heading("Friction: switch rules against the continuum", 3)
-    doc.table(("F_N [N]", "continuum rule", "continuum COF", "per-bump rule", "P_max -/+1 %",
-               "pointwise rule", "P_max -/+1 %", "tethered", "half-space", "switched / contacts",
-               "within 1 % of P_crit"),
-              [(fmt(r["load"]), r["rule"] or f"{r['method']} (normal)", fmt(r["cof"]),
+    doc.para("COF of both switch rules on the continuum's own contacts (each with every P_max "
+             "1 % lower .. 1 % higher), beside both reductions' (their per-bump rule, slider at "
+             "the continuum's position)" + ("." if slid else "; the continuum did not slide here, "
+                                            "so it has no COF of its own."))
+    head = ("F_N [mN]",) + (("continuum rule", "continuum COF") if slid else ("continuum",))
+    doc.table(head + ("per-bump rule", "P_max -/+1 %", "pointwise rule", "P_max -/+1 %", "tethered",
+                      "half-space", "switched / contacts", "within 1 % of P_crit"),
+              [(fmt(r["load"] * 1e3),
+                *((r["rule"] or f"{r['method']} (normal)", fmt(r["cof"])) if slid else (f"{r['method']} (normal)",)),
                 *_rule_cells(r["rules"]["per_bump"]), *_rule_cells(r["rules"]["pointwise"]),
                 fmt(r["reductions"]["tethered"]["cof_at_position"]),
                 fmt(r["reductions"]["halfspace"]["cof_at_position"]),
