@@ -12,8 +12,8 @@ $(STAMP): pyproject.toml tools/bootstrap.sh
 # The main job (docs/report.md): does the tethered reduction hold on the paper's pattern, up to
 # which load, and what F_trans does each model give? The cross-check of both reductions against
 # the boundary-element continuum at 1-17 mN, the reductions' sweep of the default scene, the
-# dynamic protocol at 10 mN, the continuum sliding on a Hertz contact, a 3-level refinement of
-# the Hertz check; one HTML report that opens with the verdict. Each step is its own process
+# dynamic protocol at 10 mN, the continuum sliding on a Hertz contact (its convergence studies:
+# docs/validation.md); one HTML report that opens with the verdict. Each step is its own process
 # (VTK cannot render next to dolfinx), cached, logged in out/demo/logs/ and recorded in
 # out/demo/steps.json: a failed step does not stop the others or the report, which shows it
 # as FAILED, and `steps check` then makes `make demo` exit non-zero.
@@ -26,7 +26,6 @@ demo: $(STAMP)
 	-$(STEP) run $(DEMO) dem -- $(VENV)/bin/superlub dem scenes/default.toml --out $(DEMO)/dem
 	-$(STEP) run $(DEMO) dynamic -- $(VENV)/bin/superlub dem scenes/demo/dynamic.toml --out $(DEMO)/dynamic
 	-$(STEP) run $(DEMO) sliding -- $(VENV)/bin/superlub fe scenes/demo/sliding.toml --out $(DEMO)/sliding
-	-$(STEP) run $(DEMO) refine -- $(VENV)/bin/superlub refine scenes/demo/hertz.toml --levels 0..2 --out $(DEMO)/refine
 	$(VENV)/bin/superlub report $(DEMO) --title "superlub demo: does the tethered reduction hold on the paper's pattern?"
 	@$(STEP) check $(DEMO)
 
