@@ -1,22 +1,26 @@
 """superlub compare: the same scene through the reductions and the continuum model.
 
-Runs (cached, resumable) the tethered reduction, the half-space reduction and the FE
-model over the scene's loads, plus a single-bump FE study for the bump compliance, and
-writes DIR/results.json (kind "compare") with:
+Runs (cached, resumable) the tethered reduction, the half-space reduction and the
+continuum (the scene's [continuum] method: FE or boundary elements) over the scene's loads,
+plus a single-bump FE study for the bump compliance (not under the boundary elements:
+_single_bump), and writes DIR/results.json (kind "compare") with:
 
-- per load, side by side: bumps in contact N, peak pressure, COF, contact radius;
-  per-bump forces matched by bump id (the FE's are full-bump equivalents);
+- per load, side by side: bumps in contact N, peak pressure, COF (the continuum's only
+  where it slid), contact radius; per-bump forces and P_max matched by bump id (the FE's
+  are full-bump equivalents) with the bumps' positions, for the maps;
 - fitted exponents of N and P_max against F_N next to the S (1/2, 1/6) and O (2/5, 1/5)
-  limits (MODEL.md section 3); F_trans of each model (the FE's interpolated in log P_max
-  against log F_N between the loads that bracket P_crit);
+  limits (MODEL.md section 3); F_trans of each model, the continuum's interpolated in
+  log P_max against log F_N between the loads that bracket P_crit, with an error bar
+  (continuum_f_trans);
 - K_z calibration: from the single-bump compliance, w = f / K_z + (f / k_H)^(2/3) solved
   for K_z at each single-bump load (median), and by fitting the tethered reduction's
-  per-bump forces to the FE's (golden section in log K_z);
+  per-bump forces to the continuum's (golden section in log K_z);
 - what the reduction leaves out: the share of each FE bump's substrate deflection that
   its neighbours' loads cause, (w_i - delta_H(f_i) - f_i / K_single) / (w_i - delta_H(f_i)),
   w_i the rigid slider's interference at bump i;
 - verdicts: each quantity, both values, the difference, the tolerance (TOLERANCES, with
-  the reason), pass or fail, and the load range in which the tethered reduction holds.
+  the reason), pass or fail, the load range in which each reduction holds, and their
+  summary (verdict_summary: what a report opens with, with a sentence of reading).
 """
 from __future__ import annotations
 
