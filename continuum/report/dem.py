@@ -190,7 +190,7 @@ def plot_trace(results, out):
     fig, ax = subplots(figsize=(7, 4))
     for i, (p, tr) in enumerate(traces):
         ax.plot(tr[:, 0] * 1e6, tr[:, 1] * 1e3, color=f"C{i}", lw=0.8,
-                label=f"F_N = {p['normal_load'] * 1e3:g} mN, {_label(p['params'])}")
+                label=f"F_N = {p['normal_load'] * 1e3:g} mN" + (f", {_label(p['params'])}" if p["params"] else ""))
         ax.axhline(p["friction_force"] * 1e3, color=f"C{i}", ls="--", lw=1,
                    label=f"mean over the pull: {p['friction_force'] * 1e3:.4g} mN (COF {p['cof']:.4f})")
     ax.axvline(t_eq, color="k", ls=":", lw=0.8, label="pull starts")

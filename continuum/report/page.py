@@ -372,6 +372,7 @@ CAPTIONS = {
     "cof_vs_load.png": "COF and friction force against load",
     "contacts_vs_load.png": "bumps in contact and P_max against load with the S and O limits",
     "pmax_map.png": "P_max of every contact at the largest load",
+    "f_trans.png": "F_trans against the swept parameter, fitted power law",
 }
 
 

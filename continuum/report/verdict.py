@@ -53,7 +53,7 @@ def verdict_section(doc, path, data, failed_steps=()):
                 if r["fails_from"] is not None else "-") for m, r in s["reductions"].items()])
     doc.heading("The checks and their tolerances", 3)
     doc.table(("reduction", "check", "tolerance", "passed", "worst difference (at)", "why this tolerance"),
-              [(NAMES[m], QUANTITIES.get(c["quantity"], c["quantity"]), f"{c['tolerance']:.3g}",
+              [(NAMES[m], QUANTITIES.get(c["quantity"], c["quantity"]), _share(c["quantity"], c["tolerance"]),
                 f"{c['passed']} of {c['of']}", _worst(c), c["why"])
                for m, r in s["reductions"].items() for c in r["checks"]])
     _f_trans_table(doc, data)
@@ -62,10 +62,17 @@ def verdict_section(doc, path, data, failed_steps=()):
             doc.image(Path(path).parent / name, caption)
 
 
+def _share(quantity, v):
+    """A difference or tolerance: absolute for the exponents, relative (in %) otherwise."""
+    if v is None:
+        return "-"
+    return f"{v:.3g} (absolute)" if quantity.startswith("exponent") else f"{v * 100:.3g} %"
+
+
 def _worst(c):
     if c["worst"] is None:
         return "-"
-    return f"{c['worst']:.3g}" + (f" ({_mn(c['worst_load'])})" if c["worst_load"] is not None else "")
+    return _share(c["quantity"], c["worst"]) + (f" ({_mn(c['worst_load'])})" if c["worst_load"] is not None else "")
 
 
 def _f_trans_table(doc, data):
@@ -106,13 +113,23 @@ def compare_rows(data):
     return header, rows
 
 
+# a check's values as shown: (scale, unit) by its quantity's first word
+VALUE_UNITS = {"pmax_max": (1e-9, " GPa"), "F_trans": (1e3, " mN")}
+
+
+def _value(quantity, v):
+    if isinstance(v, str) or v is None:
+        return v or "-"
+    scale, unit = VALUE_UNITS.get(quantity.split(" ")[0], (1.0, ""))
+    return _fmt(v * scale) + unit
+
+
 def verdict_table(verdicts):
     """(header, rows) of every check: quantity, load, both values, difference, tolerance."""
     return (("check", "F_N [mN]", "reduction", "continuum", "difference", "tolerance", "verdict"),
             [(v["quantity"], _fmt(v["load"] * 1e3) if v.get("load") else "-",
-              v["reduction"] if isinstance(v.get("reduction"), str) else _fmt(v.get("reduction")),
-              v["continuum"] if isinstance(v.get("continuum"), str) else _fmt(v.get("continuum")),
-              _fmt(v.get("difference"), 3), _fmt(v.get("tolerance"), 3),
+              _value(v["quantity"], v.get("reduction")), _value(v["quantity"], v.get("continuum")),
+              _share(v["quantity"], v.get("difference")), _share(v["quantity"], v.get("tolerance")),
               "pass" if v.get("passed") else "FAIL") for v in verdicts])
 
 
