@@ -13,6 +13,7 @@ import io
 import json
 import re
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -68,6 +69,12 @@ def _step(root, name, *args):
 @pytest.fixture(scope="module")
 def demo(tmp_path_factory):
     root = tmp_path_factory.mktemp("demo")
+    with pytest.MonkeyPatch.context() as mp:      # the steps' processes import this tree
+        mp.setenv("PYTHONPATH", str(Path(__file__).resolve().parent.parent))
+        return _job(root)
+
+
+def _job(root):
     for name, text in (("compare", COMPARE), ("dynamic", DYNAMIC), ("sliding", SLIDING)):
         (root / f"{name}.toml").write_text(text)
     codes = {"compare": _step(root, "compare", "compare", str(root / "compare.toml"), "--friction",

@@ -88,7 +88,7 @@ def _f_trans_table(doc, data):
     else:
         parts = ft.get("fe_error_parts") or {}
         err = ft.get("fe_error")
-        how = (f"log-log between {' and '.join(_mn(b) for b in ft['fe_bracket'])}; parts: P_max "
+        how = (f"log-log between {' and '.join(_mn(b) for b in ft.get('fe_bracket') or [])}; parts: P_max "
                f"{_fmt(parts.get('pmax'), 2)} over slope {_fmt(parts.get('slope'), 3)}, interpolation "
                f"{_fmt(parts.get('interpolation'), 2)}")
         rows.append(("continuum", _mn(ft["fe"]), f"+- {err:.1%} ({_mn(ft['fe'] * err)})" if err else
