@@ -222,7 +222,7 @@ def _study(model, res, directory):
 def cof_figure(*studies: Study):
     """COF and friction force [mN] against F_N [mN] of every study given (one line per model
     and variant, failed points left out), each reduction's F_trans dotted: a Figure."""
-    from continuum.report.figure import subplots
+    from continuum.report.figure import friction_axes, subplots
     fig, (a_cof, a_force) = subplots(1, 2, figsize=(10, 4))
     for i, st in enumerate(studies):
         for j, (label, pts) in enumerate(_series(st)):
@@ -234,12 +234,7 @@ def cof_figure(*studies: Study):
             for ft in st.f_trans:
                 if ft.value and _label(st.model, ft.params) == label:
                     a_cof.axvline(ft.value * 1e3, ls=":", color=color)
-    for ax in (a_cof, a_force):
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_xlabel("normal load F_N [mN]")
-    a_cof.set(ylabel="coefficient of friction", title="COF (dotted: F_trans)")
-    a_force.set(ylabel="friction force [mN]", title="friction force")
+    friction_axes(a_cof, a_force, "coefficient of friction", "COF (dotted: F_trans)")
     a_cof.legend(fontsize=7)
     fig.tight_layout()
     return fig

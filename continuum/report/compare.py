@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .figure import subplots
+from .figure import friction_axes, subplots
 
 MODELS = ("tethered", "halfspace", "fe")
 NAMES = {"tethered": "tethered", "halfspace": "half-space", "fe": "continuum"}
@@ -189,12 +189,7 @@ def plot_friction(res, path):
                        if ax is a1 else None)
             if m == "fe" and ft.get("fe_range"):
                 ax.axvspan(ft["fe_range"][0] * 1e3, ft["fe_range"][1] * 1e3, color=f"C{i}", alpha=0.15)
-    for ax in (a1, a2):
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_xlabel("normal load F_N [mN]")
-    a1.set(ylabel="COF", title="coefficient of friction")
-    a2.set(ylabel="friction force [mN]", title="friction force")
+    friction_axes(a1, a2)
     a1.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=110)

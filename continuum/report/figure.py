@@ -10,3 +10,13 @@ def subplots(nrows=1, ncols=1, figsize=None, **kwargs):
     from matplotlib.figure import Figure
     fig = Figure(figsize=figsize)
     return fig, fig.subplots(nrows, ncols, **kwargs)
+
+
+def friction_axes(a_cof, a_force, cof_label="COF", cof_title="coefficient of friction"):
+    """Label a pair of log-log axes: the COF and the friction force [mN] against F_N [mN]."""
+    for ax in (a_cof, a_force):
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("normal load F_N [mN]")
+    a_cof.set(ylabel=cof_label, title=cof_title)
+    a_force.set(ylabel="friction force [mN]", title="friction force")

@@ -83,9 +83,7 @@ def point_record(model, state, curve, distance, target, wall):
         pmax_mean=float(pm.mean()) if len(pm) else 0.0, pmax_std=float(pm.std()) if len(pm) else 0.0,
         pmax_max=state["pmax_max"], pmax_nodal=state["pmax_nodal"],
         pmax_moment_max=state.get("pmax_moment_max"), pmax_shape_ratio=state.get("pmax_shape_ratio"),
-        friction_force=state["friction_force"] - state["friction_force_normal_part"],
-        cof=(state["friction_force"] - state["friction_force_normal_part"]) / f_n if f_n > 0 else math.nan,
-        friction_force_x=state["friction_force"], approach=float(model.pb.slider.approach.value),
+        **_friction(state, f_n, slid=bool(curve)), approach=float(model.pb.slider.approach.value),
         switched=any_switched, wall_time=wall, iterations=model.counters["newton"],
         target_load=target, modulus=model.modulus, substrate_modulus=model.e_sub,
         element_order=c.element_order, dofs=model.dofs(), cells=model.summary.get("cells"),
@@ -337,11 +335,23 @@ class StudyClock:
         return f"{self.finished} of {self.total} points done, {left} left{eta}"
 
 
+def _friction(state, f_n, slid):
+    """friction_force [N] (less the normal load's share), cof and friction_force_x [N] of a
+    point that slid; None (absent, not 0) for a point that only loaded normally."""
+    if not slid:
+        return dict(friction_force=None, cof=None, friction_force_x=None)
+    ft = state["friction_force"] - state["friction_force_normal_part"]
+    return dict(friction_force=ft, cof=ft / f_n if f_n > 0 else math.nan,
+                friction_force_x=state["friction_force"])
+
+
 def point_line(rec, reused):
     """One progress line's summary of a point record."""
     cost = "cached" if reused else f"{rec['wall_time']:.1f} s"
     return (f"N={rec['n_contacts']:.0f} Pmax={rec['pmax_max'] / 1e9:.3f} GPa "
-            f"a={rec['contact_radius'] * 1e6:.2f} um COF={rec['cof']:.4f} dofs={rec['dofs']} "
+            f"a={rec['contact_radius'] * 1e6:.2f} um "
+            + (f"COF={rec['cof']:.4f} " if rec.get("cof") is not None and rec["cof"] == rec["cof"] else "")
+            + f"dofs={rec['dofs']} "
             f"{_iterations(rec)} ({cost})")
 
 
