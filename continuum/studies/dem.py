@@ -23,6 +23,7 @@ from dem_ref.transition import transition_load
 from meshes.build import stderr_progress
 
 from .distributed import Engine
+from .progress import StudyClock
 
 if TYPE_CHECKING:
     from continuum.scene import Scene
@@ -85,24 +86,27 @@ def run_dem(scene: Scene, out_dir: str | Path, mode: str | None = None, progress
         engine.map(run_variant, tasks, on_result=lambda i, r: (write(i, r), _say_f_trans(r[1]) if progress else None),
                    label="dem", points=[len(loads)] * len(tasks))
     else:
+        clock = StudyClock(total)
         for i, task in enumerate(tasks):    # serial: results.json after every point, as before
             slots[i] = ([], None)
-            write(i, run_variant(*task, on_record=lambda pts, ft, i=i: write(i, (pts, ft))))
+            write(i, run_variant(*task, on_record=lambda pts, ft, i=i: write(i, (pts, ft)), clock=clock))
     results["wall_time"] = time.perf_counter() - t_start
     write_json(out_dir / "results.json", results)
     return results
 
 
 def run_variant(params, variant, out_dir, mode, model, version, progress=False, counter=(0, 0),
-                on_record=None):
+                on_record=None, clock=None):
     """One variant's load points and F_trans search with one solver, cached in out_dir.
 
     Returns (point records, F_trans record); ``on_record(points, f_trans)`` is called
     after each record (the serial study rewrites results.json there). ``counter`` =
-    (points before this variant, points in the study), for the progress lines.
+    (points before this variant, points in the study), for the progress lines, ``clock``
+    the study's StudyClock for their estimate of the time left.
     """
     cache = PointCache(out_dir)
     loads = variant.load.normal_load
+    clock = clock or StudyClock(counter[1] or len(loads))
     variant = variant.replace({"dem.mode": mode, "tethers.model": model})
     solver = _solver(variant, mode, progress)
     vdict = variant.to_dict()
@@ -119,13 +123,14 @@ def run_variant(params, variant, out_dir, mode, model, version, progress=False, 
             else:
                 rec = cache.put(key, dict(params=params, **res.summary()), res.contacts)
         points.append(rec)
+        clock.done(None if reused or "error" in rec else rec["wall_time"])
         if on_record is not None:
             on_record(points, None)
         if progress:
             print(f"[{counter[0] + n + 1}/{counter[1]}] " + (f"FAILED {rec['error']}" if "error" in rec else
                   f"{format_params(params)} F_N={f_n:g} N: "
                   f"N={rec['n_contacts']:.1f} Pmax={rec['pmax_max'] / 1e9:.2f} GPa "
-                  f"COF={rec['cof']:.4f} ({_cost(rec, reused)})"),
+                  f"COF={rec['cof']:.4f} ({_cost(rec, reused)}); {clock.line()}"),
                   file=sys.stderr, flush=True)
     key = key_of("f_trans", dataclasses.asdict(variant.pattern), vdict, min(loads), version)
     rec = cache.get(key)

@@ -15,6 +15,7 @@ import numpy as np
 
 from continuum.bem.method import split
 from continuum.results import FE_SOURCES, PointCache, code_version, key_of, machine, versions, write_json
+from continuum.studies.progress import StudyClock
 from dem_ref import hertz
 from dem_ref.coating import switched
 from dem_ref.mindlin import full_slip_distance, shear_modulus
@@ -312,27 +313,6 @@ def _failure(params, f_n, exc):
     return dict(params=params, normal_load=f_n, target_load=f_n,
                 error=f"{_fmt(params) or 'scene'}, F_N = {f_n:g} N: {exc}")
 
-
-class StudyClock:
-    """Points done and left in a study, and an estimate of the time left: the points left
-    times the mean wall time of the points solved so far (cached ones cost nothing)."""
-
-    def __init__(self, total):
-        self.total, self.finished, self.solved, self.seconds = total, 0, 0, 0.0
-
-    def done(self, seconds=None):
-        """A point finished: ``seconds`` of solving, None if it came from the cache."""
-        self.finished += 1
-        if seconds is not None:
-            self.solved += 1
-            self.seconds += seconds
-
-    def line(self):
-        """'2 of 5 points done, 3 left, ETA ~4.1 min' (no ETA before a point was solved)."""
-        from continuum.fe.progress import duration
-        left = max(0, self.total - self.finished)
-        eta = f", ETA ~{duration(left * self.seconds / self.solved)}" if self.solved else ""
-        return f"{self.finished} of {self.total} points done, {left} left{eta}"
 
 
 def _friction(state, f_n, slid):
