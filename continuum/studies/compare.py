@@ -26,11 +26,16 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from dem_ref import hertz
 from dem_ref.quasistatic import QuasiStatic
+
+if TYPE_CHECKING:
+    from continuum.scene import Scene
+    from continuum.studies.distributed import Engine
 
 # relative tolerances of the verdicts, and why
 TOLERANCES = {
@@ -503,8 +508,9 @@ def _row_table(row):
     return out
 
 
-def run_compare(scene, out_dir, level=None, progress=True, continuum_dir=None, friction=False,
-                engine=None):
+def run_compare(scene: Scene, out_dir: str | Path, level: int | None = None, progress: bool = True,
+                continuum_dir: str | Path | None = None, friction: bool = False,
+                engine: Engine | None = None) -> dict:
     """Run every model on ``scene`` (cached), analyse, write DIR/results.json and plots.
 
     ``continuum_dir``: take the continuum's points from that finished ``superlub fe`` run

@@ -6,10 +6,13 @@ sliding = "no"), cached on disk under a key of the resolved scene, load, level a
 version; results.json is rewritten atomically after each point, with the per-point keys
 of ``superlub dem`` (dem_ref.quasistatic.PointResult.summary) plus the FE's own.
 """
+from __future__ import annotations
+
 import math
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -19,6 +22,10 @@ from continuum.studies.progress import StudyClock
 from dem_ref import hertz
 from dem_ref.coating import switched
 from dem_ref.mindlin import full_slip_distance, shear_modulus
+
+if TYPE_CHECKING:
+    from continuum.scene import Scene
+    from continuum.studies.distributed import Engine
 
 
 def _say(comm, msg):
@@ -235,7 +242,8 @@ class PointRunner:
         return rec, False
 
 
-def run_fe(scene, out_dir, level=None, progress=True, fields=True, engine=None):
+def run_fe(scene: Scene, out_dir: str | Path, level: int | None = None, progress: bool = True,
+           fields: bool = True, engine: Engine | None = None) -> dict:
     """Run ``scene`` through the continuum model; writes out_dir/results.json (rank 0).
     ``engine`` (continuum.studies.distributed.Engine) runs the variants, serially by default."""
     from mpi4py import MPI

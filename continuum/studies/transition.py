@@ -34,6 +34,7 @@ import math
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -42,6 +43,9 @@ from dem_ref.coating import switched
 from dem_ref.halfspace import HalfSpace
 from dem_ref.quasistatic import QuasiStatic
 from dem_ref.transition import bisect_transition, transition_load
+
+if TYPE_CHECKING:
+    from continuum.scene import Scene
 
 SEED_SPREAD = 0.03    # first solves at (1 -/+ 3 %) x the reduction's F_trans
 MAX_SOLVES = 6        # continuum solves per position before giving up on a bracket
@@ -209,8 +213,9 @@ def governing(results):
 class TransitionStudy:
     """The F_trans search of one scene (module docstring) into ``out_dir``."""
 
-    def __init__(self, scene, out_dir, level=None, positions=None, refine=None,
-                 progress=True, fields=False):
+    def __init__(self, scene: Scene, out_dir: str | Path, level: int | None = None,
+                 positions: list[float] | None = None, refine: dict | None = None,
+                 progress: bool = True, fields: bool = False):
         from mpi4py import MPI
         self.scene, self.out_dir, self.level = scene, Path(out_dir), level
         self.comm, self.progress, self.fields = MPI.COMM_WORLD, progress, fields
@@ -262,7 +267,7 @@ class TransitionStudy:
                    points=[_brief(p) for p in pts])
         return summarise(res, self.p_crit, self.refine)
 
-    def run(self):
+    def run(self) -> dict:
         t0 = time.perf_counter()
         results = dict(kind="transition", scene=self.scene.to_dict(), p_crit=self.p_crit,
                        level=self.level, positions=[], refine=self.refine,
