@@ -36,11 +36,12 @@ def _range(r):
 def verdict_section(doc, path, data, failed_steps=()):
     """The verdict of one compare result (module docstring)."""
     s = data.get("summary")
-    if s is None:
-        from continuum.studies.compare import verdict_summary
-        s = verdict_summary(data)
     rel = Path(path).parent.resolve().relative_to(doc.root.resolve()).as_posix()
     doc.heading(f"Verdict: {data.get('scene', {}).get('name', '')} ({rel})")
+    if s is None:
+        doc.para("This compare result has no verdict summary (written by an older version): rerun "
+                 "`superlub compare` on its scene (its solves are cached) for the verdict.")
+        return
     for st in failed_steps:
         doc.para(f"FAILED: step {st['name']} exited with {st['returncode']}: this verdict is from "
                  "an earlier run." if st["stale"] else f"FAILED: step {st['name']} exited with "
