@@ -1,7 +1,8 @@
 """Examples as tests: every scene shipped under scenes/ loads and validates, and every
-command in docs/commands.md exists with the options its example uses; the cheap ones run
-end to end on a tiny scene (the continuum commands run in tests/test_fe_*, test_bem*,
-test_compare and test_transition_study)."""
+command in docs/commands.md exists with the options its example uses; dem and report run
+end to end on a tiny scene here (the others on tiny scenes in tests/fe, tests/bem,
+tests/meshes and tests/studies: test_compare, test_refinement, test_transition_study,
+test_design, test_report)."""
 import re
 import shlex
 from pathlib import Path
@@ -54,13 +55,12 @@ qs_positions = 2
 
 
 def test_cheap_commands_run_on_a_tiny_scene(tmp_path):
-    """dem and speed on a two-load scene, then report over what they wrote."""
+    """dem on a two-load scene, then report over what it wrote (speed: tests/studies/test_report.py)."""
     scene = tmp_path / "tiny.toml"
     scene.write_text(TINY)
     out = tmp_path / "out"
     for argv in (["dem", str(scene), "--out", str(out / "dem")],
-                 ["speed", str(scene), "--load", "1 mN", "--out", str(out / "speed")],
                  ["report", str(out)]):
         assert main(argv) in (0, None), argv
-    for f in ("dem/results.json", "speed/work_precision.json", "report.html", "report.md"):
+    for f in ("dem/results.json", "report.html", "report.md"):
         assert (out / f).stat().st_size > 0, f
