@@ -42,6 +42,35 @@ MAX_Z_ITER = 200
 
 
 @njit(cache=True)
+def _overlap_root(s, d0x, d0y, d0z, qx, qy, qz, l0, delta0, dq, qq, k_h):
+    """s = sqrt(delta) [sqrt(m)] of one particle along a fixed force direction: the root of
+    phi(s) = s^2 - delta0 + (2 f d0.q + f^2 q.q) / (|d0 + f q| + |d0|), f = k_H s^3 (the
+    overlap left once the tethers, compliance q [m/N], have given way), by safeguarded
+    Newton in [0, sqrt(delta0)] from s (s <= 0: the uncoupled estimate). Returns (s, dphi/ds)."""
+    s_lo, s_hi = 0.0, math.sqrt(delta0)
+    if s <= 0.0 or s >= s_hi:
+        s = min(s_hi, (delta0 * l0 / (k_h * dq)) ** (1.0 / 3.0))
+    dphi = 1.0
+    for _it in range(200):
+        f = k_h * s * s * s
+        cx, cy, cz = d0x + f * qx, d0y + f * qy, d0z + f * qz
+        lf = math.sqrt(cx * cx + cy * cy + cz * cz)
+        phi = s * s - delta0 + (2.0 * f * dq + f * f * qq) / (lf + l0)
+        if phi > 0.0:
+            s_hi = s
+        else:
+            s_lo = s
+        dphi = 2.0 * s + (dq + f * qq) / lf * 3.0 * k_h * s * s
+        s_new = s - phi / dphi
+        if s_new <= s_lo or s_new >= s_hi:
+            s_new = 0.5 * (s_lo + s_hi)
+        if abs(s_new - s) <= S_TOL * s_new or s_hi - s_lo <= S_TOL * s_hi:
+            return s_new, dphi
+        s = s_new
+    return s, dphi
+
+
+@njit(cache=True)
 def _particle(d0x, d0y, d0z, kx, ky, kz, r_sum, k_h, mu, res, warm):
     """Equilibrium of one particle whose rest centre sits at d0 from the slider centre.
 
@@ -72,26 +101,7 @@ def _particle(d0x, d0y, d0z, kx, ky, kz, r_sum, k_h, mu, res, warm):
         qx, qy, qz = mx / kx, my / ky, mz / kz
         dq = d0x * qx + d0y * qy + d0z * qz
         qq = qx * qx + qy * qy + qz * qz
-        s_lo, s_hi = 0.0, math.sqrt(delta0)
-        if s <= 0.0 or s >= s_hi:
-            s = min(s_hi, (delta0 * l0 / (k_h * dq)) ** (1.0 / 3.0))
-        for _it in range(200):
-            f = k_h * s * s * s
-            cx, cy, cz = d0x + f * qx, d0y + f * qy, d0z + f * qz
-            lf = math.sqrt(cx * cx + cy * cy + cz * cz)
-            phi = s * s - delta0 + (2.0 * f * dq + f * f * qq) / (lf + l0)
-            if phi > 0.0:
-                s_hi = s
-            else:
-                s_lo = s
-            dphi = 2.0 * s + (dq + f * qq) / lf * 3.0 * k_h * s * s
-            s_new = s - phi / dphi
-            if s_new <= s_lo or s_new >= s_hi:
-                s_new = 0.5 * (s_lo + s_hi)
-            if abs(s_new - s) <= S_TOL * s_new or s_hi - s_lo <= S_TOL * s_hi:
-                s = s_new
-                break
-            s = s_new
+        s, dphi = _overlap_root(s, d0x, d0y, d0z, qx, qy, qz, l0, delta0, dq, qq, k_h)
         f = k_h * s * s * s
         cx, cy, cz = d0x + f * qx, d0y + f * qy, d0z + f * qz
         lc = math.sqrt(cx * cx + cy * cy + cz * cz)
