@@ -1,8 +1,9 @@
 """Examples as tests: every scene shipped under scenes/ loads and validates, and every
-command in docs/commands.md exists with the options its example uses; dem and report run
-end to end on a tiny scene here (the others on tiny scenes in tests/fe, tests/bem,
-tests/meshes and tests/studies: test_compare, test_refinement, test_transition_study,
-test_design, test_report)."""
+command in docs/commands.md exists with the options its example uses; dem, report,
+transition and refine run end to end on tiny scenes here, the others through the same CLI
+in tests/meshes (mesh), tests/fe/test_fe_robust.py (fe), tests/studies/test_demo_report.py
+(compare), test_design.py (design) and test_report.py (speed)."""
+import json
 import re
 import shlex
 from pathlib import Path
@@ -64,3 +65,46 @@ def test_cheap_commands_run_on_a_tiny_scene(tmp_path):
         assert main(argv) in (0, None), argv
     for f in ("dem/results.json", "report.html", "report.md"):
         assert (out / f).stat().st_size > 0, f
+
+
+TRANSITION = """
+[load]
+normal_load = ["1 mN"]
+[coating]
+p_crit = "1.35 GPa"
+[continuum]
+method = "bem"
+sliding = "no"
+[bem]
+cells_per_radius = 3
+"""
+REFINE = """
+[pattern]
+lattice = "flat"
+[load]
+normal_load = ["1 mN"]
+[continuum]
+element_order = 1
+sliding = "no"
+[mesh]
+flat_size = 1.0
+growth = 0.5
+block_width = 50
+block_depth = 50
+far_size = 0.3
+"""
+
+
+def test_transition_and_refine_run_on_tiny_scenes(tmp_path):
+    """superlub transition on a coarse boundary-element scene (P_crit = 1.35 GPa lies between
+    the continuum's P_max at 1 and 2 mN, docs/validation.md, so it brackets F_trans there) and
+    superlub refine over two coarse P1 levels of a Hertz contact."""
+    (tmp_path / "t.toml").write_text(TRANSITION)
+    (tmp_path / "r.toml").write_text(REFINE)
+    assert main(["transition", str(tmp_path / "t.toml"), "--positions", "0 um", "--quiet",
+                 "--out", str(tmp_path / "t")]) in (0, None)
+    res = json.loads((tmp_path / "t" / "results.json").read_text())
+    assert 1e-3 < res["positions"][0]["f_trans"] < 2e-3
+    assert main(["refine", str(tmp_path / "r.toml"), "--levels", "0..1", "--quiet",
+                 "--out", str(tmp_path / "r")]) in (0, None)
+    assert (tmp_path / "r" / "results.json").stat().st_size > 0
