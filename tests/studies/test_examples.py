@@ -9,6 +9,7 @@ import shlex
 from pathlib import Path
 
 import pytest
+from test_demo_report import COMPARE, SLIDING
 
 from continuum.cli.main import SUBCOMMANDS, build_parser, main
 from continuum.scene import load
@@ -67,39 +68,16 @@ def test_cheap_commands_run_on_a_tiny_scene(tmp_path):
         assert (out / f).stat().st_size > 0, f
 
 
-TRANSITION = """
-[load]
-normal_load = ["1 mN"]
-[coating]
-p_crit = "1.35 GPa"
-[continuum]
-method = "bem"
-sliding = "no"
-[bem]
-cells_per_radius = 3
-"""
-REFINE = """
-[pattern]
-lattice = "flat"
-[load]
-normal_load = ["1 mN"]
-[continuum]
-element_order = 1
-sliding = "no"
-[mesh]
-flat_size = 1.0
-growth = 0.5
-block_width = 50
-block_depth = 50
-far_size = 0.3
-"""
+# the demo report test's coarse scenes: the boundary elements at 3 cells per microcontact
+# radius, and a coarse P1 Hertz contact (here without its slide)
+REFINE = SLIDING.replace('slide_distance = "1.6 nm"\nslide_steps = 4', 'sliding = "no"')
 
 
 def test_transition_and_refine_run_on_tiny_scenes(tmp_path):
     """superlub transition on a coarse boundary-element scene (P_crit = 1.35 GPa lies between
     the continuum's P_max at 1 and 2 mN, docs/validation.md, so it brackets F_trans there) and
     superlub refine over two coarse P1 levels of a Hertz contact."""
-    (tmp_path / "t.toml").write_text(TRANSITION)
+    (tmp_path / "t.toml").write_text(COMPARE)
     (tmp_path / "r.toml").write_text(REFINE)
     assert main(["transition", str(tmp_path / "t.toml"), "--positions", "0 um", "--quiet",
                  "--out", str(tmp_path / "t")]) in (0, None)
