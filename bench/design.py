@@ -71,6 +71,22 @@ def run_design(scene, model, workers, name):
                 command=" ".join(["superlub"] + cmd[3:]), results=str(out.relative_to(ROOT) / "results.json"))
 
 
+def speedup(scene, repeat):
+    """Two workers against one on the same map: a warm-up run (numba's and Dask's first-use
+    costs), then ``repeat`` pairs run in turn (1, 2, 1, 2, ...); the ratio is the median of
+    the pairs' wall-time ratios, so a drift of the machine's speed moves both runs of a pair."""
+    run_design(_small_map(3), "tethered", 1, "speedup-warm")
+    pairs = [(run_design(scene, "tethered", 1, f"speedup-1-{k}"), run_design(scene, "tethered", 2, f"speedup-2-{k}"))
+             for k in range(repeat)]
+    ratios = [one["wall_s"] / two["wall_s"] for one, two in pairs]
+    med = statistics.median(ratios)
+    one, two = pairs[min(range(repeat), key=lambda k: abs(ratios[k] - med))]
+    return dict(one_worker=one, two_workers=two, ratio=med, ratios=ratios,
+                solve_ratio=one["load_points_solve_s"] / two["load_points_solve_s"],
+                wall_s=two["wall_s"], cpu_s=sum(a["cpu_s"] + b["cpu_s"] for a, b in pairs),
+                load_average=one["load_average"])
+
+
 def run_hs_1n(repeat=5):
     """bench/dem.py's half-space case at 1 N in its own process."""
     sys.path.insert(0, str(ROOT / "bench"))
@@ -101,6 +117,8 @@ def main(argv=None):
     ap.add_argument("--out", type=Path, default=ROOT / "bench" / "design.json")
     ap.add_argument("--speedup-cells", type=int, default=20, metavar="N",
                     help="the speed-up row's map is N x N (default 20)")
+    ap.add_argument("--speedup-repeat", type=int, default=3, metavar="K",
+                    help="pairs of 1- and 2-worker runs of the speed-up row (default 3)")
     args = ap.parse_args(argv)
     rows = []
     for name, label, target in ROWS:
@@ -112,13 +130,7 @@ def main(argv=None):
         elif name == "map_halfspace":
             r = run_design(MAP, "halfspace", 2, name)
         elif name == "speedup":
-            small = _small_map(args.speedup_cells)
-            one = run_design(small, "tethered", 1, "speedup-1")
-            two = run_design(small, "tethered", 2, "speedup-2")
-            r = dict(one_worker=one, two_workers=two, ratio=one["wall_s"] / two["wall_s"],
-                     solve_ratio=one["load_points_solve_s"] / two["load_points_solve_s"],
-                     wall_s=two["wall_s"], cpu_s=one["cpu_s"] + two["cpu_s"],
-                     load_average=one["load_average"])
+            r = speedup(_small_map(args.speedup_cells), args.speedup_repeat)
         else:
             r = run_hs_1n()
         if name == "speedup":
