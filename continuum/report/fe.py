@@ -6,6 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
+from dem_ref.mindlin import full_slip_distance, shear_modulus
+
 from .figure import subplots
 
 
@@ -13,8 +15,7 @@ def cattaneo_mindlin(x, point, nu, mu):
     """Cattaneo-Mindlin's tangential force [N] at slide distances x [m] of a Hertz contact
     (the point's normal load, Hertz radius and substrate modulus [Pa]; constant ``mu``)."""
     f, a = point["normal_load"], point["hertz_reference"]["contact_radius"]
-    g = point["substrate_modulus"] / (2 * (1 + nu))
-    full = 3 * mu * f * (2 - nu) / (16 * g * a)
+    full = full_slip_distance(mu, f, a, shear_modulus(point["substrate_modulus"], nu), nu)
     return mu * f * (1 - np.clip(1 - np.asarray(x) / full, 0, 1) ** 1.5)
 
 
