@@ -283,6 +283,6 @@ def _series(st):
 
 
 def _label(model, params):
-    from continuum.studies.dem import format_params
+    from continuum.results import format_params
     extra = format_params({k: v for k, v in params.items() if isinstance(v, (int, float))})
     return f"{model} {extra}".strip()

@@ -21,6 +21,19 @@ FE_SOURCES = ("dem_ref", "meshes", "continuum/fe", "continuum/bem", "continuum/s
 DEM_SOURCES = ("dem_ref", "continuum/studies/dem.py")
 
 
+def format_params(params):
+    """'p_crit=2e+09 friction_rule=pointwise' of a variant's swept keys (SI values, each key
+    by its last part; choices as they are)."""
+    return " ".join(f"{k.split('.')[-1]}={v:g}" if isinstance(v, (int, float)) else f"{k.split('.')[-1]}={v}"
+                    for k, v in params.items())
+
+
+def failure(params, what, exc, **fields):
+    """The record of a failed solve (never cached): the variant, what failed and the
+    solver's message in ``error``, and ``fields``."""
+    return dict(params=params, error=f"{format_params(params) or 'scene'}, {what}: {exc}", **fields)
+
+
 def ok_points(results):
     """The points of a results dict that were solved (failed ones carry ``error``)."""
     return [p for p in results["points"] if "error" not in p]

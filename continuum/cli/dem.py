@@ -49,7 +49,7 @@ def run(args):
 def f_trans_summary(records):
     """'; F_trans 11.1 mN' or '; F_trans 11.1 mN (p_crit=2e+09), ...' (mN below 0.1 N)
     per variant with one, '' without any."""
-    from continuum.studies.dem import format_params
+    from continuum.results import format_params
     parts = []
     for r in records:
         if "error" in r:

@@ -16,7 +16,17 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from continuum.results import DEM_SOURCES, PointCache, code_version, key_of, machine, versions, write_json
+from continuum.results import (
+    DEM_SOURCES,
+    PointCache,
+    code_version,
+    failure,
+    format_params,
+    key_of,
+    machine,
+    versions,
+    write_json,
+)
 from dem_ref.halfspace import HalfSpace
 from dem_ref.quasistatic import PeriodSolver, QuasiStatic
 from dem_ref.transition import transition_load
@@ -39,11 +49,6 @@ def _solver(scene, mode, progress):
 
 def _quasistatic(scene):
     return HalfSpace(scene) if scene.tethers.model == "halfspace" else QuasiStatic(scene)
-
-
-def format_params(params):
-    """'p_crit=2e+09 bump_radius=5e-06' of a variant's swept keys (SI values)."""
-    return " ".join(f"{k.split('.')[-1]}={v:g}" for k, v in params.items())
 
 
 def run_dem(scene: Scene, out_dir: str | Path, mode: str | None = None, progress: bool = True,
@@ -119,7 +124,7 @@ def run_variant(params, variant, out_dir, mode, model, version, progress=False, 
             try:
                 res = solver.solve(f_n)
             except RuntimeError as exc:
-                rec = _failure(params, f"F_N = {f_n:g} N", exc, normal_load=f_n)
+                rec = failure(params, f"F_N = {f_n:g} N", exc, normal_load=f_n)
             else:
                 rec = cache.put(key, dict(params=params, **res.summary()), res.contacts)
         points.append(rec)
@@ -139,7 +144,7 @@ def run_variant(params, variant, out_dir, mode, model, version, progress=False, 
         try:
             rec = cache.put(key, dict(params=params, **transition_load(qs, min(loads))))
         except RuntimeError as exc:
-            rec = _failure(params, "the F_trans search", exc, value=None)
+            rec = failure(params, "the F_trans search", exc, value=None)
     if on_record is not None:
         on_record(points, rec)
     if progress:
@@ -153,11 +158,6 @@ def _say_f_trans(rec):
           f"FAILED {rec['error']}" if "error" in rec else
           f"F_trans = {'none in range' if v is None else f'{v:.4g} N'}"),
           file=sys.stderr, flush=True)
-
-
-def _failure(params, what, exc, **fields):
-    """The record of a failed solve: the variant, what failed and the solver's message."""
-    return dict(params=params, error=f"{format_params(params) or 'scene'}, {what}: {exc}", **fields)
 
 
 def _count_failed(results):

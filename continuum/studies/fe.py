@@ -17,7 +17,17 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from continuum.bem.method import split
-from continuum.results import FE_SOURCES, PointCache, code_version, key_of, machine, versions, write_json
+from continuum.results import (
+    FE_SOURCES,
+    PointCache,
+    code_version,
+    failure,
+    format_params,
+    key_of,
+    machine,
+    versions,
+    write_json,
+)
 from continuum.studies.progress import StudyClock
 from dem_ref import hertz
 from dem_ref.coating import switched
@@ -299,14 +309,14 @@ def fe_variant(params, variant, out_dir, level, progress, fields, counter=(0, 0)
     clock = clock or StudyClock(counter[1] or len(variant.load.normal_load))
     recs = []
     for n, f_n in enumerate(variant.load.normal_load):
-        head = f"[{counter[0] + n + 1}/{counter[1]}] {_fmt(params)} F_N={f_n:g} N"
+        head = f"[{counter[0] + n + 1}/{counter[1]}] {format_params(params)} F_N={f_n:g} N"
         if progress:
             _say(comm, f"{head}: solving; {clock.line()}")
         t0 = time.perf_counter()
         try:
             rec, reused = runner.point(f_n)
         except (ConvergenceError, RuntimeError) as exc:
-            rec, reused = _failure(params, f_n, exc), False
+            rec, reused = failure(params, f"F_N = {f_n:g} N", exc, normal_load=f_n, target_load=f_n), False
         clock.done(None if reused else time.perf_counter() - t0)
         recs.append(rec)
         if on_record is not None:
@@ -314,12 +324,6 @@ def fe_variant(params, variant, out_dir, level, progress, fields, counter=(0, 0)
         if progress:
             _say(comm, f"{head}: " + (f"FAILED {rec['error']}" if "error" in rec else point_line(rec, reused)))
     return recs
-
-
-def _failure(params, f_n, exc):
-    """The record of a failed point: the variant, the load [N] and the solver's message."""
-    return dict(params=params, normal_load=f_n, target_load=f_n,
-                error=f"{_fmt(params) or 'scene'}, F_N = {f_n:g} N: {exc}")
 
 
 
@@ -357,7 +361,3 @@ def _iterations(rec):
         return f"cg={rec['iterations']}"
     return f"newton={rec['newton_iterations']}"
 
-
-def _fmt(params):
-    return " ".join(f"{k.split('.')[-1]}={v:g}" if isinstance(v, (int, float)) else
-                    f"{k.split('.')[-1]}={v}" for k, v in params.items())
