@@ -69,18 +69,28 @@ def fitted_exponent(loads, values):
 
 
 def interpolated_f_trans(points, p_crit):
-    """F_N where max P_max reaches p_crit, log-log interpolated between bracketing loads.
+    """F_N where max P_max reaches p_crit, log-log interpolated between the loads that
+    bracket it (continuum.studies.transition's bracket and interpolate).
 
     Returns (value or None, note): None with "above"/"below" the load range otherwise.
     """
-    pts = sorted((p["normal_load"], p["pmax_max"]) for p in points if "error" not in p)
-    for (f0, p0), (f1, p1) in zip(pts, pts[1:]):
-        if p0 < p_crit <= p1:
-            t = math.log(p_crit / p0) / math.log(p1 / p0)
-            return math.exp(math.log(f0) + t * math.log(f1 / f0)), "interpolated"
-    if pts and pts[-1][1] < p_crit:
-        return None, f"above {pts[-1][0]:g} N"
-    return None, f"below {pts[0][0]:g} N" if pts else "no points"
+    value, note, _ = _bracketed(points, p_crit)
+    return value, note
+
+
+def _bracketed(points, p_crit):
+    """(F_trans [N] or None, note, (below, above, slope) or None) of the solved points."""
+    from .transition import bracket, interpolate
+    pts = [p for p in points if "error" not in p]
+    if not pts:
+        return None, "no points", None
+    lo, hi = bracket(pts, p_crit)
+    if hi is None:
+        return None, f"above {max(p['normal_load'] for p in pts):g} N", None
+    if lo is None:
+        return None, f"below {min(p['normal_load'] for p in pts):g} N", None
+    value, s = interpolate(lo, hi, p_crit)
+    return value, "interpolated", (lo, hi, s)
 
 
 def matched_forces(dem_arrays, fe_arrays):
@@ -342,13 +352,12 @@ def continuum_f_trans(points, p_crit):
     crossing when a quadratic in log-log through the bracket and its nearest third solve
     replaces the line (without a third solve the interpolation error is unknown: no error
     bar). Returns dict(value, note, error, range, bracket, parts)."""
-    from .transition import bracket, interpolate, pmax_error
-    value, note = interpolated_f_trans(points, p_crit)
+    from .transition import pmax_error
+    value, note, found = _bracketed(points, p_crit)
     if value is None:
         return dict(value=None, note=note)
+    lo, hi, s = found
     pts = sorted((p for p in points if "error" not in p), key=lambda p: p["normal_load"])
-    lo, hi = bracket(pts, p_crit)
-    _, s = interpolate(lo, hi, p_crit)
     d_p, _parts = pmax_error(lo, hi)
     parts = dict(pmax=d_p, slope=s, from_pmax=d_p / s, interpolation=_quadratic_shift(pts, lo, hi, p_crit, value))
     out = dict(value=value, note=note, bracket=[lo["normal_load"], hi["normal_load"]], parts=parts)
