@@ -21,6 +21,13 @@ FE_SOURCES = ("dem_ref", "meshes", "continuum/fe", "continuum/bem", "continuum/s
 DEM_SOURCES = ("dem_ref", "continuum/studies/dem.py")
 
 
+# how reports and summaries name the models and the checked quantities of a results.json
+MODEL_NAMES = {"tethered": "tethered", "halfspace": "half-space", "fe": "continuum"}
+CHECK_NAMES = {"n_contacts": "bumps in contact", "pmax_max": "largest P_max", "forces": "per-bump forces",
+               "cof": "COF", "F_trans": "F_trans", "exponent of n_contacts": "exponent of N",
+               "exponent of pmax_max": "exponent of P_max"}
+
+
 def format_params(params):
     """'p_crit=2e+09 friction_rule=pointwise' of a variant's swept keys (SI values, each key
     by its last part; choices as they are)."""

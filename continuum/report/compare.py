@@ -7,10 +7,11 @@ from pathlib import Path
 
 import numpy as np
 
+from continuum.results import MODEL_NAMES
+
 from .figure import friction_axes, subplots
 
 MODELS = ("tethered", "halfspace", "fe")
-NAMES = {"tethered": "tethered", "halfspace": "half-space", "fe": "continuum"}
 
 
 def plot(res, out_dir):
@@ -28,7 +29,7 @@ def plot(res, out_dir):
                 if i == 0:
                     ax.plot(r, np.asarray(f["continuum"]) * 1e3, "ks", ms=4, label="continuum")
                 ax.plot(r, np.asarray(f["reduction"]) * 1e3, "o", mfc="none", color=f"C{i}",
-                        label=f"{NAMES[f['model']]} ({f['mismatch']:.1%} RMS)")
+                        label=f"{MODEL_NAMES[f['model']]} ({f['mismatch']:.1%} RMS)")
             ax.set(xlabel="distance from the contact centre [um]", ylabel="bump force [mN]",
                    title=f"F_N = {load * 1e3:g} mN")
             ax.legend(fontsize=7)
@@ -45,7 +46,7 @@ def plot(res, out_dir):
                 x, y = zip(*pts)
                 s = res["exponents"][q][m]
                 ax.loglog(np.asarray(x) * 1e3, np.asarray(y) * scale, "o-", color=f"C{i}",
-                          label=f"{NAMES[m]}: slope {s:.3f}")
+                          label=f"{MODEL_NAMES[m]}: slope {s:.3f}")
         ax.set(xlabel="normal load F_N [mN]", ylabel=unit,
                title=f"S limit {res['exponents'][q]['S']:.3f}, O limit {res['exponents'][q]['O']:.3f}")
         ax.legend(fontsize=7)
@@ -95,10 +96,10 @@ def _map_values(entries, quantity):
     and continuum values, and each reduction minus the continuum."""
     key = {"force": ("reduction", "continuum"), "pmax": ("pmax_reduction", "pmax_continuum")}[quantity]
     cont = np.asarray(entries[0][key[1]])
-    panels = {NAMES[e["model"]]: np.asarray(e[key[0]]) for e in entries}
+    panels = {MODEL_NAMES[e["model"]]: np.asarray(e[key[0]]) for e in entries}
     panels["continuum"] = cont
     for e in entries:
-        panels[f"{NAMES[e['model']]}{DIFF}continuum"] = np.asarray(e[key[0]]) - cont
+        panels[f"{MODEL_NAMES[e['model']]}{DIFF}continuum"] = np.asarray(e[key[0]]) - cont
     return panels
 
 
@@ -158,7 +159,7 @@ def _cof_series(res):
     for i, m in enumerate(MODELS):
         pts = [(r["normal_load"], r[f"cof_{m}"]) for r in rows if r.get(f"cof_{m}") is not None]
         if pts:
-            label = NAMES[m] + (" (sliding)" if m == "fe" else ", lattice-period mean")
+            label = MODEL_NAMES[m] + (" (sliding)" if m == "fe" else ", lattice-period mean")
             out.append((label, *zip(*pts), f"C{i}o-"))
     fr = res.get("friction") or []
     for rule, style in (("per_bump", "C2s--"), ("pointwise", "C3^--")):
@@ -185,7 +186,7 @@ def plot_friction(res, path):
         if v is None:
             continue
         for ax in (a1, a2):
-            ax.axvline(v * 1e3, color=f"C{i}", ls=":", lw=1.2, label=f"F_trans {NAMES[m]} {v * 1e3:.3g} mN"
+            ax.axvline(v * 1e3, color=f"C{i}", ls=":", lw=1.2, label=f"F_trans {MODEL_NAMES[m]} {v * 1e3:.3g} mN"
                        if ax is a1 else None)
             if m == "fe" and ft.get("fe_range"):
                 ax.axvspan(ft["fe_range"][0] * 1e3, ft["fe_range"][1] * 1e3, color=f"C{i}", alpha=0.15)

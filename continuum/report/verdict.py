@@ -11,14 +11,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from continuum.results import CHECK_NAMES, MODEL_NAMES
+
 VERDICT_FIGURES = {"compare_errors.png": "each reduction's difference to the continuum against "
                                          "load, tolerances dashed: where each holds",
                    "compare_friction.png": "COF and friction force against load for every model, "
                                            "F_trans dotted (the continuum's error bar shaded)"}
-NAMES = {"tethered": "tethered", "halfspace": "half-space", "fe": "continuum"}
-QUANTITIES = {"n_contacts": "bumps in contact", "pmax_max": "largest P_max", "forces": "per-bump forces",
-              "cof": "COF", "F_trans": "F_trans", "exponent of n_contacts": "exponent of N",
-              "exponent of pmax_max": "exponent of P_max"}
 
 
 def _fmt(v, digits=4):
@@ -49,12 +47,12 @@ def verdict_section(doc, path, data, failed_steps=()):
     doc.para(s["reading"][0].upper() + s["reading"][1:])
     doc.heading("Where each reduction holds", 3)
     doc.table(("reduction", "holds", "loads passing", "first failing load (what fails)"),
-              [(NAMES[m], _range(r["range"]), f"{r['loads_passed']} of {len(s['loads'])}",
-                f"{_mn(r['fails_from'])} ({', '.join(QUANTITIES.get(q, q) for q in r['failed_at'])})"
+              [(MODEL_NAMES[m], _range(r["range"]), f"{r['loads_passed']} of {len(s['loads'])}",
+                f"{_mn(r['fails_from'])} ({', '.join(CHECK_NAMES.get(q, q) for q in r['failed_at'])})"
                 if r["fails_from"] is not None else "-") for m, r in s["reductions"].items()])
     doc.heading("The checks and their tolerances", 3)
     doc.table(("reduction", "check", "tolerance", "passed", "worst difference (at)", "why this tolerance"),
-              [(NAMES[m], QUANTITIES.get(c["quantity"], c["quantity"]), _share(c["quantity"], c["tolerance"]),
+              [(MODEL_NAMES[m], CHECK_NAMES.get(c["quantity"], c["quantity"]), _share(c["quantity"], c["tolerance"]),
                 f"{c['passed']} of {c['of']}", _worst(c), c["why"])
                for m, r in s["reductions"].items() for c in r["checks"]])
     _f_trans_table(doc, data)
@@ -80,7 +78,7 @@ def _f_trans_table(doc, data):
     ft = data["f_trans"]
     p_crit = data.get("scene", {}).get("coating", {}).get("p_crit")
     doc.heading("Transition load F_trans" + (f" at P_crit = {p_crit / 1e9:g} GPa" if p_crit else ""), 3)
-    rows = [(NAMES[m], _mn(ft.get(m)) if ft.get(m) is not None else "none in range",
+    rows = [(MODEL_NAMES[m], _mn(ft.get(m)) if ft.get(m) is not None else "none in range",
              "bisection to 1e-4 (relative)", "the reduction's own search over the lattice period")
             for m in ("tethered", "halfspace")]
     if ft.get("fe") is None:
@@ -107,7 +105,7 @@ def compare_rows(data):
         for m in ("tethered", "halfspace", "fe"):
             k = f"{q}_{m}" + (origin if m != "fe" else "")
             if any(r.get(k) is not None for r in data["rows"]):
-                keys.append((k, f"{title} {NAMES[m]}", scale))
+                keys.append((k, f"{title} {MODEL_NAMES[m]}", scale))
     header = ["F_N [mN]"] + [t for _, t, _ in keys]
     rows = [[_fmt(r["normal_load"] * 1e3)] + [_fmt(r[k] * s) if r.get(k) is not None else "-"
                                                for k, _, s in keys] for r in data["rows"]]

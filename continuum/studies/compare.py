@@ -30,6 +30,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from continuum.results import CHECK_NAMES, MODEL_NAMES
 from dem_ref import hertz
 from dem_ref.quasistatic import QuasiStatic
 
@@ -385,7 +386,6 @@ def _quadratic_shift(pts, lo, hi, p_crit, linear):
     return abs(math.exp(roots[0]) / linear - 1.0)
 
 
-NAMES = {"tethered": "tethered", "halfspace": "half-space", "fe": "continuum"}
 
 
 def verdict_summary(res):
@@ -434,8 +434,6 @@ def _mn(f):
     return f"{f * 1e3:.3g} mN"
 
 
-QUANTITY_NAMES = {"n_contacts": "bumps in contact", "pmax_max": "largest P_max",
-                  "forces": "per-bump forces", "cof": "COF"}
 
 
 def reading(summary):
@@ -445,14 +443,14 @@ def reading(summary):
     parts = []
     for m, r in summary["reductions"].items():
         if r["range"] is None:
-            parts.append(f"the {NAMES[m]} reduction holds at none of them")
+            parts.append(f"the {MODEL_NAMES[m]} reduction holds at none of them")
         elif r["loads_passed"] == len(loads):
-            parts.append(f"the {NAMES[m]} reduction holds at every one")
+            parts.append(f"the {MODEL_NAMES[m]} reduction holds at every one")
         else:
             fail = (f" and fails at {_mn(r['fails_from'])} ("
-                    + ", ".join(QUANTITY_NAMES.get(q, q) for q in r["failed_at"]) + ")"
+                    + ", ".join(CHECK_NAMES.get(q, q) for q in r["failed_at"]) + ")"
                     if r["fails_from"] is not None else "")
-            parts.append(f"the {NAMES[m]} reduction holds from {_mn(r['range'][0])} to "
+            parts.append(f"the {MODEL_NAMES[m]} reduction holds from {_mn(r['range'][0])} to "
                          f"{_mn(r['range'][1])}{fail}")
     text = f"Over {_mn(loads[0])} to {_mn(loads[-1])}, " + " and ".join(parts)
     ft = summary["f_trans"]
@@ -464,12 +462,12 @@ def reading(summary):
     for m in ("halfspace", "tethered"):
         v = ft.get(m)
         if v is None:
-            rel.append(f"the {NAMES[m]} reduction finds none")
+            rel.append(f"the {MODEL_NAMES[m]} reduction finds none")
             continue
         d = v / ft["fe"] - 1.0
         inside = err is not None and abs(d) <= err
         where = f"inside its error bar ({d:+.1%})" if inside else f"{abs(d):.1%} {'low' if d < 0 else 'high'}"
-        rel.append(f"the {NAMES[m]} reduction's {_mn(v)} is {where}")
+        rel.append(f"the {MODEL_NAMES[m]} reduction's {_mn(v)} is {where}")
     return text + ": " + ", ".join(rel) + "."
 
 
