@@ -73,14 +73,21 @@ def _plain(d):
     return {k: (list(v) if isinstance(v, tuple) else v) for k, v in d.items()}
 
 
-def allowed(meta):
-    if meta["choices"]:
-        return "one of " + ", ".join(repr(c) for c in meta["choices"])
+def bounds(meta):
+    """The field's range as text, e.g. ["> 0", "< 0.5"] (SI values; [] when unbounded)."""
     parts = []
     if meta["lo"] is not None:
         parts.append(("> " if meta["lo_open"] else ">= ") + f"{meta['lo']:g}")
     if meta["hi"] is not None:
         parts.append(("< " if meta["hi_open"] else "<= ") + f"{meta['hi']:g}")
+    return parts
+
+
+def allowed(meta):
+    """What a field takes, for a one-line error: 'a quantity in m (like "5 um") > 0'."""
+    if meta["choices"]:
+        return "one of " + ", ".join(repr(c) for c in meta["choices"])
+    parts = bounds(meta)
     what = "an integer" if meta["kind"] is int else describe(meta["unit"])
     return what + (" " + " and ".join(parts) if parts else "") + (' or "auto"' if meta.get("auto") else "")
 
