@@ -14,6 +14,7 @@ import numpy as np
 
 from .hertz import critical_force, peak_pressure
 from .lattice import areal_density
+from .transition import BELOW_ONE
 
 
 class SeriesModel:
@@ -137,6 +138,13 @@ class SeriesReduction:
         self.c = contact_constants(scene.pattern, scene.material, scene.slider, scene.coating)
         self.series = series_model(scene.pattern, scene.tethers, scene.slider, self.c)
 
+    def peak_ratio(self, f_n):
+        """P_max / P_crit of the central contact at load f_n [N]: (f_max / f_crit)^(1/3)
+        (Hertz, MODEL.md section 2); below 1 exactly when superlubric(f_n)."""
+        f_max = float(self.series.central_force(f_n))
+        ratio = (f_max / self.c.f_crit) ** (1.0 / 3.0)
+        return min(ratio, BELOW_ONE) if f_max < self.c.f_crit else max(ratio, 1.0)
+
     def superlubric(self, f_n):
         """True when the central contact's force stays below f_crit at load f_n [N]."""
-        return bool(self.series.central_force(f_n) < self.c.f_crit)
+        return self.peak_ratio(f_n) < 1.0

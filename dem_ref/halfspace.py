@@ -414,26 +414,17 @@ class HalfSpace(PeriodSolver):
         res.extra.update(self._ranges(res))
         return res
 
-    def superlubric(self, f_n: float) -> bool:
-        """True when no contact reaches P_crit along the period (the F_trans search's test).
-
-        Raises OutOfRange (a RuntimeError: the search reports "superlubric up to" the last
-        load in range) when the largest microcontact radius exceeds MAX_MICROCONTACT x p/2,
-        where the point-load coupling no longer holds (module doc, docs/halfspace.md).
-        """
-        c, half = self.c, 0.5 * self.scene.pattern.pitch
-        z_guess = radius = None
-        for x in self.positions:               # stops at the first position with a switch
-            st = self.solve_at(f_n, x, 0.0, z_guess, radius)
-            z_guess, radius = st["z"], st["radius"]
-            if len(st["force"]):
-                ratio = float(contact_radius(st["overlap"].max(), c.r_eff)) / half
-                if ratio > MAX_MICROCONTACT:
-                    raise OutOfRange(f"F_N = {f_n:g} N is beyond the point-load coupling's range: "
-                                     f"microcontact radius {ratio:.2f} x p/2 > {MAX_MICROCONTACT:.2f}")
-            if st["switched"].any():
-                return False
-        return True
+    def _check_range(self, f_n, state):
+        """Raise OutOfRange (a RuntimeError: the F_trans search reports "superlubric up to"
+        the last load in range) when the largest microcontact radius exceeds
+        MAX_MICROCONTACT x p/2, where the point-load coupling no longer holds (module doc,
+        docs/halfspace.md)."""
+        if not len(state["force"]):
+            return
+        ratio = float(contact_radius(state["overlap"].max(), self.c.r_eff)) / (0.5 * self.scene.pattern.pitch)
+        if ratio > MAX_MICROCONTACT:
+            raise OutOfRange(f"F_N = {f_n:g} N is beyond the point-load coupling's range: "
+                             f"microcontact radius {ratio:.2f} x p/2 > {MAX_MICROCONTACT:.2f}")
 
     def _ranges(self, res):
         """Where the model holds: microcontact radius against p/2, local approach against the cap height."""

@@ -32,6 +32,7 @@ from .errors import InputError
 from .hertz import peak_pressure
 from .lattice import Bumps
 from .params import hex_period
+from .transition import BELOW_ONE
 
 LOAD_TOL = 1e-10       # relative residual of sum f_z = F_N
 S_TOL = 1e-12          # relative step in s = sqrt(delta) that ends a particle's Newton
@@ -336,17 +337,30 @@ class PeriodSolver:
             states.append(st)
         return period_average(f_n, states, self.positions, self.c.r_sum, t0)
 
-    def superlubric(self, f_n: float) -> bool:
-        """True when no contact reaches P_crit at any slider position along the period:
-        solve()'s positions in its order, stopping at the first one with a switched contact
-        (the F_trans search's test; the period average is not needed)."""
+    def peak_ratio(self, f_n: float) -> float:
+        """The largest P_max / P_crit at load f_n [N] over solve()'s slider positions, in its
+        order, stopping at the first position with a switched contact (the F_trans search's
+        test; the period average is not needed). At least 1 when a contact switched (then
+        a lower bound of the largest ratio), below 1 otherwise, so that
+        ``peak_ratio(f) < 1`` is exactly ``superlubric(f)``."""
         z_guess = radius = None
+        worst, p_crit = 0.0, self.scene.coating.p_crit
         for x in self.positions:
             st = self.solve_at(f_n, x, 0.0, z_guess, radius)
             z_guess, radius = st["z"], st["radius"]
+            self._check_range(f_n, st)
+            if len(st["pmax"]):
+                worst = max(worst, float(np.max(st["pmax"])) / p_crit)
             if st["switched"].any():
-                return False
-        return True
+                return max(worst, 1.0)
+        return min(worst, BELOW_ONE)
+
+    def superlubric(self, f_n: float) -> bool:
+        """True when no contact reaches P_crit at any slider position along the period."""
+        return self.peak_ratio(f_n) < 1.0
+
+    def _check_range(self, f_n, state):
+        """Raise a RuntimeError when the state at f_n [N] lies outside the model's range (none here)."""
 
 
 def period_average(f_n, states, positions, r_sum, t0, extra=None):
