@@ -35,6 +35,14 @@ def format_params(params):
                     for k, v in params.items())
 
 
+def format_load(f_n):
+    """A load [N] as people write it: '17 mN', '0.3 N', '2.5 uN' (3 significant digits)."""
+    for scale, unit, above in ((1.0, "N", 0.1), (1e-3, "mN", 1e-3)):
+        if abs(f_n) >= above:
+            return f"{f_n / scale:.3g} {unit}"
+    return f"{f_n / 1e-6:.3g} uN"
+
+
 def failure(params, what, exc, **fields):
     """The record of a failed solve (never cached): the variant, what failed and the
     solver's message in ``error``, and ``fields``."""

@@ -10,6 +10,8 @@ DIR/halfspace, DIR/fe, DIR/fe_single are cached. Default DIR: out/<scene>/compar
 """
 from pathlib import Path
 
+from continuum.results import format_load
+
 
 def add_arguments(p):
     p.add_argument("scene", help="scene file (TOML)")
@@ -49,7 +51,7 @@ def run(args):
         rules = row["rules"]
         slid = (f"{row['rule']}: continuum COF {row['cof']:.4f}; " if row["cof"] is not None
                 else f"{row['method']} normal state: ")
-        print(f"  friction @ {row['load']:g} N, {slid}rules on the continuum's contacts: per-bump "
+        print(f"  friction @ {format_load(row['load'])}, {slid}rules on the continuum's contacts: per-bump "
               f"{rules['per_bump'][0]:.4f} ({_band(rules['per_bump'])} for P_max -/+1 %), pointwise "
               f"{rules['pointwise'][0]:.4f} ({_band(rules['pointwise'])}); tethered "
               f"{row['reductions']['tethered']['cof_at_position']:.4f}, half-space "
@@ -63,4 +65,4 @@ def _band(values):
 
 
 def _range(rng):
-    return "nowhere in the load range" if rng is None else f"from {rng[0]:g} N to {rng[1]:g} N"
+    return "nowhere in the load range" if rng is None else f"from {format_load(rng[0])} to {format_load(rng[1])}"

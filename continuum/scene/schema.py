@@ -51,7 +51,8 @@ class Scene:
         return d
 
     def replace(self, params):
-        """A copy with dotted keys set to SI values, e.g. {"coating.p_crit": 2e9}."""
+        """A copy with dotted keys set to SI values, e.g. {"coating.p_crit": 2e9}: one point
+        of the scene, so without its [sweep] (variants() builds every point this way)."""
         sections = dict(self.sections)
         for key, value in params.items():
             sec, name = key.split(".")

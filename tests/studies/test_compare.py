@@ -10,6 +10,7 @@ import json
 import numpy as np
 import pytest
 
+from continuum.results import format_load
 from continuum.scene import from_dict
 from continuum.studies.compare import analyse, interpolated_f_trans, matched_forces, verdict
 from continuum.studies.dem import run_dem
@@ -113,3 +114,9 @@ def test_holding_range_is_the_unbroken_run_of_passing_loads():
     assert holding_range(holds) == [0.001, 0.005]
     assert holding_range([(0.001, False), (0.002, True), (0.005, True)]) == [0.002, 0.005]
     assert holding_range([(0.001, False)]) is None
+
+
+@pytest.mark.parametrize("f_n, text", [(0.017, "17 mN"), (0.3, "0.3 N"), (2.12, "2.12 N"),
+                                        (2.5e-6, "2.5 uN"), (1e-3, "1 mN")])
+def test_loads_print_in_the_unit_people_write(f_n, text):
+    assert format_load(f_n) == text
