@@ -7,21 +7,21 @@ reference design x_ref and fix everything else (P_crit, E, ...). In u_k = ln(x_k
 
     minimise |u|^2   subject to   g(u) = ln(F_trans(u) / f_trans_min) >= 0,  u within the bounds,
 
-with F_trans the reduction's (its bisection, dem_ref.transition). Steps: (1) the feasible
+with F_trans the reduction's (its search, dem_ref.transition). Steps: (1) the feasible
 designs: F_trans on a grid of ``grid`` log-spaced values per free key (tasks of the
 engine); (2) SLSQP (scipy.optimize) from the feasible grid design nearest the reference;
-(3) if the result is short of the target by the bisection's noise, a step along grad g
+(3) if the result is short of the target by the search's noise, a step along grad g
 onto the feasible side.
 
-The bisection tolerance. F_trans(u) is the lower end of a bracket [lo, lo (1 + RTOL)] that
+The search tolerance. F_trans(u) is the lower end of a bracket [lo, lo (1 + RTOL)] that
 holds the true transition load, so g is known to within ln(1 + RTOL) ~ RTOL = 1e-4, and it
-jumps by up to that much as u moves (the bisection's path changes). So the gradient is
+jumps by up to that much as u moves (the search's path changes). So the gradient is
 taken by forward differences of step FD_STEP = 0.02 in u (a 2 % change; the error this
 leaves in a local exponent d ln F / d ln x, typically 3 to 6, is RTOL / FD_STEP = 0.005);
 an optimiser step below RTOL / |grad g| (~2e-5 in u) cannot be resolved, which is where
 SLSQP stops (ftol); and the design found lies on the target contour to within RTOL in
-F_trans, RTOL / |grad g| in u. Tightening RTOL tightens all three at ~log2(1/RTOL)
-evaluations per bisection.
+F_trans, RTOL / |grad g| in u. Tightening RTOL tightens all three at a few more
+solves per search (docs/design.md).
 """
 from __future__ import annotations
 
