@@ -9,7 +9,7 @@ import numpy as np
 import dolfinx
 import dolfinx.fem.petsc
 import ufl
-from dolfinx import fem, io
+from dolfinx import fem
 from petsc4py import PETSc
 
 VERSION = tuple(int(p) for p in dolfinx.__version__.split(".")[:2])
@@ -141,21 +141,6 @@ def petsc_vector(V):
 def petsc_vec_of(function):
     """The PETSc vector wrapping a Function's values."""
     return function.x.petsc_vec if NEW_API else function.vector
-
-
-def vtx_writer(comm, path, functions):
-    """A VTX (ADIOS2 .bp) writer of the given Functions, readable by ParaView."""
-    if NEW_API:
-        return io.VTXWriter(comm, str(path), functions, engine="BP4")
-    return io.VTXWriter(comm, str(path), functions)
-
-
-def xdmf_write(comm, path, mesh, functions):
-    """Write the mesh and P1 interpolants of ``functions`` to XDMF (ParaView, pyvista)."""
-    with io.XDMFFile(comm, str(path), "w") as xf:
-        xf.write_mesh(mesh)
-        for f in functions:
-            xf.write_function(f)
 
 
 def vtk_grid_arrays(V):
