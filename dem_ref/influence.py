@@ -8,10 +8,15 @@ one bump moves the two surfaces apart at another bump, a distance r away:
 - normal load f (Boussinesq, both bodies):      f / (pi E_eff r)
   with 1/E_eff = (1 - nu_b^2)/E_b + (1 - nu_s^2)/E_s (hertz.effective_modulus);
 - tangential load q along +x on the substrate, -q on the slider (Cerruti, both bodies):
-  beta_c q dx / r^2,  beta_c = [(1 - 2 nu_s)(1 + nu_s)/E_s - (1 - 2 nu_b)(1 + nu_b)/E_b] / (2 pi),
+  beta_c q dx / r^2,  beta_c = [(1 - 2 nu_b)(1 + nu_b)/E_b - (1 - 2 nu_s)(1 + nu_s)/E_s] / (2 pi),
   dx the x-offset from the loaded bump; beta_c = 0 for identical materials (Dundurs beta = 0).
-  Cerruti's u_z = -(1 - 2 nu)(1 + nu) q x / (2 pi E r^2) (z into the body): each surface
-  bulges out ahead of the traction it carries.
+  Cerruti's u_z = (1 - 2 nu)(1 + nu) q x / (2 pi E r^2) (z into the body; Johnson, Contact
+  Mechanics eq. 2.19c at z = 0): each surface sinks ahead of the traction it carries and
+  rises behind it. Betti's reciprocity with Boussinesq's surface points drawn towards a
+  normal load, u_r = -(1 - 2 nu)(1 + nu) P / (2 pi E r), gives the same sign, and so does
+  the FE: its pressure centre moves backwards under the substrate's traction (docs/bem.md,
+  "Full sliding"). The substrate's sinking ahead opens the gap there, the slider's rising
+  behind its own traction (-q) closes it.
 
 A bump's own load is not a point load at its own site: its Hertz overlap (hertz.py, exact
 for a smooth half-space, displacement relative to infinity) already holds the whole
@@ -39,10 +44,11 @@ def boussinesq(r, e_eff):
 def cerruti_coefficient(e_b, nu_b, e_s, nu_s):
     """beta_c [1/Pa]: relative normal displacement per tangential load q [N] is beta_c q dx / r^2.
 
-    beta_c = [(1 - 2 nu_s)(1 + nu_s)/E_s - (1 - 2 nu_b)(1 + nu_b)/E_b] / (2 pi) [1/Pa];
-    the substrate (b) carries +q along x, the slider (s) -q.
+    beta_c = [(1 - 2 nu_b)(1 + nu_b)/E_b - (1 - 2 nu_s)(1 + nu_s)/E_s] / (2 pi) [1/Pa];
+    the substrate (b) carries +q along x, the slider (s) -q (module doc: the gap opens
+    ahead of the substrate's traction, closes ahead of the slider's).
     """
-    return ((1 - 2 * nu_s) * (1 + nu_s) / e_s - (1 - 2 * nu_b) * (1 + nu_b) / e_b) / (2 * math.pi)
+    return ((1 - 2 * nu_b) * (1 + nu_b) / e_b - (1 - 2 * nu_s) * (1 + nu_s) / e_s) / (2 * math.pi)
 
 
 def dundurs_beta_rigid(nu):

@@ -25,7 +25,7 @@ dem_ref.influence.dundurs_beta_rigid, 0.29 at nu = 0.3, 0 at nu = 0.5). Ahead of
 traction the surface sinks, behind it rises: the pressure moves backwards, against the
 sliding (its centre x_c < 0; the FE's is the same to 1.7 %, tests/bem/test_bem_sliding.py).
 dem_ref.influence.cerruti_coefficient (the half-space reduction's term for dissimilar
-materials) has the opposite sign (docs/bem.md).
+materials) has the same sign (docs/bem.md).
 
 The coupled problem is a fixed point (load control, A sum p = F_N, solver.solve):
 

@@ -95,18 +95,19 @@ def test_two_bumps_are_two_hertz_contacts_plus_boussinesq(scene_factory, shift):
 
 
 def test_two_bumps_cerruti_term_for_dissimilar_materials(scene_factory):
-    """E_b = 200 GPa on a 100 GPa slider, mu = 0.5: the tangential loads shift load backward."""
+    """E_b = 200 GPa on a 100 GPa slider, mu = 0.5: the tangential loads shift load forward
+    (the softer slider rises behind its traction, closing the gap ahead)."""
     f_n = 2e-4
     hs = _two_bumps(scene_factory, material={"youngs_modulus": "200 GPa"},
                     coating={"mu_low": 0.5, "mu_high": 0.5})
-    assert hs.beta_c > 0
+    assert hs.beta_c < 0
     st = hs.solve_at(f_n, 10e-6)
     order = np.argsort(st["site"][:, 0])
     f1, f2, _ = _two_bump_reference(hs, f_n, 10e-6, 0.5)
     np.testing.assert_allclose(st["force"][order], [f1, f2], rtol=1e-8)
-    # the bump behind carries more: by 5e-4 here, of which the friction tilt alone gives 1e-5
+    # the bump ahead carries more: by 5e-4 here, of which the friction tilt alone gives 1e-5
     no_cerruti = HalfSpace(hs.scene, cerruti=False).solve_at(f_n, 10e-6)["force"][order]
-    assert st["force"][order][0] / st["force"][order][1] - 1 > 4e-4
+    assert st["force"][order][1] / st["force"][order][0] - 1 > 4e-4
     assert abs(no_cerruti[0] / no_cerruti[1] - 1) < 5e-5
     assert cerruti_coefficient(1e11, 0.3, 1e11, 0.3) == 0.0
 
@@ -276,7 +277,7 @@ def test_cerruti_point_at_p_crit_converges_with_consistent_mu(scene_factory):
     P_crit flipped mu every iteration. Converged with the Cerruti term in the Newton step, each
     contact's mu consistent with its own pressure unless it sits at P_crit both ways."""
     hs = HalfSpace(_paper_variant("youngs_modulus", **{"material.youngs_modulus": 2e11}))
-    assert hs.beta_c > 0
+    assert hs.beta_c < 0
     x = hs.positions[1]
     st = hs.solve_at(0.5, x)
     assert st["iterations"] < 40
