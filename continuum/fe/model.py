@@ -11,13 +11,16 @@ the macroscopic contact and the bumps'); then F_N is restored to its target by t
 iteration at fixed X, friction on. A lagged mu (the per-bump rule, or the
 pointwise rule on the projected pressure) is a fixed point per increment: solve,
 recompute every bump's peak pressure (or project the pressure), reset mu, until no
-value of mu moves by more than MU_TOL (mu_high - mu_low).
+bump's mu moves by more than MU_TOL (mu_high - mu_low) (per-bump rule), or until the
+load-weighted mean of the nodal moves, sum_i |d mu_i| p_i w_i / sum_i p_i w_i over the
+contact nodes (w_i = int phi_i dA), is below the same MU_TOL (mu_high - mu_low) (pointwise
+rule). The latter bounds the change the update could make in the COF; the former
+criterion, on the largest nodal move, never settles where a few nodes sit at p_crit and
+cycle while the COF has settled.
 """
 import math
 
 import numpy as np
-
-from mpi4py import MPI
 
 from dem_ref import hertz
 from dem_ref.coating import friction_coefficient
@@ -31,7 +34,8 @@ from .postprocess import PostProcess
 from .problem import ContactProblem
 
 MAX_LOAD_ITERATIONS = 25
-# a lagged mu has settled when no value moved by more than this share of mu_high - mu_low
+# a lagged mu has settled when no bump's mu (per-bump rule) or the load-weighted mean of the
+# nodal mu (pointwise rule) moved by more than this share of mu_high - mu_low
 MU_TOL = 1e-3
 
 
@@ -345,7 +349,7 @@ class FeModel:
 
     def _update_mu(self, state):
         """Set the lagged mu: the DG0 mu_cell from the per-bump rule, or the P1 projected
-        pressure of the pointwise rule; returns True when any mu moved by more than MU_TOL."""
+        pressure of the pointwise rule; returns True when it has not settled (module doc)."""
         co = self.scene.coating
         tol = MU_TOL * abs(co.mu_high - co.mu_low)
         if self.pb.p_mu is not None:
@@ -368,14 +372,18 @@ class FeModel:
         (Irons-Tuck) rule from the last two residuals of this increment's fixed point
         (omega = 1 first, kept in [0.1, 1]): near p_crit the plain iteration oscillates
         (Hertz, p_crit = p0, 5 elements across a: |d mu| shrank only ~0.85x per re-solve).
-        Settled when mu(P p) and mu(p_mu) differ nowhere by more than tol."""
+        Settled when the mean of |mu(P p) - mu(p_mu)| weighted by P p and the nodes' areas
+        is below tol (module doc); the largest such mean at settling is kept in
+        counters["mu_change"] (a bound on the COF's change by the next update)."""
         arr, dofs, comm = self.pb.p_mu.x.array, self.post.mu_dofs, self.pb.mesh.comm
         old = arr.copy()
         self.post.project_pressure()
         res = arr - old
         mu = [friction_mu(v[dofs], co.mu_low, co.mu_high, co.p_crit, self.cont.smoothing)
               for v in (old, arr)]
-        moved = comm.allreduce(float(np.max(np.abs(mu[1] - mu[0]), initial=0.0)), op=MPI.MAX)
+        pw = arr[dofs] * self.post.mu_weights
+        moved = (comm.allreduce(float(np.dot(np.abs(mu[1] - mu[0]), pw)))
+                 / max(comm.allreduce(float(np.sum(pw))), np.finfo(float).tiny))
         omega, prev = 1.0, self._aitken
         if prev is not None:
             dr = res[dofs] - prev[0][dofs]
@@ -385,6 +393,8 @@ class FeModel:
         arr[:] = old + omega * res
         self.pb.p_mu.x.scatter_forward()
         self._aitken = (res, omega)
+        if moved <= tol:
+            self.counters["mu_change"] = max(moved, self.counters.get("mu_change", 0.0))
         return moved > tol
 
     def _mu_fixed_point(self, phase):

@@ -110,6 +110,12 @@ class PostProcess:
         ksp.setTolerances(rtol=1e-12, atol=0.0, max_it=1000)
         self._ksp = ksp
         self.mu_dofs = dofs[dofs < P.dofmap.index_map.size_local]
+        # the nodes' shares of the contact surface, int phi_i dA [m^2] (the lagged mu's
+        # friction-weighted settling test, model.py)
+        weights = fem.petsc.assemble_vector(fem.form(q * pb.ds_c))
+        weights.ghostUpdate(addv=compat.PETSc.InsertMode.ADD, mode=compat.PETSc.ScatterMode.REVERSE)
+        self.mu_weights = weights.array[self.mu_dofs].copy()
+        weights.destroy()
 
     def project_pressure(self):
         """Set problem.p_mu [Pa] to the L2 projection of kappa <g>_+ (module docstring)."""

@@ -110,6 +110,7 @@ def point_record(model, state, curve, distance, target, wall):
         linear_iterations=model.counters["linear"], solves=model.counters["solves"],
         failed_solves=model.counters["failed_solves"],
         mu_iterations=model.counters.get("mu_iterations", 0),
+        mu_change=model.counters.get("mu_change"),
         load_steps={k: len(s.steps) for k, s in st.items()},
         step_cuts={k: s.total_cuts for k, s in st.items()},
         load_iterations=model.load_iterations, slide_distance=distance,

@@ -128,9 +128,10 @@ def test_p_crit_at_the_peak_pressure(tmp_path):
     ConvergenceError, or full sliding with mu_low <= COF <= mu_high and COF within the
     analytic smoothed-switch integral for a peak pressure p0 (1 +- P0_ERROR): the sharp
     step gives mu_low here (no load above p0); the tanh step of width w = 0.02 p_crit adds
-    (mu_high - mu_low) 3 w ln2 / 2 = +0.0102 (COF 0.0200). Measured: COF 0.01687 (band
-    0.0146 to 0.0286), 29 solves, 19 mu re-solves (16 in the first increment), 51 s; at
-    2.5 elements across a (before Aitken) 0.01664."""
+    (mu_high - mu_low) 3 w ln2 / 2 = +0.0102 (COF 0.0200). Measured: COF 0.01681 (band
+    0.0146 to 0.0286), 17 solves, 9 mu re-solves, 86 s (with the load-weighted settling
+    test; 0.01687 and 19 re-solves on the largest nodal move); at 2.5 elements across a
+    (before Aitken) 0.01664."""
     from fe_cases import hertz_reference, hertz_scene, solve_flat
     f, mu1, mu2, smoothing = 1e-3, 0.01, 0.5, 0.02
     _a, p0, _d = hertz_reference(hertz_scene(), f)
