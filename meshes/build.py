@@ -29,6 +29,11 @@ from .quality import edge_lengths, mean_ratio, signed_volumes
 
 SCENE_KEYS = ("pattern", "material", "tethers", "slider", "coating", "load", "dem", "mesh")
 DEFAULT_ROOT = Path("out") / "meshes"
+QUALITY_FLOOR = 0.1   # worst mean ratio (quality.py) below which the mesh is optimised again
+# the pass below the floor: Gmsh's own optimiser on every tetrahedron of Gmsh quality < 0.5,
+# 10 sweeps (the height-scatter scene's sliver, 0.028: 0.176 in 5 s; 5 sweeps at Gmsh's
+# default threshold 0.3, or Relocate3D, left it at 0.028; Netgen is not in Debian's Gmsh)
+OPTIMIZE_THRESHOLD, OPTIMIZE_SWEEPS = 0.5, 10
 
 
 @dataclass
@@ -124,11 +129,32 @@ def _run_gmsh(pl, out, say):
         arrays = _arrays(UNIT)
         if len(arrays["tets"]) == 0:
             raise MeshError("Gmsh produced no tetrahedra; try another [mesh] growth or refinement")
+        arrays = _improve(arrays, UNIT, timing, say)
         gmsh.option.setNumber("Mesh.ScalingFactor", UNIT)
         gmsh.write(str(out / "mesh.msh"))
     finally:
         gmsh.finalize()
     return arrays, timing
+
+
+def _improve(arrays, unit, timing, say):
+    """Gmsh's optimiser once more (OPTIMIZE_THRESHOLD, OPTIMIZE_SWEEPS) when the worst
+    tetrahedron's mean ratio is below QUALITY_FLOOR (a sliver where caps of scattered
+    heights crowd); a mesh above it is returned untouched, so its hash stays. Returns the
+    arrays of the mesh Gmsh then holds (and writes)."""
+    import gmsh
+    q_min = float(mean_ratio(arrays["x"], arrays["tets"]).min())
+    if q_min >= QUALITY_FLOOR:
+        return arrays
+    t = time.perf_counter()
+    gmsh.option.setNumber("Mesh.OptimizeThreshold", OPTIMIZE_THRESHOLD)
+    gmsh.model.mesh.optimize("", niter=OPTIMIZE_SWEEPS)
+    better = _arrays(unit)
+    timing["optimize"] = time.perf_counter() - t
+    q_new = float(mean_ratio(better["x"], better["tets"]).min())
+    say(f"worst tetrahedron {q_min:.3f} < {QUALITY_FLOOR}: optimised again -> {q_new:.3f} "
+        f"({timing['optimize']:.1f} s)")
+    return better
 
 
 @contextlib.contextmanager

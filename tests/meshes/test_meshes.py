@@ -13,7 +13,7 @@ from dem_ref.halfspace import HalfSpace
 from dem_ref.lattice import Bumps, cap_height
 from dem_ref.quasistatic import QuasiStatic
 from meshes import tags
-from meshes.build import build_mesh, content_hash
+from meshes.build import QUALITY_FLOOR, build_mesh, content_hash
 from meshes.plan import MeshError, plan
 
 SMALL = dict(load={"normal_load": "0.3 mN"}, mesh={"safety_factor": 1.2})
@@ -227,5 +227,5 @@ def test_paper_scenes_mesh_with_quality(tmp_path, scene, level):
         if "max_nodes" not in str(exc):
             raise
         pytest.skip(f"refused by the budget, as it should be: {exc}")
-    assert s["inverted"] == 0 and s["quality_min"] > 0.1 and s["quality_median"] > 0.7
+    assert s["inverted"] == 0 and s["quality_min"] > QUALITY_FLOOR and s["quality_median"] > 0.7
     assert s["bumps_meshed"] >= 7
