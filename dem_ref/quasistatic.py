@@ -342,17 +342,21 @@ class PeriodSolver:
         order, stopping at the first position with a switched contact (the F_trans search's
         test; the period average is not needed). At least 1 when a contact switched (then
         a lower bound of the largest ratio), below 1 otherwise, so that
-        ``peak_ratio(f) < 1`` is exactly ``superlubric(f)``."""
+        ``peak_ratio(f) < 1`` is exactly ``superlubric(f)``. A superlubric load also sets
+        ``last_superlubric`` = (f_n, the contacts averaged over the positions, the largest
+        P_max [Pa]): solve(f_n)'s n_contacts and pmax_max, without the second solve."""
         z_guess = radius = None
-        worst, p_crit = 0.0, self.scene.coating.p_crit
+        worst, p_crit, counts = 0.0, self.scene.coating.p_crit, []
         for x in self.positions:
             st = self.solve_at(f_n, x, 0.0, z_guess, radius)
             z_guess, radius = st["z"], st["radius"]
             self._check_range(f_n, st)
+            counts.append(len(st["pmax"]))
             if len(st["pmax"]):
                 worst = max(worst, float(np.max(st["pmax"])) / p_crit)
             if st["switched"].any():
                 return max(worst, 1.0)
+        self.last_superlubric = (f_n, float(np.mean(counts)), worst * p_crit)
         return min(worst, BELOW_ONE)
 
     def superlubric(self, f_n: float) -> bool:

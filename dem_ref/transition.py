@@ -116,8 +116,10 @@ def transition_load(solver, f_min: float, rtol: float = RTOL, f_cap: float = 1e6
     the smallest load f_min upward.
 
     Returns a dict: value (None when f_min already fails), bracket [lo, hi],
-    evaluations, rtol. The series model's F_trans seeds the bracket (raised by _extrapolate
-    until it fails), which secant_transition closes.
+    evaluations, rtol, and at_value (contacts averaged over the slider positions and the
+    largest P_max [Pa] at F_trans) when the solver records its last superlubric solve.
+    The series model's F_trans seeds the bracket (raised by _extrapolate until it fails),
+    which secant_transition closes.
     """
     evaluations = 0
 
@@ -144,4 +146,8 @@ def transition_load(solver, f_min: float, rtol: float = RTOL, f_cap: float = 1e6
             return dict(value=None, bracket=[lo, None], evaluations=evaluations, rtol=rtol,
                         note=f"superlubric up to {lo:g} N")
     lo, hi, _ = secant_transition(ratio, lo, hi, r_lo, r_hi, rtol)
-    return dict(value=lo, bracket=[lo, hi], evaluations=evaluations, rtol=rtol)
+    out = dict(value=lo, bracket=[lo, hi], evaluations=evaluations, rtol=rtol)
+    last = getattr(solver, "last_superlubric", None)      # every superlubric solve became lo
+    if last is not None and last[0] == lo:
+        out["at_value"] = dict(n_contacts=last[1], pmax_max=last[2])
+    return out

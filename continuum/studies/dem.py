@@ -32,7 +32,7 @@ from dem_ref.quasistatic import PeriodSolver, QuasiStatic
 from dem_ref.transition import transition_load
 from meshes.build import stderr_progress
 
-from .distributed import Engine
+from .distributed import Engine, numba_threads, study_threads
 from .progress import StudyClock
 
 if TYPE_CHECKING:
@@ -92,9 +92,10 @@ def run_dem(scene: Scene, out_dir: str | Path, mode: str | None = None, progress
                    label="dem", points=[len(loads)] * len(tasks))
     else:
         clock = StudyClock(total)
-        for i, task in enumerate(tasks):    # serial: results.json after every point, as before
-            slots[i] = ([], None)
-            write(i, run_variant(*task, on_record=lambda pts, ft, i=i: write(i, (pts, ft)), clock=clock))
+        with numba_threads(study_threads(len(tasks))):
+            for i, task in enumerate(tasks):    # serial: results.json after every point, as before
+                slots[i] = ([], None)
+                write(i, run_variant(*task, on_record=lambda pts, ft, i=i: write(i, (pts, ft)), clock=clock))
     results["wall_time"] = time.perf_counter() - t_start
     write_json(out_dir / "results.json", results)
     return results

@@ -24,6 +24,7 @@ filesystem they share with it.
 """
 from __future__ import annotations
 
+import contextlib
 import os
 import pickle
 import shutil
@@ -72,15 +73,16 @@ class Engine:
         """
         tasks = list(tasks)
         out = [None] * len(tasks)
+        one = study_threads(len(tasks))
         if not self.distributed or not tasks:
             for i, task in enumerate(tasks):
-                out[i] = _run_task(fn, task, self.ranks, None)
+                out[i] = _run_task(fn, task, self.ranks, one)
                 if on_result is not None:
                     on_result(i, out[i])
             return out
         from distributed import as_completed
         client = self.client()
-        threads = _numba_threads(client)
+        threads = one or _numba_threads(client)
         tag = os.urandom(4).hex()
         futures = {client.submit(_run_task, fn, task, self.ranks, threads, pure=False,
                                  key=f"{label}-{tag}-{i}"): i
@@ -178,14 +180,37 @@ def _numba_threads(client):
     return max(1, (os.cpu_count() or 1) // max(per_host.values(), default=1))
 
 
-def _run_task(fn, task, ranks, numba_threads):
-    """One task in a worker (or here): fn(*task), under mpirun when ranks > 1."""
-    if numba_threads is not None and "numba" in sys.modules:
-        import numba
-        numba.set_num_threads(min(numba_threads, numba.config.NUMBA_NUM_THREADS))
-    if ranks > 1:
-        return run_under_mpi(fn, task, ranks)
-    return fn(*task)
+@contextlib.contextmanager
+def numba_threads(n):
+    """Run the block with ``n`` threads for the numba kernels (None: as they are), restored after.
+
+    A study of several tasks runs each on one thread (``study_threads``): its tasks are
+    many small solves, where the tethered kernel's parallel loop costs more than it gains
+    (a 20 x 20 tethered map, serial: 20 s on one numba thread, 78-83 s on two); a single
+    task keeps the machine's threads (a tethered 1-4 N load point: 1.5-1.7x faster on two).
+    """
+    if n is None or "numba" not in sys.modules:
+        yield
+        return
+    import numba
+    before = numba.get_num_threads()
+    numba.set_num_threads(min(n, numba.config.NUMBA_NUM_THREADS))
+    try:
+        yield
+    finally:
+        numba.set_num_threads(before)
+
+
+def study_threads(n_tasks):
+    """numba threads per task of a study of n_tasks tasks: 1 for several, None for one."""
+    return 1 if n_tasks > 1 else None
+
+
+def _run_task(fn, task, ranks, threads):
+    """One task in a worker (or here): fn(*task), under mpirun when ranks > 1, with
+    ``threads`` numba threads (numba_threads)."""
+    with numba_threads(threads):
+        return run_under_mpi(fn, task, ranks) if ranks > 1 else fn(*task)
 
 
 def run_under_mpi(fn, task, ranks):

@@ -63,3 +63,15 @@ def test_secant_search_agrees_with_bisection_on_the_reductions(scene_factory, so
     assert b_lo / (1 + RTOL) <= res["value"] <= b_hi * (1 + RTOL)
     assert res["evaluations"] < n_bisect
     assert solver.peak_ratio(lo) < 1.0 <= solver.peak_ratio(hi)
+
+
+@pytest.mark.parametrize("solver_cls", [QuasiStatic, HalfSpace])
+def test_contacts_at_f_trans_are_those_of_a_fresh_solve_there(scene_factory, solver_cls):
+    # the search's last superlubric solve is at F_trans itself (every such solve becomes lo),
+    # so its contact count and P_max are a fresh solver's at that load, to the solver's tolerance
+    scene = scene_factory(coating={"p_crit": "2 GPa"})
+    res = transition_load(solver_cls(scene), 1e-4)
+    fresh = solver_cls(scene).solve(res["value"])
+    assert res["at_value"]["n_contacts"] == fresh.n_contacts
+    assert res["at_value"]["pmax_max"] == pytest.approx(fresh.pmax_max, rel=1e-6)
+    assert res["at_value"]["pmax_max"] < scene.coating.p_crit

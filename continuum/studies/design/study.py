@@ -4,9 +4,9 @@ Every cell is one scene variant run exactly as ``superlub dem`` runs it
 (continuum.studies.dem.run_variant: the scene's loads, then the F_trans search, one solver,
 the same cache keys), so the map's ``points`` and ``f_trans`` entries are those of
 ``superlub dem`` on the same scene. Per cell it adds (``cells``): the number of contacts
-and the largest P_max at F_trans (one more solve there), and the reduction's range
-indicators at F_trans in closed form: the largest microcontact is the one at P_crit, with
-Hertz radius a_c = pi P_crit R_eff / (2 E_eff), so
+and the largest P_max at F_trans (from the F_trans search's last solve), and the
+reduction's range indicators at F_trans in closed form: the largest microcontact is the
+one at P_crit, with Hertz radius a_c = pi P_crit R_eff / (2 E_eff), so
 
     microcontact_ratio = a_c / (p/2),
     cap_approach_ratio = (a_c^2 / R_eff + c_b f_crit) / h,   h = R - sqrt(R^2 - p^2/4),
@@ -28,7 +28,7 @@ import numpy as np
 
 from continuum.results import DEM_SOURCES, PointCache, code_version, key_of, machine, versions, write_json
 from continuum.studies.dem import _quasistatic, run_variant
-from continuum.studies.distributed import Engine
+from continuum.studies.distributed import Engine, numba_threads, study_threads
 from dem_ref.analytic import SeriesReduction
 from dem_ref.errors import InputError
 from dem_ref.halfspace import MAX_MICROCONTACT
@@ -106,10 +106,11 @@ def run_design(scene, out_dir, model="independent", engine=None, progress=True):
         engine.map(design_cell, tasks, on_result=write, label="design",
                    points=[len(loads) + 1] * len(tasks))
     else:
-        for i, task in enumerate(tasks):
-            write(i, design_cell(*task))
-            if progress:
-                _say(i, len(tasks), slots[i][1])
+        with numba_threads(study_threads(len(tasks))):
+            for i, task in enumerate(tasks):
+                write(i, design_cell(*task))
+                if progress:
+                    _say(i, len(tasks), slots[i][1])
     assemble()
     results["maps"] = maps(results, region)
     results["exponents"] = exponents(results, scene)
@@ -189,10 +190,13 @@ def range_indicators(scene, model):
 
 
 def at_f_trans(scene, model, ft):
-    """Contacts and largest P_max at the F_trans load (a fresh solve; closed form for series)."""
+    """Contacts and largest P_max at the F_trans load: the search's own last solve (its
+    ``at_value``), else a fresh solve; closed form for series."""
     f = ft.get("value")
     if f is None:
         return dict(n_at_f_trans=None, pmax_at_f_trans=None)
+    if ft.get("at_value"):
+        return dict(n_at_f_trans=ft["at_value"]["n_contacts"], pmax_at_f_trans=ft["at_value"]["pmax_max"])
     if model == "series":
         s = SeriesReduction(scene).series
         return dict(n_at_f_trans=float(s.n_contacts(f)), pmax_at_f_trans=float(s.pmax(f)))
