@@ -35,6 +35,7 @@ def test_near_window_equals_all_particles(scene_factory):
     assert near.n_contacts == pytest.approx(full.n_contacts, rel=0.02)
 
 
+@pytest.mark.slow      # 17 s: an option's equivalence, kept out of the 10-minute default suite
 def test_stability_timestep_equals_paper_timestep(scene_factory):
     """dt = 0.1 * 2/omega_max (~4e-11 s at 10 mN) against the paper's 1e-11 s."""
     big, _ = _dyn(scene_factory, 0.01, sliding_time="5 us")
@@ -44,6 +45,7 @@ def test_stability_timestep_equals_paper_timestep(scene_factory):
     assert big.n_contacts == pytest.approx(paper.n_contacts, rel=0.02)
 
 
+@pytest.mark.slow      # 17 s: an option's equivalence, kept out of the 10-minute default suite
 def test_equilibrium_start_equals_contact_start(scene_factory):
     """Starting at the quasi-static state with 2 us of equilibration against the paper's
     touching start with its 20 us."""

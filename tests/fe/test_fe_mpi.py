@@ -45,9 +45,11 @@ def _run(tmp_path, ranks, coating):
 
 
 @pytest.mark.skipif(shutil.which("mpirun") is None, reason="no mpirun")
-@pytest.mark.parametrize("coating", [dict(mu_low=0.3, mu_high=0.3, p_crit_over_p0=1.0),
-                                     dict(mu_low=0.01, mu_high=0.5, p_crit_over_p0=0.7)],
-                         ids=["constant_mu", "switched_mu"])
+@pytest.mark.parametrize("coating", [
+    # constant mu: in the slow suite (20 s); the switched case's default run covers the
+    # same ranks with the lagged mu's reductions on top
+    pytest.param(dict(mu_low=0.3, mu_high=0.3, p_crit_over_p0=1.0), marks=pytest.mark.slow),
+    dict(mu_low=0.01, mu_high=0.5, p_crit_over_p0=0.7)], ids=["constant_mu", "switched_mu"])
 def test_two_ranks_equal_one_rank(tmp_path, coating):
     one, two = _run(tmp_path, 1, coating), _run(tmp_path, 2, coating)
     assert two["f_n"] == pytest.approx(one["f_n"], rel=1e-6)
