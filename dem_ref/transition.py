@@ -7,8 +7,8 @@ the lattice period; the pressure of each contact grows monotonically with the lo
 fixed slider position, so the bracket is valid. A solver gives ``peak_ratio(f)``, the
 largest P_max / P_crit at load f (below 1 exactly when ``superlubric(f)``), and the
 bracket shrinks by regula falsi on ln(ratio) against ln F (secant_transition): P_max goes
-as F^s with s = 0.12-0.33, so that line is nearly straight and 4-6 solves close a
-bracket that bisection closes in 14-17.
+as F^s with s = 0.12-0.33, so that line is nearly straight and a search takes 5-8 solves
+where bisection took 16-20 (the 40 x 40 design map's cells).
 """
 from __future__ import annotations
 
