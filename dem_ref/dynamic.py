@@ -223,9 +223,7 @@ class Dynamic:
     def timestep(self, qs_state):
         """The scene's dt, or stability_fraction * 2 / omega_max from the quasi-static state."""
         d = self.scene.dem
-        if d.timestep_rule == "fixed":
-            return d.timestep
-        return d.stability_fraction * 2.0 / self.omega_max(qs_state)
+        return d.timestep if d.timestep_rule == "fixed" else d.stability_fraction * 2.0 / self.omega_max(qs_state)
 
     def omega_max(self, st):
         """Fastest mode [rad/s]: slider on all contacts (normal, tangential) or one particle."""

@@ -232,9 +232,7 @@ class HalfSpace(PeriodSolver):
         a = max(float(radius_at_force(f_n, c.e_eff, rs)),
                 math.sqrt(2.0 * rs * float(self.series.overlap_w0(f_n))), self.scene.pattern.pitch)
         prof = np.sqrt(np.maximum(1.0 - (dx * dx + dy * dy) / (a * a), 0.0))
-        if not prof.any():
-            return np.zeros(len(dx))
-        return overlap(f_n * prof / prof.sum(), c.e_eff, c.r_eff)
+        return overlap(f_n * prof / prof.sum(), c.e_eff, c.r_eff) if prof.any() else np.zeros(len(dx))
 
     # --- solves --------------------------------------------------------------------
     def solve_at(self, f_n: float, x: float, y: float = 0.0, z_guess: float | None = None,
@@ -273,11 +271,10 @@ class HalfSpace(PeriodSolver):
         it, stalls = 0, 0
         for it in range(1, MAX_NEWTON + 1):
             scale = max(float(cur.delta0.max()), 1e-30)
-            res_h = float(np.max(np.abs(np.minimum(cur.delta, cur.h))))
             flipped = sw.update(cur.f)
             if flipped and self.beta_c:              # the Cerruti load follows mu
                 cur = self._trial(grid, disc, cur.delta, cur.zeta, sw.hi, cur)
-                res_h = float(np.max(np.abs(np.minimum(cur.delta, cur.h))))
+            res_h = float(np.max(np.abs(np.minimum(cur.delta, cur.h))))
             mu = sw.mu(self.scene.coating)
             err = f_n - self._lift(cur, mu)
             active = cur.h < cur.delta
@@ -327,10 +324,7 @@ class HalfSpace(PeriodSolver):
     def _trial(self, grid, disc, delta, zeta, hi, same_zeta=None):
         """The iterate at overlaps delta [m] and approach zeta [m]; ``same_zeta``: an iterate
         at this zeta whose frame and rigid interference are reused (a geometry not recomputed)."""
-        if same_zeta is not None:
-            n, t, delta0 = same_zeta.n, same_zeta.t, same_zeta.delta0
-        else:
-            n, t, delta0 = disc.frame(zeta)
+        n, t, delta0 = disc.frame(zeta) if same_zeta is None else (same_zeta.n, same_zeta.t, same_zeta.delta0)
         f, h, u = self._separation(grid, delta, delta0, hi)
         return Trial(math.nan, delta, zeta, n, t, delta0, f, h, u)
 

@@ -105,29 +105,25 @@ class LatticeInfluence:
             mi, mj = sfft.next_fast_len(2 * ni - 1, True), sfft.next_fast_len(2 * nj - 1, True)
             a = np.arange(-(ni - 1), ni)
             b = np.arange(-(nj - 1), nj)
-            k, c = self.kernel(a[:, None], b[None, :])
-            pk = np.zeros((mi, mj))
-            pc = np.zeros((mi, mj))
-            pk[np.ix_(a % mi, b % mj)] = k
-            pc[np.ix_(a % mi, b % mj)] = c
+            pk, pc = np.zeros((mi, mj)), np.zeros((mi, mj))
+            at = np.ix_(a % mi, b % mj)
+            pk[at], pc[at] = self.kernel(a[:, None], b[None, :])
             self._cache[key] = ((mi, mj), sfft.rfft2(pk), sfft.rfft2(pc) if self.beta_c else None)
         return self._cache[key]
 
     def grid(self, ij):
         """A LatticeGrid for the sites with lattice indices ``ij`` (n, 2)."""
-        lo = ij.min(axis=0)
-        g = ij - lo
+        g = ij - ij.min(axis=0)
         ni, nj = int(g[:, 0].max()) + 1, int(g[:, 1].max()) + 1
         shape, kh, ch = self._spectra(ni, nj)
-        return LatticeGrid(g[:, 0] * shape[1] + g[:, 1], shape, (ni, nj), kh, ch)
+        return LatticeGrid(g[:, 0] * shape[1] + g[:, 1], shape, kh, ch)
 
 
 class LatticeGrid:
     """u_i = sum_j K(ij_i - ij_j) f_j for one set of sites, by zero-padded real FFTs."""
 
-    def __init__(self, flat, shape, extent, k_hat, c_hat):
-        self.flat, self.shape, self.extent = flat, shape, extent
-        self.k_hat, self.c_hat = k_hat, c_hat
+    def __init__(self, flat, shape, k_hat, c_hat):
+        self.flat, self.shape, self.k_hat, self.c_hat = flat, shape, k_hat, c_hat
 
     def _conv(self, vals, spec, sel=None):
         vals = np.asarray(vals)
@@ -148,6 +144,4 @@ class LatticeGrid:
 
     def apply_cerruti(self, q, sel=None):
         """Normal displacements [m] from tangential loads q (k, n) [N] along +x on the substrate."""
-        if self.c_hat is None:
-            return np.zeros(np.atleast_2d(q).shape)
-        return self._conv(q, self.c_hat, sel)
+        return np.zeros(np.atleast_2d(q).shape) if self.c_hat is None else self._conv(q, self.c_hat, sel)

@@ -19,9 +19,7 @@ def param(default, unit=None, lo=None, hi=None, lo_open=True, hi_open=True,
     """
     meta = dict(unit=unit, lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open,
                 choices=choices, kind=kind, doc=doc, auto=auto)
-    if isinstance(default, (list, tuple)):
-        return field(default=tuple(default), metadata=meta)
-    return field(default=default, metadata=meta)
+    return field(default=tuple(default) if isinstance(default, (list, tuple)) else default, metadata=meta)
 
 
 @dataclass(frozen=True)

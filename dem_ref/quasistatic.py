@@ -258,11 +258,9 @@ class PointResult:
     extra: dict = field(default_factory=dict)
 
     def summary(self):
-        """The per-point keys of results.json (MODEL.md outputs), SI."""
-        keys = ("normal_load", "n_contacts", "contact_radius", "pmax_mean", "pmax_std",
-                "pmax_max", "friction_force", "cof", "friction_force_x", "approach",
-                "switched", "wall_time", "iterations")
-        return dict({k: getattr(self, k) for k in keys}, **self.extra)
+        """The per-point keys of results.json (MODEL.md outputs), SI: every field but the arrays."""
+        scalars = {f.name: getattr(self, f.name) for f in fields(self) if f.name not in ("contacts", "extra")}
+        return dict(scalars, **self.extra)
 
 
 class PeriodSolver:
@@ -291,8 +289,7 @@ class PeriodSolver:
     def bumps(self, radius):
         """Bumps covering the slider's path over one period with a margin ``radius`` [m]."""
         if self._bumps is None or radius > self._radius:
-            self._radius = radius * 1.25
-            r = self._radius
+            r = self._radius = radius * 1.25
             old = self._bumps
             self._bumps = Bumps(self.scene.pattern, -r, self.period + r, -r, r)
             self._pz = self._bumps.dz.copy()
@@ -323,9 +320,7 @@ class PeriodSolver:
         """None when no bump outside the disc of ``radius`` [m] can touch at slider height z
         [m]: none has a rigid overlap (outside, tethers only push bumps away); else a larger
         radius to try."""
-        if self.c.r_sum ** 2 < radius ** 2 + (z - np.max(self._pz)) ** 2:
-            return None
-        return 1.5 * radius
+        return None if self.c.r_sum ** 2 < radius ** 2 + (z - np.max(self._pz)) ** 2 else 1.5 * radius
 
     def solve(self, f_n: float) -> PointResult:
         """One load point: solve every slider position along the period and average."""
@@ -419,8 +414,7 @@ class QuasiStatic(PeriodSolver):
         def solve(b, sel):
             px, py, pz = b.xy[sel, 0], b.xy[sel, 1], self._pz[sel]
             if guess[0] is None:
-                w0 = self.series.approach(self.series.central_force(f_n))
-                guess[0] = np.max(pz) + self.c.r_sum - w0
+                guess[0] = np.max(pz) + self.c.r_sum - self.series.approach(self.series.central_force(f_n))
             out = np.zeros((len(sel), 11))
             mu = np.zeros(len(sel))
             sw = self._sw[sel]

@@ -14,20 +14,26 @@ from pathlib import Path
 import numpy as np
 
 
-def atomic_write_text(path, text):
-    """Write ``text`` to ``path`` through a temporary file and an atomic rename."""
-    path = Path(path)
+def _atomic(path, write, **names):
+    """Write ``path`` by ``write(tmp)`` on a temporary file beside it (mkstemp's ``names``:
+    prefix, suffix), then an atomic rename; the temporary file is removed on any failure."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
+    fd, tmp = tempfile.mkstemp(dir=path.parent, **names)
+    os.close(fd)
     try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
+        write(tmp)
         os.chmod(tmp, 0o666 & ~_umask())          # mkstemp's 0600 -> the usual file mode
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+
+
+def atomic_write_text(path, text):
+    """Write ``text`` to ``path`` through a temporary file and an atomic rename."""
+    path = Path(path)
+    _atomic(path, lambda tmp: Path(tmp).write_text(text), prefix=f".{path.name}.")
 
 
 def _umask():
@@ -43,17 +49,7 @@ def write_json(path, data):
 def write_npz(path, arrays):
     """Atomically write a dict of arrays as .npz."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=".npz")
-    os.close(fd)
-    try:
-        np.savez_compressed(tmp, **arrays)
-        os.chmod(tmp, 0o666 & ~_umask())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    _atomic(path, lambda tmp: np.savez_compressed(tmp, **arrays), prefix=f".{path.stem}.", suffix=".npz")
 
 
 def _jsonable(o):
@@ -74,8 +70,7 @@ def code_version(packages=("dem_ref", "meshes", "continuum"), root=None):
     root = Path(root) if root is not None else Path(__file__).resolve().parent.parent
     for pkg in packages:
         path = root / pkg
-        files = [path] if path.is_file() else sorted(path.rglob("*.py"))
-        for f in files:
+        for f in [path] if path.is_file() else sorted(path.rglob("*.py")):
             h.update(f.read_bytes())
     return f"{metadata.version('superlub')}+{h.hexdigest()[:12]}"
 
