@@ -184,10 +184,8 @@ def _arrays(unit):
     x = coords.reshape(-1, 3)[order] * unit
     index = np.empty(int(node_tags.max()) + 1, dtype=np.int64)
     index[node_tags[order]] = np.arange(len(order))
-    tets = []
-    for ent in gmsh.model.getEntitiesForPhysicalGroup(3, tags.VOLUME):
-        _, _, conn = gmsh.model.mesh.getElements(3, ent)
-        tets.append(conn[0].reshape(-1, 4))
+    tets = [gmsh.model.mesh.getElements(3, ent)[2][0].reshape(-1, 4)
+            for ent in gmsh.model.getEntitiesForPhysicalGroup(3, tags.VOLUME)]
     tris, tri_tags = [], []
     for dim, ptag in gmsh.model.getPhysicalGroups(2):
         for ent in gmsh.model.getEntitiesForPhysicalGroup(dim, ptag):

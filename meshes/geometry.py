@@ -62,8 +62,7 @@ def size_callback(sizes):
 
 def _tag(plan, volumes, lo, hi):
     """Physical groups: facets by position (meshes.tags), the volume as tags.VOLUME."""
-    scale = float(np.max(hi - lo))
-    eps = 1e-7 * scale
+    eps = 1e-7 * float(np.max(hi - lo))
     caps = plan.caps
     tree = cKDTree(caps.xy / UNIT) if caps is not None and len(caps) else None
     groups = {}
@@ -88,8 +87,6 @@ def _tag(plan, volumes, lo, hi):
         groups.setdefault(t, []).append(s)
     for t, surfaces in sorted(groups.items()):
         gmsh.model.addPhysicalGroup(2, surfaces, t)
-        name = tags.NAMES.get(t) or f"bump_{tags.bump_id(t)}"
-        gmsh.model.setPhysicalName(2, t, name)
+        gmsh.model.setPhysicalName(2, t, tags.NAMES.get(t) or f"bump_{tags.bump_id(t)}")
     gmsh.model.addPhysicalGroup(3, volumes, tags.VOLUME)
     gmsh.model.setPhysicalName(3, tags.VOLUME, "volume")
-    return groups

@@ -79,8 +79,7 @@ def symmetry(scene, slide, start=0.0):
         ang = math.degrees(p.orientation) % 30.0
         if not (math.isclose(ang, 0.0, abs_tol=1e-9) or math.isclose(ang, 30.0, abs_tol=1e-9)):
             return "none", "the lattice orientation is not a multiple of 30 deg"
-        half_period = 0.5 * hex_period(p)
-        k = start / half_period
+        k = start / (0.5 * hex_period(p))
         mirror_x = math.isclose(k, round(k), abs_tol=1e-9)
     if slide > 0.0:
         return "half", "sliding along x: mirror y -> -y"
@@ -157,7 +156,6 @@ def plan(scene, level=None):
     if flat:
         sizes = SizeField([[x0, 0.0, 0.0]], [m.flat_size * a_c], [PLATEAU * a_c], m.growth,
                           h_far, level, length=zone.slide)
-        pts = sizes.p
     else:
         pts = np.column_stack([caps.xy, caps.height])
         wall = caps.base_z != 0.0

@@ -21,8 +21,7 @@ def _surface(arrays):
     import pyvista as pv
     top = np.isin(arrays["tri_tags"], tags.contact_tags(np.unique(arrays["tri_tags"])))
     tri = arrays["tris"][top]
-    faces = np.column_stack([np.full(len(tri), 3), tri]).ravel()
-    surf = pv.PolyData(arrays["x"], faces)
+    surf = pv.PolyData(arrays["x"], np.column_stack([np.full(len(tri), 3), tri]).ravel())
     e = np.linalg.norm(arrays["x"][tri] - arrays["x"][np.roll(tri, 1, axis=1)], axis=2)
     surf.cell_data["log10 edge [m]"] = np.log10(e.mean(axis=1))
     return surf.clean()

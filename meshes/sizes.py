@@ -82,8 +82,7 @@ class SizeField:
             dist, idx = self.tree.query(x, k=NEAREST + 1)
             best = self._one(idx[:, :NEAREST], x)
             # a source beyond the k nearest is at least dist[:, k] away: exact unless it could win
-            unsure = best > self._beyond(dist[:, NEAREST])
-            for n in np.nonzero(unsure)[0]:
+            for n in np.nonzero(best > self._beyond(dist[:, NEAREST]))[0]:
                 best[n] = self._one(np.arange(len(self.p))[None, :], x[n:n + 1])[0]
         return self.scale * np.minimum(self.h_far, best)
 

@@ -48,14 +48,12 @@ class Zone:
 
 def slide_distance(scene):
     """Sliding distance [m] of the scene's continuum run (0 when it has none)."""
-    cont = getattr(scene, "continuum", None)
-    return float(getattr(cont, "slide_distance", 0.0) or 0.0)
+    return float(getattr(getattr(scene, "continuum", None), "slide_distance", 0.0) or 0.0)
 
 
 def slider_start(scene):
     """x [m] of the slider's axis at the start ([continuum] slider_x; 0: over the origin)."""
-    cont = getattr(scene, "continuum", None)
-    return float(getattr(cont, "slider_x", 0.0) or 0.0)
+    return float(getattr(getattr(scene, "continuum", None), "slider_x", 0.0) or 0.0)
 
 
 def distance_to_path(xy, slide, start=0.0):
@@ -116,8 +114,7 @@ def _predictions(scene, f_max, x0=0.0):
     if not parts:
         raise InputError(f"no reduction predicts a contact at F_N = {f_max:g} N ({models}); "
                          "the mesh's contact zone is unknown")
-    keys = ("ids", "site", "force")
-    return {k: np.concatenate([p[k] for p in parts]) for k in keys}, c, models
+    return {k: np.concatenate([p[k] for p in parts]) for k in ("ids", "site", "force")}, c, models
 
 
 def _along_path(a_k, xy, st, c, slide, x0):
