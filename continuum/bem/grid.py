@@ -65,8 +65,7 @@ def plan_grid(scene, f_n, level, domain=None):
     a_c = zone.contact_radius
     a_max = a_c if flat else float(np.max(zone.a_micro))
     h = a_max / (b.cells_per_radius * 2.0 ** level)
-    factor = b.domain if domain is None else domain
-    width = factor * a_c + (0.0 if flat else scene.pattern.pitch)
+    width = (b.domain if domain is None else domain) * a_c + (0.0 if flat else scene.pattern.pitch)
     half = int(math.ceil(width / h - 0.5))
     grid = Grid(h, half, (scene.continuum.slider_x, 0.0), level, a_c, a_max, zone)
     if grid.cells > b.max_cells:

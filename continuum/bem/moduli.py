@@ -1,7 +1,7 @@
 """The moduli and the cap compliance of a BEM point (docs/bem.md, "Half-space", "Elastic caps").
 
-The FE's rule for [continuum] modulus (continuum/fe/model.substrate_modulus, which cannot
-be imported without dolfinx): 'composite' (default) puts both bodies' compliance into the
+The rule for [continuum] modulus, the FE's too (continuum/fe/model.substrate_modulus reads
+it here, where it needs no dolfinx): 'composite' (default) puts both bodies' compliance into the
 half-space, E* = E_eff with 1/E_eff = (1 - nu_b^2)/E_b + (1 - nu_s^2)/E_s, so the caps'
 own modulus is E' = E_eff (1 - nu_b^2); 'substrate' keeps the material's E' = E under a
 rigid slider, E* = E / (1 - nu^2).

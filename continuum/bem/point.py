@@ -18,13 +18,13 @@ is solved again (``domain_replans``).
 from __future__ import annotations
 
 import math
-import sys
 import time
 
 import numpy as np
 
 from dem_ref import hertz
 from dem_ref.coating import switched
+from meshes.build import stderr_progress
 
 from .bumps import per_bump, whole
 from .grid import plan_grid
@@ -36,10 +36,6 @@ from .surface import build_surface
 
 GROW = 1.5           # domain factor per replan
 MAX_REPLANS = 3
-
-
-def _say(msg):
-    print("      " + msg, file=sys.stderr, flush=True)
 
 
 def operator(scene, grid, surf, e_star):
@@ -64,7 +60,7 @@ def _touches_edge(pressure, grid, band):
 def solve_point(scene, f_n, level, progress=True):
     """(record, arrays) of one load point f_n [N] at refinement level ``level``."""
     t0 = time.perf_counter()
-    say = _say if progress else None
+    say = stderr_progress if progress else None
     e_star = moduli(scene)[0]
     flat = scene.pattern.lattice == "flat"
     domain, replans = scene.bem.domain, 0

@@ -42,7 +42,6 @@ by p alone.
 """
 from __future__ import annotations
 
-import sys
 import time
 
 import numpy as np
@@ -51,6 +50,7 @@ from dem_ref import hertz
 from dem_ref.coating import friction_coefficient, mu_pointwise_values
 from dem_ref.errors import InputError
 from dem_ref.influence import dundurs_beta_rigid as dundurs_beta
+from meshes.build import stderr_progress
 
 from .bumps import assign, per_bump, whole
 from .grid import plan_grid
@@ -179,7 +179,7 @@ def solve_sliding(scene, f_n, level, coupling=True, tolerance=1e-5, progress=Fal
     has ``edge_contact`` (a loaded cell in the grid's edge band, point.py's guard, which is
     not re-planned here)."""
     t0 = time.perf_counter()
-    say = (lambda m: print("      " + m, file=sys.stderr, flush=True)) if progress else None
+    say = stderr_progress if progress else None
     e_star = moduli(scene)[0]
     if beta is None:
         beta = dundurs_beta(scene.material.poisson_ratio) if coupling else 0.0

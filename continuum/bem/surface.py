@@ -73,8 +73,7 @@ def build_surface(scene, grid):
             owner[i0:i1, j0:j1][on] = k
         z_top = float(caps.height.max())
     rho = np.hypot(x[:, None] - grid.centre[0], y[None, :] - grid.centre[1])
-    gap0 = z_top + sag(rho, scene.slider.radius) - z
-    return Surface(gap0, owner, caps, z_top)
+    return Surface(z_top + sag(rho, scene.slider.radius) - z, owner, caps, z_top)
 
 
 def _index_range(c, base, first, h, n):

@@ -24,12 +24,9 @@ def design_section(raw, sections):
     if bad:
         raise SceneError(f"[design] {bad[0]}: unknown key; allowed: {', '.join(DESIGN_KEYS)}")
     out = {}
-    if "f_trans_min" in raw:
-        out["f_trans_min"] = check_value("[design] f_trans_min", raw["f_trans_min"],
-                                    dict(fields_of(SECTIONS["load"])["normal_load"]))
-    if "check_load" in raw:
-        out["check_load"] = check_value("[design] check_load", raw["check_load"],
-                                   dict(fields_of(SECTIONS["load"])["normal_load"]))
+    for key in ("f_trans_min", "check_load"):
+        if key in raw:
+            out[key] = check_value(f"[design] {key}", raw[key], dict(fields_of(SECTIONS["load"])["normal_load"]))
     if "grid" in raw:
         g = raw["grid"]
         if isinstance(g, bool) or not isinstance(g, int) or g < 2:

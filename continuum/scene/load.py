@@ -6,7 +6,7 @@ from pathlib import Path
 from continuum.bem.method import refusal as bem_refusal
 
 from .design import design_section
-from .schema import SECTIONS, Scene, SceneError, field_value, fields_of
+from .schema import SECTIONS, Scene, SceneError, field_value, fields_of, key_meta
 from .sweep import flatten, sweep_values
 
 try:
@@ -30,19 +30,14 @@ def from_dict(data: dict, name: str = "scene", source: str | None = None) -> Sce
         for key in given:
             if key not in fields:
                 raise SceneError(f"[{sec}] {key}: unknown key; allowed: {', '.join(fields)}")
-        values = {k: field_value(sec, k, v, fields[k]) for k, v in given.items()}
-        sections[sec] = cls(**values)
+        sections[sec] = cls(**{k: field_value(sec, k, v, fields[k]) for k, v in given.items()})
     sweep = {}
     if not isinstance(sweep_raw, dict):
         raise SceneError("sweep: expected a [sweep] table of dotted keys")
     for key, raw in flatten(sweep_raw):
-        parts = key.split(".")
-        if len(parts) != 2 or parts[0] not in SECTIONS or parts[1] not in fields_of(SECTIONS[parts[0]]):
-            raise SceneError(f"[sweep] {key}: not a scene key; allowed: section.key, "
-                             "e.g. \"coating.p_crit\"")
-        meta = fields_of(SECTIONS[parts[0]])[parts[1]]
+        meta = key_meta(key, "[sweep]", real=False, example="coating.p_crit")
         if isinstance(meta["_default"], tuple):
-            raise SceneError(f"[sweep] {key}: a list-valued key cannot be swept; set it in [{parts[0]}]")
+            raise SceneError(f"[sweep] {key}: a list-valued key cannot be swept; set it in [{key.split('.')[0]}]")
         sweep[key] = sweep_values(key, raw, meta)
     scene = Scene(name, sections, sweep, source, design_section(data.get("design", {}), sections))
     for _params, variant in scene.variants():

@@ -15,9 +15,7 @@ from meshes.params import Mesh
 
 from .units import describe, to_si
 
-SECTIONS = dict(DEM_SECTIONS, mesh=Mesh)
-SECTIONS["continuum"] = Continuum
-SECTIONS["bem"] = Bem
+SECTIONS = dict(DEM_SECTIONS, mesh=Mesh, continuum=Continuum, bem=Bem)
 
 
 class SceneError(InputError):
@@ -124,8 +122,7 @@ def check_value(where, raw, meta):
 
 def field_value(sec, name, raw, meta):
     where = f"[{sec}] {name}"
-    default = meta.get("_default")
-    if isinstance(default, tuple):
+    if isinstance(meta.get("_default"), tuple):
         if not isinstance(raw, list):
             raw = [raw]
         if not raw:
@@ -138,20 +135,16 @@ def field_value(sec, name, raw, meta):
 
 
 def fields_of(cls):
-    out = {}
-    for f in dataclasses.fields(cls):
-        meta = dict(f.metadata)
-        meta["_default"] = f.default
-        out[f.name] = meta
-    return out
+    return {f.name: dict(f.metadata, _default=f.default) for f in dataclasses.fields(cls)}
 
 
-def key_meta(key, where):
-    """The field metadata of a dotted real-valued scene key, or a one-line SceneError."""
+def key_meta(key, where, real=True, example="pattern.pitch"):
+    """The field metadata of a dotted scene key (``real``: a real-valued scalar one), or a
+    one-line SceneError naming ``where`` and an ``example`` key."""
     parts = key.split(".")
     if len(parts) != 2 or parts[0] not in SECTIONS or parts[1] not in fields_of(SECTIONS[parts[0]]):
-        raise SceneError(f"{where} {key}: not a scene key; allowed: section.key, e.g. \"pattern.pitch\"")
+        raise SceneError(f"{where} {key}: not a scene key; allowed: section.key, e.g. \"{example}\"")
     meta = fields_of(SECTIONS[parts[0]])[parts[1]]
-    if meta["kind"] is not float or isinstance(meta["_default"], (tuple, str)):
+    if real and (meta["kind"] is not float or isinstance(meta["_default"], (tuple, str))):
         raise SceneError(f"{where} {key}: not a real-valued scalar key")
     return meta

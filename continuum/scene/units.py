@@ -40,6 +40,4 @@ def describe(unit):
                 "kg": '"9.2e-11 g"', "s": '"1e-5 us"', "m/s": '"1 m/s"', "kg/m^3": '"2.2 g/cm^3"',
                 "rad": '"0 deg"', "1/(m*s)": '"1e-3 1/(us*um)"',
                 "m/N": '"1e-6 m/N"'}
-    if not unit:
-        return "a plain number"
-    return f"a quantity in {unit} (like {examples.get(unit, unit)})"
+    return f"a quantity in {unit} (like {examples.get(unit, unit)})" if unit else "a plain number"
