@@ -38,16 +38,13 @@ def read_msh(path, comm, gdim=3):
 
 def vector_space(mesh, degree):
     """Continuous Lagrange space of 3-vectors of polynomial ``degree``."""
-    if NEW_API:
-        return fem.functionspace(mesh, ("Lagrange", degree, (mesh.geometry.dim,)))
-    return fem.VectorFunctionSpace(mesh, ("Lagrange", degree))
+    return (fem.functionspace(mesh, ("Lagrange", degree, (mesh.geometry.dim,))) if NEW_API
+            else fem.VectorFunctionSpace(mesh, ("Lagrange", degree)))
 
 
 def scalar_space(mesh, family, degree):
     """Scalar space ("Lagrange" or "DG") of ``degree``."""
-    if NEW_API:
-        return fem.functionspace(mesh, (family, degree))
-    return fem.FunctionSpace(mesh, (family, degree))
+    return (fem.functionspace if NEW_API else fem.FunctionSpace)(mesh, (family, degree))
 
 
 def interpolate_expression(function, expr):
@@ -63,8 +60,6 @@ def meshtags(mesh, dim, indices, values):
     order = np.argsort(indices)
     indices = np.asarray(indices, dtype=np.int32)[order]
     values = np.asarray(values, dtype=np.int32)[order]
-    if NEW_API:
-        return dolfinx.mesh.meshtags(mesh, dim, indices, values)
     return dolfinx.mesh.meshtags(mesh, dim, indices, values)
 
 
@@ -87,9 +82,8 @@ def zero_bc(V, component, dofs):
 
 def nonlinear_problem(F, u, bcs, J, form_params):
     """A fem.petsc NonlinearProblem with methods F(x, b) and J(x, A)."""
-    if NEW_API:
-        return _NonlinearProblem09(F, u, bcs, J, form_params)
-    return dolfinx.fem.petsc.NonlinearProblem(F, u, bcs, J=J, form_compiler_params=form_params)
+    return (_NonlinearProblem09(F, u, bcs, J, form_params) if NEW_API
+            else dolfinx.fem.petsc.NonlinearProblem(F, u, bcs, J=J, form_compiler_params=form_params))
 
 
 class _NonlinearProblem09:
@@ -122,11 +116,6 @@ def create_vector(L):
     return dolfinx.fem.petsc.create_vector(L)
 
 
-def form(expr, degree=None):
-    """Compile a UFL form (functional, linear or bilinear)."""
-    return fem.form(expr)
-
-
 def assemble_scalar(compiled, comm):
     """The value of a compiled functional summed over ranks."""
     from mpi4py import MPI
@@ -146,9 +135,7 @@ def petsc_vec_of(function):
 def vtk_grid_arrays(V):
     """(topology, cell types, points) of a Lagrange space, for a pyvista UnstructuredGrid."""
     from dolfinx import plot
-    if NEW_API:
-        return plot.vtk_mesh(V)
-    return plot.create_vtk_mesh(V)
+    return plot.vtk_mesh(V) if NEW_API else plot.create_vtk_mesh(V)
 
 
 def cell_diameter(mesh):

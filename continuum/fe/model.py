@@ -22,10 +22,10 @@ import math
 
 import numpy as np
 
+from continuum.bem.moduli import moduli
 from dem_ref import hertz
 from dem_ref.coating import friction_coefficient
 from dem_ref.coating import mu_pointwise_values as friction_mu
-from dem_ref.contact import contact_constants
 from dem_ref.mindlin import full_slip_distance, shear_modulus
 
 from . import compat
@@ -40,12 +40,9 @@ MU_TOL = 1e-3
 
 
 def substrate_modulus(scene):
-    """(E' [Pa], label): the substrate's modulus under [continuum] modulus."""
-    m = scene.material
-    if scene.continuum.modulus == "substrate":
-        return m.youngs_modulus, "substrate"
-    c = contact_constants(scene.pattern, m, scene.slider, scene.coating)
-    return c.e_eff * (1.0 - m.poisson_ratio ** 2), "composite"
+    """(E' [Pa], label): the substrate's modulus under [continuum] modulus (the BEM's rule,
+    continuum.bem.moduli: 'substrate' the material's E, 'composite' E_eff (1 - nu^2))."""
+    return moduli(scene)[1], scene.continuum.modulus
 
 
 class FeModel:
@@ -77,7 +74,6 @@ class FeModel:
         self._snes = {}
         self.counters = dict(newton=0, linear=0, solves=0, failed_solves=0)
         self._saved = self.pb.u.x.array.copy()
-        self.log = []
 
     # --- solver plumbing ------------------------------------------------------------
     def snes(self, phase):
@@ -90,9 +86,9 @@ class FeModel:
             if self.progress is not None:
                 def monitor(it, rnorm):
                     self.progress.newton(self._stage, it, rnorm * self.post.factor)
-            self._snes[phase] = Snes(problem, pb.u, symmetric=(phase == "normal"), rtol=c.snes_rtol,
-                                     atol=1.0, max_it=c.snes_max_it, linear_solver=c.linear_solver,
-                                     ksp_rtol=c.ksp_rtol, nullspace=self.nullspace, monitor=monitor)
+            self._snes[phase] = Snes(problem, pb.u, rtol=c.snes_rtol, atol=1.0, max_it=c.snes_max_it,
+                                     linear_solver=c.linear_solver, ksp_rtol=c.ksp_rtol,
+                                     nullspace=self.nullspace, monitor=monitor)
         return self._snes[phase]
 
     def _solve(self, phase):
@@ -157,9 +153,9 @@ class FeModel:
         """Frictionless normal loading to F_N = target [N] (or the [continuum] indentation)."""
         c = self.cont
         self._force_scale = target
-        self.steppers = {"normal": self._stepper(self.pb.slider.approach, "normal", "normal loading")}
+        st = self._stepper(self.pb.slider.approach, "normal", "normal loading")
+        self.steppers = {"normal": st}
         d = c.indentation if c.control == "indentation" else self.approach_estimate(target)
-        st = self.steppers["normal"]
         self._stage = "normal loading"
         self._plan("normal loading", c.load_steps)
         if c.control == "force":
@@ -223,8 +219,7 @@ class FeModel:
         if not len(st["force"]):
             return flat
         r_sum = self.scene.pattern.bump_radius + self.scene.slider.radius
-        top_dz = max(b["dz"] for b in bumps)
-        return float(top_dz + r_sum - st["z"])
+        return float(max(b["dz"] for b in bumps) + r_sum - st["z"])
 
     def _balance(self, target, stepper, phase):
         """Newton on the approach until F_N = target within load_tolerance: d += (F_target -
@@ -269,8 +264,7 @@ class FeModel:
         compat.petsc_vec_of(self.pb.u).axpy(d_new - d, w)
         self.pb.u.x.scatter_forward()
         w.destroy()
-        stats = self._solve(phase)
-        if not stats.converged:
+        if not self._solve(phase).converged:
             self._restore()
             self.pb.slider.approach.value = d
             return False
@@ -282,12 +276,10 @@ class FeModel:
         """Slide along x until full sliding; returns the final evaluation and the curve."""
         c, pb = self.cont, self.pb
         pb.u_ref.x.array[:] = pb.u.x.array
-        d = float(pb.slider.approach.value)
-        pb.eps_slip.value = c.slip_regularisation * d
+        pb.eps_slip.value = c.slip_regularisation * float(pb.slider.approach.value)
         distance = c.slide_distance or self._slip_distance(normal_state)
         curve = []
-        stepper = self._stepper(self.pb.slider.offset, "slide", "sliding")
-        self.steppers["slide"] = stepper
+        stepper = self.steppers["slide"] = self._stepper(self.pb.slider.offset, "slide", "sliding")
         stepper.progress = None         # one line per increment, after its mu fixed point
         self._stage = "sliding"
         if pb.lagged_mu:
@@ -331,21 +323,11 @@ class FeModel:
         co, nu = self.scene.coating, self.scene.material.poisson_ratio
         g = shear_modulus(self.e_sub, nu)
         mu = max(co.mu_low, co.mu_high)
-        dist = []
         pairs = [(state["normal_force"], state["contact_radius_area"])]
         if "bumps" in state:
             b = state["bumps"]
             pairs += [(f, a) for f, a in zip(b["force"], b["contact_radius"]) if f > 0]
-        for f, a in pairs:
-            if a > 0:
-                dist.append(full_slip_distance(mu, f, a, g, nu))
-        return 3.0 * max(dist)
-
-    def _bump_mu(self, state):
-        co = self.scene.coating
-        if "bumps" in state:
-            return friction_coefficient(state["bumps"]["pmax"], co.mu_low, co.mu_high, co.p_crit)
-        return friction_coefficient(np.array([state["pmax_max"]]), co.mu_low, co.mu_high, co.p_crit)
+        return 3.0 * max(full_slip_distance(mu, f, a, g, nu) for f, a in pairs if a > 0)
 
     def _update_mu(self, state):
         """Set the lagged mu: the DG0 mu_cell from the per-bump rule, or the P1 projected
@@ -354,7 +336,8 @@ class FeModel:
         tol = MU_TOL * abs(co.mu_high - co.mu_low)
         if self.pb.p_mu is not None:
             return self._update_projected(co, tol)
-        mu_b = self._bump_mu(state)
+        pmax = state["bumps"]["pmax"] if "bumps" in state else np.array([state["pmax_max"]])
+        mu_b = friction_coefficient(pmax, co.mu_low, co.mu_high, co.p_crit)
         arr = self.pb.mu_cell.x.array
         old = arr.copy()
         if "bumps" in state:
@@ -364,8 +347,7 @@ class FeModel:
         else:
             arr[:] = mu_b[0]
         self.pb.mu_cell.x.scatter_forward()
-        changed = bool(np.any(np.abs(old - arr) > tol))
-        return self.pb.mesh.comm.allreduce(changed)
+        return self.pb.mesh.comm.allreduce(bool(np.any(np.abs(old - arr) > tol)))
 
     def _update_projected(self, co, tol):
         """p_mu <- p_mu + omega (P p - p_mu), P p the projected pressure, omega by Aitken's
@@ -404,8 +386,7 @@ class FeModel:
             if not self._update_mu(self.post.evaluate()):
                 self.counters["mu_iterations"] = self.counters.get("mu_iterations", 0) + it
                 return
-            stats = self._solve(phase)
-            if not stats.converged:
+            if not self._solve(phase).converged:
                 raise ConvergenceError(f"{phase}: Newton failed after a lagged mu update; allowed "
                                        "fixes: [continuum] slide_steps, snes_max_it")
             self._save(replace=True)

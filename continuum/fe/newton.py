@@ -71,11 +71,10 @@ class Snes:
     # failed or took more than GROWTH x (the iterations right after the rebuild) + SLACK
     REBUILD_GROWTH, REBUILD_SLACK = 1.5, 5
 
-    def __init__(self, problem, u, *, symmetric, rtol, atol, max_it, linear_solver, ksp_rtol,
-                 nullspace, monitor=None):
+    def __init__(self, problem, u, *, rtol, atol, max_it, linear_solver, ksp_rtol, nullspace,
+                 monitor=None):
         """``monitor(iteration, residual norm)``: called at every Newton iteration (progress)."""
         self.problem, self.u = problem, u
-        self.pc_builds = 0
         self._fresh, self._fresh_its = False, 0
         self._adaptive = linear_solver != "lu"   # a stale LU factor would be a wrong Newton
         comm = u.function_space.mesh.comm
@@ -86,10 +85,9 @@ class Snes:
             self.A.setNearNullSpace(nullspace)
             self.P.setNearNullSpace(nullspace)
         self.snes = PETSc.SNES().create(comm)
-        self.prefix = f"fe{next(_PREFIX)}_"
-        self.snes.setOptionsPrefix(self.prefix)
+        p = f"fe{next(_PREFIX)}_"
+        self.snes.setOptionsPrefix(p)
         opts = PETSc.Options()
-        p = self.prefix
         opts[p + "snes_type"] = "newtonls"
         opts[p + "snes_linesearch_type"] = "bt"
         opts[p + "snes_linesearch_order"] = 3
@@ -141,12 +139,10 @@ class Snes:
 
     def _J(self, snes, x, A, P):
         """Assemble the Jacobian A, and into the preconditioning matrix P too (a GAMG
-        rebuild) at each solve's first Newton iteration or when the last Krylov solve failed
-        or took more than REBUILD_GROWTH x (the count right after the rebuild) +
-        REBUILD_SLACK iterations. Otherwise P and its GAMG hierarchy stay (PETSc skips the
-        setup while P is unchanged): within a solve the contact changes few rows, and a
-        rebuild (Galerkin products, 4.4 s on a 243k-DOF P2 patterned Jacobian) costs about
-        15 Krylov iterations."""
+        rebuild) as the comment above REBUILD_GROWTH says. Otherwise P and its GAMG hierarchy
+        stay (PETSc skips the setup while P is unchanged): within a solve the contact changes
+        few rows, and a rebuild (Galerkin products, 4.4 s on a 243k-DOF P2 patterned
+        Jacobian) costs about 15 Krylov iterations."""
         self._sync(x)
         self.problem.J(x, A)
         ksp = snes.getKSP()
@@ -156,7 +152,6 @@ class Snes:
         if (not self._adaptive or snes.getIterationNumber() == 0 or ksp.getConvergedReason() < 0
                 or its > self.REBUILD_GROWTH * self._fresh_its + self.REBUILD_SLACK):
             self.problem.J(x, P)
-            self.pc_builds += 1
             self._fresh = True
 
     def residual(self):
@@ -176,8 +171,7 @@ class Snes:
 
     def solve(self):
         """Newton from the current u; u holds the result (also when it failed)."""
-        vec = compat.petsc_vec_of(self.u)
-        vec.copy(self.x)
+        compat.petsc_vec_of(self.u).copy(self.x)
         self.snes.solve(None, self.x)
         self._sync(self.x)
         reason = self.snes.getConvergedReason()
@@ -185,11 +179,8 @@ class Snes:
                           self.snes.getLinearSolveIterations(), int(reason))
 
     def destroy(self):
-        self.snes.destroy()
-        self.A.destroy()
-        self.P.destroy()
-        self.b.destroy()
-        self.x.destroy()
+        for obj in (self.snes, self.A, self.P, self.b, self.x):
+            obj.destroy()
 
 
 class SolveStats:
@@ -213,7 +204,7 @@ class Stepper:
     def __init__(self, apply, solve, save, restore, max_cuts, what):
         self.apply, self.solve, self.save, self.restore = apply, solve, save, restore
         self.max_cuts, self.what = max_cuts, what
-        self.steps, self.failed, self.total_cuts = [], [], 0
+        self.steps, self.total_cuts = [], 0
         self.progress = None
 
     def march(self, start, end, n_steps):
@@ -230,8 +221,6 @@ class Stepper:
             self.apply(target)
             stats = self.solve()
             if not stats.converged:
-                self.failed.append(dict(value=target, newton=stats.newton, linear=stats.linear,
-                                        reason=stats.reason))
                 self.restore()
                 self.apply(value)
                 cuts += 1

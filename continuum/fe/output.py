@@ -14,9 +14,8 @@ def point_dir_name(f_n, params):
     """'F=1mN_friction_rule=pointwise' of a load f_n [N] and a variant's swept keys: the
     load in N, mN or uN to 4 significant digits, each key by its last part."""
     scale, unit = (1.0, "N") if f_n >= 0.1 else (1e-3, "mN") if f_n >= 1e-4 else (1e-6, "uN")
-    parts = [f"F={f_n / scale:.4g}{unit}"]
-    for k, v in (params or {}).items():
-        parts.append(f"{k.split('.')[-1]}={v:.4g}" if isinstance(v, float) else f"{k.split('.')[-1]}={v}")
+    parts = [f"F={f_n / scale:.4g}{unit}"] + [f"{k.split('.')[-1]}={format(v, '.4g') if isinstance(v, float) else v}"
+                                              for k, v in (params or {}).items()]
     return "_".join(p.replace("/", "-").replace(" ", "") for p in parts)
 
 
@@ -34,8 +33,7 @@ def write_png(model, directory):
     if pb.mesh.comm.size != 1:
         return []
     post.nodal_fields()
-    V1 = compat.vector_space(pb.mesh, 1)
-    u1 = fem.Function(V1, name="displacement")
+    u1 = fem.Function(compat.vector_space(pb.mesh, 1), name="displacement")
     u1.interpolate(pb.u)
     # patterned: the mesher's contact zone; flat: three Hertz-like contact radii
     zone = model.summary.get("rules", {}).get("zone_radius") if model.summary.get("bumps") else None

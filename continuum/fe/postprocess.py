@@ -61,7 +61,8 @@ class PostProcess:
         self.hertz_constants = hertz_constants      # (E* [Pa], R_eff [m]) of an apex contact
         self.factor = symmetry_factor(symmetry)
         ds = problem.ds_c
-        self._owned = compat.scalar_space(problem.mesh, "Lagrange", 1).dofmap.index_map.size_local
+        self.Q = compat.scalar_space(problem.mesh, "Lagrange", 1)
+        self._owned = self.Q.dofmap.index_map.size_local
         t = problem.slider_traction
         t_n = problem.slider_traction_normal
         area = ufl.conditional(ufl.gt(problem.gap, 0.0), 1.0, 0.0)
@@ -73,7 +74,6 @@ class PostProcess:
             fx=t[0], fz=t[2], fx_normal=t_n[0], area=area, fz_slip=slipping * t_n[2],
             mx=t_n[2] * dx, my=t_n[2] * dy, mxx=t_n[2] * dx * dx, myy=t_n[2] * dy * dy,
             mxy=t_n[2] * dx * dy).items()}
-        self.Q = compat.scalar_space(problem.mesh, "Lagrange", 1)
         self.p_nodal = fem.Function(self.Q, name="pressure")
         self.s_nodal = fem.Function(self.Q, name="slip")
         phi = ufl.TestFunction(self.Q)
@@ -112,10 +112,7 @@ class PostProcess:
         self.mu_dofs = dofs[dofs < P.dofmap.index_map.size_local]
         # the nodes' shares of the contact surface, int phi_i dA [m^2] (the lagged mu's
         # friction-weighted settling test, model.py)
-        weights = fem.petsc.assemble_vector(fem.form(q * pb.ds_c))
-        weights.ghostUpdate(addv=compat.PETSc.InsertMode.ADD, mode=compat.PETSc.ScatterMode.REVERSE)
-        self.mu_weights = weights.array[self.mu_dofs].copy()
-        weights.destroy()
+        self.mu_weights = self._assemble(fem.form(q * pb.ds_c))[self.mu_dofs]
 
     def project_pressure(self):
         """Set problem.p_mu [Pa] to the L2 projection of kappa <g>_+ (module docstring)."""
@@ -161,15 +158,13 @@ class PostProcess:
         ds_flat = ufl.Measure("ds", domain=pb.mesh, subdomain_data=pb.facet_tags,
                               metadata={"quadrature_degree": 2 * pb.order + 2})(tags.TOP_FLAT)
         self._flat_form = fem.form(t[2] * w * ds_flat)
-        cells = np.arange(n_cells, dtype=np.int32)
-        self._cell_xy = dmesh.compute_midpoints(pb.mesh, fdim + 1, cells)[:, :2]
+        self._cell_xy = dmesh.compute_midpoints(pb.mesh, fdim + 1, np.arange(n_cells, dtype=np.int32))[:, :2]
         # the mesher's share of each cap inside the model (1, 1/2 or 1/4): full-bump values
         # are the model's cap integrals / fraction; the full model holds factor * fraction copies
         fraction = np.array([b.get("fraction", 1.0) for b in self.bumps])
         self.bump_factor = 1.0 / fraction
         self.bump_images = self.factor * fraction
         self.cell_bump = self.cell_bump[:n_cells]
-        self.bump_factor = np.array(self.bump_factor)
         # mirror planes through a cut cap (x = slider_x of a quarter model, y = 0): the full
         # bump's moments odd in that coordinate vanish, the even ones scale with 1 / fraction
         xy = np.array([[b["x"], b["y"]] for b in self.bumps]).reshape(-1, 2)
@@ -220,8 +215,7 @@ class PostProcess:
                    pmax_nodal=self._max_over(self.contact_dofs),
                    slip_fraction=(g["fz_slip"] / g["fz"]) if g["fz"] > 0 else 0.0)
         if self.bumps:
-            out["bumps"] = self._per_bump()
-            bumps = out["bumps"]
+            bumps = out["bumps"] = self._per_bump()
             touching = bumps["force"] > 0
             out["pmax_max"] = float(np.max(bumps["pmax"][touching], initial=0.0))
             out["pmax_moment_max"] = float(np.max(bumps["pmax_moment"][touching], initial=0.0))
@@ -240,14 +234,11 @@ class PostProcess:
         comm = self.pb.mesh.comm
         sums = {}
         n = len(self.bumps)
+        sel = self.cell_bump >= 0
         for k, form in self._cellwise.items():
-            vec = fem.petsc.assemble_vector(form)
-            vec.ghostUpdate(addv=compat.PETSc.InsertMode.ADD, mode=compat.PETSc.ScatterMode.REVERSE)
-            arr = vec.array_r[:len(self.cell_bump)]
-            sel = self.cell_bump >= 0
+            arr = self._assemble(form)[:len(self.cell_bump)]
             local = np.bincount(self.cell_bump[sel], weights=arr[sel], minlength=n)
             sums[k] = comm.allreduce(local, op=MPI.SUM)
-            vec.destroy()
         force = sums["fz"] * self.bump_factor
         area = sums["area"] * self.bump_factor
         pmax_nodal = np.array([self._max_over(d) for d in self.bump_dofs])
@@ -256,7 +247,8 @@ class PostProcess:
         return dict(ids=np.array([b["id"] for b in self.bumps]),
                     x=np.array([b["x"] for b in self.bumps]), y=np.array([b["y"] for b in self.bumps]),
                     force=force, pmax=hertz.peak_pressure(force, e_star, r_eff),
-                    pmax_moment=self._moment_pmax(sums), pmax_nodal=pmax_nodal,
+                    pmax_moment=self._moments_to_pmax(sums, self.bump_factor, self.cut_x, self.cut_y),
+                    pmax_nodal=pmax_nodal,
                     contact_radius=np.sqrt(area / np.pi), slip_fraction=slip, images=self.bump_images)
 
     def _flat_contact(self):
@@ -264,23 +256,15 @@ class PostProcess:
         largest distance from the slider's path so far (x0 .. x0 + offset, y = 0) of a cell
         whose flat facets carry contact (0 when none does)."""
         comm = self.pb.mesh.comm
-        vec = fem.petsc.assemble_vector(self._flat_form)
-        vec.ghostUpdate(addv=compat.PETSc.InsertMode.ADD, mode=compat.PETSc.ScatterMode.REVERSE)
-        arr = vec.array_r[:len(self._cell_xy)].copy()
-        vec.destroy()
+        arr = self._assemble(self._flat_form)[:len(self._cell_xy)]
         slider = self.pb.slider
         start = slider.x0
         end = start + float(slider.offset.value)
-        on = arr > 0.0
-        xy = self._cell_xy[on]
+        xy = self._cell_xy[arr > 0.0]
         x = np.clip(xy[:, 0], min(start, end), max(start, end))
         reach = float(np.max(np.hypot(xy[:, 0] - x, xy[:, 1]), initial=0.0))
         return dict(flat_force=self.factor * comm.allreduce(float(arr.sum()), op=MPI.SUM),
                     flat_contact_reach=comm.allreduce(reach, op=MPI.MAX))
-
-    def _moment_pmax(self, sums):
-        """Per-bump P_max [Pa] by the moment estimator (module docstring)."""
-        return self._moments_to_pmax(sums, self.bump_factor, self.cut_x, self.cut_y)
 
     @staticmethod
     def _moments_to_pmax(sums, k, cut_x, cut_y):

@@ -39,8 +39,7 @@ class ContactProblem:
         self.u_ref = fem.Function(self.V)
         self.slider = SphereSlider(mesh, slider_radius, z_top, slider_x)
         self.bcs = self._bcs(fdim)
-        present = set(np.unique(facet_tags.values).tolist())
-        present = set(mesh.comm.allreduce(sorted(present)))
+        present = set(mesh.comm.allreduce(np.unique(facet_tags.values).tolist()))     # every rank's tags
         self.contact_tags = sorted(tags.contact_tags(present))
         facets = np.concatenate([compat.tagged(facet_tags, t) for t in self.contact_tags]
                                 or [np.zeros(0, np.int32)])

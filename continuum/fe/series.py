@@ -61,9 +61,8 @@ class FieldSeries:
         post, pb = model.post, model.pb
         post.nodal_fields()
         n_nodes = len(pb.u.x.array) // 3
-        fields = {"displacement": pb.u.x.array.reshape(n_nodes, 3).copy()}
-        for name, f in (("pressure", post.p_nodal), ("slip", post.s_nodal)):
-            fields[name] = self._on_nodes(f, n_nodes)
+        fields = dict(displacement=pb.u.x.array.reshape(n_nodes, 3).copy(),
+                      pressure=self._on_nodes(post.p_nodal, n_nodes), slip=self._on_nodes(post.s_nodal, n_nodes))
         gathered = {k: self.comm.gather(v, root=0) for k, v in fields.items()}
         info = dict(step=len(self.steps), stage=stage, approach=float(pb.slider.approach.value),
                     offset=float(pb.slider.offset.value), normal_force=post.normal_force())
