@@ -15,7 +15,7 @@ as the uncertainty instead). fit_slope fits log|e| against log h by least square
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -30,9 +30,6 @@ class Convergence:
     extrapolated: float     # Richardson f_ext (the finest value when not monotone)
     gci: float              # relative uncertainty of the finest value
     kind: str               # "monotone" | "oscillatory" | "converged" | "too few levels"
-
-    def to_dict(self):
-        return asdict(self)
 
 
 def observed_order(f_coarse, f_mid, f_fine, ratio=2.0):
@@ -73,6 +70,4 @@ def fit_slope(h, err):
     """Least-squares slope of log|err| against log h (the convergence order)."""
     h, err = np.asarray(h, float), np.abs(np.asarray(err, float))
     keep = err > 0
-    if keep.sum() < 2:
-        return math.nan
-    return float(np.polyfit(np.log(h[keep]), np.log(err[keep]), 1)[0])
+    return float(np.polyfit(np.log(h[keep]), np.log(err[keep]), 1)[0]) if keep.sum() >= 2 else math.nan

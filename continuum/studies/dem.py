@@ -75,13 +75,12 @@ def run_dem(scene: Scene, out_dir: str | Path, mode: str | None = None, progress
     t_start = time.perf_counter()
     slots = [None] * len(variants)
 
-    def write(i=None, res=None):
-        if i is not None:
-            slots[i] = res
+    def write(i, res):
+        slots[i] = res
         done = [s for s in slots if s is not None]
         results["points"] = [p for pts, _f in done for p in pts]
         results["f_trans"] = [f for _p, f in done if f is not None]
-        _count_failed(results)
+        results["failed"] = sum("error" in r for r in results["points"] + results["f_trans"])
         write_json(out_dir / "results.json", results)
 
     serial_lines = progress and not engine.distributed
@@ -159,10 +158,6 @@ def _say_f_trans(rec):
           f"FAILED {rec['error']}" if "error" in rec else
           f"F_trans = {'none in range' if v is None else f'{v:.4g} N'}"),
           file=sys.stderr, flush=True)
-
-
-def _count_failed(results):
-    results["failed"] = sum("error" in r for r in results["points"] + results["f_trans"])
 
 
 def _cost(rec, reused):

@@ -17,6 +17,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from continuum.bem.method import split
+from continuum.bem.moduli import moduli
+from continuum.fe.progress import Progress
 from continuum.results import (
     FE_SOURCES,
     PointCache,
@@ -51,8 +53,7 @@ def resolve_slide(scene):
     c = scene.continuum
     if c.sliding != "yes" or c.slide_distance > 0:
         return scene
-    from continuum.fe.model import substrate_modulus
-    e_sub, _ = substrate_modulus(scene)
+    e_sub = moduli(scene)[1]        # the FE's substrate modulus (fe.model.substrate_modulus)
     nu = scene.material.poisson_ratio
     f = max(scene.load.normal_load)
     a = float(hertz.radius_at_force(f, e_sub / (1 - nu * nu), scene.slider.radius))
@@ -143,7 +144,9 @@ def solve_point(scene, mesh, facets, summary, f_n, progress=None, fields_dir=Non
         if progress is not None:
             progress.say(f"model: {model.dofs()} DOFs, P{scene.continuum.element_order}, "
                          f"F_N = {f_n:g} N" + (", then sliding" if scene.continuum.sliding == "yes" else ""))
-        state, curve, distance = _phases(model, scene, f_n)
+        # normal loading to f_n [N], then sliding if the scene asks
+        state = model.normal_state = model.normal(f_n)
+        state, curve, distance = model.slide(f_n, state) if scene.continuum.sliding == "yes" else (state, [], 0.0)
     except BaseException:
         if series is not None:
             series.close()
@@ -159,15 +162,6 @@ def solve_point(scene, mesh, facets, summary, f_n, progress=None, fields_dir=Non
     return model, rec, arrays, state
 
 
-def _phases(model, scene, f_n):
-    """Normal loading to f_n [N], then sliding if the scene asks: (state, curve, distance)."""
-    state = model.normal(f_n)
-    model.normal_state = state
-    if scene.continuum.sliding == "yes":
-        return model.slide(f_n, state)
-    return state, [], 0.0
-
-
 def solve_guarded(scene, level, comm, progress, f_n, mesh=None, fields_dir=None):
     """solve_point under the contact-zone guard (continuum.studies.zone_guard): while the contact of
     the normal or the final state reaches the meshed zone's edge, re-plan the zone with a
@@ -179,7 +173,8 @@ def solve_guarded(scene, level, comm, progress, f_n, mesh=None, fields_dir=None)
     t0, history = time.perf_counter(), []
     while True:
         mesh = mesh or mesh_for(scene, level, comm, progress)
-        model, rec, arrays, state = solve_point(scene, *mesh, f_n, _progress(comm, progress), fields_dir)
+        point_progress = Progress(rank=comm.rank) if progress else None     # rank 0 prints
+        model, rec, arrays, state = solve_point(scene, *mesh, f_n, point_progress, fields_dir)
         summary = mesh[2]
         if not summary.get("bumps"):
             return model, rec, arrays, mesh, scene
@@ -205,20 +200,12 @@ def solve_guarded(scene, level, comm, progress, f_n, mesh=None, fields_dir=None)
     return model, rec, arrays, mesh, scene
 
 
-def _progress(comm, progress):
-    """A point's Progress (rank 0 prints), or None when the study is silent."""
-    if not progress:
-        return None
-    from continuum.fe.progress import Progress
-    return Progress(rank=comm.rank)
-
-
 class PointRunner:
     """Cached, guarded load points of one scene variant in ``out_dir`` (points/<key>): the
     variant's mesh and its zone-guard re-plan are kept between its loads."""
 
     def __init__(self, variant, out_dir, level, comm, progress=True, fields=True, params=None):
-        self.variant, self.solved, self.mesh = variant, variant, None
+        self.variant, self.mesh = variant, None
         self.out_dir, self.level, self.comm = Path(out_dir), level, comm
         self.progress, self.fields, self.params = progress, fields, dict(params or {})
         self.cache, self.version = PointCache(self.out_dir), code_version(FE_SOURCES)
@@ -233,9 +220,13 @@ class PointRunner:
         rec = comm.bcast(self.cache.get(key) if comm.rank == 0 else None, root=0)
         if rec is not None:
             return rec, True
-        if self.methods.get(f_n) == "bem":
-            rec = bem_point(self.variant, f_n, self.level, self.params, self.cache, key, comm,
-                            self.progress)
+        if self.methods.get(f_n) == "bem":      # the boundary elements (continuum/bem), on rank 0
+            rec = None
+            if comm.rank == 0:
+                from continuum.bem.point import solve_point as bem_solve
+                level = self.variant.mesh.refinement if self.level is None else self.level
+                rec, arrays = bem_solve(self.variant, f_n, level, self.progress)
+                rec = self.cache.put(key, dict(params=self.params, **rec), arrays or None)
             return comm.bcast(rec, root=0), False
         name = None
         if self.fields:
@@ -327,7 +318,6 @@ def fe_variant(params, variant, out_dir, level, progress, fields, counter=(0, 0)
     return recs
 
 
-
 def _friction(state, f_n, slid):
     """friction_force [N] (less the normal load's share), cof and friction_force_x [N] of a
     point that slid; None (absent, not 0) for a point that only loaded normally."""
@@ -345,20 +335,6 @@ def point_line(rec, reused):
             f"a={rec['contact_radius'] * 1e6:.2f} um "
             + (f"COF={rec['cof']:.4f} " if rec.get("cof") is not None and rec["cof"] == rec["cof"] else "")
             + f"dofs={rec['dofs']} "
-            f"{_iterations(rec)} ({cost})")
-
-
-def bem_point(scene, f_n, level, params, cache, key, comm, progress):
-    """A load point through the boundary elements (continuum/bem), on rank 0: the cached record."""
-    if comm.rank != 0:
-        return None
-    from continuum.bem.point import solve_point as bem_solve
-    rec, arrays = bem_solve(scene, f_n, scene.mesh.refinement if level is None else level, progress)
-    return cache.put(key, dict(params=params, **rec), arrays or None)
-
-
-def _iterations(rec):
-    if rec.get("method") == "bem":
-        return f"cg={rec['iterations']}"
-    return f"newton={rec['newton_iterations']}"
+            + (f"cg={rec['iterations']}" if rec.get("method") == "bem" else f"newton={rec['newton_iterations']}")
+            + f" ({cost})")
 

@@ -11,12 +11,14 @@ fitted slopes) and work_precision.json / .png (error against wall time over the 
 from __future__ import annotations
 
 import math
+from dataclasses import asdict
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from continuum.results import machine, versions, write_json
+from dem_ref.errors import InputError
 
 from .convergence import analyse, fit_slope
 from .speed import entry
@@ -41,14 +43,12 @@ def parse_levels(text):
     except ValueError:
         levels = []
     if len(levels) < 1 or min(levels) < 0:
-        from dem_ref.errors import InputError
         raise InputError(f"--levels {text!r}: expected e.g. '0..2' or '0,1,2' (levels >= 0)")
     return levels
 
 
 def parse_penalties(text):
     """'10,1000' -> [10.0, 1000.0]; '' -> []. Each value must be > 0."""
-    from dem_ref.errors import InputError
     if not text.strip():
         return []
     try:
@@ -74,15 +74,14 @@ def analyse_levels(levels, per_level, flat):
             vals = [p.get(q) for p in pts]
             if any(v is None or not math.isfinite(v) for v in vals):
                 continue
-            c = analyse(vals).to_dict()
+            c = asdict(analyse(vals))
             c["dofs"] = [p.get("dofs") for p in pts]
             c["wall_time"] = [p.get("wall_time") for p in pts]
             if flat and q in HERTZ:
                 ref = pts[-1]["hertz_reference"][HERTZ[q]]
                 c["hertz"] = ref
                 c["hertz_error"] = [abs(v - ref) / abs(ref) for v in vals]
-                h = [2.0 ** -lv for lv in levels]
-                c["hertz_order"] = fit_slope(h, [v - ref for v in vals])
+                c["hertz_order"] = fit_slope([2.0 ** -lv for lv in levels], [v - ref for v in vals])
             table[f"{q} @ {f:g} N"] = c
     return loads, table
 

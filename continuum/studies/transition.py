@@ -30,6 +30,7 @@ transition.png; every solve is a cached point (DIR/points), so an interrupted st
 """
 from __future__ import annotations
 
+import json
 import math
 import sys
 import time
@@ -106,7 +107,6 @@ def refine_errors(refine_dir):
     (P ~ f^(1/3)), and ``law``, the largest |pmax_moment / pmax - 1| at its finest level over
     the bumps carrying at least half the largest force (the field's own peak pressure against
     Hertz of the bump's force: how far the Hertz law holds once the field is resolved)."""
-    import json
     refine_dir = Path(refine_dir)
     res = json.loads((refine_dir / "results.json").read_text())
     steps = [st for table in res.get("bump_forces", {}).values() for st in table]
@@ -133,22 +133,15 @@ def law_errors(transition_dir):
     ``pmax`` holds at the loads that decide F_trans (it drifts with load: 0.14 % at 13 mN,
     0.9 % at 1 N), to stand in for the law part of ``refine_errors`` when the FE's own
     field is too coarse to say."""
-    import json
     res = json.loads((Path(transition_dir) / "results.json").read_text())
-    out = []
-    for r in res["positions"]:
-        if "bracket" not in r:
-            continue
-        out.append([r["slider_x"], max(_shape(p) for p in r["points"]
-                                           if p["normal_load"] in r["bracket"])])
-    return out
+    return [[r["slider_x"], max(_shape(p) for p in r["points"] if p["normal_load"] in r["bracket"])]
+            for r in res["positions"] if "bracket" in r]
 
 
 def _law_at(refine, x):
     """The refine study's law part, or the nearest position's of ``law_by_position``."""
-    if refine.get("law_by_position"):
-        return min(refine["law_by_position"], key=lambda xl: abs(xl[0] - x))[1]
-    return refine.get("law")
+    by_position = refine.get("law_by_position")
+    return min(by_position, key=lambda xl: abs(xl[0] - x))[1] if by_position else refine.get("law")
 
 
 def _shape(p):
@@ -220,8 +213,7 @@ class TransitionStudy:
         self.scene, self.out_dir, self.level = scene, Path(out_dir), level
         self.comm, self.progress, self.fields = MPI.COMM_WORLD, progress, fields
         self.p_crit = scene.coating.p_crit
-        p = scene.pattern.pitch
-        self.positions = list(positions) if positions is not None else [0.0, 0.5 * p]
+        self.positions = list(positions) if positions is not None else [0.0, 0.5 * scene.pattern.pitch]
         self.refine = refine        # refine_errors of a refine study of the pattern, or None
         self._mesh_load = {}        # slider x -> the load its mesh is planned for
         self.base = scene.replace({"continuum.sliding": "no"})
@@ -299,9 +291,8 @@ def _reduction_slope(solver, x, f):
 
 
 def _brief(p):
-    keys = ("normal_load", "pmax_max", "pmax_moment_max", "pmax_shape_ratio", "pmax_nodal",
-            "pmax_cell_max", "method", "n_contacts", "dofs", "wall_time", "newton_iterations",
-            "iterations", "zone_replans", "arrays")
-    return {k: p.get(k) for k in keys}
+    return {k: p.get(k) for k in ("normal_load", "pmax_max", "pmax_moment_max", "pmax_shape_ratio", "pmax_nodal",
+                                  "pmax_cell_max", "method", "n_contacts", "dofs", "wall_time",
+                                  "newton_iterations", "iterations", "zone_replans", "arrays")}
 
 

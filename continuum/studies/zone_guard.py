@@ -41,8 +41,7 @@ def edge_mask(summary, pattern):
     xy = np.array([[b["x"], b["y"]] for b in bumps])
     nb = (xy[:, None, :] + neighbour_offsets(pattern)[None]).reshape(-1, 2)
     d = distance_to_path(nb, rules["slide_distance"], rules.get("slider_x", 0.0))
-    outside = d > rules["zone_radius"] * (1.0 + 1e-9)
-    return outside.reshape(len(bumps), 6).any(axis=1)
+    return (d > rules["zone_radius"] * (1.0 + 1e-9)).reshape(len(bumps), 6).any(axis=1)
 
 
 def check(summary, state, pattern):

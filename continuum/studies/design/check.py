@@ -30,8 +30,7 @@ def check_design(scene, design, f_trans, model, out_dir, engine=None, progress=T
     variant = scene.replace(dict(design, **{"load.normal_load": (f_check,), "continuum.method": "bem",
                                             "continuum.sliding": "no"}))
     variant.design = {}
-    res = run_fe(variant, out_dir, progress=progress, fields=False, engine=engine)
-    pt = res["points"][0]
+    pt = run_fe(variant, out_dir, progress=progress, fields=False, engine=engine)["points"][0]
     red = variant.replace({"tethers.model": model}) if model != "series" else variant
     if model == "series":
         s = SeriesReduction(red).series

@@ -42,9 +42,9 @@ FD_STEP = 0.02        # forward-difference step in u = ln(x / x_ref)
 MAX_NUDGES = 6
 
 
-def reference(scene):
-    """The reference design: the scene's value of each free key (SI)."""
-    return {k: getattr(getattr(scene, k.split(".")[0]), k.split(".")[1]) for k in scene.design["free"]}
+def reference(scene, keys=None):
+    """The reference design: the scene's value of each free key, or of ``keys`` (SI)."""
+    return {k: getattr(getattr(scene, k.split(".")[0]), k.split(".")[1]) for k in keys or scene.design["free"]}
 
 
 class Evaluator:
@@ -105,15 +105,14 @@ def inverse_design(scene, out_dir, model="independent", engine=None, progress=Tr
 
     # (1) the feasible designs on the grid, as engine tasks
     n = spec.get("grid", 9 if len(keys) <= 2 else 5)
-    axes = [np.linspace(a, b, n) for a, b in zip(lo, hi)]
-    grid = [np.array(u) for u in itertools.product(*axes)]
+    grid = [np.array(u) for u in itertools.product(*(np.linspace(a, b, n) for a, b in zip(lo, hi)))]
     recs = engine.map(design_cell, [ev.task(params_of(u)) for u in grid], label="inverse")
     for u, (_pts, ft, cell) in zip(grid, recs):
         ev.memo[tuple(sorted(params_of(u).items()))] = (ft, cell)
     feasible = [u for u, (_p, ft, _c) in zip(grid, recs) if effective(ft) >= target]
     base = dict(kind="inverse", model=model, free=keys, bounds={k: list(spec["free"][k]) for k in keys},
-                f_trans_min=target, reference=ref, reference_f_trans=_value(ev.record(ref)[0]),
-                grid=[dict(params_of(u), f_trans=_value(ft), n_at_f_trans=cell.get("n_at_f_trans"),
+                f_trans_min=target, reference=ref, reference_f_trans=ev.record(ref)[0].get("value"),
+                grid=[dict(params_of(u), f_trans=ft.get("value"), n_at_f_trans=cell.get("n_at_f_trans"),
                            in_range=cell["in_range"] and "note" not in ft)
                       for u, (_p, ft, cell) in zip(grid, recs)], grid_points=n,
                 feasible=[params_of(u) for u in feasible], rtol=RTOL, fd_step=FD_STEP)
@@ -126,22 +125,19 @@ def inverse_design(scene, out_dir, model="independent", engine=None, progress=Tr
                                       f"at {params_of(best)}", evaluations=ev.calls,
                     wall_time=time.perf_counter() - t0)
         return base
-    start = min(feasible, key=lambda u: float(u @ u))
-    u = _slsqp(g, start, lo, hi, progress)
+    u = _slsqp(g, min(feasible, key=lambda u: float(u @ u)), lo, hi, progress)
     u, nudges = _nudge(g, u, lo, hi)
     how = f"SLSQP from the nearest feasible grid design, {nudges} feasibility step(s)"
     return _finish(base, ev, u, params_of, t0, how)
 
 
-def _grad(g, u, lo, hi):
+def _grad(g, u, hi):
     """Forward differences of step FD_STEP (backward where the upper bound is closer)."""
     g0 = g(u)
     out = np.zeros(len(u))
     for k in range(len(u)):
         h = FD_STEP if u[k] + FD_STEP <= hi[k] else -FD_STEP
-        e = np.zeros(len(u))
-        e[k] = h
-        out[k] = (g(u + e) - g0) / h
+        out[k] = (g(u + h * np.eye(len(u))[k]) - g0) / h
     return out
 
 
@@ -149,7 +145,7 @@ def _slsqp(g, start, lo, hi, progress):
     from scipy.optimize import minimize
     res = minimize(lambda u: float(u @ u), start, jac=lambda u: 2.0 * u, method="SLSQP",
                    bounds=list(zip(lo, hi)),
-                   constraints=[dict(type="ineq", fun=g, jac=lambda u: _grad(g, u, lo, hi))],
+                   constraints=[dict(type="ineq", fun=g, jac=lambda u: _grad(g, u, hi))],
                    options=dict(ftol=1e-10, maxiter=60))
     if progress:
         import sys
@@ -164,13 +160,9 @@ def _nudge(g, u, lo, hi):
         gu = g(u)
         if gu >= 0:
             return u, k
-        d = _grad(g, u, lo, hi)
+        d = _grad(g, u, hi)
         u = np.clip(u + (-gu + RTOL) * d / float(d @ d), lo, hi)
     return u, MAX_NUDGES
-
-
-def _value(ft):
-    return ft.get("value")
 
 
 def _finish(base, ev, u, params_of, t0, how):

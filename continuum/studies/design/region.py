@@ -25,6 +25,7 @@ def load_region(model, path=None):
     normal_load (lo, hi) [N], n_contacts (lo, hi), source, file; None for other models."""
     from continuum.scene import from_dict, tomllib
     from continuum.scene.units import to_si
+    from continuum.studies.dem import _quasistatic
     if model not in MODELS:
         return None
     path = Path(path) if path else DEFAULT
@@ -42,15 +43,9 @@ def load_region(model, path=None):
     except (KeyError, ValueError, InputError) as exc:
         raise InputError(f"{path}: [{MODELS[model]}] needs normal_load = [lo, hi] with units and a "
                          f"scene table ({exc})") from None
-    contacts = _contacts(scene, (lo, hi))
+    contacts = tuple(float(_quasistatic(scene).solve(f).n_contacts) for f in (lo, hi))   # period means
     return dict(model=model, normal_load=(lo, hi), n_contacts=contacts, source=entry.get("source", ""),
                 file=str(path))
-
-
-def _contacts(scene, loads):
-    """The reduction's period-mean number of contacts on ``scene`` at each load."""
-    from continuum.studies.dem import _quasistatic
-    return tuple(float(_quasistatic(scene).solve(f).n_contacts) for f in loads)
 
 
 def validated(region, f_trans, n_contacts, in_range=True):

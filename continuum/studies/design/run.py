@@ -41,7 +41,7 @@ def run(scene: Scene, out_dir: str | Path, model: str, engine: Engine | None = N
         for g in inv["grid"]:
             g["validated"] = validated(res.get("region"), g["f_trans"], g["n_at_f_trans"], g["in_range"])
         res["inverse"] = inv
-        res["reference"] = {k: _scene_value(scene, k) for k in res["keys"]} | reference(scene)
+        res["reference"] = reference(scene, res["keys"]) | reference(scene)
         if check and inv.get("design") is not None:
             from .check import check_design
             res["check"] = check_design(scene, inv["design"], inv["design_f_trans"]["value"], model,
@@ -54,8 +54,3 @@ def run(scene: Scene, out_dir: str | Path, model: str, engine: Engine | None = N
                                               plot_inverse(res, out_dir))]
         write_json(out_dir / "results.json", res)
     return res
-
-
-def _scene_value(scene, key):
-    sec, name = key.split(".")
-    return getattr(getattr(scene, sec), name)

@@ -30,6 +30,7 @@ from continuum.results import DEM_SOURCES, PointCache, code_version, key_of, mac
 from continuum.studies.dem import _quasistatic, run_variant
 from continuum.studies.distributed import Engine, numba_threads, study_threads
 from dem_ref.analytic import SeriesReduction
+from dem_ref.contact import contact_constants
 from dem_ref.errors import InputError
 from dem_ref.halfspace import MAX_MICROCONTACT
 from dem_ref.influence import body_compliance
@@ -132,12 +133,10 @@ def design_cell(params, variant, out_dir, model, dem_version, cell_version, with
     from a fresh solver (cached under its own key)."""
     if model == "series":
         points, ft = [], series_f_trans(params, variant, out_dir, dem_version)
-    elif with_points:
-        points, ft = run_variant(params, variant, out_dir, "quasistatic", model, dem_version)
-        variant = variant.replace({"dem.mode": "quasistatic", "tethers.model": model})
     else:
         variant = variant.replace({"dem.mode": "quasistatic", "tethers.model": model})
-        points, ft = [], fresh_f_trans(params, variant, out_dir, dem_version)
+        points, ft = (run_variant(params, variant, out_dir, "quasistatic", model, dem_version) if with_points
+                      else ([], fresh_f_trans(params, variant, out_dir, dem_version)))
     cache = PointCache(out_dir)
     key = key_of("design-cell", variant.to_dict(), model, ft.get("value"), cell_version)
     cell = cache.get(key)
@@ -176,7 +175,6 @@ def series_f_trans(params, variant, out_dir, version):
 
 def range_indicators(scene, model):
     """The range indicators at F_trans in closed form (module doc)."""
-    from dem_ref.contact import contact_constants
     p = scene.pattern
     c = contact_constants(p, scene.material, scene.slider, scene.coating)
     a_c = math.pi * scene.coating.p_crit * c.r_eff / (2.0 * c.e_eff)
@@ -218,46 +216,37 @@ def operating_point(keys):
 
 
 def _grid(results, get):
+    """The map [i over keys[0]][j over keys[1]] of get(F_trans record, cell record, cell index)."""
     n1, n2 = (len(v) for v in results["values"])
     arr = [[None] * n2 for _ in range(n1)]
     for idx, (ft, cell) in enumerate(zip(results["f_trans"], results["cells"])):
-        arr[idx // n2][idx % n2] = get(ft, cell)
+        arr[idx // n2][idx % n2] = get(ft, cell, idx)
     return arr
 
 
 def maps(results, region):
     """The map arrays ([i over keys[0]][j over keys[1]], None where undefined)."""
-    out = {
-        "f_trans": _grid(results, lambda ft, c: ft.get("value")),
-        "n_at_f_trans": _grid(results, lambda ft, c: c.get("n_at_f_trans")),
-        "pmax_at_f_trans": _grid(results, lambda ft, c: c.get("pmax_at_f_trans")),
-        "microcontact_ratio": _grid(results, lambda ft, c: c["microcontact_ratio"]),
-        "cap_approach_ratio": _grid(results, lambda ft, c: c["cap_approach_ratio"]),
-        "in_range": _grid(results, lambda ft, c: c["in_range"] and "note" not in ft),
-        "validated": _grid(results, lambda ft, c: validated(region, ft.get("value"), c.get("n_at_f_trans"),
-                                                            c["in_range"] and "note" not in ft)),
-    }
-    n2 = len(results["values"][1])
     per_load = len(results["loads"])
-    cof = {}
-    for k, f in enumerate(results["loads"]):
-        arr = [[None] * n2 for _ in range(len(results["values"][0]))]
-        for idx in range(len(results["cells"])):
-            p = results["points"][idx * per_load + k]
-            arr[idx // n2][idx % n2] = p.get("cof")
-        cof[f"{f:g}"] = arr
-    out["cof"] = cof
-    return out
+    return {
+        "f_trans": _grid(results, lambda ft, c, i: ft.get("value")),
+        "n_at_f_trans": _grid(results, lambda ft, c, i: c.get("n_at_f_trans")),
+        "pmax_at_f_trans": _grid(results, lambda ft, c, i: c.get("pmax_at_f_trans")),
+        "microcontact_ratio": _grid(results, lambda ft, c, i: c["microcontact_ratio"]),
+        "cap_approach_ratio": _grid(results, lambda ft, c, i: c["cap_approach_ratio"]),
+        "in_range": _grid(results, lambda ft, c, i: c["in_range"] and "note" not in ft),
+        "validated": _grid(results, lambda ft, c, i: validated(region, ft.get("value"), c.get("n_at_f_trans"),
+                                                               c["in_range"] and "note" not in ft)),
+        "cof": {f"{f:g}": _grid(results, lambda ft, c, i, k=k: results["points"][i * per_load + k].get("cof"))
+                for k, f in enumerate(results["loads"])},
+    }
 
 
 def closed_form_exponents(key, scene):
     """(S, O) exponents of F_trans in ``key`` from MODEL.md section 3, at the scene's values,
     or None: F_S = pi n_A R_s f_c^2 / K_z, F_O = (4 pi/5) n_A R_s f_c^(5/3) k_H^(-2/3),
     f_c = pi^3 R_eff^2 P_crit^3 / (6 E_eff^2), k_H = (4/3) E_eff sqrt(R_eff), n_A ∝ p^-2."""
-    from dem_ref.contact import contact_constants
     c = contact_constants(scene.pattern, scene.material, scene.slider, scene.coating)
     r, r_s = scene.pattern.bump_radius, scene.slider.radius
-    m, s = scene.material, scene.slider
     if key == "coating.p_crit":
         return 6.0, 5.0
     if key == "pattern.bump_radius":            # through R_eff = R R_s / (R + R_s)
@@ -271,8 +260,8 @@ def closed_form_exponents(key, scene):
     if key == "tethers.k_z":
         return -1.0, 0.0
     if key in ("material.youngs_modulus", "slider.youngs_modulus"):
-        e, nu = (m.youngs_modulus, m.poisson_ratio) if key.startswith("material") else \
-                (s.youngs_modulus, s.poisson_ratio)
+        body = scene.material if key.startswith("material") else scene.slider
+        e, nu = body.youngs_modulus, body.poisson_ratio
         g = c.e_eff * (1.0 - nu * nu) / e         # d ln E_eff / d ln E
         return -4.0 * g, -4.0 * g
     return None
@@ -287,6 +276,9 @@ def exponents(results, scene):
     f = np.array([[np.nan if v is None else v for v in row] for row in results["maps"]["f_trans"]],
                  dtype=float)
     logf = np.log(f)
+    op = results["operating_point"]
+    near = tuple(int(np.argmin(np.abs(np.asarray(results["values"][a]) - op[k])))
+                 for a, k in enumerate(results["keys"]))
     out = {}
     for axis, key in enumerate(results["keys"]):
         x = np.log(np.asarray(results["values"][axis], dtype=float))
@@ -294,11 +286,7 @@ def exponents(results, scene):
             continue
         slope = _slopes(logf, x, axis)
         fits = _line_fits(logf, x, axis)
-        op = results["operating_point"][key]
-        ref = {k: results["operating_point"][k] for k in results["keys"]}
-        near = tuple(int(np.argmin(np.abs(np.asarray(results["values"][a]) - ref[k])))
-                     for a, k in enumerate(results["keys"]))
-        cf = closed_form_exponents(key, scene.replace({key: op}))
+        cf = closed_form_exponents(key, scene.replace({key: op[key]}))
         out[key] = dict(fit=_finite_median(fits), median=_finite_median(slope),
                         at_operating_point=_num(slope[near]),
                         operating_cell=[results["values"][a][i] for a, i in enumerate(near)],
@@ -327,11 +315,8 @@ def _line_fits(logf, x, axis):
     """The least-squares slope of ln F against ln x along ``axis``, one per line of the
     other key with at least three cells with an F_trans (NaN otherwise)."""
     f = np.moveaxis(logf, axis, 0)
-    out = []
-    for j in range(f.shape[1]):
-        ok = np.isfinite(f[:, j])
-        out.append(np.polyfit(x[ok], f[ok, j], 1)[0] if ok.sum() >= 3 else np.nan)
-    return np.array(out)
+    return np.array([np.polyfit(x[ok], f[ok, j], 1)[0] if ok.sum() >= 3 else np.nan
+                     for j, ok in enumerate(np.isfinite(f).T)])
 
 
 def _finite_median(a):
