@@ -9,7 +9,7 @@ import numpy as np
 
 from continuum.results import MODEL_NAMES
 
-from .figure import friction_axes, subplots
+from .figure import friction_axes, save, subplots
 
 MODELS = ("tethered", "halfspace", "fe")
 
@@ -33,8 +33,7 @@ def plot(res, out_dir):
             ax.set(xlabel="distance from the contact centre [um]", ylabel="bump force [mN]",
                    title=f"F_N = {load * 1e3:g} mN")
             ax.legend(fontsize=7)
-        fig.tight_layout()
-        fig.savefig(out_dir / "compare_forces.png", dpi=110)
+        save(fig, out_dir / "compare_forces.png")
     plot_errors(res, out_dir / "compare_errors.png")
     rows = res["rows"]
     fig, axes = subplots(1, 2, figsize=(9, 3.8))
@@ -50,8 +49,7 @@ def plot(res, out_dir):
         ax.set(xlabel="normal load F_N [mN]", ylabel=unit,
                title=f"S limit {res['exponents'][q]['S']:.3f}, O limit {res['exponents'][q]['O']:.3f}")
         ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(out_dir / "compare_scaling.png", dpi=110)
+    save(fig, out_dir / "compare_scaling.png")
 
 
 ERROR_PANELS = (("n_contacts", "bumps in contact: |dN| / N"),
@@ -76,8 +74,7 @@ def plot_errors(res, path):
             ax.axhline(tol, ls="--", color="k", lw=0.8, label=f"tolerance {tol:.0%}")
         ax.set(xlabel="normal load F_N [mN]", ylabel="difference to the continuum", title=title)
         ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save(fig, path)
 
 
 DIFF = " - "          # a difference panel's title: "tethered - continuum"
@@ -141,8 +138,7 @@ def plot_maps(res, path):
             fig.colorbar(discs, ax=ax, shrink=0.75, label=label if ax is row[0] or signed else None)
     fig.suptitle(f"per-bump force and peak pressure at F_N = {load * 1e3:g} mN "
                  "(slider over the bump at the origin)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save(fig, path)
 
 
 def _pitch(x, y):
@@ -192,5 +188,4 @@ def plot_friction(res, path):
                 ax.axvspan(ft["fe_range"][0] * 1e3, ft["fe_range"][1] * 1e3, color=f"C{i}", alpha=0.15)
     friction_axes(a1, a2)
     a1.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save(fig, path)

@@ -8,7 +8,7 @@ from dem_ref.coating import switched
 from dem_ref.contact import contact_constants
 from dem_ref.hertz import peak_pressure
 
-from .figure import subplots
+from .figure import friction_axes, save, subplots
 
 # swept keys as people name them: (symbol, name, scale, unit)
 KEYS = {"p_crit": ("P_crit", "critical pressure", 1e9, "GPa"),
@@ -19,17 +19,13 @@ KEYS = {"p_crit": ("P_crit", "critical pressure", 1e9, "GPa"),
 
 
 def _key(name):
-    return KEYS.get(name.split(".")[-1], (name.split(".")[-1], name.split(".")[-1], 1.0, ""))
+    last = name.split(".")[-1]
+    return KEYS.get(last, (last, last, 1.0, ""))
 
 
 def _label(params):
-    if not params:
-        return "scene"
-    parts = []
-    for k, v in params.items():
-        sym, _name, scale, unit = _key(k)
-        parts.append(f"{sym} = {v / scale:g} {unit}".strip())
-    return ", ".join(parts)
+    keyed = [(_key(k), v) for k, v in (params or {}).items()]
+    return ", ".join(f"{sym} = {v / scale:g} {unit}".strip() for (sym, _, scale, unit), v in keyed) or "scene"
 
 
 def axis_label(key):
@@ -69,15 +65,9 @@ def plot_cof(results, out):
             for ft in results["f_trans"]:
                 if ft["value"] and all(ft["params"].get(k) == v for k, v in params):
                     a1.axvline(ft["value"] * 1e3, ls=":", color=f"C{i % 10}")
-    for ax in (a1, a2):
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-    a1.set(xlabel="normal load F_N [mN]", ylabel="COF",
-           title="COF (dotted: F_trans; bars: spread over seeds)")
-    a2.set(xlabel="normal load F_N [mN]", ylabel="friction force [mN]", title="friction force")
+    friction_axes(a1, a2, cof_title="COF (dotted: F_trans; bars: spread over seeds)")
     a1.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(out / "cof_vs_load.png", dpi=110)
+    save(fig, out / "cof_vs_load.png")
 
 
 def plot_contacts(results, out):
@@ -102,8 +92,7 @@ def plot_contacts(results, out):
     a2.set(xlabel="normal load F_N [mN]", ylabel="peak pressure P_max [GPa]",
            title="P_max: mean (o), max (^); lines S (--), O (:)")
     a1.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(out / "contacts_vs_load.png", dpi=110)
+    save(fig, out / "contacts_vs_load.png")
 
 
 def plot_pmax_map(results, out, point=None):
@@ -124,8 +113,7 @@ def plot_pmax_map(results, out, point=None):
            title=f"P_max map, F_N = {p['normal_load'] * 1e3:g} mN, {_label(p['params'])}")
     if failed.any():
         ax.legend(fontsize=7, loc="upper right")
-    fig.tight_layout()
-    fig.savefig(out / "pmax_map.png", dpi=110)
+    save(fig, out / "pmax_map.png")
 
 
 def plot_f_trans(results, out):
@@ -156,8 +144,7 @@ def plot_f_trans(results, out):
         ax.loglog(xy[:, 0], xy[:, 1], "o-", color=f"C{i}", label=lab)
     ax.set(xlabel=axis_label(key), ylabel="transition load F_trans [mN]", title="transition load")
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(out / "f_trans.png", dpi=110)
+    save(fig, out / "f_trans.png")
 
 
 def plot_all(results, out):
@@ -198,5 +185,4 @@ def plot_trace(results, out):
     ax.set(xlabel="time [us]", ylabel="pulling-spring force [mN]",
            title="dynamic protocol: the spring force the slider is pulled with")
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(Path(out) / "spring_force.png", dpi=110)
+    save(fig, Path(out) / "spring_force.png")

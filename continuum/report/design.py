@@ -10,10 +10,11 @@ design_inverse.png (an inverse design without a map): its grid of two free keys 
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 
-from .figure import subplots
+from .figure import save, subplots
 
 # how people write each key: (label, unit, factor from SI)
 DISPLAY = {
@@ -55,14 +56,11 @@ def _axes(ax, res):
     ax.set_ylabel(l2)
     from matplotlib.ticker import FuncFormatter
     plain = FuncFormatter(lambda v, _pos: f"{v:g}")
-    if _log_spaced(v1):
-        ax.set_xscale("log")
-        ax.xaxis.set_major_formatter(plain)
-        ax.xaxis.set_minor_formatter(plain)
-    if _log_spaced(v2):
-        ax.set_yscale("log")
-        ax.yaxis.set_major_formatter(plain)
-        ax.yaxis.set_minor_formatter(plain)
+    for values, axis, set_scale in ((v1, ax.xaxis, ax.set_xscale), (v2, ax.yaxis, ax.set_yscale)):
+        if _log_spaced(values):
+            set_scale("log")
+            axis.set_major_formatter(plain)
+            axis.set_minor_formatter(plain)
     ax.tick_params(which="minor", labelsize=7)
     return np.meshgrid(x, y, indexing="ij"), (f1, f2)
 
@@ -122,8 +120,7 @@ def plot_f_trans(res, path):
     model = {"independent": "tethered", "halfspace": "half-space", "series": "series model"}[res["model"]]
     ax.set_title(f"F_trans, {model} reduction ({res['scene']['name']})", fontsize=10)
     ax.legend(fontsize=7, loc="best", framealpha=0.85)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    save(fig, path, dpi=120)
 
 
 def plot_cof(res, path):
@@ -146,14 +143,12 @@ def plot_cof(res, path):
         ax.set_title(f"COF at F_N = {float(load) * 1e3:g} mN", fontsize=9)
     for ax in list(axes.flat)[n:]:
         ax.axis("off")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save(fig, path)
     return path
 
 
 def plot_all(res, out_dir):
     """Every map of a design study into out_dir; returns the paths written."""
-    from pathlib import Path
     out = [Path(out_dir) / "design_f_trans.png"]
     plot_f_trans(res, out[0])
     cof = plot_cof(res, Path(out_dir) / "design_cof.png")
@@ -163,8 +158,6 @@ def plot_all(res, out_dir):
 def plot_inverse(res, out_dir):
     """Without a map: the inverse design's grid of two free keys as the F_trans map
     (design_inverse.png); other numbers of free keys have no map. Returns the paths."""
-    from pathlib import Path
-
     inv = res["inverse"]
     keys = inv["free"]
     if len(keys) != 2:
@@ -172,15 +165,13 @@ def plot_inverse(res, out_dir):
     values = [sorted({g[k] for g in inv["grid"]}) for k in keys]
     pos = [{v: i for i, v in enumerate(vals)} for vals in values]
 
-    def grid(get):
+    def grid(key):
         arr = [[None] * len(values[1]) for _ in values[0]]
         for g in inv["grid"]:
-            arr[pos[0][g[keys[0]]]][pos[1][g[keys[1]]]] = get(g)
+            arr[pos[0][g[keys[0]]]][pos[1][g[keys[1]]]] = g[key]
         return arr
 
-    maps = dict(f_trans=grid(lambda g: g["f_trans"]), in_range=grid(lambda g: g["in_range"]),
-                validated=grid(lambda g: g["validated"]))
-    view = dict(res, keys=keys, values=values, maps=maps)
+    maps = {k: grid(k) for k in ("f_trans", "in_range", "validated")}
     path = Path(out_dir) / "design_inverse.png"
-    plot_f_trans(view, path)
+    plot_f_trans(dict(res, keys=keys, values=values, maps=maps), path)
     return [path]

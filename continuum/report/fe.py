@@ -8,7 +8,7 @@ import numpy as np
 
 from dem_ref.mindlin import full_slip_distance, shear_modulus
 
-from .figure import subplots
+from .figure import save, subplots
 
 
 def cattaneo_mindlin(x, point, nu, mu):
@@ -42,7 +42,6 @@ def plot_slide_curves(results, out):
     ax.set(xlabel="slide distance [nm]", ylabel="friction force [mN]",
            title="the continuum's friction force while the slider starts to slide")
     ax.legend(fontsize=7)
-    fig.tight_layout()
     path = Path(out) / "slide_curve.png"
-    fig.savefig(path, dpi=110)
+    save(fig, path)
     return path

@@ -12,6 +12,12 @@ def subplots(nrows=1, ncols=1, figsize=None, **kwargs):
     return fig, fig.subplots(nrows, ncols, **kwargs)
 
 
+def save(fig, path, dpi=110):
+    """Lay ``fig`` out (tight_layout) and write it to ``path`` (PNG at ``dpi``)."""
+    fig.tight_layout()
+    fig.savefig(path, dpi=dpi)
+
+
 def friction_axes(a_cof, a_force, cof_label="COF", cof_title="coefficient of friction"):
     """Label a pair of log-log axes: the COF and the friction force [mN] against F_N [mN]."""
     for ax in (a_cof, a_force):

@@ -82,17 +82,18 @@ class Doc:
         body = "".join("<tr>" + "".join(f"<td>{html.escape(str(c))}</td>" for c in r) + "</tr>"
                        for r in rows)
         self.html.append(f"<table><thead><tr>{h}</tr></thead><tbody>{body}</tbody></table>")
-        self.md.append("| " + " | ".join(str(c) for c in header) + " |")
-        self.md.append("|" + "---|" * len(header))
-        self.md.extend("| " + " | ".join(str(c) for c in r) + " |" for r in rows)
-        self.md.append("")
+        lines = ["| " + " | ".join(str(c) for c in r) + " |" for r in (header, *rows)]
+        self.md.extend([lines[0], "|" + "---|" * len(header), *lines[1:], ""])
 
     def image(self, path, caption):
         data = base64.b64encode(Path(path).read_bytes()).decode()
         self.html.append(f'<figure><img src="data:image/png;base64,{data}" alt="{html.escape(caption)}">'
                          f"<figcaption>{html.escape(caption)}</figcaption></figure>")
-        rel = Path(path).resolve().relative_to(self.root.resolve())
-        self.md.append(f"![{caption}]({rel.as_posix()})\n")
+        self.md.append(f"![{caption}]({self.rel(path)})\n")
+
+    def rel(self, path):
+        """``path`` relative to the report's root, '/'-separated ('.' for the root)."""
+        return Path(path).resolve().relative_to(self.root.resolve()).as_posix()
 
     def page(self, title):
         style = ("body{font-family:sans-serif;max-width:1100px;margin:auto;padding:1em}"
@@ -168,11 +169,8 @@ def _appendix(doc, scenes):
     doc.heading("Appendix: the resolved scenes")
     for scene in scenes:
         doc.heading(f"Scene {scene.get('name', '')}", 3)
-        rows = []
-        for sec, values in scene.items():
-            if isinstance(values, dict):
-                rows.extend((f"[{sec}]", k, fmt(v)) for k, v in values.items())
-        doc.table(("section", "key", "value (SI)"), rows)
+        doc.table(("section", "key", "value (SI)"), [(f"[{sec}]", k, fmt(v)) for sec, values in scene.items()
+                                                     if isinstance(values, dict) for k, v in values.items()])
 
 
 def computed(point, key):
@@ -187,7 +185,13 @@ def computed(point, key):
     return True
 
 
-def _points(doc, points):
+def _points_table(doc, data):
+    if data["kind"] == "design":              # a map's cells are in its plots; tables summarise
+        return _design_section(doc, data)
+    points = data.get("points")
+    if not points:
+        return
+    doc.heading("Load points", 3)
     ok = [p for p in points if "error" not in p]
     cols = [(k, title, s) for k, title, s in POINT_COLUMNS if any(computed(p, k) for p in ok)]
     doc.table([c[1] for c in cols],
@@ -205,8 +209,7 @@ def _study_section(doc, path, data, seen_scenes, pyvista_ok, steps=()):
     """One study: its heading (marked when its step failed), the scene's changes (once per
     distinct scene), its tables, its images, the command that reproduces it."""
     kind = data["kind"]
-    rel = _rel(doc, path.parent)
-    doc.heading(f"{TITLES.get(kind, kind)}: {rel}")
+    doc.heading(f"{TITLES.get(kind, kind)}: {doc.rel(path.parent)}")
     for st in steps:
         doc.para(f"FAILED: step {st['name']} exited with {st['returncode']} in this run; "
                  + ("these results are from an earlier run." if st["stale"] else
@@ -225,10 +228,6 @@ def _study_section(doc, path, data, seen_scenes, pyvista_ok, steps=()):
         doc.code([data["command"]])
 
 
-def _rel(doc, directory):
-    return Path(directory).resolve().relative_to(doc.root.resolve()).as_posix() or "."
-
-
 def _mesh_table(doc, data):
     if data["kind"] != "mesh":
         return
@@ -238,14 +237,6 @@ def _mesh_table(doc, data):
                                            "quality_min", "quality_median", "size_min",
                                            "size_max", "time")]])
     doc.table(("rule", "value"), [(k, fmt(v)) for k, v in data.get("rules", {}).items()])
-
-
-def _points_table(doc, data):
-    if data["kind"] == "design":              # a map's cells are in its plots; tables summarise
-        _design_section(doc, data)
-    elif data.get("points"):
-        doc.heading("Load points", 3)
-        _points(doc, data["points"])
 
 
 def _f_trans_table(doc, data):
@@ -326,18 +317,9 @@ def _work_precision_table(doc, data):
                 fmt(e["errors"]["worst"]), e["reference"]) for e in data["entries"]])
 
 
-def _transition(doc, data):
-    if data["kind"] == "transition":
-        _transition_table(doc, data)
-
-
 def _friction_only(doc, data):
     if data.get("friction") and data["kind"] != "compare":
         _friction_table(doc, data["friction"])
-
-
-TABLES = (_mesh_table, _points_table, _f_trans_table, _transition, _friction_only, _compare_tables,
-          _convergence_table, _bump_forces_table, _work_precision_table)
 
 
 def _images(doc, path, data, pyvista_ok):
@@ -421,6 +403,8 @@ def _design_section(doc, data):
 
 def _transition_table(doc, data):
     """F_trans per slider position: both reductions' and the continuum's with its error bar."""
+    if data["kind"] != "transition":
+        return
     doc.heading(f"F_trans at P_crit = {data['p_crit'] / 1e9:g} GPa per slider position", 3)
     rows = []
     for r in data["positions"]:
@@ -468,6 +452,10 @@ def _friction_table(doc, rows):
                 f"{r['switched']} / {r['contacts']}", r["knife_edge"]) for r in rows])
 
 
+TABLES = (_mesh_table, _points_table, _f_trans_table, _transition_table, _friction_only, _compare_tables,
+          _convergence_table, _bump_forces_table, _work_precision_table)
+
+
 def _pmax_view(directory, data):
     """report_pmax_3d.png of the largest load's contacts (continuum.report.views, own process)."""
     pts = [p for p in data.get("points", []) if p.get("arrays") and "error" not in p]
@@ -504,9 +492,9 @@ def build_report(root, title=None):
         doc.heading("Verdict")
         doc.para("No cross-check result: " + ", ".join(f"step {st['name']} FAILED" for st in failed) + ".")
     steps_section(doc, steps)
-    seen = {}
+    seen, pyvista_ok = {}, _pyvista_ok()
     for path, data in found:
-        _study_section(doc, path, data, seen, _pyvista_ok(), _steps_of(failed, path))
+        _study_section(doc, path, data, seen, pyvista_ok, _steps_of(failed, path))
     _software(doc, found, root)
     _appendix(doc, list(seen.values()))
     page, md = doc.page(title or f"superlub report: {root.name}")
@@ -530,10 +518,8 @@ def _pyvista_ok():
 
 def _software(doc, found, root):
     doc.heading("Software and machine")
-    versions, machine = {}, {}
-    for _, data in found:
-        versions.update(data.get("versions", {}))
-        machine.update(data.get("machine", {}))
+    versions = {k: v for _, data in found for k, v in data.get("versions", {}).items()}
+    machine = {k: v for _, data in found for k, v in data.get("machine", {}).items()}
     doc.table(("package", "version"), sorted((k, fmt(v)) for k, v in versions.items()))
     doc.table(("machine", ""), sorted((k, fmt(v)) for k, v in machine.items()))
     doc.heading("Commands")

@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 
-from .figure import subplots
+from .figure import save, subplots
 
 
 def plot(levels, convergence, path):
@@ -26,5 +26,4 @@ def plot(levels, convergence, path):
     ax.set(xlabel="DOFs", ylabel="relative error", title=f"mesh refinement, levels {levels}")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=6)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save(fig, path)

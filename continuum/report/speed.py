@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import math
 
-from .figure import subplots
+from .figure import save, subplots
 
 
 def plot(entries, path, quantity="worst"):
@@ -21,5 +21,4 @@ def plot(entries, path, quantity="worst"):
            title="speed against error")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save(fig, path)

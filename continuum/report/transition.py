@@ -7,7 +7,7 @@ from matplotlib.ticker import FormatStrFormatter
 from dem_ref.halfspace import HalfSpace
 from dem_ref.quasistatic import QuasiStatic
 
-from .figure import subplots
+from .figure import save, subplots
 
 
 def plot(scene, results, path):
@@ -41,5 +41,4 @@ def plot(scene, results, path):
     ax.set(xlabel="normal load F_N [mN]", ylabel="largest bump peak pressure P_max [GPa]",
            title=f"F_trans at P_crit = {pc / 1e9:g} GPa")
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save(fig, path)

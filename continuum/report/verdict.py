@@ -34,8 +34,7 @@ def _range(r):
 def verdict_section(doc, path, data, failed_steps=()):
     """The verdict of one compare result (module docstring)."""
     s = data.get("summary")
-    rel = Path(path).parent.resolve().relative_to(doc.root.resolve()).as_posix()
-    doc.heading(f"Verdict: {data.get('scene', {}).get('name', '')} ({rel})")
+    doc.heading(f"Verdict: {data.get('scene', {}).get('name', '')} ({doc.rel(Path(path).parent)})")
     if s is None:
         doc.para("This compare result has no verdict summary (written by an older version): rerun "
                  "`superlub compare` on its scene (its solves are cached) for the verdict.")

@@ -97,11 +97,8 @@ def _bracketed(points, p_crit):
 def matched_forces(dem_arrays, fe_arrays):
     """(ids, r [m], f_dem, f_fe) over the FE's bumps, DEM force 0 where it has no contact."""
     ids = np.asarray(fe_arrays["ids"])
-    dem = dict(zip(np.asarray(dem_arrays.get("ids", [])).tolist(),
-                   np.asarray(dem_arrays.get("force", [])).tolist()))
-    f_dem = np.array([dem.get(int(k), 0.0) for k in ids])
     r = np.hypot(fe_arrays["x"], fe_arrays["y"])
-    return ids, r, f_dem, np.asarray(fe_arrays["force"])
+    return ids, r, _by_id(dem_arrays, "force", ids), np.asarray(fe_arrays["force"])
 
 
 def force_mismatch(f_dem, f_fe):
@@ -112,12 +109,8 @@ def force_mismatch(f_dem, f_fe):
 
 def single_bump_kz(points, c):
     """K_z [N/m] from single-bump FE points: f / (w - delta_H(f)), median over loads."""
-    ks = []
-    for p in points:
-        f, w = p["normal_load"], p["approach"]
-        sub = w - hertz.overlap(f, c.e_eff, c.r_eff)
-        if f > 0 and sub > 0:
-            ks.append(f / sub)
+    subs = [(p["normal_load"], p["approach"] - hertz.overlap(p["normal_load"], c.e_eff, c.r_eff)) for p in points]
+    ks = [f / sub for f, sub in subs if f > 0 and sub > 0]
     return float(np.median(ks)) if ks else math.nan
 
 
@@ -174,38 +167,35 @@ def neighbour_share(scene, fe_rec, fe_arr, k_single, c):
 def verdict(quantity, reduction, continuum, tol_key=None, load=None, absolute=False, floor=0.0):
     """One verdict row: difference (relative unless ``absolute``) against its tolerance."""
     tol, why = TOLERANCES[tol_key or quantity]
+    row = dict(quantity=quantity, load=load, reduction=reduction, continuum=continuum)
     if reduction is None or continuum is None or not all(
             math.isfinite(v) for v in (reduction, continuum)):
-        return dict(quantity=quantity, load=load, reduction=reduction, continuum=continuum,
-                    difference=None, tolerance=tol, passed=False, why=why + " (value missing)")
+        return dict(row, difference=None, tolerance=tol, passed=False, why=why + " (value missing)")
     if absolute:
         diff = abs(reduction - continuum)
     else:
         diff = abs(reduction - continuum) / max(abs(continuum), 1e-300)
         tol = max(tol, floor / max(abs(continuum), 1e-300))
-    return dict(quantity=quantity, load=load, reduction=reduction, continuum=continuum,
-                difference=diff, tolerance=tol, passed=bool(diff <= tol), why=why)
+    return dict(row, difference=diff, tolerance=tol, passed=bool(diff <= tol), why=why)
 
 
 def f_trans_verdict(reduction, continuum, note, loads, quantity="F_trans"):
     """F_trans check; when the continuum's lies outside its loads, agree on the side."""
+    row = verdict(quantity, reduction, continuum, tol_key="f_trans")
     if continuum is not None or not loads:
-        return verdict(quantity, reduction, continuum, tol_key="f_trans")
-    tol, why = TOLERANCES["f_trans"]
+        return row
     above = note.startswith("above")
     passed = (reduction is None or reduction > max(loads)) if above else (
         reduction is not None and reduction < min(loads))
-    return dict(quantity=quantity, load=None, reduction=reduction, continuum=note,
-                difference=None, tolerance=tol, passed=bool(passed),
-                why=why + f"; the continuum's F_trans is {note}: the reduction's must be too")
+    return dict(row, continuum=note, passed=bool(passed), why=TOLERANCES["f_trans"][1]
+                + f"; the continuum's F_trans is {note}: the reduction's must be too")
 
 
 def _dz_of(scene, ids, reach):
     """dz [m] of the bumps ``ids`` (the DEM's lattice function), 0 for unknown ids."""
     from dem_ref.lattice import Bumps
     b = Bumps(scene.pattern, -reach, reach, -reach, reach)
-    table = dict(zip(b.ids.tolist(), b.dz.tolist()))
-    return np.array([table.get(int(k), 0.0) for k in ids])
+    return _by_id(dict(ids=b.ids, dz=b.dz), "dz", ids)
 
 
 def analyse(scene, runs, single=None):
@@ -226,14 +216,12 @@ def analyse(scene, runs, single=None):
     if any(fe_arr):
         calib["k_z_fit"], calib["fit_cost"] = fit_kz(scene, fe_pts, fe_arr)
     share = [neighbour_share(scene, p, fa, calib["k_z_single_bump"], c) for p, fa in zip(fe_pts, fe_arr)]
+    held = {m: dict(passed=[h.get(f, False) for f in loads], range=holding_range(h.items()))
+            for m, h in holds.items()}
     res = dict(kind="compare", rows=[_row_table(r) for r in rows], forces=forces,
                exponents=exponents, f_trans=f_trans, calibration=calib,
                neighbour_share=[dict(load=f, median=s[0], max=s[1]) for f, s in zip(loads, share)],
-               verdicts=verdicts,
-               holds=dict(loads=loads, passed=[holds["tethered"].get(f, False) for f in loads],
-                          range=holding_range(holds["tethered"].items())),
-               holds_halfspace=dict(passed=[holds["halfspace"].get(f, False) for f in loads],
-                                    range=holding_range(holds["halfspace"].items())),
+               verdicts=verdicts, holds=dict(loads=loads, **held["tethered"]), holds_halfspace=held["halfspace"],
                continuum_slid=any(slid(p) for p in fe_pts))
     res["summary"] = verdict_summary(res)
     return res
@@ -269,7 +257,7 @@ def _per_load(scene, runs, fe_pts, fe_arr):
         for m in ("tethered", "halfspace"):
             d = by_load[m].get(target)
             if d is None:
-                row[m] = None
+                row[m], holds[m][target] = None, False
                 continue
             arr = load_arrays(runs[m][0], d)
             row[m] = dict(d, **_at_origin(arr))
@@ -277,8 +265,6 @@ def _per_load(scene, runs, fe_pts, fe_arr):
             forces.append(entry)
             verdicts.extend(vs)
             holds[m][target] = all(v["passed"] for v in vs)
-        for m in holds:
-            holds[m].setdefault(target, False)
         rows.append(row)
     return rows, forces, verdicts, holds
 
@@ -332,10 +318,7 @@ def _f_trans(scene, runs, fe_pts):
     """F_trans [N] per model: the reductions' own searches (bisection to 1e-4 relative over
     the lattice period, dem_ref.transition), the continuum's interpolated with its error bar
     (continuum_f_trans)."""
-    out = {}
-    for m in ("tethered", "halfspace"):
-        fts = runs[m][1].get("f_trans") or []
-        out[m] = fts[0].get("value") if fts else None
+    out = {m: (runs[m][1].get("f_trans") or [{}])[0].get("value") for m in ("tethered", "halfspace")}
     ft = continuum_f_trans(fe_pts, scene.coating.p_crit)
     out.update(fe=ft["value"], fe_note=ft["note"], fe_error=ft.get("error"),
                fe_range=ft.get("range"), fe_bracket=ft.get("bracket"),
@@ -386,8 +369,6 @@ def _quadratic_shift(pts, lo, hi, p_crit, linear):
     return abs(math.exp(roots[0]) / linear - 1.0)
 
 
-
-
 def verdict_summary(res):
     """The verdict a report opens with: per reduction the load range [N] where it holds, its
     checks grouped by quantity (tolerance, loads passed, worst difference and where), its
@@ -397,12 +378,11 @@ def verdict_summary(res):
     for m, key, tag in (("tethered", "holds", ""), ("halfspace", "holds_halfspace", " (half-space)")):
         mine = [v for v in res["verdicts"] if v["quantity"].endswith(tag) and
                 (tag or "(half-space)" not in v["quantity"])]
-        passed = res[key]["passed"]
-        rng = res[key]["range"]
-        fails = [f for f, ok in zip(loads, passed) if not ok and (rng is None or f > rng[1])]
-        out["reductions"][m] = dict(range=rng, fails_from=min(fails) if fails else None,
-                                    loads_passed=sum(passed), checks=_grouped(mine, tag),
-                                    failed_at=_failed_quantities(mine, min(fails) if fails else None, tag))
+        passed, rng = res[key]["passed"], res[key]["range"]
+        first = min((f for f, ok in zip(loads, passed) if not ok and (rng is None or f > rng[1])), default=None)
+        out["reductions"][m] = dict(range=rng, fails_from=first, loads_passed=sum(passed), checks=_grouped(mine, tag),
+                                    failed_at=[v["quantity"].removesuffix(tag) for v in mine  # failing at first
+                                               if first is not None and v["load"] == first and not v["passed"]])
     out["reading"] = reading(out)
     return out
 
@@ -412,7 +392,7 @@ def _grouped(verdicts, tag):
     worst difference and its load."""
     groups = {}
     for v in verdicts:
-        groups.setdefault(v["quantity"][: len(v["quantity"]) - len(tag)], []).append(v)
+        groups.setdefault(v["quantity"].removesuffix(tag), []).append(v)
     out = []
     for q, vs in groups.items():
         diffs = [v for v in vs if v["difference"] is not None]
@@ -424,16 +404,8 @@ def _grouped(verdicts, tag):
     return out
 
 
-def _failed_quantities(verdicts, load, tag):
-    """The quantities (tag dropped) failing at ``load`` [N]."""
-    return [v["quantity"][: len(v["quantity"]) - len(tag)] for v in verdicts
-            if load is not None and v["load"] == load and not v["passed"]]
-
-
 def _mn(f):
     return f"{f * 1e3:.3g} mN"
-
-
 
 
 def reading(summary):
@@ -545,10 +517,8 @@ def run_compare(scene: Scene, out_dir: str | Path, level: int | None = None, pro
         jobs.append((run_fe, (single, out_dir / "fe_single", level, say, False)))
     done = engine.map(_call, jobs, label="compare")
     runs = {"tethered": (out_dir / "tethered", done[0]), "halfspace": (out_dir / "halfspace", done[1])}
-    if continuum_dir is not None:
-        runs["fe"] = (Path(continuum_dir), json.loads((Path(continuum_dir) / "results.json").read_text()))
-    else:
-        runs["fe"] = (out_dir / "fe", done[2])
+    runs["fe"] = ((out_dir / "fe", done[2]) if continuum_dir is None else
+                  (Path(continuum_dir), json.loads((Path(continuum_dir) / "results.json").read_text())))
     single_pts = [p for p in done[-1]["points"] if "error" not in p] if single is not None else None
     res = analyse(scene, runs, single_pts)
     res["calibration"].update(single_bump_method=scene.continuum.method, single_bump_note=single_note)
