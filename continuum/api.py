@@ -199,10 +199,8 @@ def compare(source: SceneSource, out: str | Path | None = None, level: int | Non
     sc = scene(source)
     directory = _out(out, sc, "compare")
     res = run_compare(sc, directory, level=level, progress=progress)
-    rng = {k: (tuple(res[k]["range"]) if res[k]["range"] is not None else None)
-           for k in ("holds", "holds_halfspace")}
-    return Comparison(rng["holds"], rng["holds_halfspace"], dict(res["f_trans"]), list(res["verdicts"]),
-                      directory, res)
+    ranges = [None if res[k]["range"] is None else tuple(res[k]["range"]) for k in ("holds", "holds_halfspace")]
+    return Comparison(*ranges, dict(res["f_trans"]), list(res["verdicts"]), directory, res)
 
 
 def report(directory: str | Path, title: str | None = None) -> Path:

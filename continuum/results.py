@@ -76,11 +76,9 @@ class PointCache:
         self.dir = Path(directory) / "points"
 
     def get(self, key):
-        f = self.dir / f"{key}.json"
-        if not f.exists():
-            return None
+        """The cached record of ``key``, None when it is missing or unreadable."""
         try:
-            return json.loads(f.read_text())
+            return json.loads((self.dir / f"{key}.json").read_text())
         except (OSError, json.JSONDecodeError):
             return None
 

@@ -91,13 +91,10 @@ def map_load(res):
 def _map_values(entries, quantity):
     """{panel title: per-bump values} of one quantity at one load: the tethered, half-space
     and continuum values, and each reduction minus the continuum."""
-    key = {"force": ("reduction", "continuum"), "pmax": ("pmax_reduction", "pmax_continuum")}[quantity]
-    cont = np.asarray(entries[0][key[1]])
-    panels = {MODEL_NAMES[e["model"]]: np.asarray(e[key[0]]) for e in entries}
-    panels["continuum"] = cont
-    for e in entries:
-        panels[f"{MODEL_NAMES[e['model']]}{DIFF}continuum"] = np.asarray(e[key[0]]) - cont
-    return panels
+    red, con = {"force": ("reduction", "continuum"), "pmax": ("pmax_reduction", "pmax_continuum")}[quantity]
+    panels = {MODEL_NAMES[e["model"]]: np.asarray(e[red]) for e in entries}
+    cont = panels["continuum"] = np.asarray(entries[0][con])
+    return dict(panels, **{f"{MODEL_NAMES[e['model']]}{DIFF}continuum": np.asarray(e[red]) - cont for e in entries})
 
 
 def plot_maps(res, path):

@@ -95,10 +95,9 @@ def plot_contacts(results, out):
     save(fig, out / "contacts_vs_load.png")
 
 
-def plot_pmax_map(results, out, point=None):
-    """The P_max of every contact of one load point (default: the largest load of the first group)."""
-    pts = next(iter(_groups(results).values()))
-    p = point or pts[-1]
+def plot_pmax_map(results, out):
+    """The P_max of every contact at the largest load of the first group."""
+    p = next(iter(_groups(results).values()))[-1]
     arr = np.load(out / p["arrays"])
     sl = arr["slider"]
     fig, ax = subplots(figsize=(5.5, 4.5))

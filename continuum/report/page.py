@@ -472,9 +472,8 @@ def _pmax_view(directory, data):
 
 
 def build_report(root, title=None):
-    """Write root/report.html and root/report.md; returns their paths. The report opens with
-    the verdict of every compare result and the job's steps (continuum.report.verdict), then
-    one section per study, the software, the commands, and the resolved scenes."""
+    """Write root/report.html and root/report.md (what they hold: the module docstring);
+    returns their paths."""
     from .verdict import step_records, steps_section, verdict_section
     root = Path(root)
     found = find_results(root)

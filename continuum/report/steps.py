@@ -56,17 +56,12 @@ def run(root, name, command):
     return code
 
 
-def failed(root):
-    """The records of the steps that exited non-zero."""
-    return [s for s in read(root) if s["returncode"] != 0]
-
-
 def main(argv=None):
     argv = list(sys.argv[1:] if argv is None else argv)
     if len(argv) >= 5 and argv[0] == "run" and argv[3] == "--":
         return run(argv[1], argv[2], argv[4:])
     if len(argv) == 2 and argv[0] == "check":
-        bad = failed(argv[1])
+        bad = [s for s in read(argv[1]) if s["returncode"] != 0]
         for s in bad:
             print(f"step {s['name']} FAILED (exit {s['returncode']}): {s['command']}; "
                   f"log {Path(argv[1]) / s['log']}", file=sys.stderr)

@@ -40,9 +40,8 @@ def verdict_section(doc, path, data, failed_steps=()):
                  "`superlub compare` on its scene (its solves are cached) for the verdict.")
         return
     for st in failed_steps:
-        doc.para(f"FAILED: step {st['name']} exited with {st['returncode']}: this verdict is from "
-                 "an earlier run." if st["stale"] else f"FAILED: step {st['name']} exited with "
-                 f"{st['returncode']}.")
+        doc.para(f"FAILED: step {st['name']} exited with {st['returncode']}"
+                 + (": this verdict is from an earlier run." if st["stale"] else "."))
     doc.para(s["reading"][0].upper() + s["reading"][1:])
     doc.heading("Where each reduction holds", 3)
     doc.table(("reduction", "holds", "loads passing", "first failing load (what fails)"),
@@ -68,8 +67,7 @@ def _share(quantity, v):
 
 
 def _worst(c):
-    if c["worst"] is None:
-        return "-"
+    """The worst difference and its load ("-" without one: its load is then None too)."""
     return _share(c["quantity"], c["worst"]) + (f" ({_mn(c['worst_load'])})" if c["worst_load"] is not None else "")
 
 
