@@ -110,7 +110,7 @@ def plot_maps(res, path):
     from matplotlib.collections import PatchCollection
     from matplotlib.patches import Circle
     x, y = np.asarray(entries[0]["x"]) * 1e6, np.asarray(entries[0]["y"]) * 1e6
-    pitch = res["scene"]["pattern"]["pitch"] * 1e6 if "scene" in res else _pitch(x, y)
+    pitch = res["scene"]["pattern"]["pitch"] * 1e6
     touching = np.asarray(entries[0]["continuum"]) > 0
     reach = float(np.max(np.hypot(x[touching], y[touching]), initial=0.0)) + 1.5 * pitch
     show = np.hypot(x, y) <= reach
@@ -136,11 +136,6 @@ def plot_maps(res, path):
     fig.suptitle(f"per-bump force and peak pressure at F_N = {load * 1e3:g} mN "
                  "(slider over the bump at the origin)")
     save(fig, path)
-
-
-def _pitch(x, y):
-    d = np.hypot(x[:, None] - x[None], y[:, None] - y[None])
-    return float(np.min(d[d > 0])) if d.size > 1 else 1.0
 
 
 def _cof_series(res):

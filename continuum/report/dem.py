@@ -127,9 +127,8 @@ def plot_f_trans(results, out):
         (Path(out) / "f_trans.png").unlink(missing_ok=True)
         return
     fig, ax = subplots(figsize=(5.5, 4))
-    key = keys[0]
+    key, others = keys[0], keys[1:]
     scale = _key(key)[2]
-    others = [k for k in keys if k != key]
     series = {}
     for ft in fts:
         series.setdefault(tuple((k, ft["params"][k]) for k in others), []).append(

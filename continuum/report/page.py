@@ -254,8 +254,7 @@ def _compare_tables(doc, data):
         return
     from .verdict import compare_rows, verdict_table
     doc.heading("Side by side", 3)
-    header, rows = compare_rows(data)
-    doc.table(header, rows)
+    doc.table(*compare_rows(data))
     doc.para("The reductions' N and P_max: slider over the bump at the origin, where the "
              "continuum's stands (what the checks compare); their COF and contact radius a: "
              "over the lattice period.")
