@@ -97,12 +97,9 @@ def compare_rows(data):
     contact, largest P_max, COF and contact radius, only the columns some row computed."""
     cols = [("n_contacts", "N", 1.0, "_origin"), ("pmax_max", "P_max [GPa]", 1e-9, "_origin"),
             ("cof", "COF", 1.0, ""), ("contact_radius", "a [um]", 1e6, "")]
-    keys = []
-    for q, title, scale, origin in cols:
-        for m in ("tethered", "halfspace", "fe"):
-            k = f"{q}_{m}" + (origin if m != "fe" else "")
-            if any(r.get(k) is not None for r in data["rows"]):
-                keys.append((k, f"{title} {MODEL_NAMES[m]}", scale))
+    keys = [(f"{q}_{m}" + (origin if m != "fe" else ""), f"{title} {MODEL_NAMES[m]}", scale)
+            for q, title, scale, origin in cols for m in ("tethered", "halfspace", "fe")]
+    keys = [c for c in keys if any(r.get(c[0]) is not None for r in data["rows"])]
     header = ["F_N [mN]"] + [t for _, t, _ in keys]
     rows = [[_fmt(r["normal_load"] * 1e3)] + [_fmt(r[k] * s) if r.get(k) is not None else "-"
                                                for k, _, s in keys] for r in data["rows"]]

@@ -211,8 +211,7 @@ def analyse(scene, runs, single=None):
     verdicts.append(f_trans_verdict(f_trans["tethered"], f_trans["fe"], f_trans["fe_note"], loads))
     verdicts.append(f_trans_verdict(f_trans["halfspace"], f_trans["fe"], f_trans["fe_note"], loads,
                                     quantity="F_trans (half-space)"))
-    calib = {"k_z_scene": scene.tethers.k_z}
-    calib["k_z_single_bump"] = single_bump_kz(single, c) if single else math.nan
+    calib = {"k_z_scene": scene.tethers.k_z, "k_z_single_bump": single_bump_kz(single, c) if single else math.nan}
     if any(fe_arr):
         calib["k_z_fit"], calib["fit_cost"] = fit_kz(scene, fe_pts, fe_arr)
     share = [neighbour_share(scene, p, fa, calib["k_z_single_bump"], c) for p, fa in zip(fe_pts, fe_arr)]
