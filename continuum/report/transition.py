@@ -4,6 +4,7 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.ticker import FormatStrFormatter
 
+from continuum.results import MODEL_NAMES
 from dem_ref.halfspace import HalfSpace
 from dem_ref.quasistatic import QuasiStatic
 
@@ -22,14 +23,12 @@ def plot(scene, results, path):
             f, p = zip(*pts)
             ax.plot(np.asarray(f) * 1e3, np.asarray(p) / 1e9, "s", color=f"C{i}", ms=6,
                     label=f"continuum, {tag}")
-        loads = [q for pair in (r["reductions"][m].values() for m in r["reductions"]) for q in pair if q]
-        grid = np.geomspace(0.8 * min(loads + [min(f)] if pts else loads),
-                            1.2 * max(loads + [max(f)] if pts else loads), 25)
-        for m, style in (("tethered", ":"), ("halfspace", "--")):
-            solver = (QuasiStatic if m == "tethered" else HalfSpace)(scene)
+        loads = [q for red in r["reductions"].values() for q in red.values() if q] + [q for q, _ in pts]
+        grid = np.geomspace(0.8 * min(loads), 1.2 * max(loads), 25)
+        for m, style, model in (("tethered", ":", QuasiStatic), ("halfspace", "--", HalfSpace)):
+            solver = model(scene)
             pm = [float(np.max(solver.solve_at(g, x, 0.0)["pmax"])) for g in grid]
-            ax.plot(grid * 1e3, np.asarray(pm) / 1e9, style, color=f"C{i}", lw=1,
-                    label=f"{'half-space' if m == 'halfspace' else m}, {tag}")
+            ax.plot(grid * 1e3, np.asarray(pm) / 1e9, style, color=f"C{i}", lw=1, label=f"{MODEL_NAMES[m]}, {tag}")
         if "f_trans" in r:
             e = r["f_trans_error"] * r["f_trans"]
             ax.errorbar([r["f_trans"] * 1e3], [pc / 1e9], xerr=[[e * 1e3], [e * 1e3]], fmt="o",
