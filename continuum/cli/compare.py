@@ -42,10 +42,8 @@ def run(args):
         res = run_compare(scene, out, level=args.level, progress=not args.quiet,
                           continuum_dir=args.continuum, friction=args.friction, engine=engine)
     passed = sum(v["passed"] for v in res["verdicts"])
-    where = {m: _range(res[k]["range"]) for m, k in (("tethered", "holds"),
-                                                      ("half-space", "holds_halfspace"))}
-    print(f"superlub compare: {passed}/{len(res['verdicts'])} checks pass; the tethered reduction "
-          f"holds {where['tethered']}, the half-space one {where['half-space']}; "
+    print(f"superlub compare: {passed}/{len(res['verdicts'])} checks pass; the tethered reduction holds "
+          f"{_range(res['holds']['range'])}, the half-space one {_range(res['holds_halfspace']['range'])}; "
           f"{out / 'results.json'}")
     for row in res.get("friction", []):
         rules = row["rules"]

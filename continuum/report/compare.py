@@ -11,8 +11,6 @@ from continuum.results import MODEL_NAMES
 
 from .figure import friction_axes, save, subplots
 
-MODELS = ("tethered", "halfspace", "fe")
-
 
 def plot(res, out_dir):
     """compare_forces.png (per-bump force against distance), compare_maps.png,
@@ -39,7 +37,7 @@ def plot(res, out_dir):
     fig, axes = subplots(1, 2, figsize=(9, 3.8))
     for ax, q, scale, unit in ((axes[0], "n_contacts", 1.0, "N (bumps in contact)"),
                                (axes[1], "pmax_max", 1e-9, "largest P_max [GPa]")):
-        for i, m in enumerate(MODELS):
+        for i, m in enumerate(MODEL_NAMES):
             pts = [(r["normal_load"], r[f"{q}_{m}"]) for r in rows if r.get(f"{q}_{m}")]
             if pts:
                 x, y = zip(*pts)
@@ -144,7 +142,7 @@ def _cof_series(res):
     the continuum's contacts where compare ran --friction."""
     rows = res["rows"]
     out = []
-    for i, m in enumerate(MODELS):
+    for i, m in enumerate(MODEL_NAMES):
         pts = [(r["normal_load"], r[f"cof_{m}"]) for r in rows if r.get(f"cof_{m}") is not None]
         if pts:
             label = MODEL_NAMES[m] + (" (sliding)" if m == "fe" else ", lattice-period mean")
@@ -169,7 +167,7 @@ def plot_friction(res, path):
         a1.plot(f * 1e3, cof, style, ms=5, label=label)
         a2.plot(f * 1e3, np.asarray(cof) * f * 1e3, style, ms=5, label=label)
     ft = res["f_trans"]
-    for i, m in enumerate(MODELS):
+    for i, m in enumerate(MODEL_NAMES):
         v = ft.get(m)
         if v is None:
             continue

@@ -516,9 +516,8 @@ def _pyvista_ok():
 
 def _software(doc, found, root):
     doc.heading("Software and machine")
-    versions = {k: v for _, data in found for k, v in data.get("versions", {}).items()}
-    machine = {k: v for _, data in found for k, v in data.get("machine", {}).items()}
-    doc.table(("package", "version"), sorted((k, fmt(v)) for k, v in versions.items()))
-    doc.table(("machine", ""), sorted((k, fmt(v)) for k, v in machine.items()))
+    for key, header in (("versions", ("package", "version")), ("machine", ("machine", ""))):
+        merged = {k: v for _, data in found for k, v in data.get(key, {}).items()}
+        doc.table(header, sorted((k, fmt(v)) for k, v in merged.items()))
     doc.heading("Commands")
     doc.code([d["command"] for _, d in found if d.get("command")] + [f"superlub report {root}"])
