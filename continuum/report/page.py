@@ -156,9 +156,8 @@ def _scene_section(doc, scene):
     """The scene's values that differ from the defaults (the full scene: the appendix)."""
     doc.heading(f"Scene {scene.get('name', '')}: what differs from the defaults", 3)
     rows = scene_changes(scene)
-    if rows:
-        doc.table(("section", "key", "value", "default"), rows)
-    else:
+    doc.table(("section", "key", "value", "default"), rows)       # nothing without rows
+    if not rows:
         doc.para("The paper's defaults throughout.")
 
 

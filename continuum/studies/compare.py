@@ -208,9 +208,8 @@ def analyse(scene, runs, single=None):
     loads = [r["normal_load"] for r in rows]
     exponents = _exponents(rows, verdicts)
     f_trans = _f_trans(scene, runs, fe_pts)
-    verdicts.append(f_trans_verdict(f_trans["tethered"], f_trans["fe"], f_trans["fe_note"], loads))
-    verdicts.append(f_trans_verdict(f_trans["halfspace"], f_trans["fe"], f_trans["fe_note"], loads,
-                                    quantity="F_trans (half-space)"))
+    verdicts += [f_trans_verdict(f_trans[m], f_trans["fe"], f_trans["fe_note"], loads, quantity="F_trans" + tag)
+                 for m, tag in (("tethered", ""), ("halfspace", " (half-space)"))]
     calib = {"k_z_scene": scene.tethers.k_z, "k_z_single_bump": single_bump_kz(single, c) if single else math.nan}
     if any(fe_arr):
         calib["k_z_fit"], calib["fit_cost"] = fit_kz(scene, fe_pts, fe_arr)
