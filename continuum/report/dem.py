@@ -53,12 +53,9 @@ def plot_cof(results, out):
     """COF and friction force against F_N; swept seeds become mean and spread (error bars)."""
     fig, (a1, a2) = subplots(1, 2, figsize=(10, 4))
     for i, (params, pts) in enumerate(_groups(results, drop=("pattern.seed",)).items()):
-        loads = {}
-        for p in pts:
-            loads.setdefault(p["normal_load"], []).append(p)
-        f = sorted(loads)
+        f = sorted({p["normal_load"] for p in pts})
         for ax, key, scale in ((a1, "cof", 1.0), (a2, "friction_force", 1e3)):
-            vals = [[p[key] * scale for p in loads[x]] for x in f]
+            vals = [[p[key] * scale for p in pts if p["normal_load"] == x] for x in f]
             ax.errorbar(np.asarray(f) * 1e3, [np.mean(v) for v in vals], yerr=[np.std(v) for v in vals],
                         fmt="o-", ms=4, capsize=2, color=f"C{i % 10}", label=_label(dict(params)))
         if len(results["f_trans"]) <= 10:

@@ -393,8 +393,8 @@ def _grouped(verdicts, tag):
         groups.setdefault(v["quantity"].removesuffix(tag), []).append(v)
     out = []
     for q, vs in groups.items():
-        diffs = [v for v in vs if v["difference"] is not None]
-        worst = max(diffs, key=lambda v: v["difference"] / max(v["tolerance"], 1e-300), default=None)
+        worst = max((v for v in vs if v["difference"] is not None),
+                    key=lambda v: v["difference"] / max(v["tolerance"], 1e-300), default=None)
         out.append(dict(quantity=q, tolerance=vs[0]["tolerance"], why=vs[0]["why"],
                         passed=sum(v["passed"] for v in vs), of=len(vs),
                         worst=worst["difference"] if worst else None,
