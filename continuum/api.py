@@ -207,8 +207,7 @@ def report(directory: str | Path, title: str | None = None) -> Path:
     """Write report.html and report.md of every results.json below ``directory`` (``superlub
     report``); returns the path of report.html."""
     from continuum.report.page import build_report
-    html, _md = build_report(Path(directory), title=title)
-    return Path(html)
+    return build_report(Path(directory), title=title)[0]
 
 
 def _study(model, res, directory):
