@@ -199,18 +199,15 @@ def compare(source: SceneSource, out: str | Path | None = None, level: int | Non
     sc = scene(source)
     directory = _out(out, sc, "compare")
     res = run_compare(sc, directory, level=level, progress=progress)
-    rng = {k: (tuple(res[k]["range"]) if res[k]["range"] is not None else None)
-           for k in ("holds", "holds_halfspace")}
-    return Comparison(rng["holds"], rng["holds_halfspace"], dict(res["f_trans"]), list(res["verdicts"]),
-                      directory, res)
+    ranges = [None if res[k]["range"] is None else tuple(res[k]["range"]) for k in ("holds", "holds_halfspace")]
+    return Comparison(*ranges, dict(res["f_trans"]), list(res["verdicts"]), directory, res)
 
 
 def report(directory: str | Path, title: str | None = None) -> Path:
     """Write report.html and report.md of every results.json below ``directory`` (``superlub
     report``); returns the path of report.html."""
     from continuum.report.page import build_report
-    html, _md = build_report(Path(directory), title=title)
-    return Path(html)
+    return build_report(Path(directory), title=title)[0]
 
 
 def _study(model, res, directory):

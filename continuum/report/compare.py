@@ -9,9 +9,7 @@ import numpy as np
 
 from continuum.results import MODEL_NAMES
 
-from .figure import friction_axes, subplots
-
-MODELS = ("tethered", "halfspace", "fe")
+from .figure import friction_axes, save, subplots
 
 
 def plot(res, out_dir):
@@ -33,14 +31,13 @@ def plot(res, out_dir):
             ax.set(xlabel="distance from the contact centre [um]", ylabel="bump force [mN]",
                    title=f"F_N = {load * 1e3:g} mN")
             ax.legend(fontsize=7)
-        fig.tight_layout()
-        fig.savefig(out_dir / "compare_forces.png", dpi=110)
+        save(fig, out_dir / "compare_forces.png")
     plot_errors(res, out_dir / "compare_errors.png")
     rows = res["rows"]
     fig, axes = subplots(1, 2, figsize=(9, 3.8))
     for ax, q, scale, unit in ((axes[0], "n_contacts", 1.0, "N (bumps in contact)"),
                                (axes[1], "pmax_max", 1e-9, "largest P_max [GPa]")):
-        for i, m in enumerate(MODELS):
+        for i, m in enumerate(MODEL_NAMES):
             pts = [(r["normal_load"], r[f"{q}_{m}"]) for r in rows if r.get(f"{q}_{m}")]
             if pts:
                 x, y = zip(*pts)
@@ -50,8 +47,7 @@ def plot(res, out_dir):
         ax.set(xlabel="normal load F_N [mN]", ylabel=unit,
                title=f"S limit {res['exponents'][q]['S']:.3f}, O limit {res['exponents'][q]['O']:.3f}")
         ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(out_dir / "compare_scaling.png", dpi=110)
+    save(fig, out_dir / "compare_scaling.png")
 
 
 ERROR_PANELS = (("n_contacts", "bumps in contact: |dN| / N"),
@@ -76,8 +72,7 @@ def plot_errors(res, path):
             ax.axhline(tol, ls="--", color="k", lw=0.8, label=f"tolerance {tol:.0%}")
         ax.set(xlabel="normal load F_N [mN]", ylabel="difference to the continuum", title=title)
         ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save(fig, path)
 
 
 DIFF = " - "          # a difference panel's title: "tethered - continuum"
@@ -94,13 +89,10 @@ def map_load(res):
 def _map_values(entries, quantity):
     """{panel title: per-bump values} of one quantity at one load: the tethered, half-space
     and continuum values, and each reduction minus the continuum."""
-    key = {"force": ("reduction", "continuum"), "pmax": ("pmax_reduction", "pmax_continuum")}[quantity]
-    cont = np.asarray(entries[0][key[1]])
-    panels = {MODEL_NAMES[e["model"]]: np.asarray(e[key[0]]) for e in entries}
-    panels["continuum"] = cont
-    for e in entries:
-        panels[f"{MODEL_NAMES[e['model']]}{DIFF}continuum"] = np.asarray(e[key[0]]) - cont
-    return panels
+    red, con = {"force": ("reduction", "continuum"), "pmax": ("pmax_reduction", "pmax_continuum")}[quantity]
+    panels = {MODEL_NAMES[e["model"]]: np.asarray(e[red]) for e in entries}
+    cont = panels["continuum"] = np.asarray(entries[0][con])
+    return dict(panels, **{f"{MODEL_NAMES[e['model']]}{DIFF}continuum": np.asarray(e[red]) - cont for e in entries})
 
 
 def plot_maps(res, path):
@@ -116,7 +108,7 @@ def plot_maps(res, path):
     from matplotlib.collections import PatchCollection
     from matplotlib.patches import Circle
     x, y = np.asarray(entries[0]["x"]) * 1e6, np.asarray(entries[0]["y"]) * 1e6
-    pitch = res["scene"]["pattern"]["pitch"] * 1e6 if "scene" in res else _pitch(x, y)
+    pitch = res["scene"]["pattern"]["pitch"] * 1e6
     touching = np.asarray(entries[0]["continuum"]) > 0
     reach = float(np.max(np.hypot(x[touching], y[touching]), initial=0.0)) + 1.5 * pitch
     show = np.hypot(x, y) <= reach
@@ -141,13 +133,7 @@ def plot_maps(res, path):
             fig.colorbar(discs, ax=ax, shrink=0.75, label=label if ax is row[0] or signed else None)
     fig.suptitle(f"per-bump force and peak pressure at F_N = {load * 1e3:g} mN "
                  "(slider over the bump at the origin)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-
-
-def _pitch(x, y):
-    d = np.hypot(x[:, None] - x[None], y[:, None] - y[None])
-    return float(np.min(d[d > 0])) if d.size > 1 else 1.0
+    save(fig, path)
 
 
 def _cof_series(res):
@@ -156,7 +142,7 @@ def _cof_series(res):
     the continuum's contacts where compare ran --friction."""
     rows = res["rows"]
     out = []
-    for i, m in enumerate(MODELS):
+    for i, m in enumerate(MODEL_NAMES):
         pts = [(r["normal_load"], r[f"cof_{m}"]) for r in rows if r.get(f"cof_{m}") is not None]
         if pts:
             label = MODEL_NAMES[m] + (" (sliding)" if m == "fe" else ", lattice-period mean")
@@ -181,7 +167,7 @@ def plot_friction(res, path):
         a1.plot(f * 1e3, cof, style, ms=5, label=label)
         a2.plot(f * 1e3, np.asarray(cof) * f * 1e3, style, ms=5, label=label)
     ft = res["f_trans"]
-    for i, m in enumerate(MODELS):
+    for i, m in enumerate(MODEL_NAMES):
         v = ft.get(m)
         if v is None:
             continue
@@ -192,5 +178,4 @@ def plot_friction(res, path):
                 ax.axvspan(ft["fe_range"][0] * 1e3, ft["fe_range"][1] * 1e3, color=f"C{i}", alpha=0.15)
     friction_axes(a1, a2)
     a1.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save(fig, path)

@@ -82,17 +82,18 @@ class Doc:
         body = "".join("<tr>" + "".join(f"<td>{html.escape(str(c))}</td>" for c in r) + "</tr>"
                        for r in rows)
         self.html.append(f"<table><thead><tr>{h}</tr></thead><tbody>{body}</tbody></table>")
-        self.md.append("| " + " | ".join(str(c) for c in header) + " |")
-        self.md.append("|" + "---|" * len(header))
-        self.md.extend("| " + " | ".join(str(c) for c in r) + " |" for r in rows)
-        self.md.append("")
+        lines = ["| " + " | ".join(str(c) for c in r) + " |" for r in (header, *rows)]
+        self.md.extend([lines[0], "|" + "---|" * len(header), *lines[1:], ""])
 
     def image(self, path, caption):
         data = base64.b64encode(Path(path).read_bytes()).decode()
         self.html.append(f'<figure><img src="data:image/png;base64,{data}" alt="{html.escape(caption)}">'
                          f"<figcaption>{html.escape(caption)}</figcaption></figure>")
-        rel = Path(path).resolve().relative_to(self.root.resolve())
-        self.md.append(f"![{caption}]({rel.as_posix()})\n")
+        self.md.append(f"![{caption}]({self.rel(path)})\n")
+
+    def rel(self, path):
+        """``path`` relative to the report's root, '/'-separated ('.' for the root)."""
+        return Path(path).resolve().relative_to(self.root.resolve()).as_posix()
 
     def page(self, title):
         style = ("body{font-family:sans-serif;max-width:1100px;margin:auto;padding:1em}"
@@ -155,9 +156,8 @@ def _scene_section(doc, scene):
     """The scene's values that differ from the defaults (the full scene: the appendix)."""
     doc.heading(f"Scene {scene.get('name', '')}: what differs from the defaults", 3)
     rows = scene_changes(scene)
-    if rows:
-        doc.table(("section", "key", "value", "default"), rows)
-    else:
+    doc.table(("section", "key", "value", "default"), rows)       # nothing without rows
+    if not rows:
         doc.para("The paper's defaults throughout.")
 
 
@@ -168,11 +168,8 @@ def _appendix(doc, scenes):
     doc.heading("Appendix: the resolved scenes")
     for scene in scenes:
         doc.heading(f"Scene {scene.get('name', '')}", 3)
-        rows = []
-        for sec, values in scene.items():
-            if isinstance(values, dict):
-                rows.extend((f"[{sec}]", k, fmt(v)) for k, v in values.items())
-        doc.table(("section", "key", "value (SI)"), rows)
+        doc.table(("section", "key", "value (SI)"), [(f"[{sec}]", k, fmt(v)) for sec, values in scene.items()
+                                                     if isinstance(values, dict) for k, v in values.items()])
 
 
 def computed(point, key):
@@ -187,7 +184,13 @@ def computed(point, key):
     return True
 
 
-def _points(doc, points):
+def _points_table(doc, data):
+    if data["kind"] == "design":              # a map's cells are in its plots; tables summarise
+        return _design_section(doc, data)
+    points = data.get("points")
+    if not points:
+        return
+    doc.heading("Load points", 3)
     ok = [p for p in points if "error" not in p]
     cols = [(k, title, s) for k, title, s in POINT_COLUMNS if any(computed(p, k) for p in ok)]
     doc.table([c[1] for c in cols],
@@ -205,8 +208,7 @@ def _study_section(doc, path, data, seen_scenes, pyvista_ok, steps=()):
     """One study: its heading (marked when its step failed), the scene's changes (once per
     distinct scene), its tables, its images, the command that reproduces it."""
     kind = data["kind"]
-    rel = _rel(doc, path.parent)
-    doc.heading(f"{TITLES.get(kind, kind)}: {rel}")
+    doc.heading(f"{TITLES.get(kind, kind)}: {doc.rel(path.parent)}")
     for st in steps:
         doc.para(f"FAILED: step {st['name']} exited with {st['returncode']} in this run; "
                  + ("these results are from an earlier run." if st["stale"] else
@@ -225,10 +227,6 @@ def _study_section(doc, path, data, seen_scenes, pyvista_ok, steps=()):
         doc.code([data["command"]])
 
 
-def _rel(doc, directory):
-    return Path(directory).resolve().relative_to(doc.root.resolve()).as_posix() or "."
-
-
 def _mesh_table(doc, data):
     if data["kind"] != "mesh":
         return
@@ -238,14 +236,6 @@ def _mesh_table(doc, data):
                                            "quality_min", "quality_median", "size_min",
                                            "size_max", "time")]])
     doc.table(("rule", "value"), [(k, fmt(v)) for k, v in data.get("rules", {}).items()])
-
-
-def _points_table(doc, data):
-    if data["kind"] == "design":              # a map's cells are in its plots; tables summarise
-        _design_section(doc, data)
-    elif data.get("points"):
-        doc.heading("Load points", 3)
-        _points(doc, data["points"])
 
 
 def _f_trans_table(doc, data):
@@ -263,8 +253,7 @@ def _compare_tables(doc, data):
         return
     from .verdict import compare_rows, verdict_table
     doc.heading("Side by side", 3)
-    header, rows = compare_rows(data)
-    doc.table(header, rows)
+    doc.table(*compare_rows(data))
     doc.para("The reductions' N and P_max: slider over the bump at the origin, where the "
              "continuum's stands (what the checks compare); their COF and contact radius a: "
              "over the lattice period.")
@@ -326,18 +315,9 @@ def _work_precision_table(doc, data):
                 fmt(e["errors"]["worst"]), e["reference"]) for e in data["entries"]])
 
 
-def _transition(doc, data):
-    if data["kind"] == "transition":
-        _transition_table(doc, data)
-
-
 def _friction_only(doc, data):
     if data.get("friction") and data["kind"] != "compare":
         _friction_table(doc, data["friction"])
-
-
-TABLES = (_mesh_table, _points_table, _f_trans_table, _transition, _friction_only, _compare_tables,
-          _convergence_table, _bump_forces_table, _work_precision_table)
 
 
 def _images(doc, path, data, pyvista_ok):
@@ -421,6 +401,8 @@ def _design_section(doc, data):
 
 def _transition_table(doc, data):
     """F_trans per slider position: both reductions' and the continuum's with its error bar."""
+    if data["kind"] != "transition":
+        return
     doc.heading(f"F_trans at P_crit = {data['p_crit'] / 1e9:g} GPa per slider position", 3)
     rows = []
     for r in data["positions"]:
@@ -468,6 +450,10 @@ def _friction_table(doc, rows):
                 f"{r['switched']} / {r['contacts']}", r["knife_edge"]) for r in rows])
 
 
+TABLES = (_mesh_table, _points_table, _f_trans_table, _transition_table, _friction_only, _compare_tables,
+          _convergence_table, _bump_forces_table, _work_precision_table)
+
+
 def _pmax_view(directory, data):
     """report_pmax_3d.png of the largest load's contacts (continuum.report.views, own process)."""
     pts = [p for p in data.get("points", []) if p.get("arrays") and "error" not in p]
@@ -484,9 +470,8 @@ def _pmax_view(directory, data):
 
 
 def build_report(root, title=None):
-    """Write root/report.html and root/report.md; returns their paths. The report opens with
-    the verdict of every compare result and the job's steps (continuum.report.verdict), then
-    one section per study, the software, the commands, and the resolved scenes."""
+    """Write root/report.html and root/report.md (what they hold: the module docstring);
+    returns their paths."""
     from .verdict import step_records, steps_section, verdict_section
     root = Path(root)
     found = find_results(root)
@@ -504,9 +489,9 @@ def build_report(root, title=None):
         doc.heading("Verdict")
         doc.para("No cross-check result: " + ", ".join(f"step {st['name']} FAILED" for st in failed) + ".")
     steps_section(doc, steps)
-    seen = {}
+    seen, pyvista_ok = {}, _pyvista_ok()
     for path, data in found:
-        _study_section(doc, path, data, seen, _pyvista_ok(), _steps_of(failed, path))
+        _study_section(doc, path, data, seen, pyvista_ok, _steps_of(failed, path))
     _software(doc, found, root)
     _appendix(doc, list(seen.values()))
     page, md = doc.page(title or f"superlub report: {root.name}")
@@ -530,11 +515,8 @@ def _pyvista_ok():
 
 def _software(doc, found, root):
     doc.heading("Software and machine")
-    versions, machine = {}, {}
-    for _, data in found:
-        versions.update(data.get("versions", {}))
-        machine.update(data.get("machine", {}))
-    doc.table(("package", "version"), sorted((k, fmt(v)) for k, v in versions.items()))
-    doc.table(("machine", ""), sorted((k, fmt(v)) for k, v in machine.items()))
+    for key, header in (("versions", ("package", "version")), ("machine", ("machine", ""))):
+        merged = {k: v for _, data in found for k, v in data.get(key, {}).items()}
+        doc.table(header, sorted((k, fmt(v)) for k, v in merged.items()))
     doc.heading("Commands")
     doc.code([d["command"] for _, d in found if d.get("command")] + [f"superlub report {root}"])

@@ -34,16 +34,14 @@ def _range(r):
 def verdict_section(doc, path, data, failed_steps=()):
     """The verdict of one compare result (module docstring)."""
     s = data.get("summary")
-    rel = Path(path).parent.resolve().relative_to(doc.root.resolve()).as_posix()
-    doc.heading(f"Verdict: {data.get('scene', {}).get('name', '')} ({rel})")
+    doc.heading(f"Verdict: {data.get('scene', {}).get('name', '')} ({doc.rel(Path(path).parent)})")
     if s is None:
         doc.para("This compare result has no verdict summary (written by an older version): rerun "
                  "`superlub compare` on its scene (its solves are cached) for the verdict.")
         return
     for st in failed_steps:
-        doc.para(f"FAILED: step {st['name']} exited with {st['returncode']}: this verdict is from "
-                 "an earlier run." if st["stale"] else f"FAILED: step {st['name']} exited with "
-                 f"{st['returncode']}.")
+        doc.para(f"FAILED: step {st['name']} exited with {st['returncode']}"
+                 + (": this verdict is from an earlier run." if st["stale"] else "."))
     doc.para(s["reading"][0].upper() + s["reading"][1:])
     doc.heading("Where each reduction holds", 3)
     doc.table(("reduction", "holds", "loads passing", "first failing load (what fails)"),
@@ -69,8 +67,7 @@ def _share(quantity, v):
 
 
 def _worst(c):
-    if c["worst"] is None:
-        return "-"
+    """The worst difference and its load ("-" without one: its load is then None too)."""
     return _share(c["quantity"], c["worst"]) + (f" ({_mn(c['worst_load'])})" if c["worst_load"] is not None else "")
 
 
@@ -100,12 +97,9 @@ def compare_rows(data):
     contact, largest P_max, COF and contact radius, only the columns some row computed."""
     cols = [("n_contacts", "N", 1.0, "_origin"), ("pmax_max", "P_max [GPa]", 1e-9, "_origin"),
             ("cof", "COF", 1.0, ""), ("contact_radius", "a [um]", 1e6, "")]
-    keys = []
-    for q, title, scale, origin in cols:
-        for m in ("tethered", "halfspace", "fe"):
-            k = f"{q}_{m}" + (origin if m != "fe" else "")
-            if any(r.get(k) is not None for r in data["rows"]):
-                keys.append((k, f"{title} {MODEL_NAMES[m]}", scale))
+    keys = [(f"{q}_{m}" + (origin if m != "fe" else ""), f"{title} {MODEL_NAMES[m]}", scale)
+            for q, title, scale, origin in cols for m in ("tethered", "halfspace", "fe")]
+    keys = [c for c in keys if any(r.get(c[0]) is not None for r in data["rows"])]
     header = ["F_N [mN]"] + [t for _, t, _ in keys]
     rows = [[_fmt(r["normal_load"] * 1e3)] + [_fmt(r[k] * s) if r.get(k) is not None else "-"
                                                for k, _, s in keys] for r in data["rows"]]
