@@ -50,7 +50,9 @@ def main(argv=None):
     try:
         return importlib.import_module(args._module).run(args) or 0
     except InputError as exc:
-        print(f"superlub {args.command}: error: {exc}", file=sys.stderr)
+        mpi = sys.modules.get("mpi4py.MPI")       # under mpirun every rank raises it: say it once
+        if mpi is None or mpi.COMM_WORLD.rank == 0:
+            print(f"superlub {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"superlub {args.command}: interrupted; finished points are kept", file=sys.stderr)

@@ -40,6 +40,22 @@ if TYPE_CHECKING:
     from continuum.studies.distributed import Engine
 
 
+def on_root(comm, fn):
+    """fn() on rank 0, its value broadcast to every rank. An exception raised there is raised
+    on every rank, so that a bad input found on rank 0 (a mesh that cannot be planned) ends
+    an mpirun with its one-line error instead of leaving the other ranks in the broadcast."""
+    value, error = None, None
+    if comm.rank == 0:
+        try:
+            value = fn()
+        except Exception as exc:            # re-raised below, on every rank
+            error = exc
+    value, error = comm.bcast((value, error), root=0)
+    if error is not None:
+        raise error
+    return value
+
+
 def _say(comm, msg):
     if comm.rank == 0:
         print(msg, file=sys.stderr, flush=True)
@@ -67,11 +83,11 @@ def mesh_for(scene, level, comm, progress):
     VTK crashes in a process that has loaded dolfinx, see continuum/report/surface.py)."""
     from continuum.fe import compat
     from meshes.build import build_mesh
-    res = None
-    if comm.rank == 0:
+    def build():
         res = build_mesh(scene, level=level, render=False,
                          progress=(lambda m: _say(comm, "      " + m)) if progress else None)
-    path, summary = comm.bcast((str(res.msh_path), res.summary) if res else None, root=0)
+        return str(res.msh_path), res.summary
+    path, summary = on_root(comm, build)
     mesh, _cells, facets = compat.read_msh(path, comm)
     return mesh, facets, summary
 
@@ -221,13 +237,12 @@ class PointRunner:
         if rec is not None:
             return rec, True
         if self.methods.get(f_n) == "bem":      # the boundary elements (continuum/bem), on rank 0
-            rec = None
-            if comm.rank == 0:
+            def bem():
                 from continuum.bem.point import solve_point as bem_solve
                 level = self.variant.mesh.refinement if self.level is None else self.level
                 rec, arrays = bem_solve(self.variant, f_n, level, self.progress)
-                rec = self.cache.put(key, dict(params=self.params, **rec), arrays or None)
-            return comm.bcast(rec, root=0), False
+                return self.cache.put(key, dict(params=self.params, **rec), arrays or None)
+            return on_root(comm, bem), False
         name = None
         if self.fields:
             from continuum.fe.output import point_dir_name

@@ -54,3 +54,20 @@ def test_two_ranks_equal_one_rank(tmp_path, coating):
     one, two = _run(tmp_path, 1, coating), _run(tmp_path, 2, coating)
     assert two["f_n"] == pytest.approx(one["f_n"], rel=1e-6)
     assert two["f_t"] == pytest.approx(one["f_t"], rel=1e-6)
+
+
+@pytest.mark.skipif(shutil.which("mpirun") is None, reason="no mpirun")
+def test_a_mesh_refused_on_rank_0_ends_every_rank_with_one_error_line(tmp_path):
+    """The mesher runs on rank 0 only; its refusal (here: over the node budget, before any
+    meshing) must reach the other ranks, which would otherwise wait in the broadcast
+    forever: exit status 2 and the one-line error said once, well inside the timeout."""
+    scene = tmp_path / "small-budget.toml"
+    scene.write_text('[load]\nnormal_load = ["1 mN"]\n[mesh]\nmax_nodes = 1000\n')
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
+               PYTHONPATH=str(Path(__file__).resolve().parents[2]) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    cmd = [shutil.which("mpirun"), "-n", "2", "--oversubscribe", sys.executable, "-m", "continuum.cli.main",
+           "fe", str(scene), "--no-fields", "--quiet", "--out", str(tmp_path / "out")]
+    proc = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=120)
+    errors = [line for line in proc.stderr.splitlines() if line.startswith("superlub fe: error:")]
+    assert proc.returncode != 0
+    assert len(errors) == 1 and "max_nodes = 1000" in errors[0]
