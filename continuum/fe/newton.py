@@ -88,34 +88,22 @@ class Snes:
         p = f"fe{next(_PREFIX)}_"
         self.snes.setOptionsPrefix(p)
         opts = PETSc.Options()
-        opts[p + "snes_type"] = "newtonls"
-        opts[p + "snes_linesearch_type"] = "bt"
-        opts[p + "snes_linesearch_order"] = 3
-        opts[p + "snes_max_it"] = max_it
-        opts[p + "snes_rtol"] = rtol
-        opts[p + "snes_atol"] = atol
-        opts[p + "snes_stol"] = 0.0
-        opts[p + "snes_max_linear_solve_fail"] = max_it
+        options = dict(snes_type="newtonls", snes_linesearch_type="bt", snes_linesearch_order=3,
+                       snes_max_it=max_it, snes_rtol=rtol, snes_atol=atol, snes_stol=0.0,
+                       snes_max_linear_solve_fail=max_it)
         if linear_solver == "lu":
-            opts[p + "ksp_type"] = "preonly"
-            opts[p + "pc_type"] = "lu"
-            opts[p + "pc_factor_mat_solver_type"] = "mumps"
+            options.update(ksp_type="preonly", pc_type="lu", pc_factor_mat_solver_type="mumps")
         else:
             # GMRES also for the symmetric normal problem: with a stiff penalty the
             # Chebyshev-smoothed GAMG can turn indefinite (CG: DIVERGED_INDEFINITE_PC)
-            opts[p + "ksp_type"] = "gmres"
-            opts[p + "ksp_gmres_restart"] = 100
-            opts[p + "ksp_rtol"] = ksp_rtol
-            opts[p + "ksp_max_it"] = 400
-            opts[p + "pc_type"] = "gamg"
-            opts[p + "pc_gamg_type"] = "agg"
-            opts[p + "pc_gamg_agg_nsmooths"] = 1
-            # threshold 0 (drop only zeros): GAMG setup 18 s against 35 s at 0.01 on a
-            # 452k-DOF P2 patterned Jacobian, for 30 against 28 GMRES iterations
-            opts[p + "pc_gamg_threshold"] = 0.0
-            opts[p + "mg_levels_ksp_type"] = "chebyshev"
-            opts[p + "mg_levels_pc_type"] = "jacobi"
-            opts[p + "mg_levels_ksp_chebyshev_esteig_steps"] = 20
+            options.update(ksp_type="gmres", ksp_gmres_restart=100, ksp_rtol=ksp_rtol, ksp_max_it=400,
+                           pc_type="gamg", pc_gamg_type="agg", pc_gamg_agg_nsmooths=1,
+                           # threshold 0 (drop only zeros): GAMG setup 18 s against 35 s at 0.01 on a
+                           # 452k-DOF P2 patterned Jacobian, for 30 against 28 GMRES iterations
+                           pc_gamg_threshold=0.0, mg_levels_ksp_type="chebyshev", mg_levels_pc_type="jacobi",
+                           mg_levels_ksp_chebyshev_esteig_steps=20)
+        for key, value in options.items():
+            opts[p + key] = value
         user_options(opts, p)
         self.snes.setFunction(self._F, self.b)
         self.snes.setJacobian(self._J, self.A, self.P)
