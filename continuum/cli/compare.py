@@ -23,7 +23,6 @@ def add_arguments(p):
     p.add_argument("--friction", action="store_true",
                    help="friction rows (COF of both switch rules on the continuum's contacts, "
                         "with their sensitivity) also when the continuum did not slide")
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
     from continuum.studies.distributed import add_arguments as engine_arguments
     engine_arguments(p, ranks=True)
 

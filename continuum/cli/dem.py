@@ -20,7 +20,6 @@ def add_arguments(p):
                    help="override [tethers] model: independent tethers or the coupled half-space")
     p.add_argument("--out", type=Path, help="output directory (default: out/<scene name>)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
     from continuum.studies.distributed import add_arguments as engine_arguments
     engine_arguments(p)
 

@@ -23,7 +23,6 @@ def add_arguments(p):
     p.add_argument("--check", action="store_true",
                    help="solve the inverse design's result with the boundary elements (~1 min at 1 N)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG maps")
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
     from continuum.studies.distributed import add_arguments as engine_arguments
     engine_arguments(p)
 

@@ -20,7 +20,6 @@ def add_arguments(p):
     p.add_argument("--level", type=int, help="mesh refinement level (default: [mesh] refinement)")
     p.add_argument("--out", type=Path, help="output directory (default: out/<scene name>-fe)")
     p.add_argument("--no-fields", action="store_true", help="skip the field series (XDMF) and PNGs")
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
     from continuum.studies.distributed import add_arguments as engine_arguments
     engine_arguments(p, ranks=True)
 

@@ -19,7 +19,6 @@ def add_arguments(p):
     p.add_argument("--penalties", default="",
                    help="extra penalty values kappa0 at the finest level for the work-precision "
                         "diagram, e.g. '10,1000'")
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
     from continuum.studies.distributed import add_arguments as engine_arguments
     engine_arguments(p, ranks=True)
 

@@ -145,7 +145,8 @@ def from_args(args, progress=True):
 
 
 def add_arguments(p, ranks=False):
-    """The engine options of a study command."""
+    """The options of a study command that runs on an engine: --quiet, then the engine's."""
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.add_argument("--workers", type=int, metavar="N",
                    help="run the independent variants on a local Dask cluster of N worker "
                         "processes (default: serially, in this process)")
