@@ -32,6 +32,7 @@ from . import compat
 from .newton import ConvergenceError, Snes, Stepper, rigid_body_modes
 from .postprocess import PostProcess
 from .problem import ContactProblem
+from .progress import Progress
 
 MAX_LOAD_ITERATIONS = 25
 # a lagged mu has settled when no bump's mu (per-bump rule) or the load-weighted mean of the
@@ -49,13 +50,14 @@ class FeModel:
     """The continuum model of ``scene`` on a mesh (dolfinx mesh, facet tags, mesher summary).
 
     ``progress`` (continuum.fe.progress.Progress or None): the increments and Newton
-    iterations as progress lines. ``on_state(model, stage)``: called at every accepted
-    increment (normal loading and its load corrections, each sliding increment after its
-    lagged-mu fixed point, the final load balance of the slide): the field series."""
+    iterations as progress lines (None: a Progress of rank -1, which prints nothing).
+    ``on_state(model, stage)``: called at every accepted increment (normal loading and its
+    load corrections, each sliding increment after its lagged-mu fixed point, the final
+    load balance of the slide): the field series."""
 
     def __init__(self, scene, mesh, facet_tags, summary, progress=None, on_state=None):
         self.scene, self.cont, self.summary = scene, scene.continuum, summary
-        self.progress, self.on_state, self._stage = progress, on_state, "normal loading"
+        self.progress, self.on_state, self._stage = progress or Progress(rank=-1), on_state, "normal loading"
         self.e_sub, self.modulus = substrate_modulus(scene)
         nu = scene.material.poisson_ratio
         self.e_star = self.e_sub / (1.0 - nu * nu)
@@ -82,13 +84,9 @@ class FeModel:
             res, jac = ((pb.residual_normal, pb.jacobian_normal) if phase == "normal"
                         else (pb.residual_slide, pb.jacobian_slide))
             problem = compat.nonlinear_problem(res, pb.u, pb.bcs, jac, {})
-            monitor = None
-            if self.progress is not None:
-                def monitor(it, rnorm):
-                    self.progress.newton(self._stage, it, rnorm * self.post.factor)
             self._snes[phase] = Snes(problem, pb.u, rtol=c.snes_rtol, atol=1.0, max_it=c.snes_max_it,
-                                     linear_solver=c.linear_solver, ksp_rtol=c.ksp_rtol,
-                                     nullspace=self.nullspace, monitor=monitor)
+                                     linear_solver=c.linear_solver, ksp_rtol=c.ksp_rtol, nullspace=self.nullspace,
+                                     monitor=lambda it, r: self.progress.newton(self._stage, it, r * self.post.factor))
         return self._snes[phase]
 
     def _solve(self, phase):
@@ -143,11 +141,6 @@ class FeModel:
         stepper.progress = self.progress
         return stepper
 
-    def _plan(self, stage, increments):
-        """Tell the progress lines how many increments ``stage`` is expected to take."""
-        if self.progress is not None:
-            self.progress.plan(stage, increments)
-
     # --- phases ---------------------------------------------------------------------
     def normal(self, target):
         """Frictionless normal loading to F_N = target [N] (or the [continuum] indentation)."""
@@ -157,13 +150,13 @@ class FeModel:
         self.steppers = {"normal": st}
         d = c.indentation if c.control == "indentation" else self.approach_estimate(target)
         self._stage = "normal loading"
-        self._plan("normal loading", c.load_steps)
+        self.progress.plan("normal loading", c.load_steps)
         if c.control == "force":
-            self._plan("load balance", 2)
+            self.progress.plan("load balance", 2)
         if c.sliding == "yes":
-            self._plan("sliding", c.slide_steps)
+            self.progress.plan("sliding", c.slide_steps)
             if c.control == "force":
-                self._plan("sliding: load balance", 1)
+                self.progress.plan("sliding: load balance", 1)
         st.march(0.0, d, c.load_steps)
         self.load_iterations = 0
         if c.control == "force":
@@ -248,8 +241,7 @@ class FeModel:
                 stepper.march(d, d_new, 1)
             d = d_new
             f = self.post.normal_force()
-            if self.progress is not None:
-                self.progress.balance(self._stage, f, target)
+            self.progress.balance(self._stage, f, target)
         raise ConvergenceError(f"{phase}: normal load {target:g} N not reached within "
                                f"{MAX_LOAD_ITERATIONS} approach corrections (F_N = {f:g} N); "
                                "allowed fixes: [continuum] load_tolerance, penalty")
@@ -299,15 +291,13 @@ class FeModel:
                 curve.append(dict(offset=x, friction_force=ev["friction_force"],
                                   normal_force=ev["normal_force"], slip_fraction=ev["slip_fraction"]))
                 self._emit()
-                if self.progress is not None:
-                    self.progress.increment("sliding", x, 0.0, distance, self.counters["newton"] - newton)
+                self.progress.increment("sliding", x, 0.0, distance, self.counters["newton"] - newton)
             if curve[-1]["slip_fraction"] >= 0.999:
                 break
             n_steps = max(1, n_steps // 2)
-            self._plan("sliding", n_steps)
-            if self.progress is not None:
-                self.progress.say(f"sliding: slip fraction {curve[-1]['slip_fraction']:.4f} < 0.999, "
-                                  f"{n_steps} more increments")
+            self.progress.plan("sliding", n_steps)
+            self.progress.say(f"sliding: slip fraction {curve[-1]['slip_fraction']:.4f} < 0.999, "
+                              f"{n_steps} more increments")
         if c.control == "force":
             balance = self._stepper(pb.slider.approach, "slide", "sliding: load balance")
             self.steppers["slide_balance"] = balance
