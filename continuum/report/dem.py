@@ -149,11 +149,8 @@ def plot_all(results, out):
     results = dict(results, points=ok_points(results))
     if not results["points"]:
         return
-    plot_cof(results, out)
-    plot_contacts(results, out)
-    plot_pmax_map(results, out)
-    plot_f_trans(results, out)
-    plot_trace(results, out)
+    for plot in (plot_cof, plot_contacts, plot_pmax_map, plot_f_trans, plot_trace):
+        plot(results, out)
 
 
 def plot_trace(results, out):
