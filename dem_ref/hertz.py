@@ -55,6 +55,14 @@ def peak_pressure(force, e_eff, r_eff):
     return (6.0 * np.maximum(force, 0.0) * e_eff * e_eff / (math.pi ** 3 * r_eff * r_eff)) ** (1.0 / 3.0)
 
 
+def reference(force, e_star, radius):
+    """Hertz of a sphere of ``radius`` [m] on a flat of E* [Pa] under ``force`` [N]: contact
+    radius [m], peak pressure [Pa], approach [m] (the continuum records' hertz_reference)."""
+    return dict(contact_radius=float(radius_at_force(force, e_star, radius)),
+                peak_pressure=float(peak_pressure(force, e_star, radius)),
+                approach=float(overlap(force, e_star, radius)))
+
+
 def peak_pressure_from_moments(force, sxx, syy, sxy):
     """P_max [Pa] of a Hertz (elliptical) pressure distribution from its moments.
 

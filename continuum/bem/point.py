@@ -112,7 +112,6 @@ def record(scene, grid, surf, sol, op, e_star, f_n):
     area = grid.h ** 2
     arrays, pm, radius, n_contacts, pmax_cell, extra = _contacts(scene, sol, grid, surf)
     pmax_max = float(pm.max()) if len(pm) else 0.0
-    r_s = scene.slider.radius
     in_contact = int(np.count_nonzero(sol.pressure))
     rec = dict(
         method="bem", normal_load=float(sol.pressure.sum() * area), n_contacts=n_contacts,
@@ -128,7 +127,5 @@ def record(scene, grid, surf, sol, op, e_star, f_n):
         symmetry="none", products=op.products, cap_compliance=getattr(op, "c_b", 0.0),
         slider_x=grid.centre[0], predicted_contact_radius=grid.contact_radius,
         predicted_microcontact_radius=grid.a_micro, slip_fraction=0.0,
-        hertz_reference=dict(contact_radius=float(hertz.radius_at_force(f_n, e_star, r_s)),
-                             peak_pressure=float(hertz.peak_pressure(f_n, e_star, r_s)),
-                             approach=float(hertz.overlap(f_n, e_star, r_s))), **extra)
+        hertz_reference=hertz.reference(f_n, e_star, scene.slider.radius), **extra)
     return rec, arrays

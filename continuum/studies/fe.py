@@ -132,16 +132,8 @@ def point_record(model, state, curve, distance, target, wall):
         step_cuts={k: s.total_cuts for k, s in st.items()},
         load_iterations=model.load_iterations, slide_distance=distance,
         slip_fraction=state["slip_fraction"], contact_area=state["contact_area"],
-        hertz_reference=_hertz(model, f_n), slide_curve=curve)
+        hertz_reference=hertz.reference(f_n, model.e_star, sc.slider.radius), slide_curve=curve)
     return rec, arrays
-
-
-def _hertz(model, f_n):
-    """Hertz of the slider on a flat of the FE's E* (context for a flat scene)."""
-    r = model.scene.slider.radius
-    return dict(contact_radius=float(hertz.radius_at_force(f_n, model.e_star, r)),
-                peak_pressure=float(hertz.peak_pressure(f_n, model.e_star, r)),
-                approach=float(hertz.overlap(f_n, model.e_star, r)))
 
 
 def solve_point(scene, mesh, facets, summary, f_n, progress=None, fields_dir=None):
