@@ -8,7 +8,6 @@ import numpy as np
 
 import dolfinx
 import dolfinx.fem.petsc
-import ufl
 from dolfinx import fem
 from petsc4py import PETSc
 
@@ -66,11 +65,6 @@ def meshtags(mesh, dim, indices, values):
 def tagged(tags, value):
     """Local indices of the entities carrying ``value``."""
     return tags.indices[tags.values == value]
-
-
-def sub_dofs(V, component, fdim, facets):
-    """Dofs of vector component ``component`` on the given facets (for a DirichletBC)."""
-    return fem.locate_dofs_topological(V.sub(component), fdim, facets)
 
 
 def zero_bc(V, component, dofs):
@@ -136,7 +130,3 @@ def vtk_grid_arrays(V):
     """(topology, cell types, points) of a Lagrange space, for a pyvista UnstructuredGrid."""
     from dolfinx import plot
     return plot.vtk_mesh(V) if NEW_API else plot.create_vtk_mesh(V)
-
-
-def cell_diameter(mesh):
-    return ufl.CellDiameter(mesh)

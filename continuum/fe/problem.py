@@ -50,7 +50,7 @@ class ContactProblem:
         self.ds_c = ufl.Measure("ds", domain=mesh, subdomain_data=self.contact_mt,
                                 metadata={"quadrature_degree": q})(1)
         self.h = fem.Function(compat.scalar_space(mesh, "DG", 0))
-        compat.interpolate_expression(self.h, compat.cell_diameter(mesh))
+        compat.interpolate_expression(self.h, ufl.CellDiameter(mesh))
         self.kappa0 = fem.Constant(mesh, PETSc.ScalarType(penalty))
         self.kappa = self.kappa0 * self.youngs / self.h
         self.eps_slip = fem.Constant(mesh, PETSc.ScalarType(1.0))
@@ -71,7 +71,7 @@ class ContactProblem:
         for tag, comp in ((tags.SYM_X, 0), (tags.SYM_Y, 1)):
             facets = compat.tagged(ft, tag)
             if self.mesh.comm.allreduce(len(facets)) > 0:
-                bcs.append(compat.zero_bc(V, comp, compat.sub_dofs(V, comp, fdim, facets)))
+                bcs.append(compat.zero_bc(V, comp, fem.locate_dofs_topological(V.sub(comp), fdim, facets)))
         return bcs
 
     # --- forms ----------------------------------------------------------------------
