@@ -149,9 +149,8 @@ def solve_point(scene, mesh, facets, summary, f_n, progress=None, fields_dir=Non
         if fields_dir is not None:
             from continuum.fe.output import open_series
             series = open_series(model, fields_dir)
-        if progress is not None:
-            progress.say(f"model: {model.dofs()} DOFs, P{scene.continuum.element_order}, "
-                         f"F_N = {f_n:g} N" + (", then sliding" if scene.continuum.sliding == "yes" else ""))
+        model.progress.say(f"model: {model.dofs()} DOFs, P{scene.continuum.element_order}, "
+                           f"F_N = {f_n:g} N" + (", then sliding" if scene.continuum.sliding == "yes" else ""))
         # normal loading to f_n [N], then sliding if the scene asks
         state = model.normal_state = model.normal(f_n)
         state, curve, distance = model.slide(f_n, state) if scene.continuum.sliding == "yes" else (state, [], 0.0)
