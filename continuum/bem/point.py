@@ -53,8 +53,7 @@ def _band(scene, grid):
 def _touches_edge(pressure, grid, band):
     """True when a cell within ``band`` [m] of the grid's edge carries pressure."""
     k = max(int(math.ceil(band / grid.h)), 1)
-    return bool((pressure[:k] > 0).any() or (pressure[-k:] > 0).any()
-                or (pressure[:, :k] > 0).any() or (pressure[:, -k:] > 0).any())
+    return any(bool((s > 0).any()) for s in (pressure[:k], pressure[-k:], pressure[:, :k], pressure[:, -k:]))
 
 
 def solve_point(scene, f_n, level, progress=True):
