@@ -69,18 +69,13 @@ def fitted_exponent(loads, values):
     return float(np.polyfit(np.log(x[keep]), np.log(y[keep]), 1)[0])
 
 
-def interpolated_f_trans(points, p_crit):
-    """F_N where max P_max reaches p_crit, log-log interpolated between the loads that
-    bracket it (continuum.studies.transition's bracket and interpolate).
+def bracketed_f_trans(points, p_crit):
+    """F_N [N] where max P_max reaches p_crit, log-log interpolated between the solved loads
+    that bracket it (continuum.studies.transition's bracket and interpolate).
 
-    Returns (value or None, note): None with "above"/"below" the load range otherwise.
+    Returns (value, "interpolated", (below, above, slope)), or (None, note, None) with the
+    note "above"/"below" the load range (or "no points").
     """
-    value, note, _ = _bracketed(points, p_crit)
-    return value, note
-
-
-def _bracketed(points, p_crit):
-    """(F_trans [N] or None, note, (below, above, slope) or None) of the solved points."""
     from .transition import bracket, interpolate
     pts = [p for p in points if "error" not in p]
     if not pts:
@@ -313,7 +308,7 @@ def _exponents(rows, verdicts):
 
 
 def _f_trans(scene, runs, fe_pts):
-    """F_trans [N] per model: the reductions' own searches (bisection to 1e-4 relative over
+    """F_trans [N] per model: the reductions' own searches (a secant to 1e-4 relative over
     the lattice period, dem_ref.transition), the continuum's interpolated with its error bar
     (continuum_f_trans)."""
     out = {m: (runs[m][1].get("f_trans") or [{}])[0].get("value") for m in ("tethered", "halfspace")}
@@ -328,14 +323,14 @@ def continuum_f_trans(points, p_crit):
     """The continuum's F_trans [N] from its solves, with a relative error bar.
 
     Between the two loads that bracket P_crit, log P_max is interpolated linearly in log
-    F_N (interpolated_f_trans). Error parts, in quadrature: the deciding bump's P_max error
+    F_N (bracketed_f_trans). Error parts, in quadrature: the deciding bump's P_max error
     dP/P (the shape check of the bracket solves, continuum.studies.transition.pmax_error)
     over the bracket's slope s; and the interpolation's own error, the shift of the
     crossing when a quadratic in log-log through the bracket and its nearest third solve
     replaces the line (without a third solve the interpolation error is unknown: no error
     bar). Returns dict(value, note, error, range, bracket, parts)."""
     from .transition import pmax_error
-    value, note, found = _bracketed(points, p_crit)
+    value, note, found = bracketed_f_trans(points, p_crit)
     if value is None:
         return dict(value=None, note=note)
     lo, hi, s = found

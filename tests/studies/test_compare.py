@@ -12,7 +12,7 @@ import pytest
 
 from continuum.results import format_load
 from continuum.scene import from_dict
-from continuum.studies.compare import analyse, interpolated_f_trans, matched_forces, verdict
+from continuum.studies.compare import analyse, bracketed_f_trans, matched_forces, verdict
 from continuum.studies.dem import run_dem
 
 LOADS = ("1 mN", "3 mN", "10 mN")
@@ -80,10 +80,11 @@ def test_verdict_rows_follow_the_numbers():
 
 def test_f_trans_interpolation_between_bracketing_loads():
     pts = [dict(normal_load=f, pmax_max=2e9 * (f / 1e-2) ** 0.2) for f in (1e-3, 1e-2, 1e-1)]
-    value, note = interpolated_f_trans(pts, 2.5e9)
-    assert note == "interpolated"
+    value, note, (lo, hi, slope) = bracketed_f_trans(pts, 2.5e9)
+    assert note == "interpolated" and (lo["normal_load"], hi["normal_load"]) == (1e-2, 1e-1)
     assert value == pytest.approx(1e-2 * 1.25 ** 5, rel=1e-12)      # exact for a power law
-    assert interpolated_f_trans(pts, 9e9)[0] is None
+    assert slope == pytest.approx(0.2, rel=1e-12)
+    assert bracketed_f_trans(pts, 9e9)[:2] == (None, "above 0.1 N")
 
 
 def test_matched_forces_fill_open_bumps_with_zero():
