@@ -21,16 +21,13 @@ OVERSHOOT = 1.15   # the peak ratio aimed at when the seed was superlubric (_ext
 
 
 def bisect_transition(superlubric: Callable[[float], bool], lo: float, hi: float,
-                      rtol: float = RTOL) -> tuple[float, float]:
-    """Bisect between a superlubric load lo and a failed load hi [N]; returns (lo, hi, n)."""
+                      rtol: float = RTOL) -> tuple[float, float, int]:
+    """Bisect between a superlubric load lo and a failed load hi [N]; returns (lo, hi, n solves)."""
     n = 0
     while hi / lo > 1.0 + rtol:
         mid = math.sqrt(lo * hi)
         n += 1
-        if superlubric(mid):
-            lo = mid
-        else:
-            hi = mid
+        lo, hi = (mid, hi) if superlubric(mid) else (lo, mid)
     return lo, hi, n
 
 
