@@ -71,15 +71,15 @@ def run(args):
     out = args.out or Path("out") / scene.name / "transition"
     if args.reanalyse:
         res = reanalyse(scene, out, refine)
-    else:
-        res = TransitionStudy(scene, out, level=args.level, positions=parse_positions(args.positions),
-                              refine=refine, progress=not args.quiet, fields=args.fields).run()
-        from mpi4py import MPI
-        if MPI.COMM_WORLD.rank != 0:
-            return 0
+        _print(res)
+        return 0 if all("f_trans" in r for r in res["positions"]) else 1
+    res = TransitionStudy(scene, out, level=args.level, positions=parse_positions(args.positions),
+                          refine=refine, progress=not args.quiet, fields=args.fields).run()
+    from mpi4py import MPI
+    if MPI.COMM_WORLD.rank != 0:
+        return 0
     _print(res)
-    if not args.reanalyse:
-        print(f"superlub transition: {out / 'results.json'}")
+    print(f"superlub transition: {out / 'results.json'}")
     return 0 if all("f_trans" in r for r in res["positions"]) else 1
 
 

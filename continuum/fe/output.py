@@ -14,8 +14,9 @@ def point_dir_name(f_n, params):
     """'F=1mN_friction_rule=pointwise' of a load f_n [N] and a variant's swept keys: the
     load in N, mN or uN to 4 significant digits, each key by its last part."""
     scale, unit = (1.0, "N") if f_n >= 0.1 else (1e-3, "mN") if f_n >= 1e-4 else (1e-6, "uN")
-    parts = [f"F={f_n / scale:.4g}{unit}"] + [f"{k.split('.')[-1]}={format(v, '.4g') if isinstance(v, float) else v}"
-                                              for k, v in (params or {}).items()]
+    parts = [f"F={f_n / scale:.4g}{unit}"]
+    for k, v in (params or {}).items():
+        parts.append(f"{k.split('.')[-1]}={v:.4g}" if isinstance(v, float) else f"{k.split('.')[-1]}={v}")
     return "_".join(p.replace("/", "-").replace(" ", "") for p in parts)
 
 
