@@ -28,8 +28,13 @@ non-monotone escape; when every penetrating bump is unloaded (df/ddelta = 0, no 
 the uncoupled step delta = -h. Friction states: Switches. Tolerances: |h_i| on A and the
 penetration -h_i off A below H_TOL times the approach, the load to LOAD_TOL F_N; a point
 that does not reach them raises RuntimeError naming the load and slider position.
-Warm starts: the previous slider position's overlaps, extrapolated linearly from the two
-before (equal steps); the candidate disc is checked by an elastic bound (_disc_short).
+Warm starts (_start_overlaps): delta = max(delta0 - U, 0) with the rigid interference
+delta0 of the new position and U = delta0 - delta + h, the elastic displacement, taken
+from the three positions before by quadratic extrapolation (equal steps); at a load's
+first position two more are made by translating its U with the slider (_translated), so
+every later position starts ~1e-4 of the approach from its solution and converges in two
+Newton steps. A new load starts from a smooth profile (_initial_overlaps). The candidate
+disc is checked by an elastic bound (_disc_short).
 """
 from __future__ import annotations
 
@@ -42,7 +47,7 @@ from .coating import switched
 from .hertz import contact_radius, normal_force, normal_stiffness, overlap, peak_pressure, radius_at_force
 from .hs_linear import newton_step
 from .influence import LatticeInfluence, body_compliance, cerruti_coefficient
-from .lattice import cap_height
+from .lattice import cap_height, id_index, row_step, site_ids
 from .quasistatic import ContactState, PeriodSolver, PointResult
 
 H_TOL = 1e-10        # separation residual / rigid approach
@@ -52,15 +57,29 @@ MAX_FLIPS = 3        # mu flips of one contact before it is fixed at mu_high
 MAX_MICROCONTACT = 1 / 1.2   # largest Hertz radius / (p/2) of the coupling's range (a < p/2.4)
 
 
+def _extrapolate(vals):
+    """The next of one to three equally spaced samples (oldest first): the polynomial through them."""
+    if len(vals) == 1:
+        return vals[0]
+    if len(vals) == 2:
+        return 2.0 * vals[1] - vals[0]
+    return 3.0 * vals[2] - 3.0 * vals[1] + vals[0]
+
+
 class OutOfRange(RuntimeError):
     """A load whose microcontacts are too large for the point-load coupling."""
 
 
-def contact_frame(d):
-    """Unit centre line n = d/|d| (slider -> bump) and tangent t of +x in its plane, for d (n, 3)."""
-    n = d / np.linalg.norm(d, axis=1)[:, None]
-    t = np.column_stack([1.0 - n[:, 0] ** 2, -n[:, 0] * n[:, 1], -n[:, 0] * n[:, 2]])
-    t /= np.linalg.norm(t, axis=1)[:, None]
+def contact_frame(d, r=None):
+    """Unit centre line n = d/|d| (slider -> bump) and tangent t of +x in its plane, for d (n, 3):
+    t = (e_x - n_x n) / |e_x - n_x n|, |e_x - n_x n| = sqrt(1 - n_x^2); r: |d| if known."""
+    n = d / (np.sqrt(np.einsum("ij,ij->i", d, d)) if r is None else r)[:, None]
+    nx = n[:, 0]
+    st = np.sqrt(1.0 - nx * nx)
+    t = np.empty_like(n)
+    t[:, 0] = st
+    t[:, 1] = -nx * n[:, 1] / st
+    t[:, 2] = -nx * n[:, 2] / st
     return n, t
 
 
@@ -96,8 +115,9 @@ class Disc:
         """(n, t, delta0 [m]) at approach zeta [m]: contact_frame and the rigid interference."""
         e = self.pz - self.pz.max() + zeta
         self.d[:, 2] = e - self.r_sum
-        n, t = contact_frame(self.d)
-        delta0 = (e * (2.0 * self.r_sum - e) - self.rho2) / (self.r_sum + np.linalg.norm(self.d, axis=1))
+        r = np.sqrt(self.rho2 + self.d[:, 2] ** 2)
+        n, t = contact_frame(self.d, r)
+        delta0 = (e * (2.0 * self.r_sum - e) - self.rho2) / (self.r_sum + r)
         return n, t, delta0
 
 
@@ -162,6 +182,7 @@ class HalfSpace(PeriodSolver):
                                           self.c.e_eff, self.c_body, self.beta_c, coupling)
         p = scene.pattern
         self.cap_height = cap_height(p.bump_radius, 0.5 * p.pitch)
+        self._row_step = row_step(p.pitch, p.orientation, self.period)
 
     # --- geometry ------------------------------------------------------------------
     def approach_estimate(self, f_n):
@@ -217,20 +238,39 @@ class HalfSpace(PeriodSolver):
         n = len(self._bumps)
         delta, hi = np.zeros(n), np.zeros(n, dtype=np.bool_)
         if old is not None:                        # keep the warm start of the bumps kept
-            order = np.argsort(old.ids)
-            k = np.clip(np.searchsorted(old.ids, self._bumps.ids, sorter=order), 0, len(order) - 1)
-            same = old.ids[order[k]] == self._bumps.ids
-            delta[same], hi[same] = self._delta[order[k][same]], self._hi[order[k][same]]
+            k = id_index(old.ids, self._bumps.ids)
+            same = k >= 0
+            delta[same], hi[same] = self._delta[k[same]], self._hi[k[same]]
         self._delta = delta                        # warm start: local Hertz overlaps
+        self._disp = np.full(n, np.nan)            # U = delta0 - delta + h at the last position
         self._hi = hi                              # warm start: mu_high
-        self._trail = None                         # overlaps of the position before
+        self._past = []                            # (U, z) of the positions before it
+
+    def _translated(self, z):
+        """[(U, z)] at the slider positions two steps and one step before the last one solved,
+        U moved with the slider (the field translates with it): U_i = U(r_i + t P e_x), t = k step / P, P
+        the lattice period along x, by the parabola through U at r_i - P e_x, r_i, r_i + P e_x
+        on the lattice row; [] where no lattice vector lies along x. A bump without both
+        neighbours keeps its U."""
+        if self._row_step is None or len(self.positions) < 2:
+            return []
+        u = self._disp
+        lo, hi = (id_index(self._bumps.ids, site_ids(self._bumps.ij + sign * self._row_step)) for sign in (-1, 1))
+        u_lo, u_hi = u[np.maximum(lo, 0)], u[np.maximum(hi, 0)]
+        ok = (lo >= 0) & (hi >= 0)
+        past = []
+        for k in (2, 1):
+            t = k * (self.positions[1] - self.positions[0]) / self.period
+            moved = u + 0.5 * t * (u_hi - u_lo) + 0.5 * t * t * (u_hi - 2.0 * u + u_lo)
+            past.append((np.where(ok & ~np.isnan(moved), moved, u), z))
+        return past
 
     def _initial_overlaps(self, f_n, dx, dy):
-        """Starting overlaps: F_N spread over a Hertz-like pressure profile whose radius is the
-        largest of the smooth Hertz and the uncoupled overlap-limit contact radius and p."""
-        c, rs = self.c, self.scene.slider.radius
-        a = max(float(radius_at_force(f_n, c.e_eff, rs)),
-                math.sqrt(2.0 * rs * float(self.series.overlap_w0(f_n))), self.scene.pattern.pitch)
+        """Starting overlaps: F_N spread over a Hertz-like pressure profile of radius
+        sqrt(R_s d), the Hertz contact radius of the approach estimate d (approach_estimate;
+        at least p); the smooth Hertz radius alone is ~10 % short of the patterned contact's."""
+        c = self.c
+        a = max(math.sqrt(self.scene.slider.radius * self.approach_estimate(f_n)), self.scene.pattern.pitch)
         prof = np.sqrt(np.maximum(1.0 - (dx * dx + dy * dy) / (a * a), 0.0))
         return overlap(f_n * prof / prof.sum(), c.e_eff, c.r_eff) if prof.any() else np.zeros(len(dx))
 
@@ -254,10 +294,18 @@ class HalfSpace(PeriodSolver):
             return st["z"], st
 
         if z_guess is None:
-            self._trail = None
-        prev = self._delta.copy() if z_guess is not None else None
+            self._past = []
+            if self._bumps is not None:
+                self._disp[:] = np.nan
+        elif self._past:
+            guess[0] = _extrapolate([z for _v, z in self._past] + [z_guess])
+        n = len(getattr(self, "_delta", ()))
+        prev = (self._disp.copy(), z_guess) if z_guess is not None else None
         _b, _sel, radius, st = self._in_disc(f_n, x, y, radius, solve)
-        self._trail = prev if prev is not None and len(prev) == len(self._delta) else None
+        if prev is not None and len(self._delta) == n:
+            self._past = (self._past + [prev])[-2:]
+        else:                       # a new load or bump set: the position before by translation
+            self._past = self._translated(st.z)
         st.radius = radius
         return st
 
@@ -266,7 +314,8 @@ class HalfSpace(PeriodSolver):
         grid = self.influence.grid(b.ij[sel])
         disc = Disc(self.c.r_sum, self._pz[sel], b.xy[sel, 0] - x, b.xy[sel, 1] - y)
         sw = Switches(self._hi[sel].copy(), self.c.f_crit)
-        cur = self._trial(grid, disc, self._start_overlaps(f_n, x, y, b, sel), disc.z_ref - z, sw.hi)
+        cur = self._trial(grid, disc, self._start_overlaps(f_n, x, y, b, sel, disc, disc.z_ref - z),
+                          disc.z_ref - z, sw.hi)
         self.history = []
         it, stalls = 0, 0
         for it in range(1, MAX_NEWTON + 1):
@@ -311,12 +360,20 @@ class HalfSpace(PeriodSolver):
             cur = self._trial(grid, disc, np.where(active, cur.delta, 0.0), cur.zeta, sw.hi, cur)
         return self._state(b, sel, disc, cur, sw.hi, mu, it, err / f_n, res_h)
 
-    def _start_overlaps(self, f_n, x, y, b, sel):
-        """The overlaps [m] a solve starts from: the previous position's, extrapolated when
-        the slider moves in equal steps, else the smooth profile (_initial_overlaps)."""
+    def _start_overlaps(self, f_n, x, y, b, sel, disc, zeta):
+        """The overlaps [m] a solve starts from: max(delta0 - U, 0), delta0 the rigid
+        interference at this position and approach zeta, U the elastic displacement of the
+        positions before, extrapolated by a polynomial through the last three (equal steps;
+        U = delta0 - delta + h is smooth across the contact edge, where delta and h are not);
+        at a new load the smooth profile (_initial_overlaps)."""
         delta = self._delta[sel].copy()
-        if self._trail is not None:
-            delta = np.maximum(2.0 * delta - self._trail[sel], 0.0)
+        vals = [v[sel] for v, _z in self._past] + [self._disp[sel]]
+        if not np.isnan(vals[-1]).all():
+            pred = np.full(len(sel), np.nan)
+            for k in range(len(vals), 0, -1):         # the highest order whose samples all exist
+                pred = np.where(np.isnan(pred), _extrapolate(vals[-k:]), pred)
+            # a bump new to the disc (no U): out of contact
+            delta = np.maximum(disc.frame(zeta)[2] - np.nan_to_num(pred, nan=np.inf), 0.0)
         if not delta.any():
             delta = self._initial_overlaps(f_n, b.xy[sel, 0] - x, b.xy[sel, 1] - y)
         return delta
@@ -379,6 +436,7 @@ class HalfSpace(PeriodSolver):
         """Store the converged overlaps and switches; the contact state dict of solve_at."""
         c = self.c
         self._delta[sel], self._hi[sel] = cur.delta, hi
+        self._disp[sel] = cur.delta0 - cur.delta + cur.h
         f, n = cur.f, cur.n
         touch = f > 0.0
         sub = (1.0 - self.scene.material.poisson_ratio ** 2) / self.scene.material.youngs_modulus * c.e_eff

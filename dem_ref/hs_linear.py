@@ -30,8 +30,8 @@ def projected_cg(op, b, tol, c=None, e=0.0, y0=None, maxit=MAX_CG):
 
     Conjugate gradients in the null space of c (Polonsky & Keer's load constraint),
     started from y0 (projected on c.y = e) or from the minimum-norm feasible point;
-    stops at |projected residual| <= tol |b|. Returns (y, lam, iterations) with
-    op(y) = b + lam c (lam = 0 without c).
+    stops at |projected residual| <= tol |b|. Returns (y, lam, iterations, b - op(y))
+    with op(y) = b + lam c (lam = 0 without c); the last by the recurrence, no product.
     """
     cc = float(np.dot(c, c)) if c is not None else 0.0
     if y0 is None:
@@ -61,7 +61,7 @@ def projected_cg(op, b, tol, c=None, e=0.0, y0=None, maxit=MAX_CG):
         p = r + (rr_new / rr) * p
         rr = rr_new
     lam = -float(np.dot(c, ru)) / cc if cc > 0.0 else 0.0
-    return y, lam, it
+    return y, lam, it, ru
 
 
 def newton_step(grid, s, r0, w, err, tol, mu=None):
@@ -79,13 +79,13 @@ def newton_step(grid, s, r0, w, err, tol, mu=None):
 
     c = None if w is None else s * w
     b0 = s * r0
-    y, dz, its = projected_cg(op, b0, tol, c, err)
+    y, dz, its, ru = projected_cg(op, b0, tol, c, err)
     cerruti = mu is not None and grid.c_hat is not None
     if cerruti:
         prev = np.inf
         for _k in range(MAX_DEFECT):
             b = b0 - s * grid.apply_cerruti(mu * s * y)[0]
-            y_new, dz, n = projected_cg(op, b, tol, c, err, y0=y)
+            y_new, dz, n, _ru = projected_cg(op, b, tol, c, err, y0=y)
             its += n
             change = float(np.linalg.norm(y_new - y))
             y = y_new
@@ -99,7 +99,10 @@ def newton_step(grid, s, r0, w, err, tol, mu=None):
             raise RuntimeError(f"half-space Cerruti defect correction did not reach {tol:.1e} "
                                f"in {MAX_DEFECT} passes")
     sy = s * y
-    u = grid.apply(sy)[0]
-    if cerruti:
-        u = u + grid.apply_cerruti(mu * sy)[0]
+    if cerruti or not np.all(s > 0.0):
+        u = grid.apply(sy)[0]
+        if cerruti:
+            u = u + grid.apply_cerruti(mu * sy)[0]
+    else:                   # op(y) = y + s K(s y) = b0 - ru: K(s y) without its product
+        u = (b0 - ru - y) / s
     return dz, r0 + (0.0 if w is None else dz * w) - u, its

@@ -35,6 +35,23 @@ import scipy.fft as sfft
 
 from .lattice import cap_height, lattice_offsets
 
+try:        # scipy's own pocketfft kernels: the public rfft2/irfft2 spend as long again on argument handling per call
+    from scipy.fft._pocketfft import pypocketfft as _pocketfft
+except ImportError:         # a scipy without that module: its public functions, same numbers
+    _pocketfft = None
+
+
+def rfft2(x):
+    """Real FFT over the last two axes (scipy.fft.rfft2)."""
+    return sfft.rfft2(x) if _pocketfft is None else _pocketfft.r2c(x, (-2, -1), True, 0, None, 1)
+
+
+def irfft2(x_hat, shape):
+    """Inverse of rfft2 onto the real grid ``shape`` (its last two entries; scipy.fft.irfft2)."""
+    if _pocketfft is None:
+        return sfft.irfft2(x_hat, s=shape[-2:])
+    return _pocketfft.c2r(x_hat, (-2, -1), shape[-1], False, 2, None, 1)
+
 
 def boussinesq(r, e_eff):
     """Relative normal displacement [m/N] of two half-spaces a distance r [m] from a unit normal point load."""
@@ -108,7 +125,7 @@ class LatticeInfluence:
             pk, pc = np.zeros((mi, mj)), np.zeros((mi, mj))
             at = np.ix_(a % mi, b % mj)
             pk[at], pc[at] = self.kernel(a[:, None], b[None, :])
-            self._cache[key] = ((mi, mj), sfft.rfft2(pk), sfft.rfft2(pc) if self.beta_c else None)
+            self._cache[key] = ((mi, mj), rfft2(pk), rfft2(pc) if self.beta_c else None)
         return self._cache[key]
 
     def grid(self, ij):
@@ -131,11 +148,11 @@ class LatticeGrid:
         if vals.ndim == 1:                       # the solver's case: one load vector
             buf = np.zeros(self.shape)
             buf.flat[flat] = vals
-            out = sfft.irfft2(sfft.rfft2(buf) * spec, s=self.shape)
+            out = irfft2(rfft2(buf) * spec, self.shape)
             return out.ravel()[flat][None, :]
         buf = np.zeros((vals.shape[0], self.shape[0] * self.shape[1]))
         buf[:, flat] = vals
-        out = sfft.irfft2(sfft.rfft2(buf.reshape(-1, *self.shape)) * spec, s=self.shape)
+        out = irfft2(rfft2(buf.reshape(-1, *self.shape)) * spec, self.shape)
         return out.reshape(vals.shape[0], -1)[:, flat]
 
     def apply(self, f, sel=None):

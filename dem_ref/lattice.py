@@ -24,6 +24,13 @@ def site_ids(ij):
     return np.where(a >= b, a * a + a + b, a + b * b)
 
 
+def id_index(ids, query):
+    """Index in ``ids`` of each id in ``query``, -1 where it is not there."""
+    order = np.argsort(ids)
+    k = np.clip(np.searchsorted(ids, query, sorter=order), 0, len(order) - 1)
+    return np.where(ids[order[k]] == query, order[k], -1)
+
+
 def _splitmix64(x):
     with np.errstate(over="ignore"):
         x = (x + np.uint64(0x9E3779B97F4A7C15)) & _M64
@@ -50,6 +57,16 @@ def lattice_offsets(ij, pitch, orientation):
     lx = pitch * (ij[..., 0] + 0.5 * ij[..., 1])
     ly = pitch * (math.sqrt(3.0) / 2.0) * ij[..., 1]
     return np.stack([c * lx - s * ly, s * lx + c * ly], axis=-1)
+
+
+def row_step(pitch, orientation, length):
+    """Lattice offset (i, j) of the vector (length, 0) [m], or None when it is no lattice vector."""
+    c, s = math.cos(orientation), math.sin(orientation)
+    j = -s * length / (pitch * math.sqrt(3.0) / 2.0)
+    i = c * length / pitch - 0.5 * j
+    ij = np.array([round(i), round(j)])
+    xy = lattice_offsets(ij, pitch, orientation)
+    return ij if math.isclose(xy[0], length, rel_tol=1e-9) and abs(xy[1]) <= 1e-9 * length else None
 
 
 def hex_sites(pitch, orientation, xmin, xmax, ymin, ymax):

@@ -13,7 +13,7 @@ from dem_ref.errors import InputError
 from dem_ref.halfspace import H_TOL, HalfSpace
 from dem_ref.hertz import overlap
 from dem_ref.influence import LatticeInfluence, cerruti_coefficient
-from dem_ref.lattice import areal_density, hex_sites, lattice_offsets
+from dem_ref.lattice import areal_density, hex_sites, lattice_offsets, row_step
 from dem_ref.quasistatic import QuasiStatic
 
 
@@ -290,3 +290,54 @@ def test_cerruti_point_at_p_crit_converges_with_consistent_mu(scene_factory):
     wrong = (st["force"] >= f_crit) != st["switched"]
     assert np.all(st["force"][wrong] < f_crit)        # only contacts pinned at mu_high ...
     assert np.all(np.abs(st["force"][wrong] / f_crit - 1) < 2e-2)   # ... and those at P_crit
+
+
+@pytest.mark.parametrize("deg, length", [(0.0, 1.0), (30.0, math.sqrt(3.0)), (60.0, 1.0), (17.0, 1.0)])
+def test_row_step_is_the_lattice_vector_along_x(deg, length):
+    p = 3e-6
+    ij = row_step(p, math.radians(deg), length * p)
+    if deg == 17.0:                      # no lattice vector along x at a generic orientation
+        assert ij is None
+        return
+    np.testing.assert_allclose(lattice_offsets(ij, p, math.radians(deg)), [length * p, 0.0], atol=1e-12 * p)
+
+
+def test_translated_displacements_are_exact_for_a_parabola(scene_factory):
+    """_translated moves U with the slider by the parabola along each lattice row: exact for
+    a field quadratic in x (any y dependence), the first two bumps of a row keep their U."""
+    hs = HalfSpace(scene_factory(tethers={"model": "halfspace"}))
+    b = hs.bumps(20e-6)
+    x, y = b.xy[:, 0], b.xy[:, 1]
+
+    def field(x):
+        return 1e-8 + 2e-4 * x - 30.0 * x * x + 1e-3 * y * y
+
+    hs._disp = field(x)
+    step = hs.positions[1] - hs.positions[0]
+    (u2, _z2), (u1, _z1) = hs._translated(0.0)
+    inner = (x > x.min() + 1.01 * hs.period) & (x < x.max() - 1.01 * hs.period)
+    np.testing.assert_allclose(u1[inner], field(x + step)[inner], rtol=0, atol=1e-12 * 1e-8)
+    np.testing.assert_allclose(u2[inner], field(x + 2 * step)[inner], rtol=0, atol=1e-12 * 1e-8)
+
+
+def test_warm_started_positions_equal_cold_solves_in_two_newton_steps(scene_factory):
+    """Every slider position after a load's first starts from the translated and extrapolated
+    displacements and converges in two Newton steps (three evaluations); each equals the same
+    position solved from the smooth starting profile (an independent start) to the solver's
+    tolerance."""
+    hs = HalfSpace(scene_factory(tethers={"model": "halfspace"}))
+    states = []
+    solve_at = hs.solve_at
+
+    def record(*args):
+        states.append(solve_at(*args))
+        return states[-1]
+
+    hs.solve_at = record
+    hs.solve(0.1)
+    assert [st["iterations"] for st in states[1:]] == [3] * (len(states) - 1)
+    for x, warm in zip(hs.positions[1:], states[1:]):
+        cold = HalfSpace(hs.scene).solve_at(0.1, x)
+        np.testing.assert_array_equal(cold["ids"], warm["ids"])
+        np.testing.assert_allclose(warm["force"], cold["force"], rtol=1e-7)
+        assert warm["z"] == pytest.approx(cold["z"], abs=1e-6 * float(np.max(warm["overlap"])))
