@@ -126,13 +126,22 @@ class FeModel:
     def _restore(self):
         self.pb.u.x.array[:] = self._saved
 
-    def _stepper(self, constant, phase, what):
-        """A Stepper on ``constant`` (the approach or the offset) with a secant predictor."""
+    def _stepper(self, constant, phase, what, tangent=False):
+        """A Stepper on ``constant`` (the approach or the offset) with a secant predictor, or
+        with ``tangent`` the tangent u += (du/dc) dc (``_derivative``; the secant where its
+        Krylov solve fails)."""
         self._history = [(float(constant.value), self.pb.u.x.array.copy())]
 
         def apply(value):
+            old = float(constant.value)
+            w = self._derivative(phase, constant) if tangent and value != old else None
             constant.value = value
             self._value = value
+            if w is not None:
+                compat.petsc_vec_of(self.pb.u).axpy(value - old, w)
+                self.pb.u.x.scatter_forward()
+                w.destroy()
+                return
             (v0, u0), (v1, u1) = ([self._history[0]] * 2 + self._history)[-2:]
             if v1 != v0 and value != v1:
                 self.pb.u.x.array[:] = u1 + (u1 - u0) * ((value - v1) / (v1 - v0))
@@ -164,23 +173,33 @@ class FeModel:
             self._balance(target, st, "normal")
         return self.post.evaluate()
 
-    def _tangent(self, phase):
-        """(w, dF_N/dd) at the current converged state: w = du/dd solves J w = -dR/dd (one
-        Krylov solve with the last Newton Jacobian and preconditioner; dR/dd by a forward
-        difference of the residual, which is cheap), dF_N/dd a forward difference of F_N
-        along (w, 1). None when the Krylov solve fails."""
-        snes, pb = self.snes(phase), self.pb
-        d = float(pb.slider.approach.value)
-        h = 1e-6 * d
+    def _derivative(self, phase, constant):
+        """w = du/dc at the current converged state for the slider constant c (approach or
+        offset): J w = -dR/dc, one Krylov solve with the last Newton Jacobian and
+        preconditioner (assembled here if the phase has not solved yet), dR/dc by a forward
+        difference of the residual (cheap) with step 1e-6 of the approach. None when the
+        Krylov solve fails."""
+        snes = self.snes(phase)
+        c = float(constant.value)
+        h = 1e-6 * float(self.pb.slider.approach.value)
         r0 = snes.residual()
-        pb.slider.approach.value = d + h
+        constant.value = c + h
         r1 = snes.residual()
-        pb.slider.approach.value = d
+        constant.value = c
         r1.axpy(-1.0, r0)
         r1.scale(-1.0 / h)
         w = snes.linear_solve(r1)
         r0.destroy()
         r1.destroy()
+        return w
+
+    def _tangent(self, phase):
+        """(w, dF_N/dd) at the current converged state: w = du/dd (``_derivative``), dF_N/dd a
+        forward difference of F_N along (w, 1). None when the Krylov solve fails."""
+        pb = self.pb
+        d = float(pb.slider.approach.value)
+        h = 1e-6 * d
+        w = self._derivative(phase, pb.slider.approach)
         if w is None:
             return None
         f0 = self.post.normal_force()
@@ -271,7 +290,9 @@ class FeModel:
         pb.eps_slip.value = c.slip_regularisation * float(pb.slider.approach.value)
         distance = c.slide_distance or self._slip_distance(normal_state)
         curve = []
-        stepper = self.steppers["slide"] = self._stepper(self.pb.slider.offset, "slide", "sliding")
+        # the tangent predictor: the first increment's Newton from the stuck state's tangent
+        # took 7 iterations on the 1 mN pattern against 21 from the normal state (docs/continuum.md)
+        stepper = self.steppers["slide"] = self._stepper(self.pb.slider.offset, "slide", "sliding", tangent=True)
         stepper.progress = None         # one line per increment, after its mu fixed point
         self._stage = "sliding"
         if pb.lagged_mu:

@@ -76,6 +76,7 @@ class Snes:
         """``monitor(iteration, residual norm)``: called at every Newton iteration (progress)."""
         self.problem, self.u = problem, u
         self._fresh, self._fresh_its = False, 0
+        self._jacobian = False          # A and P hold a Jacobian (linear_solve)
         self._adaptive = linear_solver != "lu"   # a stale LU factor would be a wrong Newton
         comm = u.function_space.mesh.comm
         self.b = compat.create_vector(problem.L)
@@ -150,9 +151,13 @@ class Snes:
         return b
 
     def linear_solve(self, rhs):
-        """w with J w = rhs, J the last Newton Jacobian (and its preconditioner); None if the
-        Krylov solve fails."""
+        """w with J w = rhs, J the last Newton Jacobian (and its preconditioner; assembled at
+        the current u before this solver's first solve); None if the Krylov solve fails."""
         ksp = self.snes.getKSP()
+        if not self._jacobian:
+            self._J(self.snes, compat.petsc_vec_of(self.u), self.A, self.P)
+            ksp.setOperators(self.A, self.P)
+            self._jacobian = True
         w = rhs.duplicate()
         ksp.solve(rhs, w)
         return w if ksp.getConvergedReason() > 0 else None
@@ -161,6 +166,7 @@ class Snes:
         """Newton from the current u; u holds the result (also when it failed)."""
         compat.petsc_vec_of(self.u).copy(self.x)
         self.snes.solve(None, self.x)
+        self._jacobian = True
         self._sync(self.x)
         reason = self.snes.getConvergedReason()
         return SolveStats(reason > 0, self.snes.getIterationNumber(),
