@@ -272,13 +272,17 @@ def _calibration(doc, data):
                                         ("k_z_single_bump", "single-bump K_z [N/m]"),
                                         ("k_z_fit", "fitted K_z [N/m]"), ("fit_cost", "fit cost"))
             if computed(cal, k)]
+    share = [r for r in data.get("neighbour_share", []) if computed(r, "median")]
+    if not (cols or share or cal.get("single_bump_note")):
+        return
     doc.heading("Tether stiffness K_z and the neighbours' share", 3)
-    doc.table([t for _, t in cols], [[fmt(cal[k]) for k, _ in cols]])
+    if cols:
+        doc.table([t for _, t in cols], [[fmt(cal[k]) for k, _ in cols]])
     if cal.get("single_bump_note"):
         doc.para(cal["single_bump_note"] + ".")
-    share = [r for r in data.get("neighbour_share", []) if computed(r, "median")]
-    doc.table(("F_N [mN]", "neighbours' share of the substrate deflection: median", "max"),
-              [(fmt(r["load"] * 1e3), fmt(r["median"]), fmt(r["max"])) for r in share])
+    if share:
+        doc.table(("F_N [mN]", "neighbours' share of the substrate deflection: median", "max"),
+                  [(fmt(r["load"] * 1e3), fmt(r["median"]), fmt(r["max"])) for r in share])
 
 
 def _convergence_table(doc, data):

@@ -16,6 +16,8 @@ def plot(scene, results, path):
     continuum's solves and F_trans with its error bar, both reductions' curves and F_trans."""
     fig, ax = subplots(figsize=(6.4, 4.2))
     pc = results["p_crit"]
+    solvers = [(m, style, model(scene)) for m, style, model in
+               (("tethered", ":", QuasiStatic), ("halfspace", "--", HalfSpace))]
     for i, r in enumerate(results["positions"]):
         x, tag = r["slider_x"], f"x_s = {r['slider_x'] * 1e6:.2f} um"
         pts = sorted((p["normal_load"], p["pmax_max"]) for p in r["points"])
@@ -25,8 +27,7 @@ def plot(scene, results, path):
                     label=f"continuum, {tag}")
         loads = [q for red in r["reductions"].values() for q in red.values() if q] + [q for q, _ in pts]
         grid = np.geomspace(0.8 * min(loads), 1.2 * max(loads), 25)
-        for m, style, model in (("tethered", ":", QuasiStatic), ("halfspace", "--", HalfSpace)):
-            solver = model(scene)
+        for m, style, solver in solvers:
             pm = [float(np.max(solver.solve_at(g, x, 0.0)["pmax"])) for g in grid]
             ax.plot(grid * 1e3, np.asarray(pm) / 1e9, style, color=f"C{i}", lw=1, label=f"{MODEL_NAMES[m]}, {tag}")
         if "f_trans" in r:

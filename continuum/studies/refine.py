@@ -22,6 +22,7 @@ from dem_ref.errors import InputError
 
 from .convergence import analyse, fit_slope
 from .speed import entry
+from .speed import write as write_work_precision
 
 if TYPE_CHECKING:
     from continuum.scene import Scene
@@ -193,16 +194,11 @@ def run_refine(scene: Scene, out_dir: str | Path, levels: list[int], progress: b
                        + (" --penalties " + ",".join(f"{k:g}" for k in penalties) if penalties else ""))
     write_json(out_dir / "results.json", res)
     from continuum.report.refine import plot
-    from continuum.report.speed import plot as plot_wp
     plot(levels, conv, out_dir / "refine.png")
     wp = work_precision(levels, conv)
     if penalties:
         wp += penalty_entries(scene, out_dir, max(levels), penalties, conv, progress,
                               own=per_level[max(levels)])
     if wp:
-        write_json(out_dir / "work_precision.json",
-                   dict(kind="work_precision", scene=scene.to_dict(), entries=wp,
-                        normal_load=loads[0] if loads else None, versions=versions(),
-                        machine=machine(), command=res["command"]))
-        plot_wp(wp, out_dir / "work_precision.png")
+        write_work_precision(wp, out_dir, scene, loads[0] if loads else None, res["command"])
     return res

@@ -116,3 +116,16 @@ def test_a_transition_result_makes_its_table(tmp_path):
     assert "| 0.00 | 11.100 | 13.800 | 13.830 +- 0.277 |" in md
     assert "| 1.50 |" in md and "Governing position: x = 0.00 um, F_trans = 13.830 mN +- 2.0%" in md
     Checker().feed((tmp_path / "report.html").read_text())
+
+
+def test_calibration_section_only_with_what_was_computed(tmp_path):
+    """A compare result without K_z or neighbours' shares draws no K_z section (it drew an
+    empty one-row table); with a scene K_z the section holds just that column."""
+    from continuum.report.page import Doc, _calibration
+    empty = Doc(tmp_path)
+    _calibration(empty, {"calibration": {}, "neighbour_share": []})
+    assert empty.md == [] and empty.html == []
+    some = Doc(tmp_path)
+    _calibration(some, {"calibration": {"k_z_scene": 1.5e5}, "neighbour_share": []})
+    text = "\n".join(some.md)
+    assert "scene K_z [N/m]" in text and "fitted K_z" not in text and "neighbours' share of the substrate" not in text
