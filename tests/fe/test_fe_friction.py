@@ -68,8 +68,9 @@ def test_pressure_switched_mu_matches_hertz_integral(tmp_path):
     hertz_friction_share, 0.05 % below the sharp step's) times 1 + COUPLING_SHIFT, the
     coupled BEM's (rigid slider on (E', nu = 0.3), Dundurs beta = 0.29: the pressure moves
     backwards, its peak drops, less load lies above p_crit). Measured at 5 elements across a
-    (32k DOFs, 25 solves, 16 mu fixed-point re-solves, about 150 s alone, 8 min on 2 shared
-    cores): F_t +2.30 % above the coupled reference (tests/bem/test_bem_sliding.py, slow, which
+    (32k DOFs, 15 solves, 6 mu fixed-point re-solves, 62 Newton iterations since the slide's
+    tangent predictor, 25 and 16 before; 165 s on 2 shared cores): F_t +2.31 % above the
+    coupled reference (tests/bem/test_bem_sliding.py, slow, which
     also checks the FE's pressure centre against the BEM's: 1.7 %); against the uncoupled
     integral it is -1.33 %, a pass by cancellation of the coupling (-3.50 %) against the
     discretisation error. The tolerance, 3 %, is the FE's discretisation error at 5
