@@ -110,15 +110,19 @@ class Disc:
         self.z_ref = float(pz.max()) + r_sum
         self.rho2 = dx ** 2 + dy ** 2
         self.d = np.column_stack([dx, dy, pz])
+        self._last = (None, None)          # (zeta, frame) of the last call
 
     def frame(self, zeta):
-        """(n, t, delta0 [m]) at approach zeta [m]: contact_frame and the rigid interference."""
-        e = self.pz - self.pz.max() + zeta
-        self.d[:, 2] = e - self.r_sum
-        r = np.sqrt(self.rho2 + self.d[:, 2] ** 2)
-        n, t = contact_frame(self.d, r)
-        delta0 = (e * (2.0 * self.r_sum - e) - self.rho2) / (self.r_sum + r)
-        return n, t, delta0
+        """(n, t, delta0 [m]) at approach zeta [m]: contact_frame and the rigid interference
+        (the last zeta's kept: the warm start and the first trial ask for the same)."""
+        if self._last[0] != zeta:
+            e = self.pz - self.pz.max() + zeta
+            self.d[:, 2] = e - self.r_sum
+            r = np.sqrt(self.rho2 + self.d[:, 2] ** 2)
+            n, t = contact_frame(self.d, r)
+            delta0 = (e * (2.0 * self.r_sum - e) - self.rho2) / (self.r_sum + r)
+            self._last = (zeta, (n, t, delta0))
+        return self._last[1]
 
 
 class Switches:
@@ -245,6 +249,9 @@ class HalfSpace(PeriodSolver):
         self._disp = np.full(n, np.nan)            # U = delta0 - delta + h at the last position
         self._hi = hi                              # warm start: mu_high
         self._past = []                            # (U, z) of the positions before it
+        # each bump's neighbours at -P and +P along x on its lattice row (_translated), -1: none
+        self._row_nb = None if self._row_step is None else [
+            id_index(self._bumps.ids, site_ids(self._bumps.ij + sign * self._row_step)) for sign in (-1, 1)]
 
     def _translated(self, z):
         """[(U, z)] at the slider positions two steps and one step before the last one solved,
@@ -252,10 +259,10 @@ class HalfSpace(PeriodSolver):
         the lattice period along x, by the parabola through U at r_i - P e_x, r_i, r_i + P e_x
         on the lattice row; [] where no lattice vector lies along x. A bump without both
         neighbours keeps its U."""
-        if self._row_step is None or len(self.positions) < 2:
+        if self._row_nb is None or len(self.positions) < 2:
             return []
         u = self._disp
-        lo, hi = (id_index(self._bumps.ids, site_ids(self._bumps.ij + sign * self._row_step)) for sign in (-1, 1))
+        lo, hi = self._row_nb
         u_lo, u_hi = u[np.maximum(lo, 0)], u[np.maximum(hi, 0)]
         ok = (lo >= 0) & (hi >= 0)
         past = []
@@ -299,10 +306,10 @@ class HalfSpace(PeriodSolver):
                 self._disp[:] = np.nan
         elif self._past:
             guess[0] = _extrapolate([z for _v, z in self._past] + [z_guess])
-        n = len(getattr(self, "_delta", ()))
+        bumps = self._bumps
         prev = (self._disp.copy(), z_guess) if z_guess is not None else None
         _b, _sel, radius, st = self._in_disc(f_n, x, y, radius, solve)
-        if prev is not None and len(self._delta) == n:
+        if prev is not None and self._bumps is bumps:
             self._past = (self._past + [prev])[-2:]
         else:                       # a new load or bump set: the position before by translation
             self._past = self._translated(st.z)

@@ -166,7 +166,7 @@ class Snes:
         """Newton from the current u; u holds the result (also when it failed)."""
         compat.petsc_vec_of(self.u).copy(self.x)
         self.snes.solve(None, self.x)
-        self._jacobian = True
+        self._jacobian = self._jacobian or self.snes.getIterationNumber() > 0
         self._sync(self.x)
         reason = self.snes.getConvergedReason()
         return SolveStats(reason > 0, self.snes.getIterationNumber(),
