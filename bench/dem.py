@@ -5,7 +5,7 @@
 Cases (issue targets in brackets): the quasi-static load point at 1 N, paper defaults
 [<= 10 ms]; every scene of scenes/paper/ [<= 60 s together]; the half-space reduction's
 load point (8 slider positions) from 1 mN (~30 contacts) to 8 N (~3000 contacts)
-[<= 50 ms at 1 N, <= 2 s at ~3000 contacts] and every paper scene with it [<= 5 min]; the dynamic protocol at
+[<= 20 ms at 1 N (issue 14), <= 2 s at ~3000 contacts] and every paper scene with it [<= 5 min]; the dynamic protocol at
 10 mN in the documented faster setting [<= 1 min]; with --full, the paper's time step
 over the full 120 us [<= 10 min]. Each case runs in its own process, so its peak memory
 (ru_maxrss) is its own [<= 2 GiB]. Timings on a shared machine are noisy: medians; the
@@ -76,7 +76,7 @@ CASES = [
     ("scenes", str(ROOT / "scenes" / "paper"), "all scenes/paper/ (quasi-static)", 60.0),
     ("hs", "0.001", "half-space point, F_N = 1 mN", None),
     ("hs", "0.1", "half-space point, F_N = 0.1 N", None),
-    ("hs", "1.0", "half-space point, F_N = 1 N", 0.050),
+    ("hs", "1.0", "half-space point, F_N = 1 N", 0.020),
     ("hs", "3.0", "half-space point, F_N = 3 N", None),
     ("hs", "8.0", "half-space point, F_N = 8 N", 2.0),
     ("scenes_hs", str(ROOT / "scenes" / "paper"), "all scenes/paper/ (half-space)", 300.0),

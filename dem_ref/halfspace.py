@@ -86,13 +86,14 @@ def contact_frame(d, r=None):
 class Trial(NamedTuple):
     """One iterate of the complementarity solve: its merit (natural residual, nan when not
     evaluated), overlaps delta [m], approach zeta [m] from the top bump just touching, the
-    contact normals n and tangents t, the rigid interference delta0 [m], and at delta the
-    forces f [N], separations h [m] and normal-load displacements u [m] (_separation)."""
+    z components nz, tz of the contact normals and tangents (contact_frame), the rigid
+    interference delta0 [m], and at delta the forces f [N], separations h [m] and
+    normal-load displacements u [m] (_separation)."""
     merit: float
     delta: np.ndarray
     zeta: float
-    n: np.ndarray
-    t: np.ndarray
+    nz: np.ndarray
+    tz: np.ndarray
     delta0: np.ndarray
     f: np.ndarray
     h: np.ndarray
@@ -113,16 +114,22 @@ class Disc:
         self._last = (None, None)          # (zeta, frame) of the last call
 
     def frame(self, zeta):
-        """(n, t, delta0 [m]) at approach zeta [m]: contact_frame and the rigid interference
-        (the last zeta's kept: the warm start and the first trial ask for the same)."""
+        """(n_z, t_z, delta0 [m]) at approach zeta [m]: the z components of contact_frame's
+        n and t, t_z = -n_x n_z / sqrt(1 - n_x^2), and the rigid interference (the last
+        zeta's kept: the warm start and the first trial ask for the same)."""
         if self._last[0] != zeta:
             e = self.pz - self.pz.max() + zeta
             self.d[:, 2] = e - self.r_sum
             r = np.sqrt(self.rho2 + self.d[:, 2] ** 2)
-            n, t = contact_frame(self.d, r)
+            nx, nz = self.d[:, 0] / r, self.d[:, 2] / r
             delta0 = (e * (2.0 * self.r_sum - e) - self.rho2) / (self.r_sum + r)
-            self._last = (zeta, (n, t, delta0))
+            self._last = (zeta, (nz, -nx * nz / np.sqrt(1.0 - nx * nx), delta0))
         return self._last[1]
+
+    def vectors(self, zeta):
+        """contact_frame's (n, t) (m, 3) at approach zeta [m]."""
+        self.frame(zeta)
+        return contact_frame(self.d)
 
 
 class Switches:
@@ -144,6 +151,8 @@ class Switches:
 
     def update(self, f):
         """Set each contact's state from its force f [N]; returns how many states changed."""
+        if not len(f) or (not self.hi.any() and not self.pinned.any() and not switched(f.max(), self.f_crit)):
+            return 0                       # all at mu_low and staying there: nothing to do
         want = switched(f, self.f_crit) & (f > 0.0)
         flip = (want != self.hi) & ~self.pinned
         self.flips += flip
@@ -352,7 +361,7 @@ class HalfSpace(PeriodSolver):
                 delta[idx] = -cur.h[idx]
                 cur = self._trial(grid, disc, delta, cur.zeta, sw.hi, cur)
                 continue
-            step, dz_ = self._newton_direction(grid, b, sel, cur, active, idx, sw.hi, mu, err, res_h, scale, f_n)
+            step, dz_ = self._newton_direction(grid, cur, active, idx, sw.hi, mu, err, res_h, scale, f_n)
             best, full, ok = self._line_search(grid, disc, cur, step, dz_, mu, err, scale, f_n, sw.hi)
             stalls = 0 if ok else stalls + 1
             # two stalls in a row: take the full Newton step (non-monotone escape)
@@ -388,16 +397,16 @@ class HalfSpace(PeriodSolver):
     def _trial(self, grid, disc, delta, zeta, hi, same_zeta=None):
         """The iterate at overlaps delta [m] and approach zeta [m]; ``same_zeta``: an iterate
         at this zeta whose frame and rigid interference are reused (a geometry not recomputed)."""
-        n, t, delta0 = disc.frame(zeta) if same_zeta is None else (same_zeta.n, same_zeta.t, same_zeta.delta0)
+        nz, tz, delta0 = disc.frame(zeta) if same_zeta is None else (same_zeta.nz, same_zeta.tz, same_zeta.delta0)
         f, h, u = self._separation(grid, delta, delta0, hi)
-        return Trial(math.nan, delta, zeta, n, t, delta0, f, h, u)
+        return Trial(math.nan, delta, zeta, nz, tz, delta0, f, h, u)
 
     @staticmethod
     def _lift(cur, mu):
         """Vertical force [N] on the slider: sum_i f_i (-m_z,i), m = n + mu t."""
-        return float(np.dot(-(cur.n[:, 2] + mu * cur.t[:, 2]), cur.f))
+        return float(np.dot(-(cur.nz + mu * cur.tz), cur.f))
 
-    def _newton_direction(self, grid, b, sel, cur, active, idx, hi, mu, err, res_h, scale, f_n):
+    def _newton_direction(self, grid, cur, active, idx, hi, mu, err, res_h, scale, f_n):
         """Semismooth Newton direction (step in delta [m], dz in zeta [m]): off the active set
         the overlap goes to zero, on it the Newton step from that projected state, the load
         bordered; a step of zeta outside [-scale/2, max(scale, 1e-3 approach)] is clamped and
@@ -406,10 +415,12 @@ class HalfSpace(PeriodSolver):
         proj = np.where(active, delta, 0.0)
         hp = self._separation(grid, proj, cur.delta0, hi)[1] if np.any(delta[~active] > 0) else cur.h
         s = np.sqrt(normal_stiffness(delta[idx], c.e_eff, c.r_eff))
-        ga = self.influence.grid(b.ij[sel[idx]])     # the active set's own, smaller grid
-        eta = min(1e-2, max(1e-13, 0.1 * math.sqrt(res_h / scale)))
+        ga = self.influence.subgrid(grid, idx)       # the active set's own, smaller grid
+        # CG tolerance: Eisenstat-Walker's sqrt of the residual, but no finer than the
+        # final tolerance needs (a step's linear error is eta times the residual)
+        eta = min(1e-2, max(0.1 * math.sqrt(res_h / scale), 0.1 * H_TOL * scale / max(res_h, 1e-300)))
         mu_a = mu[idx] if self.beta_c else None
-        w = -cur.n[:, 2]                             # d delta0 / d(-Z)
+        w = -cur.nz                                  # d delta0 / d(-Z)
         dz_, x_a, _ = newton_step(ga, s, -hp[idx], w[idx], err, eta, mu_a)
         lo, up = -0.5 * scale, max(scale, 1e-3 * self.approach_estimate(f_n))
         if not lo <= dz_ <= up:                # safeguard: a bounded step at fixed Z
@@ -444,12 +455,13 @@ class HalfSpace(PeriodSolver):
         c = self.c
         self._delta[sel], self._hi[sel] = cur.delta, hi
         self._disp[sel] = cur.delta0 - cur.delta + cur.h
-        f, n = cur.f, cur.n
+        f = cur.f
+        n, t = disc.vectors(cur.zeta)
         touch = f > 0.0
         sub = (1.0 - self.scene.material.poisson_ratio ** 2) / self.scene.material.youngs_modulus * c.e_eff
         disp = np.zeros((len(sel), 3))
         disp[:, 2] = -(sub * (cur.u - self.c_body * f) + self.c_body * f)
-        m = n + mu[:, None] * cur.t
+        m = n + mu[:, None] * t
         idx = sel[touch]
         return ContactState(z=disc.z_ref - cur.zeta, iterations=iterations, residual=load_residual, ids=b.ids[idx],
                     site=b.xy[idx], dz=b.dz[idx], force=f[touch], direction=m[touch],
@@ -462,10 +474,10 @@ class HalfSpace(PeriodSolver):
         Boussinesq and self terms, without Cerruti's) at the candidate bumps for overlaps delta."""
         c, co = self.c, self.scene.coating
         f = normal_force(delta, c.e_eff, c.r_eff)
-        u = grid.apply(f)[0]
+        u = grid.apply(f)
         h = delta + u - delta0
         if self.beta_c:
-            h += grid.apply_cerruti(np.where(hi, co.mu_high, co.mu_low) * f)[0]
+            h += grid.apply_cerruti(np.where(hi, co.mu_high, co.mu_low) * f)
         return f, h, u
 
     def solve(self, f_n: float) -> PointResult:

@@ -33,22 +33,22 @@ def projected_cg(op, b, tol, c=None, e=0.0, y0=None, maxit=MAX_CG):
     stops at |projected residual| <= tol |b|. Returns (y, lam, iterations, b - op(y))
     with op(y) = b + lam c (lam = 0 without c); the last by the recurrence, no product.
     """
-    cc = float(np.dot(c, c)) if c is not None else 0.0
+    cc = float(c.dot(c)) if c is not None else 0.0
     if y0 is None:
         y = c * (e / cc) if cc > 0.0 else np.zeros_like(b)
     else:
-        y = y0 + c * ((e - float(np.dot(c, y0))) / cc) if cc > 0.0 else y0.copy()
+        y = y0 + c * ((e - float(c.dot(y0))) / cc) if cc > 0.0 else y0.copy()
     ru = b - op(y) if (cc > 0.0 or y0 is not None) else b.copy()   # unprojected residual
-    r = ru - c * (np.dot(c, ru) / cc) if cc > 0.0 else ru.copy()
+    r = ru - c * (c.dot(ru) / cc) if cc > 0.0 else ru.copy()
     p = r.copy()
-    rr = float(np.dot(r, r))
-    stop = (tol * float(np.linalg.norm(b))) ** 2
+    rr = float(r.dot(r))
+    stop = tol * tol * float(b.dot(b))
     it = 0
     for it in range(maxit):
         if rr <= stop:
             break
         ap = op(p)
-        pap = float(np.dot(p, ap))
+        pap = float(p.dot(ap))
         if pap <= 0.0:
             raise NotPositiveDefinite(
                 "half-space Newton matrix not positive definite: the microcontacts are too "
@@ -56,11 +56,12 @@ def projected_cg(op, b, tol, c=None, e=0.0, y0=None, maxit=MAX_CG):
         alpha = rr / pap
         y += alpha * p
         ru -= alpha * ap
-        r = ru - c * (np.dot(c, ru) / cc) if cc > 0.0 else ru.copy()
-        rr_new = float(np.dot(r, r))
-        p = r + (rr_new / rr) * p
+        r = ru - c * (c.dot(ru) / cc) if cc > 0.0 else ru.copy()
+        rr_new = float(r.dot(r))
+        p *= rr_new / rr
+        p += r
         rr = rr_new
-    lam = -float(np.dot(c, ru)) / cc if cc > 0.0 else 0.0
+    lam = -float(c.dot(ru)) / cc if cc > 0.0 else 0.0
     return y, lam, it, ru
 
 
@@ -75,7 +76,7 @@ def newton_step(grid, s, r0, w, err, tol, mu=None):
     when the defect correction does not contract (Cerruti term too large).
     """
     def op(z):
-        return z + s * grid.apply(s * z)[0]
+        return z + s * grid.apply(s * z)
 
     c = None if w is None else s * w
     b0 = s * r0
@@ -84,7 +85,7 @@ def newton_step(grid, s, r0, w, err, tol, mu=None):
     if cerruti:
         prev = np.inf
         for _k in range(MAX_DEFECT):
-            b = b0 - s * grid.apply_cerruti(mu * s * y)[0]
+            b = b0 - s * grid.apply_cerruti(mu * s * y)
             y_new, dz, n, _ru = projected_cg(op, b, tol, c, err, y0=y)
             its += n
             change = float(np.linalg.norm(y_new - y))
@@ -100,9 +101,9 @@ def newton_step(grid, s, r0, w, err, tol, mu=None):
                                f"in {MAX_DEFECT} passes")
     sy = s * y
     if cerruti or not np.all(s > 0.0):
-        u = grid.apply(sy)[0]
+        u = grid.apply(sy)
         if cerruti:
-            u = u + grid.apply_cerruti(mu * sy)[0]
+            u = u + grid.apply_cerruti(mu * sy)
     else:                   # op(y) = y + s K(s y) = b0 - ru: K(s y) without its product
         u = (b0 - ru - y) / s
     return dz, r0 + (0.0 if w is None else dz * w) - u, its

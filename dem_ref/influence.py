@@ -29,6 +29,7 @@ grid: zero-padded to at least 2n - 1 per axis and done by real FFTs, cost ~ M lo
 M = (2 n_i)(2 n_j) padded grid (LatticeGrid.apply).
 """
 import math
+from collections import OrderedDict
 
 import numpy as np
 import scipy.fft as sfft
@@ -96,6 +97,13 @@ def body_compliance(scene):
     return cap_compliance(scene.pattern, scene.material) if c == "auto" else float(c)
 
 
+# Kernel spectra by kernel parameters, then by index-box shape: the solvers of a sweep's scenes
+# that share pitch, orientation, moduli and self compliance share them. The last few parameter
+# sets are kept (a design map over a modulus makes a new set per cell).
+_SPECTRA = OrderedDict()
+_SPECTRA_KEEP = 8
+
+
 class LatticeInfluence:
     """The influence kernels of one scene on lattice offsets, and grids that apply them."""
 
@@ -103,7 +111,11 @@ class LatticeInfluence:
         self.pitch, self.orientation = pitch, orientation
         self.e_eff, self.c_self, self.beta_c = e_eff, self_compliance, beta_c
         self.coupling = coupling      # False: only the self term (independent bumps)
-        self._cache = {}
+        key = (pitch, orientation, e_eff, self_compliance, beta_c, coupling)
+        self._cache = _SPECTRA.setdefault(key, {})
+        _SPECTRA.move_to_end(key)
+        while len(_SPECTRA) > _SPECTRA_KEEP:
+            _SPECTRA.popitem(last=False)
 
     def kernel(self, di, dj):
         """(K, C): normal kernel [m/N] and Cerruti kernel [m/N per unit tangential load] at offsets."""
@@ -130,35 +142,38 @@ class LatticeInfluence:
 
     def grid(self, ij):
         """A LatticeGrid for the sites with lattice indices ``ij`` (n, 2)."""
-        g = ij - ij.min(axis=0)
-        ni, nj = int(g[:, 0].max()) + 1, int(g[:, 1].max()) + 1
-        shape, kh, ch = self._spectra(ni, nj)
-        return LatticeGrid(g[:, 0] * shape[1] + g[:, 1], shape, kh, ch)
+        return self._grid(ij[:, 0], ij[:, 1])
+
+    def subgrid(self, grid, idx):
+        """The LatticeGrid of the sites ``idx`` of ``grid`` (on their own, smaller index box)."""
+        return self._grid(grid.i[idx], grid.j[idx])
+
+    def _grid(self, i, j):
+        i, j = i - i.min(), j - j.min()
+        shape, kh, ch = self._spectra(int(i.max()) + 1, int(j.max()) + 1)
+        return LatticeGrid(i, j, shape, kh, ch)
 
 
 class LatticeGrid:
-    """u_i = sum_j K(ij_i - ij_j) f_j for one set of sites, by zero-padded real FFTs."""
+    """u_i = sum_j K(ij_i - ij_j) f_j for one set of sites, by zero-padded real FFTs; i, j
+    the sites' lattice indices from the corner of their box."""
 
-    def __init__(self, flat, shape, k_hat, c_hat):
-        self.flat, self.shape, self.k_hat, self.c_hat = flat, shape, k_hat, c_hat
+    def __init__(self, i, j, shape, k_hat, c_hat):
+        self.i, self.j, self.shape, self.k_hat, self.c_hat = i, j, shape, k_hat, c_hat
+        self.flat = i * shape[1] + j
+        self._buf = np.zeros(shape)         # zero but at the sites, which every product overwrites
+        self._sites = self._buf.reshape(-1)
 
-    def _conv(self, vals, spec, sel=None):
-        vals = np.asarray(vals)
-        flat = self.flat if sel is None else self.flat[sel]
-        if vals.ndim == 1:                       # the solver's case: one load vector
-            buf = np.zeros(self.shape)
-            buf.flat[flat] = vals
-            out = irfft2(rfft2(buf) * spec, self.shape)
-            return out.ravel()[flat][None, :]
-        buf = np.zeros((vals.shape[0], self.shape[0] * self.shape[1]))
-        buf[:, flat] = vals
-        out = irfft2(rfft2(buf.reshape(-1, *self.shape)) * spec, self.shape)
-        return out.reshape(vals.shape[0], -1)[:, flat]
+    def _conv(self, vals, spec):
+        self._sites[self.flat] = vals
+        out = rfft2(self._buf)
+        out *= spec
+        return irfft2(out, self.shape).reshape(-1)[self.flat]
 
-    def apply(self, f, sel=None):
-        """Normal-load displacements [m] at the sites (or the subset ``sel``) of loads f (k, n) [N] there."""
-        return self._conv(f, self.k_hat, sel)
+    def apply(self, f):
+        """Normal-load displacements [m] at the sites (n,) of loads f (n,) [N] there."""
+        return self._conv(f, self.k_hat)
 
-    def apply_cerruti(self, q, sel=None):
-        """Normal displacements [m] from tangential loads q (k, n) [N] along +x on the substrate."""
-        return np.zeros(np.atleast_2d(q).shape) if self.c_hat is None else self._conv(q, self.c_hat, sel)
+    def apply_cerruti(self, q):
+        """Normal displacements [m] (n,) from tangential loads q (n,) [N] along +x on the substrate."""
+        return np.zeros(len(self.flat)) if self.c_hat is None else self._conv(q, self.c_hat)

@@ -224,7 +224,7 @@ class ContactState(Mapping):
     separation_residual: float | None = None
 
     def __getitem__(self, key):
-        if key not in self._keys():
+        if key not in self.__dataclass_fields__ or getattr(self, key) is None:
             raise KeyError(key)
         return getattr(self, key)
 

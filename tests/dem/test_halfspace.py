@@ -34,9 +34,9 @@ def test_fft_convolution_equals_the_dense_sum():
     f = np.random.default_rng(1).uniform(0, 1e-3, len(ij))
     k, c = _dense(inf, ij)
     g = inf.grid(ij)
-    np.testing.assert_allclose(g.apply(f)[0], k @ f, rtol=1e-12, atol=1e-12 * np.max(k @ f))
+    np.testing.assert_allclose(g.apply(f), k @ f, rtol=1e-12, atol=1e-12 * np.max(k @ f))
     q = 0.5 * f
-    np.testing.assert_allclose(g.apply_cerruti(q)[0], c @ q, rtol=1e-10, atol=1e-12 * np.max(np.abs(c @ q)))
+    np.testing.assert_allclose(g.apply_cerruti(q), c @ q, rtol=1e-10, atol=1e-12 * np.max(np.abs(c @ q)))
     # the kernel is Boussinesq's 1/(pi E r) off the diagonal, the self compliance on it
     r = np.hypot(*(lattice_offsets(np.array([[1, 0], [2, -1]]), 3e-6, 0.3)).T)
     np.testing.assert_allclose(inf.kernel(np.array([1, 2]), np.array([0, -1]))[0], 1 / (math.pi * 5.5e10 * r))
