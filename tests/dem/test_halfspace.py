@@ -43,6 +43,28 @@ def test_fft_convolution_equals_the_dense_sum():
     assert inf.kernel(0, 0)[0] == 3e-7
 
 
+
+def test_kernel_spectra_are_shared_only_between_equal_kernels():
+    """Solvers of one kernel share its spectra (the cache); a kernel differing in any one
+    parameter gets its own, and its products are its own dense sums (a stale shared
+    spectrum would give the first kernel's numbers)."""
+    ij, xy = hex_sites(3e-6, 0.0, -20e-6, 20e-6, -15e-6, 15e-6)
+    ij = ij[np.hypot(*xy.T) < 15e-6]
+    f = np.random.default_rng(2).uniform(0, 1e-3, len(ij))
+    base = dict(pitch=3e-6, orientation=0.0, e_eff=5.5e10, self_compliance=3e-7, beta_c=1e-12)
+    a, b = LatticeInfluence(**base), LatticeInfluence(**base)
+    a.grid(ij).apply(f)
+    assert b._cache is a._cache and b._cache
+    for key, value in (("e_eff", 1.1e11), ("self_compliance", 6e-7), ("pitch", 4e-6), ("beta_c", 0.0)):
+        other = LatticeInfluence(**dict(base, **{key: value}))
+        assert other._cache is not a._cache, key
+        k, c = _dense(other, ij)
+        g = other.grid(ij)
+        np.testing.assert_allclose(g.apply(f), k @ f, rtol=1e-12, atol=1e-12 * np.max(k @ f), err_msg=key)
+        cf = c @ f
+        np.testing.assert_allclose(g.apply_cerruti(f), cf, rtol=1e-10, atol=1e-12 * np.max(np.abs(cf)), err_msg=key)
+
+
 def _two_bumps(scene_factory, **over):
     """A 20 um lattice under the 5 mm slider at x = p/2 + shift: two bumps touch."""
     sec = {"pattern": {"pitch": "20 um"}, "tethers": {"model": "halfspace"},
