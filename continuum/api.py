@@ -84,6 +84,7 @@ class Study:
 
     @property
     def failed(self) -> list[Point]:
+        """The points whose solve failed (each with its ``error``), in the study's order."""
         return [p for p in self.points if p.error]
 
 

@@ -1,5 +1,6 @@
 """continuum.api: scenes from dicts with units, one-line errors, figures that leave the
 caller's matplotlib backend alone (the studies themselves: tests/studies/test_tutorial.py)."""
+import math
 import subprocess
 import sys
 from pathlib import Path
@@ -57,3 +58,23 @@ print(matplotlib.get_backend(), "matplotlib.pyplot" in sys.modules, len(figs[0].
     backend, pyplot, lines = out.stdout.split()
     assert backend.lower() == "svg" and pyplot == "False"
     assert int(lines) == 2        # the COF line and the F_trans mark
+
+
+def test_a_failed_point_is_in_study_failed_with_its_error(tmp_path, monkeypatch):
+    """A load whose solve raises is a Point with NaN numbers and its error, listed by
+    Study.failed; the other loads are solved."""
+    from dem_ref.quasistatic import QuasiStatic
+    real = QuasiStatic.solve
+
+    def flaky(self, f_n):
+        if f_n == 2e-3:
+            raise RuntimeError("did not converge (injected)")
+        return real(self, f_n)
+    monkeypatch.setattr(QuasiStatic, "solve", flaky)
+    sc = api.scene({"load": {"normal_load": ["1 mN", "2 mN"]}, "dem": {"qs_positions": 1}})
+    st = api.reduction(sc, out=tmp_path / "study")
+    assert [p.normal_load for p in st.failed] == [2e-3]
+    bad = st.failed[0]
+    assert "injected" in bad.error and math.isnan(bad.cof)
+    good = [p for p in st.points if not p.error]
+    assert len(good) == 1 and good[0].n_contacts > 0
