@@ -13,7 +13,14 @@ scenes/validation/patterned.toml (P2, level 0) at 1 mN normal, 1 mN normal then 
 and 10 mN normal. ``--bem`` adds the boundary-element rows (continuum/bem, docs/bem.md):
 Hertz (flat, 1 mN) and the validation scene with [continuum] method = "bem" at 1 mN to 1 N,
 each in its own process (its own peak memory): cells, wall time, peak memory, CG
-iterations. It prints a table and writes JSON.
+iterations. ``--friction`` adds issue 11's item-3 sliding points [<= 30 min each]:
+scenes/validation/friction-1p1gpa.toml (P_crit 1.1 GPa, 1 and 2 mN, both rules),
+friction-2gpa-per-bump.toml and friction-2gpa-pointwise.toml (2 GPa, 17 mN), each scene a
+`superlub fe` process of its own, all selected scenes at once (one core each on this 2-core machine; ``--only`` picks
+scenes by a part of their name, ``--ranks N`` runs each under mpirun -n N): per point its
+DOFs, Newton and linear iterations, wall time and COF from the scene's results.json, and
+the peak memory of the scene's process (its ranks' largest under mpirun). It prints a
+table and writes JSON; sections not rerun keep their last values.
 """
 import argparse
 import json
@@ -39,9 +46,11 @@ def main():
     ap.add_argument("--out", type=Path, default=Path("bench/continuum.json"))
     ap.add_argument("--rules", action="store_true", help="symmetry and cropping speed-ups")
     ap.add_argument("--patterned", action="store_true", help="the patterned P2 level-0 rows")
-    ap.add_argument("--only", default="", help="patterned cases whose name contains this, e.g. 'sliding'")
+    ap.add_argument("--only", default="", help="the patterned, BEM cases or friction scenes whose name contains this, e.g. sliding, 2gpa")
     ap.add_argument("--no-hertz", action="store_true", help="skip the Hertz levels")
     ap.add_argument("--bem", action="store_true", help="the boundary-element rows")
+    ap.add_argument("--friction", action="store_true", help="issue 11's sliding points (long: ~30 min)")
+    ap.add_argument("--ranks", type=int, default=1, help="MPI ranks per --friction scene (default 1)")
     ap.add_argument("--bem-cells", type=float, default=None,
                     help="[bem] cells_per_radius of the patterned BEM rows (default: the scene's)")
     args = ap.parse_args()
@@ -60,6 +69,10 @@ def main():
         old = {r["case"]: r for r in out.get("bem", [])}
         old.update({r["case"]: r for r in bem_rows(args.only, args.bem_cells)})
         out["bem"] = list(old.values())
+    if args.friction:
+        old = {(r["scene"], r["case"], r["ranks"]): r for r in out.get("friction", [])}
+        old.update({(r["scene"], r["case"], r["ranks"]): r for r in friction_rows(args.only, args.ranks)})
+        out["friction"] = list(old.values())
     args.out.write_text(json.dumps(out, indent=1) + "\n")
 
 
@@ -158,6 +171,56 @@ def bem_case(name, f, flat, cells):
             "grid", "padded_grid", "cells_in_contact", "cells_per_radius", "cell_size",
             "iterations", "products", "wall_time", "cap_compliance", "hertz_reference")
     return dict(case=name, peak_mib=peak_mib(), **{k: rec[k] for k in keys})
+
+
+FRICTION_SCENES = ("friction-1p1gpa", "friction-2gpa-per-bump", "friction-2gpa-pointwise")
+FRICTION_TARGET_S = 1800.0
+
+
+def friction_rows(only="", ranks=1):
+    """Issue 11's sliding points: every selected scene in its own `superlub fe` process, all
+    at once; returns a row per point (module doc)."""
+    import os
+    import shutil
+    import subprocess
+    root = Path(__file__).resolve().parent.parent
+    exe = Path(sys.executable).with_name("superlub")
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    procs = {}
+    for name in FRICTION_SCENES:
+        if only not in name:
+            continue
+        out = Path(f"/tmp/bench_fe_friction_{name}_np{ranks}")
+        shutil.rmtree(out, ignore_errors=True)
+        cmd = [str(exe), "fe", str(root / "scenes" / "validation" / f"{name}.toml"), "--no-fields",
+               "--quiet", "--out", str(out)]
+        if ranks > 1:
+            cmd = ["mpirun", "-n", str(ranks)] + cmd
+        procs[subprocess.Popen(cmd, env=env, cwd=root).pid] = (name, out, time.perf_counter())
+    rows = []
+    print(f"{'scene':>16} {'case':>22} {'ranks':>5} {'DOFs':>8} {'Newton':>7} {'linear':>7} "
+          f"{'wall min':>8} {'COF':>9} {'peak MiB':>9}")
+    while procs:
+        pid, status, usage = os.wait4(-1, 0)
+        name, out, t0 = procs.pop(pid)
+        if not (out / "results.json").exists():
+            print(f"{name}: no results.json (exit status {status})", file=sys.stderr)
+            continue
+        res = json.loads((out / "results.json").read_text())
+        for p in res["points"]:
+            rule = p["params"].get("continuum.friction_rule", "")
+            case = f"{rule} {1e3 * p['normal_load']:.3g} mN"
+            row = dict(scene=name, case=case, ranks=ranks, error=p.get("error"),
+                       peak_mib=usage.ru_maxrss / 1024, process_wall_s=time.perf_counter() - t0,
+                       target_s=FRICTION_TARGET_S,
+                       **{k: p.get(k) for k in ("normal_load", "dofs", "newton_iterations", "linear_iterations",
+                                                "wall_time", "cof", "slip_fraction", "n_contacts")})
+            row["meets_target"] = row["wall_time"] is not None and row["wall_time"] <= FRICTION_TARGET_S
+            rows.append(row)
+            print(f"{name:>16} {case:>22} {ranks:5d} {row['dofs'] or 0:8d} {row['newton_iterations'] or 0:7d} "
+                  f"{row['linear_iterations'] or 0:7d} {(row['wall_time'] or 0) / 60:8.1f} "
+                  f"{row['cof'] or float('nan'):9.6f} {row['peak_mib']:9.0f}")
+    return rows
 
 
 def timed_point(scene, out_dir, force):
