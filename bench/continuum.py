@@ -46,7 +46,8 @@ def main():
     ap.add_argument("--out", type=Path, default=Path("bench/continuum.json"))
     ap.add_argument("--rules", action="store_true", help="symmetry and cropping speed-ups")
     ap.add_argument("--patterned", action="store_true", help="the patterned P2 level-0 rows")
-    ap.add_argument("--only", default="", help="the patterned, BEM cases or friction scenes whose name contains this, e.g. sliding, 2gpa")
+    ap.add_argument("--only", default="",
+                    help="patterned, BEM cases or friction scenes whose name contains this (sliding, 2gpa)")
     ap.add_argument("--no-hertz", action="store_true", help="skip the Hertz levels")
     ap.add_argument("--bem", action="store_true", help="the boundary-element rows")
     ap.add_argument("--friction", action="store_true", help="issue 11's sliding points (long: ~30 min)")
@@ -183,6 +184,8 @@ def friction_rows(only="", ranks=1):
     import os
     import shutil
     import subprocess
+
+    from continuum.scene import load
     root = Path(__file__).resolve().parent.parent
     exe = Path(sys.executable).with_name("superlub")
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
@@ -207,8 +210,9 @@ def friction_rows(only="", ranks=1):
             print(f"{name}: no results.json (exit status {status})", file=sys.stderr)
             continue
         res = json.loads((out / "results.json").read_text())
+        scene = load(root / "scenes" / "validation" / f"{name}.toml")
         for p in res["points"]:
-            rule = p["params"].get("continuum.friction_rule", "")
+            rule = p["params"].get("continuum.friction_rule", scene.continuum.friction_rule)
             case = f"{rule} {1e3 * p['normal_load']:.3g} mN"
             row = dict(scene=name, case=case, ranks=ranks, error=p.get("error"),
                        peak_mib=usage.ru_maxrss / 1024, process_wall_s=time.perf_counter() - t0,
