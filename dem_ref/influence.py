@@ -29,6 +29,7 @@ grid: zero-padded to at least 2n - 1 per axis and done by real FFTs, cost ~ M lo
 M = (2 n_i)(2 n_j) padded grid (LatticeGrid.apply).
 """
 import math
+import threading
 from collections import OrderedDict
 
 import numpy as np
@@ -99,9 +100,11 @@ def body_compliance(scene):
 
 # Kernel spectra by kernel parameters, then by index-box shape: the solvers of a sweep's scenes
 # that share pitch, orientation, moduli and self compliance share them. The last few parameter
-# sets are kept (a design map over a modulus makes a new set per cell).
+# sets are kept (a design map over a modulus makes a new set per cell). A study's tasks may run
+# on threads: the lookup, the move to the end and the eviction happen under one lock.
 _SPECTRA = OrderedDict()
 _SPECTRA_KEEP = 8
+_SPECTRA_LOCK = threading.Lock()
 
 
 class LatticeInfluence:
@@ -112,10 +115,11 @@ class LatticeInfluence:
         self.e_eff, self.c_self, self.beta_c = e_eff, self_compliance, beta_c
         self.coupling = coupling      # False: only the self term (independent bumps)
         key = (pitch, orientation, e_eff, self_compliance, beta_c, coupling)
-        self._cache = _SPECTRA.setdefault(key, {})
-        _SPECTRA.move_to_end(key)
-        while len(_SPECTRA) > _SPECTRA_KEEP:
-            _SPECTRA.popitem(last=False)
+        with _SPECTRA_LOCK:
+            self._cache = _SPECTRA.setdefault(key, {})
+            _SPECTRA.move_to_end(key)
+            while len(_SPECTRA) > _SPECTRA_KEEP:
+                _SPECTRA.popitem(last=False)
 
     def kernel(self, di, dj):
         """(K, C): normal kernel [m/N] and Cerruti kernel [m/N per unit tangential load] at offsets."""

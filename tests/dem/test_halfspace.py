@@ -43,7 +43,6 @@ def test_fft_convolution_equals_the_dense_sum():
     assert inf.kernel(0, 0)[0] == 3e-7
 
 
-
 def test_kernel_spectra_are_shared_only_between_equal_kernels():
     """Solvers of one kernel share its spectra (the cache); a kernel differing in any one
     parameter gets its own, and its products are its own dense sums (a stale shared
