@@ -44,8 +44,9 @@ from typing import NamedTuple
 import numpy as np
 
 from .coating import switched
-from .hertz import contact_radius, normal_force, normal_stiffness, overlap, peak_pressure, radius_at_force
+from .hertz import contact_radius, overlap, peak_pressure, radius_at_force
 from .hs_linear import newton_step
+from .hs_loops import forces, frame, gaps, lift, start_overlaps, stepped, stiffness_roots, update_switches
 from .influence import LatticeInfluence, body_compliance, cerruti_coefficient
 from .lattice import cap_height, id_index, row_step, site_ids
 from .quasistatic import ContactState, PeriodSolver, PointResult
@@ -55,6 +56,7 @@ LOAD_TOL = 1e-10     # relative load residual
 MAX_NEWTON = 100
 MAX_FLIPS = 3        # mu flips of one contact before it is fixed at mu_high
 MAX_MICROCONTACT = 1 / 1.2   # largest Hertz radius / (p/2) of the coupling's range (a < p/2.4)
+_UNIT_256 = np.linspace(0.0, 1.0, 256)      # the radii _disc_short checks, from its radius to the end
 
 
 def _extrapolate(vals):
@@ -87,8 +89,9 @@ class Trial(NamedTuple):
     """One iterate of the complementarity solve: its merit (natural residual, nan when not
     evaluated), overlaps delta [m], approach zeta [m] from the top bump just touching, the
     z components nz, tz of the contact normals and tangents (contact_frame), the rigid
-    interference delta0 [m], and at delta the forces f [N], separations h [m] and
-    normal-load displacements u [m] (_separation)."""
+    interference delta0 [m], and at delta the forces f [N], separations h [m],
+    normal-load displacements u [m] and natural residual res = max |min(delta, h)| [m]
+    (_separation)."""
     merit: float
     delta: np.ndarray
     zeta: float
@@ -98,6 +101,7 @@ class Trial(NamedTuple):
     f: np.ndarray
     h: np.ndarray
     u: np.ndarray
+    res: float
 
 
 class Disc:
@@ -107,29 +111,24 @@ class Disc:
     digits (|d| ~ 5 mm, delta0 ~ 10 nm)."""
 
     def __init__(self, r_sum, pz, dx, dy):
-        self.r_sum, self.pz = r_sum, pz
+        self.r_sum = r_sum
         self.z_ref = float(pz.max()) + r_sum
+        self.pz_rel = pz - pz.max()
+        self.dx, self.dy = dx, dy
         self.rho2 = dx ** 2 + dy ** 2
-        self.d = np.column_stack([dx, dy, pz])
         self._last = (None, None)          # (zeta, frame) of the last call
 
     def frame(self, zeta):
         """(n_z, t_z, delta0 [m]) at approach zeta [m]: the z components of contact_frame's
-        n and t, t_z = -n_x n_z / sqrt(1 - n_x^2), and the rigid interference (the last
-        zeta's kept: the warm start and the first trial ask for the same)."""
+        n and t, t_z = -n_x n_z / sqrt(1 - n_x^2), and the rigid interference (hs_loops.frame;
+        the last zeta's kept: the warm start and the first trial ask for the same)."""
         if self._last[0] != zeta:
-            e = self.pz - self.pz.max() + zeta
-            self.d[:, 2] = e - self.r_sum
-            r = np.sqrt(self.rho2 + self.d[:, 2] ** 2)
-            nx, nz = self.d[:, 0] / r, self.d[:, 2] / r
-            delta0 = (e * (2.0 * self.r_sum - e) - self.rho2) / (self.r_sum + r)
-            self._last = (zeta, (nz, -nx * nz / np.sqrt(1.0 - nx * nx), delta0))
+            self._last = (zeta, frame(self.pz_rel, self.rho2, self.dx, self.r_sum, zeta))
         return self._last[1]
 
-    def vectors(self, zeta):
-        """contact_frame's (n, t) (m, 3) at approach zeta [m]."""
-        self.frame(zeta)
-        return contact_frame(self.d)
+    def vectors(self, zeta, idx):
+        """contact_frame's (n, t) (m, 3) of the bumps ``idx`` at approach zeta [m]."""
+        return contact_frame(np.column_stack([self.dx[idx], self.dy[idx], self.pz_rel[idx] + zeta - self.r_sum]))
 
 
 class Switches:
@@ -150,17 +149,9 @@ class Switches:
         self.released = np.zeros(len(hi), dtype=np.bool_)
 
     def update(self, f):
-        """Set each contact's state from its force f [N]; returns how many states changed."""
-        if not len(f) or (not self.hi.any() and not self.pinned.any() and not switched(f.max(), self.f_crit)):
-            return 0                       # all at mu_low and staying there: nothing to do
-        want = switched(f, self.f_crit) & (f > 0.0)
-        flip = (want != self.hi) & ~self.pinned
-        self.flips += flip
-        self.pinned |= self.flips >= MAX_FLIPS
-        new = np.where(self.pinned, f > 0.0, np.where(flip, want, self.hi))
-        changed = int(np.count_nonzero(new != self.hi))
-        self.hi = new
-        return changed
+        """Set each contact's state from its force f [N] (in place, hs_loops.update_switches);
+        returns how many states changed."""
+        return update_switches(f, self.f_crit, self.hi, self.flips, self.pinned, MAX_FLIPS)
 
     def release_unconfirmed(self, f):
         """Release the pinned contacts below f_crit that were never released; True if any."""
@@ -240,7 +231,7 @@ class HalfSpace(PeriodSolver):
         rho_f, rho_c = float(np.dot(f, rj)) / fs, float(rj.max())
         if rho_c >= radius:
             return 1.5 * radius
-        rho = np.linspace(radius, rho_end, 256)
+        rho = radius + (rho_end - radius) * _UNIT_256
         delta0 = (c.r_sum ** 2 - rho ** 2 - dzt ** 2) / (c.r_sum + np.sqrt(rho ** 2 + dzt ** 2))
         mu = self.scene.coating.mu_high
         u = fs / (math.pi * c.e_eff * (rho + rho_f)) - abs(self.beta_c) * mu * fs / (rho - rho_c)
@@ -330,6 +321,7 @@ class HalfSpace(PeriodSolver):
         grid = self.influence.grid(b.ij[sel])
         disc = Disc(self.c.r_sum, self._pz[sel], b.xy[sel, 0] - x, b.xy[sel, 1] - y)
         sw = Switches(self._hi[sel].copy(), self.c.f_crit)
+        estimate = self.approach_estimate(f_n)
         cur = self._trial(grid, disc, self._start_overlaps(f_n, x, y, b, sel, disc, disc.z_ref - z),
                           disc.z_ref - z, sw.hi)
         self.history = []
@@ -339,19 +331,19 @@ class HalfSpace(PeriodSolver):
             flipped = sw.update(cur.f)
             if flipped and self.beta_c:              # the Cerruti load follows mu
                 cur = self._trial(grid, disc, cur.delta, cur.zeta, sw.hi, cur)
-            res_h = float(np.max(np.abs(np.minimum(cur.delta, cur.h))))
+            res_h = cur.res
             mu = sw.mu(self.scene.coating)
-            err = f_n - self._lift(cur, mu)
+            err = f_n - self._lift(cur, sw.hi)
             active = cur.h < cur.delta
-            self.history.append((res_h / scale, err / f_n, int(flipped), int(active.sum())))
+            idx = np.flatnonzero(active)
+            self.history.append((res_h / scale, err / f_n, int(flipped), len(idx)))
             if res_h <= H_TOL * scale and abs(err) <= LOAD_TOL * f_n and not flipped:
                 if not sw.release_unconfirmed(cur.f):
                     break
                 cur = self._trial(grid, disc, cur.delta, cur.zeta, sw.hi, cur)
                 continue
-            idx = np.nonzero(active)[0]
             if len(idx) == 0:                        # nothing touches: move the slider down
-                zeta = cur.zeta + max(-float(cur.delta0.max()), 0.0) + 0.5 * self.approach_estimate(f_n)
+                zeta = cur.zeta + max(-float(cur.delta0.max()), 0.0) + 0.5 * estimate
                 cur = self._trial(grid, disc, cur.delta, zeta, sw.hi)
                 continue
             if not cur.delta[idx].any():
@@ -361,8 +353,8 @@ class HalfSpace(PeriodSolver):
                 delta[idx] = -cur.h[idx]
                 cur = self._trial(grid, disc, delta, cur.zeta, sw.hi, cur)
                 continue
-            step, dz_ = self._newton_direction(grid, cur, active, idx, sw.hi, mu, err, res_h, scale, f_n)
-            best, full, ok = self._line_search(grid, disc, cur, step, dz_, mu, err, scale, f_n, sw.hi)
+            step, dz_ = self._newton_direction(grid, cur, active, idx, mu, err, res_h, scale, estimate)
+            best, full, ok = self._line_search(grid, disc, cur, step, dz_, err, scale, f_n, sw.hi)
             stalls = 0 if ok else stalls + 1
             # two stalls in a row: take the full Newton step (non-monotone escape)
             cur = full if stalls >= 2 else best
@@ -382,14 +374,12 @@ class HalfSpace(PeriodSolver):
         positions before, extrapolated by a polynomial through the last three (equal steps;
         U = delta0 - delta + h is smooth across the contact edge, where delta and h are not);
         at a new load the smooth profile (_initial_overlaps)."""
-        delta = self._delta[sel].copy()
-        vals = [v[sel] for v, _z in self._past] + [self._disp[sel]]
-        if not np.isnan(vals[-1]).all():
-            pred = np.full(len(sel), np.nan)
-            for k in range(len(vals), 0, -1):         # the highest order whose samples all exist
-                pred = np.where(np.isnan(pred), _extrapolate(vals[-k:]), pred)
-            # a bump new to the disc (no U): out of contact
-            delta = np.maximum(disc.frame(zeta)[2] - np.nan_to_num(pred, nan=np.inf), 0.0)
+        last = self._disp[sel]
+        if np.isnan(last).all():
+            delta = self._delta[sel].copy()
+        else:      # the highest order whose samples all exist; a bump new to the disc (no U): out of contact
+            past = [v[sel] for v, _z in self._past]
+            delta = start_overlaps(disc.frame(zeta)[2], last, *(past[::-1] + [last, last])[:2], len(past))
         if not delta.any():
             delta = self._initial_overlaps(f_n, b.xy[sel, 0] - x, b.xy[sel, 1] - y)
         return delta
@@ -398,50 +388,55 @@ class HalfSpace(PeriodSolver):
         """The iterate at overlaps delta [m] and approach zeta [m]; ``same_zeta``: an iterate
         at this zeta whose frame and rigid interference are reused (a geometry not recomputed)."""
         nz, tz, delta0 = disc.frame(zeta) if same_zeta is None else (same_zeta.nz, same_zeta.tz, same_zeta.delta0)
-        f, h, u = self._separation(grid, delta, delta0, hi)
-        return Trial(math.nan, delta, zeta, nz, tz, delta0, f, h, u)
+        f, h, u, res = self._separation(grid, delta, delta0, hi)
+        return Trial(math.nan, delta, zeta, nz, tz, delta0, f, h, u, res)
 
-    @staticmethod
-    def _lift(cur, mu):
-        """Vertical force [N] on the slider: sum_i f_i (-m_z,i), m = n + mu t."""
-        return float(np.dot(-(cur.nz + mu * cur.tz), cur.f))
+    def _lift(self, cur, hi):
+        """Vertical force [N] on the slider: sum_i f_i (-m_z,i), m = n + mu t, mu_high where ``hi``."""
+        co = self.scene.coating
+        return lift(cur.nz, cur.tz, cur.f, hi, co.mu_low, co.mu_high)
 
-    def _newton_direction(self, grid, cur, active, idx, hi, mu, err, res_h, scale, f_n):
+    def _newton_direction(self, grid, cur, active, idx, mu, err, res_h, scale, estimate):
         """Semismooth Newton direction (step in delta [m], dz in zeta [m]): off the active set
-        the overlap goes to zero, on it the Newton step from that projected state, the load
-        bordered; a step of zeta outside [-scale/2, max(scale, 1e-3 approach)] is clamped and
-        the overlaps re-solved at that fixed zeta."""
+        the overlap goes to zero, on it the Newton step from that projected state (its
+        separations hp from the active bumps' own loads, a product on their grid), the load
+        bordered; a step of zeta outside [-scale/2, max(scale, 1e-3 x estimate)] (estimate:
+        approach_estimate [m]) is clamped and the overlaps re-solved at that fixed zeta."""
         c, delta = self.c, cur.delta
-        proj = np.where(active, delta, 0.0)
-        hp = self._separation(grid, proj, cur.delta0, hi)[1] if np.any(delta[~active] > 0) else cur.h
-        s = np.sqrt(normal_stiffness(delta[idx], c.e_eff, c.r_eff))
+        da = delta[idx]
         ga = self.influence.subgrid(grid, idx)       # the active set's own, smaller grid
+        mu_a = mu[idx] if self.beta_c else None
+        fa = cur.f[idx]
+        if len(idx) < len(delta) and np.any(delta[~active] > 0):
+            kf = ga.apply(fa)
+            hp = da + kf - cur.delta0[idx]
+            if self.beta_c:
+                hp += ga.apply_cerruti(mu_a * fa)
+        else:
+            kf, hp = cur.u[idx], cur.h[idx]
+        s = stiffness_roots(da, c.e_eff, c.r_eff)
         # CG tolerance: Eisenstat-Walker's sqrt of the residual, but no finer than the
         # final tolerance needs (a step's linear error is eta times the residual)
         eta = min(1e-2, max(0.1 * math.sqrt(res_h / scale), 0.1 * H_TOL * scale / max(res_h, 1e-300)))
-        mu_a = mu[idx] if self.beta_c else None
-        w = -cur.nz                                  # d delta0 / d(-Z)
-        dz_, x_a, _ = newton_step(ga, s, -hp[idx], w[idx], err, eta, mu_a)
-        lo, up = -0.5 * scale, max(scale, 1e-3 * self.approach_estimate(f_n))
+        w = -cur.nz[idx]                             # d delta0 / d(-Z)
+        dz_, x_a, _ = newton_step(ga, s, -hp, w, err, eta, mu_a, fa, kf)
+        lo, up = -0.5 * scale, max(scale, 1e-3 * estimate)
         if not lo <= dz_ <= up:                # safeguard: a bounded step at fixed Z
             dz_ = min(max(dz_, lo), up)
-            x_a = newton_step(ga, s, -hp[idx] + dz_ * w[idx], None, 0.0, eta, mu_a)[1]
+            x_a = newton_step(ga, s, -hp + dz_ * w, None, 0.0, eta, mu_a)[1]
         step = -delta.copy()
         step[idx] = x_a
         return step, dz_
 
-    def _line_search(self, grid, disc, cur, step, dz_, mu, err, scale, f_n, hi):
+    def _line_search(self, grid, disc, cur, step, dz_, err, scale, f_n, hi):
         """Backtracking on the natural residual max(|min(delta, h)| / approach, |load| / F_N):
         the first step that lowers it, else the lowest of the trials; returns (best, full
-        step, whether it decreased)."""
-        def merit(tr, err_t):
-            return max(float(np.max(np.abs(np.minimum(tr.delta, tr.h)))) / scale, abs(err_t) / f_n)
-
-        m0 = merit(cur, err)
+        step, whether it decreased). ``hi``: the switches the load is taken with."""
+        m0 = max(cur.res / scale, abs(err) / f_n)
         alpha, best, full = 1.0, None, None
         for _ls in range(6):
-            tr = self._trial(grid, disc, np.maximum(cur.delta + alpha * step, 0.0), cur.zeta + alpha * dz_, hi)
-            tr = tr._replace(merit=merit(tr, f_n - self._lift(tr, mu)))
+            tr = self._trial(grid, disc, stepped(cur.delta, step, alpha), cur.zeta + alpha * dz_, hi)
+            tr = tr._replace(merit=max(tr.res / scale, abs(f_n - self._lift(tr, hi)) / f_n))
             full = full or tr
             if best is None or tr.merit < best.merit:
                 best = tr
@@ -455,30 +450,30 @@ class HalfSpace(PeriodSolver):
         c = self.c
         self._delta[sel], self._hi[sel] = cur.delta, hi
         self._disp[sel] = cur.delta0 - cur.delta + cur.h
-        f = cur.f
-        n, t = disc.vectors(cur.zeta)
-        touch = f > 0.0
+        touch = np.flatnonzero(cur.f > 0.0)
+        f, mu = cur.f[touch], mu[touch]
+        n, t = disc.vectors(cur.zeta, touch)
         sub = (1.0 - self.scene.material.poisson_ratio ** 2) / self.scene.material.youngs_modulus * c.e_eff
-        disp = np.zeros((len(sel), 3))
-        disp[:, 2] = -(sub * (cur.u - self.c_body * f) + self.c_body * f)
-        m = n + mu[:, None] * t
+        disp = np.zeros((len(touch), 3))
+        disp[:, 2] = -(sub * (cur.u[touch] - self.c_body * f) + self.c_body * f)
         idx = sel[touch]
         return ContactState(z=disc.z_ref - cur.zeta, iterations=iterations, residual=load_residual, ids=b.ids[idx],
-                    site=b.xy[idx], dz=b.dz[idx], force=f[touch], direction=m[touch],
-                    displacement=disp[touch], normal=n[touch], mu=mu[touch], switched=hi[touch],
-                    pmax=peak_pressure(f[touch], c.e_eff, c.r_eff), overlap=cur.delta[touch],
+                    site=b.xy[idx], dz=b.dz[idx], force=f, direction=n + mu[:, None] * t,
+                    displacement=disp, normal=n, mu=mu, switched=hi[touch],
+                    pmax=peak_pressure(f, c.e_eff, c.r_eff), overlap=cur.delta[touch],
                     separation_residual=res_h)
 
     def _separation(self, grid, delta, delta0, hi):
-        """Forces f [N], separations h [m] and the normal-load displacements u [m] (the
-        Boussinesq and self terms, without Cerruti's) at the candidate bumps for overlaps delta."""
+        """Forces f [N], separations h [m], the normal-load displacements u [m] (the
+        Boussinesq and self terms, without Cerruti's) at the candidate bumps for overlaps
+        delta, and the natural residual max |min(delta, h)| [m] (hs_loops.forces, gaps)."""
         c, co = self.c, self.scene.coating
-        f = normal_force(delta, c.e_eff, c.r_eff)
-        u = grid.apply(f)
-        h = delta + u - delta0
+        f = forces(delta, c.e_eff, c.r_eff, grid.flat, grid.sites)
+        u, h, res = gaps(grid.transform(grid.k_hat), grid.flat, delta, delta0)
         if self.beta_c:
             h += grid.apply_cerruti(np.where(hi, co.mu_high, co.mu_low) * f)
-        return f, h, u
+            res = float(np.max(np.abs(np.minimum(delta, h))))
+        return f, h, u, res
 
     def solve(self, f_n: float) -> PointResult:
         res = super().solve(f_n)

@@ -1,12 +1,14 @@
 """Hertz normal contact between two spheres (MODEL.md section 2), SI units.
 
 Every function works on floats and on numpy arrays, and compiles under numba
-(the dynamic and quasi-static kernels call the jitted twins at the bottom).
+(the dynamic and quasi-static kernels call the jitted twins at the bottom; the
+half-space solver's loops call the ``register_jitable`` ones directly, hs_loops.py).
 """
 import math
 
 import numpy as np
 from numba import njit
+from numba.extending import register_jitable
 
 
 def effective_modulus(e1, nu1, e2, nu2):
@@ -19,6 +21,7 @@ def effective_radius(r1, r2):
     return r1 * r2 / (r1 + r2)
 
 
+@register_jitable
 def contact_radius(delta, r_eff):
     """a [m] = sqrt(R_eff delta) for overlap delta [m] (0 without overlap)."""
     return np.sqrt(r_eff * np.maximum(delta, 0.0))
@@ -29,12 +32,14 @@ def hertz_constant(e_eff, r_eff):
     return 4.0 / 3.0 * e_eff * math.sqrt(r_eff)
 
 
+@register_jitable
 def normal_force(delta, e_eff, r_eff):
     """f_N [N] = (4/3) E_eff sqrt(R_eff) delta^(3/2)."""
     d = np.maximum(delta, 0.0)
     return 4.0 / 3.0 * e_eff * np.sqrt(r_eff) * d * np.sqrt(d)
 
 
+@register_jitable
 def normal_stiffness(delta, e_eff, r_eff):
     """d f_N / d delta [N/m] = 2 E_eff a."""
     return 2.0 * e_eff * contact_radius(delta, r_eff)

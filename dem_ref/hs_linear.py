@@ -13,9 +13,12 @@ With y = S x it becomes the symmetric positive definite system (I + S K S) y = S
 dZ S w - S C M S y; the Cerruti part is moved to the right-hand side and iterated
 (defect correction, ``newton_step``), each pass a conjugate-gradient solve projected on
 the load row (Polonsky & Keer). Products with K and C are lattice FFT convolutions
-(influence.LatticeGrid), cost ~ M log M per product.
+(influence.LatticeGrid), cost ~ M log M per product; the vector work of each CG
+iteration is one compiled pass (hs_loops.py).
 """
 import numpy as np
+
+from .hs_loops import cg_update, residual, scatter_scaled
 
 MAX_CG = 500
 MAX_DEFECT = 40       # Cerruti defect-correction passes of one Newton step
@@ -25,68 +28,79 @@ class NotPositiveDefinite(RuntimeError):
     """The Newton matrix lost positive definiteness: the point-load coupling is out of range."""
 
 
-def projected_cg(op, b, tol, c=None, e=0.0, y0=None, maxit=MAX_CG):
-    """min 1/2 y.op(y) - b.y subject to c.y = e (c None: unconstrained), op SPD.
+def grid_cg(grid, s, b, tol, c=None, e=0.0, y0=None, op_y0=None, maxit=MAX_CG):
+    """min 1/2 y.op(y) - b.y subject to c.y = e (c None: unconstrained), op(y) = y + s K(s y)
+    with K the lattice convolution of ``grid`` (influence.LatticeGrid), SPD.
 
     Conjugate gradients in the null space of c (Polonsky & Keer's load constraint),
-    started from y0 (projected on c.y = e) or from the minimum-norm feasible point;
-    stops at |projected residual| <= tol |b|. Returns (y, lam, iterations, b - op(y))
-    with op(y) = b + lam c (lam = 0 without c); the last by the recurrence, no product.
+    started from y0 (projected on c.y = e; op_y0: op(y0) if known, y0 then on c.y = e
+    already) or from the minimum-norm feasible point; stops at |projected residual| <=
+    tol |b|. Returns (y, lam, iterations, b - op(y)) with op(y) = b + lam c (lam = 0
+    without c); the last by the recurrence, no product. Each iteration is one product
+    (grid.transform) and one compiled pass (hs_loops.cg_update).
     """
+    flat, sites = grid.flat, grid.sites
     cc = float(c.dot(c)) if c is not None else 0.0
     if y0 is None:
         y = c * (e / cc) if cc > 0.0 else np.zeros_like(b)
+    elif op_y0 is not None:
+        y = y0.copy()
     else:
         y = y0 + c * ((e - float(c.dot(y0))) / cc) if cc > 0.0 else y0.copy()
-    ru = b - op(y) if (cc > 0.0 or y0 is not None) else b.copy()   # unprojected residual
+    if op_y0 is not None:                        # the unprojected residual
+        ru = b - op_y0
+    elif cc > 0.0 or y0 is not None:
+        scatter_scaled(s, y, flat, sites)
+        ru = residual(grid.transform(grid.k_hat), flat, s, y, b)
+    else:
+        ru = b.copy()
     r = ru - c * (c.dot(ru) / cc) if cc > 0.0 else ru.copy()
     p = r.copy()
     rr = float(r.dot(r))
     stop = tol * tol * float(b.dot(b))
+    c = c if cc > 0.0 else np.zeros_like(b)
+    scatter_scaled(s, p, flat, sites)
     it = 0
     for it in range(maxit):
         if rr <= stop:
             break
-        ap = op(p)
-        pap = float(p.dot(ap))
+        rr, pap = cg_update(grid.transform(grid.k_hat), flat, s, p, y, ru, r, c, cc, rr, sites)
         if pap <= 0.0:
             raise NotPositiveDefinite(
                 "half-space Newton matrix not positive definite: the microcontacts are too "
                 "large for the point-load coupling (a > p/2.4, docs/halfspace.md)")
-        alpha = rr / pap
-        y += alpha * p
-        ru -= alpha * ap
-        r = ru - c * (c.dot(ru) / cc) if cc > 0.0 else ru.copy()
-        rr_new = float(r.dot(r))
-        p *= rr_new / rr
-        p += r
-        rr = rr_new
     lam = -float(c.dot(ru)) / cc if cc > 0.0 else 0.0
     return y, lam, it, ru
 
 
-def newton_step(grid, s, r0, w, err, tol, mu=None):
+def newton_step(grid, s, r0, w, err, tol, mu=None, f=None, kf=None):
     """The bordered Newton step of the module doc on one active set.
 
     grid: influence.LatticeGrid of the active bumps; s [sqrt(N/m)] = sqrt(F'); r0 [m];
     w [-] (None: dZ = 0, no load row); err [N]; tol: relative CG tolerance, also the
     relative change of y that ends the Cerruti defect correction; mu: friction
-    coefficients for the Cerruti term (None or a grid without Cerruti: none).
-    Returns (dZ [m], x [m], CG iterations). Raises NotPositiveDefinite, or RuntimeError
-    when the defect correction does not contract (Cerruti term too large).
+    coefficients for the Cerruti term (None or a grid without Cerruti: none); f [N], kf
+    [m]: the active bumps' forces and their product K f on ``grid``, if known: the CG
+    then starts on the load row from y = beta f / S (S y = beta f, so op(y) needs no
+    product) instead of the minimum-norm point. Returns (dZ [m], x [m], CG iterations).
+    Raises NotPositiveDefinite, or RuntimeError when the defect correction does not contract (Cerruti term too large).
     """
-    def op(z):
-        return z + s * grid.apply(s * z)
-
     c = None if w is None else s * w
     b0 = s * r0
-    y, dz, its, ru = projected_cg(op, b0, tol, c, err)
+    y0 = op_y0 = None
+    if c is not None and f is not None:
+        load = float(np.dot(w, f))                 # c . (f / S)
+        if load > 0.0:
+            beta = err / load
+            y0 = np.where(s > 0.0, beta * f / np.where(s > 0.0, s, 1.0), 0.0)
+            op_y0 = y0 + s * (beta * kf)
+    y, dz, its, ru = grid_cg(grid, s, b0, tol, c, err, y0, op_y0)
     cerruti = mu is not None and grid.c_hat is not None
     if cerruti:
         prev = np.inf
         for _k in range(MAX_DEFECT):
             b = b0 - s * grid.apply_cerruti(mu * s * y)
-            y_new, dz, n, _ru = projected_cg(op, b, tol, c, err, y0=y)
+            y_new, dz, n, _ru = grid_cg(grid, s, b, tol, c, err, y0=y)
             its += n
             change = float(np.linalg.norm(y_new - y))
             y = y_new

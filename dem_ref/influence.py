@@ -37,7 +37,7 @@ import scipy.fft as sfft
 
 from .lattice import cap_height, lattice_offsets
 
-try:        # scipy's own pocketfft kernels: the public rfft2/irfft2 spend as long again on argument handling per call
+try:        # scipy's own pocketfft kernels: the public functions spend as long again on argument handling per call
     from scipy.fft._pocketfft import pypocketfft as _pocketfft
 except ImportError:         # a scipy without that module: its public functions, same numbers
     _pocketfft = None
@@ -48,11 +48,23 @@ def rfft2(x):
     return sfft.rfft2(x) if _pocketfft is None else _pocketfft.r2c(x, (-2, -1), True, 0, None, 1)
 
 
-def irfft2(x_hat, shape):
-    """Inverse of rfft2 onto the real grid ``shape`` (its last two entries; scipy.fft.irfft2)."""
+def _pruned_convolution(buf, hat, spec, n_cols):
+    """Real rows ``buf`` (n_i, m_j), zero-padded to the m_i rows of ``hat``, convolved with
+    the kernel whose spectrum over the whole (m_i, m_j) grid, divided by m_i m_j, is
+    ``spec``; the first n_i rows of the result (n_i, m_j). As rfft2/irfft2 of the padded
+    grid, but the row transforms of the zero rows, and the inverse row transforms of the
+    rows not wanted, are skipped (~1.3x faster). ``hat`` (m_i, m_j/2 + 1): work space whose
+    rows from n_i on are zero."""
+    n = len(buf)
     if _pocketfft is None:
-        return sfft.irfft2(x_hat, s=shape[-2:])
-    return _pocketfft.c2r(x_hat, (-2, -1), shape[-1], False, 2, None, 1)
+        hat[:n] = sfft.rfft(buf, axis=1)
+        full = sfft.ifft(sfft.fft(hat, axis=0) * spec, axis=0, norm="forward")
+        return sfft.irfft(full[:n], n=n_cols, axis=1, norm="forward")
+    _pocketfft.r2c(buf, (1,), True, 0, hat[:n], 1)
+    full = _pocketfft.c2c(hat, (0,), True, 0, None, 1)
+    full *= spec
+    _pocketfft.c2c(full, (0,), False, 0, full, 1)
+    return _pocketfft.c2r(full[:n], (1,), n_cols, False, 0, None, 1)
 
 
 def boussinesq(r, e_eff):
@@ -141,7 +153,8 @@ class LatticeInfluence:
             pk, pc = np.zeros((mi, mj)), np.zeros((mi, mj))
             at = np.ix_(a % mi, b % mj)
             pk[at], pc[at] = self.kernel(a[:, None], b[None, :])
-            self._cache[key] = ((mi, mj), rfft2(pk), rfft2(pc) if self.beta_c else None)
+            norm = 1.0 / (mi * mj)          # the inverse transform's normalisation, applied once here
+            self._cache[key] = ((mi, mj), rfft2(pk) * norm, rfft2(pc) * norm if self.beta_c else None)
         return self._cache[key]
 
     def grid(self, ij):
@@ -160,19 +173,28 @@ class LatticeInfluence:
 
 class LatticeGrid:
     """u_i = sum_j K(ij_i - ij_j) f_j for one set of sites, by zero-padded real FFTs; i, j
-    the sites' lattice indices from the corner of their box."""
+    the sites' lattice indices from the corner of their (n_i, n_j) box, ``shape`` the padded
+    grid (m_i, m_j), ``k_hat``/``c_hat`` the kernels' spectra on it over m_i m_j.
+
+    The values enter at ``flat`` = i m_j + j of the (n_i, m_j) rows ``buf`` (zero but at the
+    sites, which every product overwrites; ``scatter``), and ``transform`` returns the
+    product on those rows, raveled, to be read at ``flat`` again (``apply``; the half-space
+    solver's compiled loops read and write them directly, hs_loops.py)."""
 
     def __init__(self, i, j, shape, k_hat, c_hat):
         self.i, self.j, self.shape, self.k_hat, self.c_hat = i, j, shape, k_hat, c_hat
         self.flat = i * shape[1] + j
-        self._buf = np.zeros(shape)         # zero but at the sites, which every product overwrites
-        self._sites = self._buf.reshape(-1)
+        self.buf = np.zeros((int(i.max()) + 1, shape[1]))
+        self.sites = self.buf.reshape(-1)
+        self._hat = np.zeros((shape[0], shape[1] // 2 + 1), dtype=complex)
+
+    def transform(self, spec):
+        """The convolution of the values in ``buf`` with the kernel of spectrum ``spec``, raveled like ``sites``."""
+        return _pruned_convolution(self.buf, self._hat, spec, self.shape[1]).reshape(-1)
 
     def _conv(self, vals, spec):
-        self._sites[self.flat] = vals
-        out = rfft2(self._buf)
-        out *= spec
-        return irfft2(out, self.shape).reshape(-1)[self.flat]
+        self.sites[self.flat] = vals
+        return self.transform(spec)[self.flat]
 
     def apply(self, f):
         """Normal-load displacements [m] at the sites (n,) of loads f (n,) [N] there."""

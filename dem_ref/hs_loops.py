@@ -1,0 +1,177 @@
+"""The half-space solver's loops over bumps, compiled (numba).
+
+Each function is one pass over the candidate or active bumps of a solve (a few hundred to a
+few thousand), where numpy would make several passes and as many calls; the lattice
+convolutions between them stay scipy's FFTs (influence.LatticeGrid.transform). They compute
+the lines of halfspace.py and hs_linear.py named in their docstrings, with the laws of
+hertz.py and coating.py called inside, and write the FFT input rows of a LatticeGrid
+(``sites`` at ``flat``) where the next product needs them. Units as in halfspace.py.
+"""
+import math
+
+import numpy as np
+from numba import njit
+
+from .coating import switched_jit
+from .hertz import normal_force, normal_stiffness
+
+
+@njit(cache=True)
+def frame(pz_rel, rho2, dx, r_sum, zeta):
+    """(n_z, t_z, delta0 [m]) of the candidate bumps at approach zeta [m] (halfspace.Disc.frame):
+    e = pz - max pz + zeta, d_z = e - R_sum, r = sqrt(rho^2 + d_z^2), n_z = d_z / r,
+    t_z = -n_x n_z / sqrt(1 - n_x^2), delta0 = (e (2 R_sum - e) - rho^2) / (R_sum + r)."""
+    n = pz_rel.size
+    nz, tz, delta0 = np.empty(n), np.empty(n), np.empty(n)
+    for k in range(n):
+        e = pz_rel[k] + zeta
+        d_z = e - r_sum
+        r = math.sqrt(rho2[k] + d_z * d_z)
+        nx = dx[k] / r
+        nz[k] = d_z / r
+        tz[k] = -nx * nz[k] / math.sqrt(1.0 - nx * nx)
+        delta0[k] = (e * (2.0 * r_sum - e) - rho2[k]) / (r_sum + r)
+    return nz, tz, delta0
+
+
+@njit(cache=True)
+def start_overlaps(delta0, u1, u2, u3, n_past):
+    """A solve's starting overlaps max(delta0 - U, 0) [m] (halfspace._start_overlaps): U [m]
+    extrapolated from the last position's u1 and the ``n_past`` (0-2) before it, u2 then u3
+    (newest first), by the polynomial through the newest samples that all exist (not NaN),
+    as halfspace._extrapolate; 0 where u1 is NaN (a bump new to the disc)."""
+    out = np.empty(delta0.size)
+    for k in range(delta0.size):
+        a, b, c = u1[k], u2[k], u3[k]
+        if math.isnan(a):
+            out[k] = 0.0
+            continue
+        if n_past >= 2 and not (math.isnan(b) or math.isnan(c)):
+            u = 3.0 * a - 3.0 * b + c
+        elif n_past >= 1 and not math.isnan(b):
+            u = 2.0 * a - b
+        else:
+            u = a
+        out[k] = max(delta0[k] - u, 0.0)
+    return out
+
+
+@njit(cache=True)
+def stepped(delta, step, alpha):
+    """max(delta + alpha step, 0) [m]: a line-search trial's overlaps."""
+    out = np.empty(delta.size)
+    for k in range(delta.size):
+        out[k] = max(delta[k] + alpha * step[k], 0.0)
+    return out
+
+
+@njit(cache=True)
+def forces(delta, e_eff, r_eff, flat, sites):
+    """Hertz forces f [N] of overlaps delta [m] (hertz.normal_force), also written at ``flat`` of ``sites``."""
+    f = np.empty(delta.size)
+    for k in range(delta.size):
+        f[k] = normal_force(delta[k], e_eff, r_eff)
+        sites[flat[k]] = f[k]
+    return f
+
+
+@njit(cache=True)
+def gaps(full, flat, delta, delta0):
+    """The displacements u = full[flat] [m] of a product, the separations h = delta + u - delta0
+    [m] (halfspace._separation) and the natural residual max |min(delta, h)| [m]."""
+    n = delta.size
+    u, h = np.empty(n), np.empty(n)
+    res = 0.0
+    for k in range(n):
+        u[k] = full[flat[k]]
+        h[k] = delta[k] + u[k] - delta0[k]
+        res = max(res, abs(min(delta[k], h[k])))
+    return u, h, res
+
+
+@njit(cache=True)
+def lift(nz, tz, f, hi, mu_low, mu_high):
+    """Vertical force [N] on the slider, sum_i f_i (-m_z,i), m = n + mu t, mu_high where ``hi``."""
+    acc = 0.0
+    for k in range(f.size):
+        mu = mu_high if hi[k] else mu_low
+        acc += -(nz[k] + mu * tz[k]) * f[k]
+    return acc
+
+
+@njit(cache=True)
+def update_switches(f, f_crit, hi, flips, pinned, max_flips):
+    """halfspace.Switches.update in place: each contact's state from its force f [N] (mu_high
+    when coating.switched at f_crit and loaded), a flip counted unless pinned, pinned at
+    ``max_flips`` flips (then mu_high while loaded). Returns how many states changed."""
+    changed = 0
+    for k in range(f.size):
+        want = switched_jit(f[k], f_crit) and f[k] > 0.0
+        flip = want != hi[k] and not pinned[k]
+        if flip:
+            flips[k] += 1
+        if flips[k] >= max_flips:
+            pinned[k] = True
+        new = f[k] > 0.0 if pinned[k] else (want if flip else hi[k])
+        if new != hi[k]:
+            changed += 1
+            hi[k] = new
+    return changed
+
+
+@njit(cache=True)
+def stiffness_roots(delta, e_eff, r_eff):
+    """S = sqrt(df/ddelta) [sqrt(N/m)] (hertz.normal_stiffness) of the active overlaps delta [m]."""
+    s = np.empty(delta.size)
+    for k in range(delta.size):
+        s[k] = math.sqrt(normal_stiffness(delta[k], e_eff, r_eff))
+    return s
+
+
+@njit(cache=True)
+def scatter_scaled(s, y, flat, sites):
+    """Write s y at ``flat`` of ``sites``: the input of the product K (s y)."""
+    for k in range(y.size):
+        sites[flat[k]] = s[k] * y[k]
+
+
+@njit(cache=True)
+def residual(full, flat, s, y, b):
+    """b - op(y), op(y) = y + s K(s y) with K(s y) = full[flat] (hs_linear.newton_step's operator)."""
+    out = np.empty(y.size)
+    for k in range(y.size):
+        out[k] = b[k] - (y[k] + s[k] * full[flat[k]])
+    return out
+
+
+@njit(cache=True)
+def cg_update(full, flat, s, p, y, ru, r, c, cc, rr, sites):
+    """One projected CG iteration (hs_linear.grid_cg) given K(s p) = full[flat]:
+    ap = p + s K(s p), alpha = rr / p.ap, y += alpha p, ru -= alpha ap, r = ru - c (c.ru)/cc
+    (r = ru when cc = 0), p = r + (r.r / rr) p, and s p of the new p written at ``flat`` of
+    ``sites`` for the next product. Returns (r.r, p.ap); p.ap <= 0 (the operator not positive
+    definite) returns at once, nothing updated."""
+    n = p.size
+    ap = np.empty(n)
+    pap = 0.0
+    for k in range(n):
+        ap[k] = p[k] + s[k] * full[flat[k]]
+        pap += p[k] * ap[k]
+    if pap <= 0.0:
+        return rr, pap
+    alpha = rr / pap
+    cru = 0.0
+    for k in range(n):
+        y[k] += alpha * p[k]
+        ru[k] -= alpha * ap[k]
+        cru += c[k] * ru[k]
+    g = cru / cc if cc > 0.0 else 0.0
+    rr_new = 0.0
+    for k in range(n):
+        r[k] = ru[k] - c[k] * g
+        rr_new += r[k] * r[k]
+    beta = rr_new / rr
+    for k in range(n):
+        p[k] = beta * p[k] + r[k]
+        sites[flat[k]] = s[k] * p[k]
+    return rr_new, pap
