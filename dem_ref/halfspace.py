@@ -46,7 +46,17 @@ import numpy as np
 from .coating import switched
 from .hertz import contact_radius, overlap, peak_pressure, radius_at_force
 from .hs_linear import newton_step
-from .hs_loops import forces, frame, gaps, lift, start_overlaps, stepped, stiffness_roots, update_switches
+from .hs_loops import (
+    farthest_touch,
+    forces,
+    frame,
+    gaps,
+    lift,
+    start_overlaps,
+    stepped,
+    stiffness_roots,
+    update_switches,
+)
 from .influence import LatticeInfluence, body_compliance, cerruti_coefficient
 from .lattice import cap_height, id_index, row_step, site_ids
 from .quasistatic import ContactState, PeriodSolver, PointResult
@@ -56,7 +66,6 @@ LOAD_TOL = 1e-10     # relative load residual
 MAX_NEWTON = 100
 MAX_FLIPS = 3        # mu flips of one contact before it is fixed at mu_high
 MAX_MICROCONTACT = 1 / 1.2   # largest Hertz radius / (p/2) of the coupling's range (a < p/2.4)
-_UNIT_256 = np.linspace(0.0, 1.0, 256)      # the radii _disc_short checks, from its radius to the end
 
 
 def _extrapolate(vals):
@@ -155,6 +164,8 @@ class Switches:
 
     def release_unconfirmed(self, f):
         """Release the pinned contacts below f_crit that were never released; True if any."""
+        if not self.pinned.any():
+            return False
         sus = self.pinned & (f > 0.0) & ~switched(f, self.f_crit) & ~self.released
         if sus.any():
             self.hi = self.hi & ~sus
@@ -187,11 +198,19 @@ class HalfSpace(PeriodSolver):
         p = scene.pattern
         self.cap_height = cap_height(p.bump_radius, 0.5 * p.pitch)
         self._row_step = row_step(p.pitch, p.orientation, self.period)
+        self._estimate = (None, None)
+        self._sub = (None, None)            # (active set, its LatticeGrid) of the last Newton step
 
     # --- geometry ------------------------------------------------------------------
     def approach_estimate(self, f_n):
         """Rigid approach [m] at load f_n: the larger of the uncoupled overlap limit and the
-        smooth Hertz approach a^2/R_s plus the central bump's own overlap (an estimate)."""
+        smooth Hertz approach a^2/R_s plus the central bump's own overlap (an estimate; the
+        last load's kept)."""
+        if self._estimate[0] != f_n:
+            self._estimate = (f_n, self._approach_estimate(f_n))
+        return self._estimate[1]
+
+    def _approach_estimate(self, f_n):
         c, rs = self.c, self.scene.slider.radius
         a = float(radius_at_force(f_n, c.e_eff, rs))
         f_c = 3.0 * f_n / (2.0 * math.pi * a * a) * math.sqrt(3.0) / 2.0 * self.scene.pattern.pitch ** 2
@@ -219,7 +238,7 @@ class HalfSpace(PeriodSolver):
         interference ends; it touches nowhere if h > 0 on all of them.
         """
         c, p = self.c, self.scene.pattern.pitch
-        dzt = float(np.max(self._pz)) - z
+        dzt = self._pz_max - z
         if c.r_sum ** 2 <= radius ** 2 + dzt ** 2:
             return None
         rho_end = math.sqrt(c.r_sum ** 2 - dzt ** 2)
@@ -231,15 +250,13 @@ class HalfSpace(PeriodSolver):
         rho_f, rho_c = float(np.dot(f, rj)) / fs, float(rj.max())
         if rho_c >= radius:
             return 1.5 * radius
-        rho = radius + (rho_end - radius) * _UNIT_256
-        delta0 = (c.r_sum ** 2 - rho ** 2 - dzt ** 2) / (c.r_sum + np.sqrt(rho ** 2 + dzt ** 2))
-        mu = self.scene.coating.mu_high
-        u = fs / (math.pi * c.e_eff * (rho + rho_f)) - abs(self.beta_c) * mu * fs / (rho - rho_c)
-        bad = delta0 >= u
-        return float(rho[bad].max()) + 2.0 * p if bad.any() else None
+        rho = farthest_touch(radius, rho_end, dzt, c.r_sum, fs, rho_f, rho_c, math.pi * c.e_eff,
+                             abs(self.beta_c) * self.scene.coating.mu_high, 256)
+        return rho + 2.0 * p if rho >= 0.0 else None
 
     def _new_bumps(self, old):
         n = len(self._bumps)
+        self._pz_max = float(np.max(self._pz))
         delta, hi = np.zeros(n), np.zeros(n, dtype=np.bool_)
         if old is not None:                        # keep the warm start of the bumps kept
             k = id_index(old.ids, self._bumps.ids)
@@ -332,7 +349,7 @@ class HalfSpace(PeriodSolver):
             if flipped and self.beta_c:              # the Cerruti load follows mu
                 cur = self._trial(grid, disc, cur.delta, cur.zeta, sw.hi, cur)
             res_h = cur.res
-            mu = sw.mu(self.scene.coating)
+            mu = sw.mu(self.scene.coating) if self.beta_c else None      # the Cerruti step's
             err = f_n - self._lift(cur, sw.hi)
             active = cur.h < cur.delta
             idx = np.flatnonzero(active)
@@ -366,7 +383,7 @@ class HalfSpace(PeriodSolver):
                                f"load residual {err / f_n:.3g})")
         if np.any(cur.delta[~active] > 0.0):           # report the separated ones as separated
             cur = self._trial(grid, disc, np.where(active, cur.delta, 0.0), cur.zeta, sw.hi, cur)
-        return self._state(b, sel, disc, cur, sw.hi, mu, it, err / f_n, res_h)
+        return self._state(b, sel, disc, cur, sw.hi, sw.mu(self.scene.coating), it, err / f_n, res_h)
 
     def _start_overlaps(self, f_n, x, y, b, sel, disc, zeta):
         """The overlaps [m] a solve starts from: max(delta0 - U, 0), delta0 the rigid
@@ -404,7 +421,7 @@ class HalfSpace(PeriodSolver):
         approach_estimate [m]) is clamped and the overlaps re-solved at that fixed zeta."""
         c, delta = self.c, cur.delta
         da = delta[idx]
-        ga = self.influence.subgrid(grid, idx)       # the active set's own, smaller grid
+        ga = self._subgrid(grid, idx)
         mu_a = mu[idx] if self.beta_c else None
         fa = cur.f[idx]
         if len(idx) < len(delta) and np.any(delta[~active] > 0):
@@ -427,6 +444,14 @@ class HalfSpace(PeriodSolver):
         step = -delta.copy()
         step[idx] = x_a
         return step, dz_
+
+    def _subgrid(self, grid, idx):
+        """The active set's own, smaller grid (the last Newton step's when the set is the same)."""
+        last, ga = self._sub
+        if last is None or last[0] is not grid or not np.array_equal(last[1], idx):
+            ga = self.influence.subgrid(grid, idx)
+            self._sub = ((grid, idx), ga)
+        return ga
 
     def _line_search(self, grid, disc, cur, step, dz_, err, scale, f_n, hi):
         """Backtracking on the natural residual max(|min(delta, h)| / approach, |load| / F_N):

@@ -57,6 +57,23 @@ def start_overlaps(delta0, u1, u2, u3, n_past):
 
 
 @njit(cache=True)
+def farthest_touch(radius, rho_end, dz_top, r_sum, load, rho_f, rho_c, pi_e_eff, cerruti, n):
+    """The largest of n radii rho from ``radius`` to ``rho_end`` [m] at which halfspace._disc_short's
+    bound lets a bump touch, -1 if none: the highest bump's rigid interference there,
+    (R_sum^2 - rho^2 - dz^2) / (R_sum + sqrt(rho^2 + dz^2)), reaching the least separation
+    load / (pi E_eff (rho + rho_f)) - cerruti load / (rho - rho_c) [m] (dz_top [m]: that
+    bump's height above the slider's lowest point; cerruti = |beta_c| mu_high [1/Pa])."""
+    worst = -1.0
+    for k in range(n):
+        rho = radius + (rho_end - radius) * (k / (n - 1.0))
+        delta0 = (r_sum * r_sum - rho * rho - dz_top * dz_top) / (r_sum + math.sqrt(rho * rho + dz_top * dz_top))
+        u = load / (pi_e_eff * (rho + rho_f)) - cerruti * load / (rho - rho_c)
+        if delta0 >= u:
+            worst = rho
+    return worst
+
+
+@njit(cache=True)
 def stepped(delta, step, alpha):
     """max(delta + alpha step, 0) [m]: a line-search trial's overlaps."""
     out = np.empty(delta.size)
