@@ -47,14 +47,16 @@ from .coating import switched
 from .hertz import contact_radius, overlap, peak_pressure, radius_at_force
 from .hs_linear import newton_step
 from .hs_loops import (
+    active_system,
+    contact_vectors,
     farthest_touch,
     forces,
     frame,
+    full_step,
     gaps,
     lift,
     start_overlaps,
     stepped,
-    stiffness_roots,
     update_switches,
 )
 from .influence import LatticeInfluence, body_compliance, cerruti_coefficient
@@ -81,23 +83,10 @@ class OutOfRange(RuntimeError):
     """A load whose microcontacts are too large for the point-load coupling."""
 
 
-def contact_frame(d, r=None):
-    """Unit centre line n = d/|d| (slider -> bump) and tangent t of +x in its plane, for d (n, 3):
-    t = (e_x - n_x n) / |e_x - n_x n|, |e_x - n_x n| = sqrt(1 - n_x^2); r: |d| if known."""
-    n = d / (np.sqrt(np.einsum("ij,ij->i", d, d)) if r is None else r)[:, None]
-    nx = n[:, 0]
-    st = np.sqrt(1.0 - nx * nx)
-    t = np.empty_like(n)
-    t[:, 0] = st
-    t[:, 1] = -nx * n[:, 1] / st
-    t[:, 2] = -nx * n[:, 2] / st
-    return n, t
-
-
 class Trial(NamedTuple):
     """One iterate of the complementarity solve: its merit (natural residual, nan when not
     evaluated), overlaps delta [m], approach zeta [m] from the top bump just touching, the
-    z components nz, tz of the contact normals and tangents (contact_frame), the rigid
+    z components nz, tz of the contact normals and tangents (Disc.vectors), the rigid
     interference delta0 [m], and at delta the forces f [N], separations h [m],
     normal-load displacements u [m] and natural residual res = max |min(delta, h)| [m]
     (_separation)."""
@@ -128,16 +117,18 @@ class Disc:
         self._last = (None, None)          # (zeta, frame) of the last call
 
     def frame(self, zeta):
-        """(n_z, t_z, delta0 [m]) at approach zeta [m]: the z components of contact_frame's
-        n and t, t_z = -n_x n_z / sqrt(1 - n_x^2), and the rigid interference (hs_loops.frame;
+        """(n_z, t_z, delta0 [m]) at approach zeta [m]: the z components of the contact frame's
+        n and t (vectors), t_z = -n_x n_z / sqrt(1 - n_x^2), and the rigid interference (hs_loops.frame;
         the last zeta's kept: the warm start and the first trial ask for the same)."""
         if self._last[0] != zeta:
             self._last = (zeta, frame(self.pz_rel, self.rho2, self.dx, self.r_sum, zeta))
         return self._last[1]
 
-    def vectors(self, zeta, idx):
-        """contact_frame's (n, t) (m, 3) of the bumps ``idx`` at approach zeta [m]."""
-        return contact_frame(np.column_stack([self.dx[idx], self.dy[idx], self.pz_rel[idx] + zeta - self.r_sum]))
+    def vectors(self, zeta, idx, mu):
+        """The contact frames (n, t) (m, 3) of the bumps ``idx`` at approach zeta [m], and their
+        force directions n + mu t (hs_loops.contact_vectors): the unit centre line n = d/|d|
+        (slider -> bump) and the tangent t of +x in its plane, t = (e_x - n_x n) / sqrt(1 - n_x^2)."""
+        return contact_vectors(self.dx, self.dy, self.pz_rel, self.r_sum, zeta, idx, mu)
 
 
 class Switches:
@@ -351,8 +342,8 @@ class HalfSpace(PeriodSolver):
             res_h = cur.res
             mu = sw.mu(self.scene.coating) if self.beta_c else None      # the Cerruti step's
             err = f_n - self._lift(cur, sw.hi)
-            active = cur.h < cur.delta
-            idx = np.flatnonzero(active)
+            system = active_system(cur.delta, cur.h, cur.u, cur.f, cur.nz, self.c.e_eff, self.c.r_eff)
+            idx = system[0]
             self.history.append((res_h / scale, err / f_n, int(flipped), len(idx)))
             if res_h <= H_TOL * scale and abs(err) <= LOAD_TOL * f_n and not flipped:
                 if not sw.release_unconfirmed(cur.f):
@@ -363,14 +354,14 @@ class HalfSpace(PeriodSolver):
                 zeta = cur.zeta + max(-float(cur.delta0.max()), 0.0) + 0.5 * estimate
                 cur = self._trial(grid, disc, cur.delta, zeta, sw.hi)
                 continue
-            if not cur.delta[idx].any():
+            if not system[-1]:
                 # every penetrating bump is unloaded: the Newton matrix has no load row
                 # (df/ddelta = 0); take the uncoupled step, each closes its own penetration
                 delta = cur.delta.copy()
                 delta[idx] = -cur.h[idx]
                 cur = self._trial(grid, disc, delta, cur.zeta, sw.hi, cur)
                 continue
-            step, dz_ = self._newton_direction(grid, cur, active, idx, mu, err, res_h, scale, estimate)
+            step, dz_ = self._newton_direction(grid, cur, system, mu, err, res_h, scale, estimate)
             best, full, ok = self._line_search(grid, disc, cur, step, dz_, err, scale, f_n, sw.hi)
             stalls = 0 if ok else stalls + 1
             # two stalls in a row: take the full Newton step (non-monotone escape)
@@ -381,8 +372,10 @@ class HalfSpace(PeriodSolver):
             raise RuntimeError(f"half-space complementarity did not converge at F_N = {f_n:g} N, "
                                f"slider at x = {x:.4g} m (separation residual {res_h:.3g} m, "
                                f"load residual {err / f_n:.3g})")
-        if np.any(cur.delta[~active] > 0.0):           # report the separated ones as separated
-            cur = self._trial(grid, disc, np.where(active, cur.delta, 0.0), cur.zeta, sw.hi, cur)
+        if system[-2]:                                  # report the separated ones as separated
+            delta = np.zeros_like(cur.delta)
+            delta[idx] = cur.delta[idx]
+            cur = self._trial(grid, disc, delta, cur.zeta, sw.hi, cur)
         return self._state(b, sel, disc, cur, sw.hi, sw.mu(self.scene.coating), it, err / f_n, res_h)
 
     def _start_overlaps(self, f_n, x, y, b, sel, disc, zeta):
@@ -413,37 +406,30 @@ class HalfSpace(PeriodSolver):
         co = self.scene.coating
         return lift(cur.nz, cur.tz, cur.f, hi, co.mu_low, co.mu_high)
 
-    def _newton_direction(self, grid, cur, active, idx, mu, err, res_h, scale, estimate):
+    def _newton_direction(self, grid, cur, system, mu, err, res_h, scale, estimate):
         """Semismooth Newton direction (step in delta [m], dz in zeta [m]): off the active set
         the overlap goes to zero, on it the Newton step from that projected state (its
         separations hp from the active bumps' own loads, a product on their grid), the load
         bordered; a step of zeta outside [-scale/2, max(scale, 1e-3 x estimate)] (estimate:
-        approach_estimate [m]) is clamped and the overlaps re-solved at that fixed zeta."""
-        c, delta = self.c, cur.delta
-        da = delta[idx]
+        approach_estimate [m]) is clamped and the overlaps re-solved at that fixed zeta.
+        ``system``: hs_loops.active_system of the iterate ``cur``."""
+        idx, s, hp, w, fa, kf, off_loaded, _on = system
         ga = self._subgrid(grid, idx)
         mu_a = mu[idx] if self.beta_c else None
-        fa = cur.f[idx]
-        if len(idx) < len(delta) and np.any(delta[~active] > 0):
+        if off_loaded:
             kf = ga.apply(fa)
-            hp = da + kf - cur.delta0[idx]
+            hp = cur.delta[idx] + kf - cur.delta0[idx]
             if self.beta_c:
                 hp += ga.apply_cerruti(mu_a * fa)
-        else:
-            kf, hp = cur.u[idx], cur.h[idx]
-        s = stiffness_roots(da, c.e_eff, c.r_eff)
         # CG tolerance: Eisenstat-Walker's sqrt of the residual, but no finer than the
         # final tolerance needs (a step's linear error is eta times the residual)
         eta = min(1e-2, max(0.1 * math.sqrt(res_h / scale), 0.1 * H_TOL * scale / max(res_h, 1e-300)))
-        w = -cur.nz[idx]                             # d delta0 / d(-Z)
         dz_, x_a, _ = newton_step(ga, s, -hp, w, err, eta, mu_a, fa, kf)
         lo, up = -0.5 * scale, max(scale, 1e-3 * estimate)
         if not lo <= dz_ <= up:                # safeguard: a bounded step at fixed Z
             dz_ = min(max(dz_, lo), up)
             x_a = newton_step(ga, s, -hp + dz_ * w, None, 0.0, eta, mu_a)[1]
-        step = -delta.copy()
-        step[idx] = x_a
-        return step, dz_
+        return full_step(cur.delta, idx, x_a), dz_
 
     def _subgrid(self, grid, idx):
         """The active set's own, smaller grid (the last Newton step's when the set is the same)."""
@@ -477,13 +463,13 @@ class HalfSpace(PeriodSolver):
         self._disp[sel] = cur.delta0 - cur.delta + cur.h
         touch = np.flatnonzero(cur.f > 0.0)
         f, mu = cur.f[touch], mu[touch]
-        n, t = disc.vectors(cur.zeta, touch)
+        n, _t, direction = disc.vectors(cur.zeta, touch, mu)
         sub = (1.0 - self.scene.material.poisson_ratio ** 2) / self.scene.material.youngs_modulus * c.e_eff
         disp = np.zeros((len(touch), 3))
         disp[:, 2] = -(sub * (cur.u[touch] - self.c_body * f) + self.c_body * f)
         idx = sel[touch]
         return ContactState(z=disc.z_ref - cur.zeta, iterations=iterations, residual=load_residual, ids=b.ids[idx],
-                    site=b.xy[idx], dz=b.dz[idx], force=f, direction=n + mu[:, None] * t,
+                    site=b.xy[idx], dz=b.dz[idx], force=f, direction=direction,
                     displacement=disp, normal=n, mu=mu, switched=hi[touch],
                     pmax=peak_pressure(f, c.e_eff, c.r_eff), overlap=cur.delta[touch],
                     separation_residual=res_h)

@@ -18,7 +18,7 @@ iteration is one compiled pass (hs_loops.py).
 """
 import numpy as np
 
-from .hs_loops import cg_update, residual, scatter_scaled
+from .hs_loops import cg_start, cg_update, load_row_start, newton_x, residual, scatter_scaled
 
 MAX_CG = 500
 MAX_DEFECT = 40       # Cerruti defect-correction passes of one Newton step
@@ -28,12 +28,12 @@ class NotPositiveDefinite(RuntimeError):
     """The Newton matrix lost positive definiteness: the point-load coupling is out of range."""
 
 
-def grid_cg(grid, s, b, tol, c=None, e=0.0, y0=None, op_y0=None, maxit=MAX_CG):
+def grid_cg(grid, s, b, tol, c=None, e=0.0, y0=None, res0=None, maxit=MAX_CG):
     """min 1/2 y.op(y) - b.y subject to c.y = e (c None: unconstrained), op(y) = y + s K(s y)
     with K the lattice convolution of ``grid`` (influence.LatticeGrid), SPD.
 
     Conjugate gradients in the null space of c (Polonsky & Keer's load constraint),
-    started from y0 (projected on c.y = e; op_y0: op(y0) if known, y0 then on c.y = e
+    started from y0 (projected on c.y = e; res0: b - op(y0) if known, y0 then on c.y = e
     already) or from the minimum-norm feasible point; stops at |projected residual| <=
     tol |b|. Returns (y, lam, iterations, b - op(y)) with op(y) = b + lam c (lam = 0
     without c); the last by the recurrence, no product. Each iteration is one product
@@ -41,25 +41,22 @@ def grid_cg(grid, s, b, tol, c=None, e=0.0, y0=None, op_y0=None, maxit=MAX_CG):
     """
     flat, sites = grid.flat, grid.sites
     cc = float(c.dot(c)) if c is not None else 0.0
+    c = c if cc > 0.0 else np.zeros_like(b)
     if y0 is None:
         y = c * (e / cc) if cc > 0.0 else np.zeros_like(b)
-    elif op_y0 is not None:
+    elif res0 is not None:
         y = y0.copy()
     else:
         y = y0 + c * ((e - float(c.dot(y0))) / cc) if cc > 0.0 else y0.copy()
-    if op_y0 is not None:                        # the unprojected residual
-        ru = b - op_y0
+    if res0 is not None:                         # the unprojected residual
+        ru = res0
     elif cc > 0.0 or y0 is not None:
         scatter_scaled(s, y, flat, sites)
         ru = residual(grid.transform(grid.k_hat), flat, s, y, b)
     else:
         ru = b.copy()
-    r = ru - c * (c.dot(ru) / cc) if cc > 0.0 else ru.copy()
-    p = r.copy()
-    rr = float(r.dot(r))
-    stop = tol * tol * float(b.dot(b))
-    c = c if cc > 0.0 else np.zeros_like(b)
-    scatter_scaled(s, p, flat, sites)
+    r, p, rr, bb = cg_start(s, ru, c, cc, b, flat, sites)
+    stop = tol * tol * bb
     it = 0
     for it in range(maxit):
         if rr <= stop:
@@ -82,19 +79,18 @@ def newton_step(grid, s, r0, w, err, tol, mu=None, f=None, kf=None):
     coefficients for the Cerruti term (None or a grid without Cerruti: none); f [N], kf
     [m]: the active bumps' forces and their product K f on ``grid``, if known: the CG
     then starts on the load row from y = beta f / S (S y = beta f, so op(y) needs no
-    product) instead of the minimum-norm point. Returns (dZ [m], x [m], CG iterations).
-    Raises NotPositiveDefinite, or RuntimeError when the defect correction does not contract (Cerruti term too large).
+    product) instead of the minimum-norm point (hs_loops.load_row_start). Returns (dZ [m],
+    x [m], CG iterations). Raises NotPositiveDefinite, or RuntimeError when the defect
+    correction does not contract (Cerruti term too large).
     """
-    c = None if w is None else s * w
-    b0 = s * r0
-    y0 = op_y0 = None
-    if c is not None and f is not None:
-        load = float(np.dot(w, f))                 # c . (f / S)
-        if load > 0.0:
-            beta = err / load
-            y0 = np.where(s > 0.0, beta * f / np.where(s > 0.0, s, 1.0), 0.0)
-            op_y0 = y0 + s * (beta * kf)
-    y, dz, its, ru = grid_cg(grid, s, b0, tol, c, err, y0, op_y0)
+    y0 = res0 = None
+    if w is not None and f is not None:
+        c, b0, y0, res0, started = load_row_start(s, r0, w, f, kf, err)
+        if not started:
+            y0 = res0 = None
+    else:
+        c, b0 = (None if w is None else s * w), s * r0
+    y, dz, its, ru = grid_cg(grid, s, b0, tol, c, err, y0, res0)
     cerruti = mu is not None and grid.c_hat is not None
     if cerruti:
         prev = np.inf
@@ -113,11 +109,12 @@ def newton_step(grid, s, r0, w, err, tol, mu=None, f=None, kf=None):
         else:
             raise RuntimeError(f"half-space Cerruti defect correction did not reach {tol:.1e} "
                                f"in {MAX_DEFECT} passes")
+    if not cerruti:         # op(y) = y + s K(s y) = b0 - ru: K(s y) without its product
+        x, ok = newton_x(r0, np.zeros_like(r0) if w is None else w, dz, b0, ru, y, s)
+        if ok:
+            return dz, x, its
     sy = s * y
-    if cerruti or not np.all(s > 0.0):
-        u = grid.apply(sy)
-        if cerruti:
-            u = u + grid.apply_cerruti(mu * sy)
-    else:                   # op(y) = y + s K(s y) = b0 - ru: K(s y) without its product
-        u = (b0 - ru - y) / s
+    u = grid.apply(sy)
+    if cerruti:
+        u = u + grid.apply_cerruti(mu * sy)
     return dz, r0 + (0.0 if w is None else dz * w) - u, its

@@ -137,15 +137,6 @@ def update_switches(f, f_crit, hi, flips, pinned, max_flips):
 
 
 @njit(cache=True)
-def stiffness_roots(delta, e_eff, r_eff):
-    """S = sqrt(df/ddelta) [sqrt(N/m)] (hertz.normal_stiffness) of the active overlaps delta [m]."""
-    s = np.empty(delta.size)
-    for k in range(delta.size):
-        s[k] = math.sqrt(normal_stiffness(delta[k], e_eff, r_eff))
-    return s
-
-
-@njit(cache=True)
 def scatter_scaled(s, y, flat, sites):
     """Write s y at ``flat`` of ``sites``: the input of the product K (s y)."""
     for k in range(y.size):
@@ -192,3 +183,113 @@ def cg_update(full, flat, s, p, y, ru, r, c, cc, rr, sites):
         p[k] = beta * p[k] + r[k]
         sites[flat[k]] = s[k] * p[k]
     return rr_new, pap
+
+
+@njit(cache=True)
+def active_system(delta, h, u, f, nz, e_eff, r_eff):
+    """The active set A = {h < delta} of a Newton iteration and the data of its bordered step
+    (halfspace._newton_direction): the indices of A, and on A S = sqrt(df/ddelta)
+    [sqrt(N/m)] (hertz.normal_stiffness), the separations h [m], the load shares w = -n_z,
+    the forces f [N] and displacements u [m]; whether a bump off A is still loaded (then h
+    and u on A are not those of A's own loads), whether any bump on A is loaded."""
+    m = 0
+    for k in range(delta.size):
+        if h[k] < delta[k]:
+            m += 1
+    idx = np.empty(m, np.int64)
+    s, hp, w, fa, kf = np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty(m)
+    off_loaded = on_loaded = False
+    j = 0
+    for k in range(delta.size):
+        if h[k] < delta[k]:
+            idx[j] = k
+            s[j] = math.sqrt(normal_stiffness(delta[k], e_eff, r_eff))
+            hp[j], w[j], fa[j], kf[j] = h[k], -nz[k], f[k], u[k]
+            on_loaded = on_loaded or delta[k] > 0.0
+            j += 1
+        elif delta[k] > 0.0:
+            off_loaded = True
+    return idx, s, hp, w, fa, kf, off_loaded, on_loaded
+
+
+@njit(cache=True)
+def full_step(delta, idx, x):
+    """The step of every candidate's overlap [m]: x on the active set ``idx``, -delta off it."""
+    step = -delta
+    for j in range(idx.size):
+        step[idx[j]] = x[j]
+    return step
+
+
+@njit(cache=True)
+def load_row_start(s, r0, w, f, kf, err):
+    """The bordered CG's right-hand side and start (hs_linear.newton_step): c = S w, b = S r0,
+    and on the load row c.y = err the start y = beta f / S, beta = err / (w.f), with its
+    residual b - op(y), op(y) = y + S beta K f from the known K f = kf; w.f <= 0: no start
+    (False returned, y and the residual unset)."""
+    m = s.size
+    c, b = s * w, s * r0
+    load = 0.0
+    for k in range(m):
+        load += w[k] * f[k]
+    y, ru = np.zeros(m), np.empty(m)
+    if not load > 0.0:
+        return c, b, y, ru, False
+    beta = err / load
+    for k in range(m):
+        y[k] = beta * f[k] / s[k] if s[k] > 0.0 else 0.0
+        ru[k] = b[k] - (y[k] + s[k] * (beta * kf[k]))
+    return c, b, y, ru, True
+
+
+@njit(cache=True)
+def cg_start(s, ru, c, cc, b, flat, sites):
+    """The CG's projected residual r = ru - c (c.ru)/cc (ru when cc = 0), first direction
+    p = r with S p written at ``flat`` of ``sites``, r.r and b.b (hs_linear.grid_cg)."""
+    m = ru.size
+    g = 0.0
+    if cc > 0.0:
+        for k in range(m):
+            g += c[k] * ru[k]
+        g /= cc
+    r, p = np.empty(m), np.empty(m)
+    rr = bb = 0.0
+    for k in range(m):
+        r[k] = ru[k] - c[k] * g
+        p[k] = r[k]
+        sites[flat[k]] = s[k] * p[k]
+        rr += r[k] * r[k]
+        bb += b[k] * b[k]
+    return r, p, rr, bb
+
+
+@njit(cache=True)
+def newton_x(r0, w, dz, b, ru, y, s):
+    """The Newton step x = r0 + w dz - K(S y) [m] with K(S y) = (b - ru - y) / S from the CG's
+    recurrence (op(y) = b - ru, no product); False where some S = 0 (then it needs one)."""
+    x = np.empty(r0.size)
+    for k in range(r0.size):
+        if not s[k] > 0.0:
+            return x, False
+        x[k] = r0[k] + dz * w[k] - (b[k] - ru[k] - y[k]) / s[k]
+    return x, True
+
+
+@njit(cache=True)
+def contact_vectors(dx, dy, pz_rel, r_sum, zeta, idx, mu):
+    """The unit centre lines n = d/|d| (slider -> bump), the tangents t = (e_x - n_x n) /
+    sqrt(1 - n_x^2) of +x in their planes (m, 3), and the force directions n + mu t of the
+    bumps ``idx`` at approach zeta [m], d = (dx, dy, pz - max pz + zeta - R_sum) (halfspace.Disc.vectors)."""
+    m = idx.size
+    n, t, direction = np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3))
+    for j in range(m):
+        k = idx[j]
+        d_z = pz_rel[k] + zeta - r_sum
+        r = math.sqrt(dx[k] * dx[k] + dy[k] * dy[k] + d_z * d_z)
+        nx, ny, nz = dx[k] / r, dy[k] / r, d_z / r
+        st = math.sqrt(1.0 - nx * nx)
+        n[j, 0], n[j, 1], n[j, 2] = nx, ny, nz
+        t[j, 0], t[j, 1], t[j, 2] = st, -nx * ny / st, -nx * nz / st
+        for a in range(3):
+            direction[j, a] = n[j, a] + mu[j] * t[j, a]
+    return n, t, direction

@@ -48,25 +48,6 @@ def rfft2(x):
     return sfft.rfft2(x) if _pocketfft is None else _pocketfft.r2c(x, (-2, -1), True, 0, None, 1)
 
 
-def _pruned_convolution(buf, hat, spec, n_cols):
-    """Real rows ``buf`` (n_i, m_j), zero-padded to the m_i rows of ``hat``, convolved with
-    the kernel whose spectrum over the whole (m_i, m_j) grid, divided by m_i m_j, is
-    ``spec``; the first n_i rows of the result (n_i, m_j). As rfft2/irfft2 of the padded
-    grid, but the row transforms of the zero rows, and the inverse row transforms of the
-    rows not wanted, are skipped (~1.3x faster). ``hat`` (m_i, m_j/2 + 1): work space whose
-    rows from n_i on are zero."""
-    n = len(buf)
-    if _pocketfft is None:
-        hat[:n] = sfft.rfft(buf, axis=1)
-        full = sfft.ifft(sfft.fft(hat, axis=0) * spec, axis=0, norm="forward")
-        return sfft.irfft(full[:n], n=n_cols, axis=1, norm="forward")
-    _pocketfft.r2c(buf, (1,), True, 0, hat[:n], 1)
-    full = _pocketfft.c2c(hat, (0,), True, 0, None, 1)
-    full *= spec
-    _pocketfft.c2c(full, (0,), False, 0, full, 1)
-    return _pocketfft.c2r(full[:n], (1,), n_cols, False, 0, None, 1)
-
-
 def boussinesq(r, e_eff):
     """Relative normal displacement [m/N] of two half-spaces a distance r [m] from a unit normal point load."""
     return 1.0 / (math.pi * e_eff * r)
@@ -184,13 +165,32 @@ class LatticeGrid:
     def __init__(self, i, j, shape, k_hat, c_hat):
         self.i, self.j, self.shape, self.k_hat, self.c_hat = i, j, shape, k_hat, c_hat
         self.flat = i * shape[1] + j
-        self.buf = np.zeros((int(i.max()) + 1, shape[1]))
+        n = int(i.max()) + 1
+        self.buf = np.zeros((n, shape[1]))
         self.sites = self.buf.reshape(-1)
-        self._hat = np.zeros((shape[0], shape[1] // 2 + 1), dtype=complex)
+        self._hat = np.zeros((shape[0], shape[1] // 2 + 1), dtype=complex)     # rows from n on stay zero
+        self._full = np.empty_like(self._hat)
+        self._out = np.empty((n, shape[1]))
+        self.product = self._out.reshape(-1)
 
     def transform(self, spec):
-        """The convolution of the values in ``buf`` with the kernel of spectrum ``spec``, raveled like ``sites``."""
-        return _pruned_convolution(self.buf, self._hat, spec, self.shape[1]).reshape(-1)
+        """The convolution of the values in ``buf`` with the kernel of spectrum ``spec`` (over
+        m_i m_j), raveled like ``sites``: this grid's ``product`` array, overwritten by the
+        next transform. As rfft2/irfft2 of the padded grid, but the row transforms of the
+        zero rows, and the inverse row transforms of the rows not wanted, are skipped (~1.3x
+        faster), into arrays allocated once."""
+        n, hat, full = len(self.buf), self._hat, self._full
+        if _pocketfft is None:
+            hat[:n] = sfft.rfft(self.buf, axis=1)
+            full[:] = sfft.ifft(sfft.fft(hat, axis=0) * spec, axis=0, norm="forward")
+            self._out[:] = sfft.irfft(full[:n], n=self.shape[1], axis=1, norm="forward")
+            return self.product
+        _pocketfft.r2c(self.buf, (1,), True, 0, hat[:n], 1)
+        _pocketfft.c2c(hat, (0,), True, 0, full, 1)
+        full *= spec
+        _pocketfft.c2c(full, (0,), False, 0, full, 1)
+        _pocketfft.c2r(full[:n], (1,), self.shape[1], False, 0, self._out, 1)
+        return self.product
 
     def _conv(self, vals, spec):
         self.sites[self.flat] = vals
