@@ -258,8 +258,11 @@ class HalfSpace(PeriodSolver):
         self._hi = hi                              # warm start: mu_high
         self._past = []                            # (U, z) of the positions before it
         # each bump's neighbours at -P and +P along x on its lattice row (_translated), -1: none
-        self._row_nb = None if self._row_step is None else [
-            id_index(self._bumps.ids, site_ids(self._bumps.ij + sign * self._row_step)) for sign in (-1, 1)]
+        if self._row_step is None:
+            self._row_nb = None
+        else:
+            b, order = self._bumps, np.argsort(self._bumps.ids)
+            self._row_nb = [id_index(b.ids, site_ids(b.ij + sign * self._row_step), order) for sign in (-1, 1)]
 
     def _translated(self, z):
         """[(U, z)] at the slider positions two steps and one step before the last one solved,

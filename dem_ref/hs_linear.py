@@ -57,11 +57,12 @@ def grid_cg(grid, s, b, tol, c=None, e=0.0, y0=None, res0=None, maxit=MAX_CG):
         ru = b.copy()
     r, p, rr, bb = cg_start(s, ru, c, cc, b, flat, sites)
     stop = tol * tol * bb
+    product, spec = grid.transform, grid.k_hat
     it = 0
     for it in range(maxit):
         if rr <= stop:
             break
-        rr, pap = cg_update(grid.transform(grid.k_hat), flat, s, p, y, ru, r, c, cc, rr, sites)
+        rr, pap = cg_update(product(spec), flat, s, p, y, ru, r, c, cc, rr, sites)
         if pap <= 0.0:
             raise NotPositiveDefinite(
                 "half-space Newton matrix not positive definite: the microcontacts are too "

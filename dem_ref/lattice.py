@@ -24,9 +24,10 @@ def site_ids(ij):
     return np.where(a >= b, a * a + a + b, a + b * b)
 
 
-def id_index(ids, query):
-    """Index in ``ids`` of each id in ``query``, -1 where it is not there."""
-    order = np.argsort(ids)
+def id_index(ids, query, order=None):
+    """Index in ``ids`` of each id in ``query``, -1 where it is not there (``order``:
+    np.argsort(ids), if at hand)."""
+    order = np.argsort(ids) if order is None else order
     k = np.clip(np.searchsorted(ids, query, sorter=order), 0, len(order) - 1)
     return np.where(ids[order[k]] == query, order[k], -1)
 
