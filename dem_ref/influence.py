@@ -34,6 +34,7 @@ from collections import OrderedDict
 
 import numpy as np
 import scipy.fft as sfft
+from numba import njit
 
 from .lattice import cap_height, lattice_offsets
 
@@ -125,16 +126,27 @@ class LatticeInfluence:
         c = np.where(zero, 0.0, self.beta_c * xy[..., 0] / (rr * rr) if self.coupling else 0.0)
         return k, c
 
-    def _spectra(self, ni, nj):
-        key = (ni, nj)
+    def _spectra(self, mi, mj, shortest):
+        """Kernel spectra on the (mi, mj) grid (over mi mj, the inverse transform's
+        normalisation): each cell holds the kernels at one offset of its class modulo
+        (mi, mj), the shortest one (``shortest``, the disc rule of _grid) or the one in
+        [-(m // 2), m - 1 - m // 2] per axis (the box rule)."""
+        key = (mi, mj, shortest)
         if key not in self._cache:
-            mi, mj = sfft.next_fast_len(2 * ni - 1, True), sfft.next_fast_len(2 * nj - 1, True)
-            a = np.arange(-(ni - 1), ni)
-            b = np.arange(-(nj - 1), nj)
-            pk, pc = np.zeros((mi, mj)), np.zeros((mi, mj))
-            at = np.ix_(a % mi, b % mj)
-            pk[at], pc[at] = self.kernel(a[:, None], b[None, :])
-            norm = 1.0 / (mi * mj)          # the inverse transform's normalisation, applied once here
+            a, b = np.arange(mi), np.arange(mj)
+            a, b = np.meshgrid(np.where(a <= mi // 2, a, a - mi), np.where(b <= mj // 2, b, b - mj), indexing="ij")
+            if shortest:            # |i a1 + j a2|^2 / p^2 = i^2 + i j + j^2, exact in integers
+                best, length = (a, b), a * a + a * b + b * b
+                for k in (-1, 0, 1):
+                    for m in (-1, 0, 1):
+                        ak, bm = a + k * mi, b + m * mj
+                        lk = ak * ak + ak * bm + bm * bm
+                        shorter = lk < length
+                        best = (np.where(shorter, ak, best[0]), np.where(shorter, bm, best[1]))
+                        length = np.minimum(lk, length)
+                a, b = best
+            pk, pc = self.kernel(a, b)
+            norm = 1.0 / (mi * mj)
             self._cache[key] = ((mi, mj), rfft2(pk) * norm, rfft2(pc) * norm if self.beta_c else None)
         return self._cache[key]
 
@@ -147,9 +159,37 @@ class LatticeInfluence:
         return self._grid(grid.i[idx], grid.j[idx])
 
     def _grid(self, i, j):
-        i, j = i - i.min(), j - j.min()
-        shape, kh, ch = self._spectra(int(i.max()) + 1, int(j.max()) + 1)
+        """The grid of the sites (i, j): zero-padded to (2 n_i - 1, 2 n_j - 1) of their (n_i, n_j)
+        index box (the box rule), or, when smaller, to an (m, m) grid whose periods m p all
+        exceed 4 rho, rho the sites' largest distance from their centroid (the disc rule: every
+        offset between two sites is then the shortest of its class, so the circular
+        convolution is the linear one; a disc's index box is 2.31 rho wide, its padded box
+        4.62 rho)."""
+        i0, j0, ni, nj, rho = index_box(i, j)
+        i, j = i - i0, j - j0
+        mi, mj = sfft.next_fast_len(2 * ni - 1, True), sfft.next_fast_len(2 * nj - 1, True)
+        m = sfft.next_fast_len(max(ni, nj, int(4.0 * rho) + 1), True)
+        shape, kh, ch = self._spectra(m, m, True) if m * m < mi * mj else self._spectra(mi, mj, False)
         return LatticeGrid(i, j, shape, kh, ch)
+
+
+@njit(cache=True)
+def index_box(i, j):
+    """(i0, j0, n_i, n_j) of the index box of the sites (i, j), and their largest distance from
+    their centroid in pitches (site at (i + j/2, sqrt(3)/2 j) p, rotated)."""
+    n = i.size
+    i0, j0, i1, j1 = i[0], j[0], i[0], j[0]
+    cx = cy = 0.0
+    for k in range(n):
+        i0, i1, j0, j1 = min(i0, i[k]), max(i1, i[k]), min(j0, j[k]), max(j1, j[k])
+        cx += i[k] + 0.5 * j[k]
+        cy += 0.8660254037844386 * j[k]
+    cx, cy = cx / n, cy / n
+    r2 = 0.0
+    for k in range(n):
+        dx, dy = i[k] + 0.5 * j[k] - cx, 0.8660254037844386 * j[k] - cy
+        r2 = max(r2, dx * dx + dy * dy)
+    return i0, j0, i1 - i0 + 1, j1 - j0 + 1, np.sqrt(r2)
 
 
 class LatticeGrid:
