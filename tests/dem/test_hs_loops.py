@@ -44,6 +44,35 @@ def test_public_scipy_fallback_gives_the_same_products(monkeypatch):
     np.testing.assert_allclose(g.apply_cerruti(f), c @ f, rtol=1e-10, atol=1e-12 * np.max(np.abs(c @ f)))
 
 
+@pytest.mark.parametrize("radius, centre, shape", [(47e-6, (0.0, 0.0), (64, 64)),
+                                                   (60e-6, (10e-6, -5e-6), (80, 80))])
+def test_disc_rule_pads_less_and_stays_the_linear_convolution(radius, centre, shape):
+    """A disc of sites pads to (m, m) with periods m p > 4 rho, not to twice its index box
+    (72 x 72 and 96 x 90 here): the products still equal the dense sums (a period too short
+    would fold a far site's load onto a near one, an error of the kernel's order, 1e-2)."""
+    ij, xy = hex_sites(3e-6, 0.3, -100e-6, 100e-6, -100e-6, 100e-6)
+    ij = ij[np.hypot(xy[:, 0] - centre[0], xy[:, 1] - centre[1]) < radius]
+    inf = _influence()
+    g = inf.grid(ij)
+    assert g.shape == shape
+    f = np.random.default_rng(11).uniform(0, 1e-3, len(ij))
+    k, c = _dense(inf, ij)
+    np.testing.assert_allclose(g.apply(f), k @ f, rtol=1e-12, atol=1e-12 * np.max(k @ f))
+    np.testing.assert_allclose(g.apply_cerruti(f), c @ f, rtol=1e-10, atol=1e-12 * np.max(np.abs(c @ f)))
+
+
+def test_a_row_of_sites_keeps_the_box_rule():
+    """Sites along one lattice row: their bounding disc is wider than their index box, so
+    the box rule pads (2 n - 1 along the row) and the products equal the dense sums."""
+    ij = np.column_stack([np.arange(40), np.zeros(40, int)])
+    inf = _influence()
+    g = inf.grid(ij)
+    assert g.shape[0] == 80 and g.shape[1] == 1
+    f = np.random.default_rng(12).uniform(0, 1e-3, len(ij))
+    k, _c = _dense(inf, ij)
+    np.testing.assert_allclose(g.apply(f), k @ f, rtol=1e-12, atol=1e-12 * np.max(k @ f))
+
+
 def _bordered(m, seed):
     """A Newton system on m sites of a disc: S from Hertz overlaps, w ~ 1, a load error."""
     ij, _xy = _sites()
