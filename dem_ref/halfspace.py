@@ -60,7 +60,7 @@ from .hs_loops import (
     update_switches,
 )
 from .influence import LatticeInfluence, body_compliance, cerruti_coefficient
-from .lattice import cap_height, id_index, row_step, site_ids
+from .lattice import cap_height, id_index, neighbour_index, row_step
 from .quasistatic import ContactState, PeriodSolver, PointResult
 
 H_TOL = 1e-10        # separation residual / rigid approach
@@ -258,11 +258,8 @@ class HalfSpace(PeriodSolver):
         self._hi = hi                              # warm start: mu_high
         self._past = []                            # (U, z) of the positions before it
         # each bump's neighbours at -P and +P along x on its lattice row (_translated), -1: none
-        if self._row_step is None:
-            self._row_nb = None
-        else:
-            b, order = self._bumps, np.argsort(self._bumps.ids)
-            self._row_nb = [id_index(b.ids, site_ids(b.ij + sign * self._row_step), order) for sign in (-1, 1)]
+        self._row_nb = None if self._row_step is None else [
+            neighbour_index(self._bumps.ij, sign * self._row_step) for sign in (-1, 1)]
 
     def _translated(self, z):
         """[(U, z)] at the slider positions two steps and one step before the last one solved,

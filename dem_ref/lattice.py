@@ -8,6 +8,7 @@ agree bump by bump.
 import math
 
 import numpy as np
+from numba import njit
 
 _M64 = np.uint64(0xFFFFFFFFFFFFFFFF)
 
@@ -24,12 +25,26 @@ def site_ids(ij):
     return np.where(a >= b, a * a + a + b, a + b * b)
 
 
-def id_index(ids, query, order=None):
-    """Index in ``ids`` of each id in ``query``, -1 where it is not there (``order``:
-    np.argsort(ids), if at hand)."""
-    order = np.argsort(ids) if order is None else order
+def id_index(ids, query):
+    """Index in ``ids`` of each id in ``query``, -1 where it is not there."""
+    order = np.argsort(ids)
     k = np.clip(np.searchsorted(ids, query, sorter=order), 0, len(order) - 1)
     return np.where(ids[order[k]] == query, order[k], -1)
+
+
+def neighbour_index(ij, step):
+    """Index in ``ij`` (n, 2) of each site's neighbour at ij + step, -1 where it is not there:
+    id_index(site_ids(ij), site_ids(ij + step)) through sorted integer keys i span + j
+    (no sort when the sites come i-major, as hex_sites gives them)."""
+    di, dj = int(step[0]), int(step[1])
+    j_lo = int(ij[:, 1].min()) - abs(dj)
+    span = int(ij[:, 1].max()) + abs(dj) - j_lo + 1
+    key = ij[:, 0] * span + (ij[:, 1] - j_lo)
+    query = key + (di * span + dj)
+    order = None if np.all(key[1:] > key[:-1]) else np.argsort(key)
+    ordered = key if order is None else key[order]
+    k = np.minimum(np.searchsorted(ordered, query), len(key) - 1)
+    return np.where(ordered[k] == query, k if order is None else order[k], -1)
 
 
 def _splitmix64(x):
@@ -81,11 +96,25 @@ def hex_sites(pitch, orientation, xmin, xmax, ymin, ymax):
     i_all = rot[:, 0] / pitch
     i0 = int(math.floor(i_all.min() - 0.5 * j1 - 0.5 * abs(j0))) - 1
     i1 = int(math.ceil(i_all.max() + 0.5 * abs(j0) + 0.5 * abs(j1))) + 1
-    ii, jj = np.meshgrid(np.arange(i0, i1 + 1), np.arange(j0, j1 + 1), indexing="ij")
-    ij = np.column_stack([ii.ravel(), jj.ravel()])
-    xy = lattice_offsets(ij, pitch, orientation)
-    keep = (xy[:, 0] >= xmin) & (xy[:, 0] <= xmax) & (xy[:, 1] >= ymin) & (xy[:, 1] <= ymax)
-    return ij[keep], xy[keep]
+    return _box_sites(pitch, c, s, i0, i1, j0, j1, xmin, xmax, ymin, ymax)
+
+
+@njit(cache=True)
+def _box_sites(pitch, c, s, i0, i1, j0, j1, xmin, xmax, ymin, ymax):
+    """hex_sites over the index box [i0, i1] x [j0, j1], i-major: lattice_offsets' arithmetic
+    site by site, in one compiled pass."""
+    n = (i1 - i0 + 1) * (j1 - j0 + 1)
+    ij, xy = np.empty((n, 2), np.int64), np.empty((n, 2))
+    h = pitch * (math.sqrt(3.0) / 2.0)
+    k = 0
+    for i in range(i0, i1 + 1):
+        for j in range(j0, j1 + 1):
+            lx, ly = pitch * (i + 0.5 * j), h * j
+            x, y = c * lx - s * ly, s * lx + c * ly
+            if x >= xmin and x <= xmax and y >= ymin and y <= ymax:
+                ij[k, 0], ij[k, 1], xy[k, 0], xy[k, 1] = i, j, x, y
+                k += 1
+    return ij[:k].copy(), xy[:k].copy()
 
 
 def areal_density(pitch):

@@ -366,11 +366,9 @@ def period_average(f_n, states, positions, r_sum, t0, extra=None):
     """The PointResult of the solve_at states at ``positions`` (started at time t0)."""
     n = np.array([len(s["force"]) for s in states], dtype=float)
     pm = np.concatenate([s["pmax"] for s in states])
-    diss = [np.sum(s["mu"] * s["force"] * _tangent_x(s["normal"])) for s in states]
-    fx = [np.sum(s["force"] * s["direction"][:, 0]) for s in states]
-    rad = [np.max(np.hypot(s["site"][:, 0] + s["displacement"][:, 0] - x,
-                           s["site"][:, 1] + s["displacement"][:, 1]))
-           if len(s["force"]) else 0.0 for s, x in zip(states, positions)]
+    sums = np.array([_position_sums(s["mu"], s["force"], s["normal"], s["direction"], s["site"],
+                                    s["displacement"], x) for s, x in zip(states, positions)])
+    diss, fx, rad = sums.T
     s0 = states[0]
     z_top = np.max(s0["dz"]) + r_sum if len(s0["dz"]) else np.nan
     friction = float(np.mean(diss))
@@ -437,6 +435,15 @@ class QuasiStatic(PeriodSolver):
                     pmax=peak_pressure(o[:, 0], self.c.e_eff, self.c.r_eff))
 
 
-def _tangent_x(normal):
-    """x-component of the unit tangent t along +x: sqrt(1 - n_x^2)."""
-    return np.sqrt(np.maximum(1.0 - normal[:, 0] ** 2, 0.0))
+@njit(cache=True)
+def _position_sums(mu, force, normal, direction, site, displacement, x):
+    """One position's sums for period_average: the friction force sum_i mu_i f_i t_x,i [N]
+    (t_x = sqrt(1 - n_x^2), the x component of the unit tangent along +x), the x force
+    sum_i f_i m_x,i [N], and the contact radius max_i |r_i + u_i - (x, 0)| [m] (0 without
+    contacts)."""
+    diss = fx = rad = 0.0
+    for k in range(force.size):
+        diss += mu[k] * force[k] * math.sqrt(max(1.0 - normal[k, 0] * normal[k, 0], 0.0))
+        fx += force[k] * direction[k, 0]
+        rad = max(rad, math.hypot(site[k, 0] + displacement[k, 0] - x, site[k, 1] + displacement[k, 1]))
+    return diss, fx, rad

@@ -14,7 +14,7 @@ from dem_ref.coating import switched
 from dem_ref.hertz import normal_force, normal_stiffness
 from dem_ref.hs_linear import grid_cg, newton_step
 from dem_ref.influence import LatticeInfluence, cerruti_coefficient
-from dem_ref.lattice import hex_sites
+from dem_ref.lattice import hex_sites, id_index, lattice_offsets, neighbour_index, site_ids
 
 
 def _sites(radius=24e-6, pitch=3e-6, orientation=0.3):
@@ -247,3 +247,31 @@ def test_disc_bound_finds_the_farthest_radius_where_a_bump_may_touch():
     assert bad.any() and not bad.all()
     assert got == pytest.approx(rho[bad].max(), rel=1e-12)
     assert hs_loops.farthest_touch(radius, rho_end, dz, r_sum, 1e3, rho_f, rho_c, pi_e, 0.0, 256) == -1.0
+
+
+def test_hex_sites_are_every_lattice_site_in_the_rectangle_i_major():
+    """The compiled enumeration against the lattice written out in numpy on a wide index
+    box: the same sites in the same (i-major) order, positions equal to lattice_offsets."""
+    rng = np.random.default_rng(13)
+    for _ in range(20):
+        p, th = rng.uniform(1e-6, 5e-6), rng.uniform(-1.0, 1.0)
+        x0, y0 = rng.uniform(-1e-4, 0.0, 2)
+        x1, y1 = x0 + rng.uniform(0, 2e-4), y0 + rng.uniform(0, 2e-4)
+        ij, xy = hex_sites(p, th, x0, x1, y0, y1)
+        n = int(4e-4 / p) + 2
+        ii, jj = np.meshgrid(np.arange(-n, n + 1), np.arange(-n, n + 1), indexing="ij")
+        ref = np.column_stack([ii.ravel(), jj.ravel()])
+        pos = lattice_offsets(ref, p, th)
+        inside = (pos[:, 0] >= x0) & (pos[:, 0] <= x1) & (pos[:, 1] >= y0) & (pos[:, 1] <= y1)
+        np.testing.assert_array_equal(ij, ref[inside])
+        np.testing.assert_array_equal(xy, pos[inside])
+
+
+def test_neighbour_index_equals_the_id_lookup():
+    """neighbour_index against id_index on the sites' ids, sites in hex_sites' order and shuffled."""
+    ij, _xy = hex_sites(3e-6, 0.0, -75e-6, 78e-6, -75e-6, 75e-6)
+    perm = np.random.default_rng(14).permutation(len(ij))
+    for sites in (ij, ij[perm]):
+        for step in ([1, 0], [-1, 0], [3, -2], [0, 5]):
+            ref = id_index(site_ids(sites), site_ids(sites + np.array(step)))
+            np.testing.assert_array_equal(neighbour_index(sites, np.array(step)), ref)
