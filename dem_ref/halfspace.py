@@ -44,17 +44,19 @@ from typing import NamedTuple
 import numpy as np
 
 from .coating import switched
-from .hertz import contact_radius, overlap, peak_pressure, radius_at_force
+from .hertz import contact_radius, overlap, radius_at_force
 from .hs_linear import newton_step
 from .hs_loops import (
     active_system,
     contact_vectors,
+    converged_state,
     farthest_touch,
     forces,
     frame,
     full_step,
     gaps,
     lift,
+    load_moments,
     start_overlaps,
     stepped,
     update_switches,
@@ -236,9 +238,7 @@ class HalfSpace(PeriodSolver):
         f = st["force"]
         if not len(f):
             return 1.5 * radius
-        rj = np.hypot(st["site"][:, 0] - x, st["site"][:, 1] - y)
-        fs = float(f.sum())
-        rho_f, rho_c = float(np.dot(f, rj)) / fs, float(rj.max())
+        fs, rho_f, rho_c = load_moments(st["site"], f, x, y)
         if rho_c >= radius:
             return 1.5 * radius
         rho = farthest_touch(radius, rho_end, dzt, c.r_sum, fs, rho_f, rho_c, math.pi * c.e_eff,
@@ -384,12 +384,10 @@ class HalfSpace(PeriodSolver):
         positions before, extrapolated by a polynomial through the last three (equal steps;
         U = delta0 - delta + h is smooth across the contact edge, where delta and h are not);
         at a new load the smooth profile (_initial_overlaps)."""
-        last = self._disp[sel]
-        if np.isnan(last).all():
+        u = [self._disp] + [v for v, _z in self._past[::-1]]      # newest first
+        delta, known = start_overlaps(disc.frame(zeta)[2], sel, *(u + [u[0], u[0]])[:3], len(u) - 1)
+        if not known:               # nothing to extrapolate from: the overlaps kept
             delta = self._delta[sel].copy()
-        else:      # the highest order whose samples all exist; a bump new to the disc (no U): out of contact
-            past = [v[sel] for v, _z in self._past]
-            delta = start_overlaps(disc.frame(zeta)[2], last, *(past[::-1] + [last, last])[:2], len(past))
         if not delta.any():
             delta = self._initial_overlaps(f_n, b.xy[sel, 0] - x, b.xy[sel, 1] - y)
         return delta
@@ -457,21 +455,18 @@ class HalfSpace(PeriodSolver):
         return best, full, False
 
     def _state(self, b, sel, disc, cur, hi, mu, iterations, load_residual, res_h):
-        """Store the converged overlaps and switches; the contact state dict of solve_at."""
-        c = self.c
-        self._delta[sel], self._hi[sel] = cur.delta, hi
-        self._disp[sel] = cur.delta0 - cur.delta + cur.h
-        touch = np.flatnonzero(cur.f > 0.0)
-        f, mu = cur.f[touch], mu[touch]
+        """Store the converged overlaps and switches; the contact state dict of solve_at
+        (hs_loops.converged_state)."""
+        c, m = self.c, self.scene.material
+        sub = (1.0 - m.poisson_ratio ** 2) / m.youngs_modulus * c.e_eff
+        touch, f, mu, hi, disp, pmax, overlap = converged_state(
+            sel, cur.delta, cur.delta0, cur.h, cur.u, cur.f, hi, mu, self.c_body, sub, c.e_eff, c.r_eff,
+            self._delta, self._hi, self._disp)
         n, _t, direction = disc.vectors(cur.zeta, touch, mu)
-        sub = (1.0 - self.scene.material.poisson_ratio ** 2) / self.scene.material.youngs_modulus * c.e_eff
-        disp = np.zeros((len(touch), 3))
-        disp[:, 2] = -(sub * (cur.u[touch] - self.c_body * f) + self.c_body * f)
         idx = sel[touch]
         return ContactState(z=disc.z_ref - cur.zeta, iterations=iterations, residual=load_residual, ids=b.ids[idx],
-                    site=b.xy[idx], dz=b.dz[idx], force=f, direction=direction,
-                    displacement=disp, normal=n, mu=mu, switched=hi[touch],
-                    pmax=peak_pressure(f, c.e_eff, c.r_eff), overlap=cur.delta[touch],
+                    site=b.xy[idx], dz=b.dz[idx], force=f, direction=direction, displacement=disp,
+                    normal=n, mu=mu, switched=hi, pmax=pmax, overlap=overlap,
                     separation_residual=res_h)
 
     def _separation(self, grid, delta, delta0, hi):

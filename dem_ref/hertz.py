@@ -55,6 +55,7 @@ def radius_at_force(force, e_eff, r_eff):
     return (3.0 * np.maximum(force, 0.0) * r_eff / (4.0 * e_eff)) ** (1.0 / 3.0)
 
 
+@register_jitable
 def peak_pressure(force, e_eff, r_eff):
     """P_max [Pa] = 3 f/(2 pi a^2) = (6 f E_eff^2 / (pi^3 R_eff^2))^(1/3)."""
     return (6.0 * np.maximum(force, 0.0) * e_eff * e_eff / (math.pi ** 3 * r_eff * r_eff)) ** (1.0 / 3.0)

@@ -13,7 +13,7 @@ import numpy as np
 from numba import njit
 
 from .coating import switched_jit
-from .hertz import normal_force, normal_stiffness
+from .hertz import normal_force, normal_stiffness, peak_pressure
 
 
 @njit(cache=True)
@@ -35,17 +35,21 @@ def frame(pz_rel, rho2, dx, r_sum, zeta):
 
 
 @njit(cache=True)
-def start_overlaps(delta0, u1, u2, u3, n_past):
-    """A solve's starting overlaps max(delta0 - U, 0) [m] (halfspace._start_overlaps): U [m]
-    extrapolated from the last position's u1 and the ``n_past`` (0-2) before it, u2 then u3
-    (newest first), by the polynomial through the newest samples that all exist (not NaN),
-    as halfspace._extrapolate; 0 where u1 is NaN (a bump new to the disc)."""
-    out = np.empty(delta0.size)
-    for k in range(delta0.size):
-        a, b, c = u1[k], u2[k], u3[k]
+def start_overlaps(delta0, sel, u1, u2, u3, n_past):
+    """A solve's starting overlaps max(delta0 - U, 0) [m] at the candidates ``sel``
+    (halfspace._start_overlaps): U [m] extrapolated from the last position's u1 and the
+    ``n_past`` (0-2) before it, u2 then u3 (newest first; arrays over all bumps, read at
+    sel), by the polynomial through the newest samples that all exist (not NaN), as
+    halfspace._extrapolate; 0 where u1 is NaN (a bump new to the disc). Also whether any
+    candidate has a u1 (False: nothing to extrapolate from)."""
+    out = np.empty(sel.size)
+    known = False
+    for k in range(sel.size):
+        a, b, c = u1[sel[k]], u2[sel[k]], u3[sel[k]]
         if math.isnan(a):
             out[k] = 0.0
             continue
+        known = True
         if n_past >= 2 and not (math.isnan(b) or math.isnan(c)):
             u = 3.0 * a - 3.0 * b + c
         elif n_past >= 1 and not math.isnan(b):
@@ -53,7 +57,20 @@ def start_overlaps(delta0, u1, u2, u3, n_past):
         else:
             u = a
         out[k] = max(delta0[k] - u, 0.0)
-    return out
+    return out, known
+
+
+@njit(cache=True)
+def load_moments(site, f, x, y):
+    """The contact load sum f [N], its force-weighted mean distance and the largest distance
+    [m] of a contact from the slider axis at (x, y) (halfspace._disc_short)."""
+    fs = fr = rc = 0.0
+    for k in range(f.size):
+        r = math.hypot(site[k, 0] - x, site[k, 1] - y)
+        fs += f[k]
+        fr += f[k] * r
+        rc = max(rc, r)
+    return fs, fr / fs, rc
 
 
 @njit(cache=True)
@@ -293,3 +310,31 @@ def contact_vectors(dx, dy, pz_rel, r_sum, zeta, idx, mu):
         for a in range(3):
             direction[j, a] = n[j, a] + mu[j] * t[j, a]
     return n, t, direction
+
+
+@njit(cache=True)
+def converged_state(sel, delta, delta0, h, u, f, hi, mu, c_body, sub, e_eff, r_eff, store_delta, store_hi, store_disp):
+    """halfspace._state's arrays: the converged overlaps delta, switches hi and elastic
+    displacements U = delta0 - delta + h [m] of the candidates stored at ``sel`` of the
+    ``store_*`` arrays; per touching bump (f > 0) its index among the candidates, force
+    [N], mu, switch, displacement (0, 0, -(sub (u - c_b f) + c_b f)) [m] (sub: the
+    substrate's share of the normal compliance, c_b [m/N] the cap's), P_max [Pa]
+    (hertz.peak_pressure) and overlap [m]."""
+    m = 0
+    for k in range(sel.size):
+        store_delta[sel[k]], store_hi[sel[k]] = delta[k], hi[k]
+        store_disp[sel[k]] = delta0[k] - delta[k] + h[k]
+        if f[k] > 0.0:
+            m += 1
+    touch = np.empty(m, np.int64)
+    ft, mut, pmax, ov = np.empty(m), np.empty(m), np.empty(m), np.empty(m)
+    hit = np.empty(m, np.bool_)
+    disp = np.zeros((m, 3))
+    j = 0
+    for k in range(sel.size):
+        if f[k] > 0.0:
+            touch[j], ft[j], mut[j], hit[j], ov[j] = k, f[k], mu[k], hi[k], delta[k]
+            disp[j, 2] = -(sub * (u[k] - c_body * f[k]) + c_body * f[k])
+            pmax[j] = peak_pressure(f[k], e_eff, r_eff)
+            j += 1
+    return touch, ft, mut, hit, disp, pmax, ov

@@ -197,17 +197,23 @@ def test_switch_update_follows_the_coating_law_with_flip_pinning():
 
 
 def test_start_overlaps_take_the_highest_order_with_all_samples():
-    """max(delta0 - U, 0), U through the newest samples that exist: cubic-free quadratic
-    3 u1 - 3 u2 + u3, linear 2 u1 - u2, constant u1; 0 for a bump new to the disc."""
+    """max(delta0 - U, 0), U through the newest samples that exist: quadratic
+    3 u1 - 3 u2 + u3, linear 2 u1 - u2, constant u1; 0 for a bump new to the disc; read
+    at the candidates ``sel`` of arrays over all bumps."""
     delta0 = np.full(5, 10.0)
-    u1 = np.array([1.0, 1.0, 1.0, np.nan, 1.0])
-    u2 = np.array([2.0, 2.0, np.nan, 2.0, 2.0])
-    u3 = np.array([4.0, np.nan, 4.0, 4.0, 4.0])
-    out = hs_loops.start_overlaps(delta0, u1, u2, u3, 2)
+    u1 = np.array([1.0, 1.0, 1.0, np.nan, 1.0, 99.0])
+    u2 = np.array([2.0, 2.0, np.nan, 2.0, 2.0, 99.0])
+    u3 = np.array([4.0, np.nan, 4.0, 4.0, 4.0, 99.0])
+    sel = np.arange(5)
+    out, known = hs_loops.start_overlaps(delta0, sel, u1, u2, u3, 2)
     np.testing.assert_array_equal(out, [10.0 - 1.0, 10.0 - 0.0, 10.0 - 1.0, 0.0, 10.0 - 1.0])
-    np.testing.assert_array_equal(hs_loops.start_overlaps(delta0, u1, u2, u3, 1)[:2], [10.0, 10.0])
-    np.testing.assert_array_equal(hs_loops.start_overlaps(delta0, u1, u2, u3, 0)[:2], [9.0, 9.0])
-    assert hs_loops.start_overlaps(np.array([0.5]), np.array([1.0]), np.array([1.0]), np.array([1.0]), 0)[0] == 0.0
+    assert known
+    np.testing.assert_array_equal(hs_loops.start_overlaps(delta0, sel, u1, u2, u3, 1)[0][:2], [10.0, 10.0])
+    np.testing.assert_array_equal(hs_loops.start_overlaps(delta0, sel, u1, u2, u3, 0)[0][:2], [9.0, 9.0])
+    out, known = hs_loops.start_overlaps(np.array([0.5, 3.0]), np.array([5, 3]), u1, u2, u3, 0)
+    np.testing.assert_array_equal(out, [0.0, 0.0])
+    assert known
+    assert not hs_loops.start_overlaps(delta0[:1], np.array([3]), u1, u2, u3, 2)[1]
 
 
 def test_active_system_splits_the_candidates_as_numpy_does():
