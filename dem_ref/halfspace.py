@@ -89,15 +89,16 @@ class Trial(NamedTuple):
     """One iterate of the complementarity solve: its merit (natural residual, nan when not
     evaluated), overlaps delta [m], approach zeta [m] from the top bump just touching, the
     z components nz, tz of the contact normals and tangents (Disc.vectors), the rigid
-    interference delta0 [m], and at delta the forces f [N], separations h [m],
-    normal-load displacements u [m] and natural residual res = max |min(delta, h)| [m]
-    (_separation)."""
+    interference delta0 [m] and its largest value delta0_max [m], and at delta the forces f
+    [N], separations h [m], normal-load displacements u [m] and natural residual
+    res = max |min(delta, h)| [m] (_separation)."""
     merit: float
     delta: np.ndarray
     zeta: float
     nz: np.ndarray
     tz: np.ndarray
     delta0: np.ndarray
+    delta0_max: float
     f: np.ndarray
     h: np.ndarray
     u: np.ndarray
@@ -112,14 +113,15 @@ class Disc:
 
     def __init__(self, r_sum, pz, dx, dy):
         self.r_sum = r_sum
-        self.z_ref = float(pz.max()) + r_sum
-        self.pz_rel = pz - pz.max()
+        top = float(pz.max())
+        self.z_ref = top + r_sum
+        self.pz_rel = pz - top
         self.dx, self.dy = dx, dy
         self.rho2 = dx ** 2 + dy ** 2
         self._last = (None, None)          # (zeta, frame) of the last call
 
     def frame(self, zeta):
-        """(n_z, t_z, delta0 [m]) at approach zeta [m]: the z components of the contact frame's
+        """(n_z, t_z, delta0 [m], max delta0 [m]) at approach zeta [m]: the z components of the contact frame's
         n and t (vectors), t_z = -n_x n_z / sqrt(1 - n_x^2), and the rigid interference (hs_loops.frame;
         the last zeta's kept: the warm start and the first trial ask for the same)."""
         if self._last[0] != zeta:
@@ -335,7 +337,7 @@ class HalfSpace(PeriodSolver):
         self.history = []
         it, stalls = 0, 0
         for it in range(1, MAX_NEWTON + 1):
-            scale = max(float(cur.delta0.max()), 1e-30)
+            scale = max(cur.delta0_max, 1e-30)
             flipped = sw.update(cur.f)
             if flipped and self.beta_c:              # the Cerruti load follows mu
                 cur = self._trial(grid, disc, cur.delta, cur.zeta, sw.hi, cur)
@@ -351,7 +353,7 @@ class HalfSpace(PeriodSolver):
                 cur = self._trial(grid, disc, cur.delta, cur.zeta, sw.hi, cur)
                 continue
             if len(idx) == 0:                        # nothing touches: move the slider down
-                zeta = cur.zeta + max(-float(cur.delta0.max()), 0.0) + 0.5 * estimate
+                zeta = cur.zeta + max(-cur.delta0_max, 0.0) + 0.5 * estimate
                 cur = self._trial(grid, disc, cur.delta, zeta, sw.hi)
                 continue
             if not system[-1]:
@@ -395,9 +397,9 @@ class HalfSpace(PeriodSolver):
     def _trial(self, grid, disc, delta, zeta, hi, same_zeta=None):
         """The iterate at overlaps delta [m] and approach zeta [m]; ``same_zeta``: an iterate
         at this zeta whose frame and rigid interference are reused (a geometry not recomputed)."""
-        nz, tz, delta0 = disc.frame(zeta) if same_zeta is None else (same_zeta.nz, same_zeta.tz, same_zeta.delta0)
+        nz, tz, delta0, top = disc.frame(zeta) if same_zeta is None else same_zeta[3:7]
         f, h, u, res = self._separation(grid, delta, delta0, hi)
-        return Trial(math.nan, delta, zeta, nz, tz, delta0, f, h, u, res)
+        return Trial(math.nan, delta, zeta, nz, tz, delta0, top, f, h, u, res)
 
     def _lift(self, cur, hi):
         """Vertical force [N] on the slider: sum_i f_i (-m_z,i), m = n + mu t, mu_high where ``hi``."""

@@ -18,11 +18,12 @@ from .hertz import normal_force, normal_stiffness, peak_pressure
 
 @njit(cache=True)
 def frame(pz_rel, rho2, dx, r_sum, zeta):
-    """(n_z, t_z, delta0 [m]) of the candidate bumps at approach zeta [m] (halfspace.Disc.frame):
+    """(n_z, t_z, delta0 [m], max delta0 [m]) of the candidate bumps at approach zeta [m] (halfspace.Disc.frame):
     e = pz - max pz + zeta, d_z = e - R_sum, r = sqrt(rho^2 + d_z^2), n_z = d_z / r,
     t_z = -n_x n_z / sqrt(1 - n_x^2), delta0 = (e (2 R_sum - e) - rho^2) / (R_sum + r)."""
     n = pz_rel.size
     nz, tz, delta0 = np.empty(n), np.empty(n), np.empty(n)
+    top = -np.inf
     for k in range(n):
         e = pz_rel[k] + zeta
         d_z = e - r_sum
@@ -31,7 +32,8 @@ def frame(pz_rel, rho2, dx, r_sum, zeta):
         nz[k] = d_z / r
         tz[k] = -nx * nz[k] / math.sqrt(1.0 - nx * nx)
         delta0[k] = (e * (2.0 * r_sum - e) - rho2[k]) / (r_sum + r)
-    return nz, tz, delta0
+        top = max(top, delta0[k])
+    return nz, tz, delta0, top
 
 
 @njit(cache=True)
