@@ -105,6 +105,20 @@ class Trial(NamedTuple):
     res: float
 
 
+class ActiveSet(NamedTuple):
+    """hs_loops.active_system of an iterate: the active set's indices among the candidates,
+    and on it S [sqrt(N/m)], the separations h [m], the load shares w = -n_z, the forces f
+    [N] and displacements u [m]; whether a bump off it is still loaded, whether any on it is."""
+    idx: np.ndarray
+    s: np.ndarray
+    h: np.ndarray
+    w: np.ndarray
+    f: np.ndarray
+    u: np.ndarray
+    off_loaded: bool
+    on_loaded: bool
+
+
 class Disc:
     """The candidate bumps' fixed geometry in one solve: apex heights pz [m] and offsets
     (dx, dy) [m] from the slider axis. The approach zeta is measured from Z_ref (the top
@@ -194,7 +208,7 @@ class HalfSpace(PeriodSolver):
         self.cap_height = cap_height(p.bump_radius, 0.5 * p.pitch)
         self._row_step = row_step(p.pitch, p.orientation, self.period)
         self._estimate = (None, None)
-        self._sub = (None, None)            # (active set, its LatticeGrid) of the last Newton step
+        self._sub = (None, None)            # ((candidate grid, active set), its LatticeGrid) of the last step
 
     # --- geometry ------------------------------------------------------------------
     def approach_estimate(self, f_n):
@@ -342,10 +356,10 @@ class HalfSpace(PeriodSolver):
             if flipped and self.beta_c:              # the Cerruti load follows mu
                 cur = self._trial(grid, disc, cur.delta, cur.zeta, sw.hi, cur)
             res_h = cur.res
-            mu = sw.mu(self.scene.coating) if self.beta_c else None      # the Cerruti step's
+            mu = sw.mu(self.scene.coating) if self.beta_c else None      # only the Cerruti terms need it
             err = f_n - self._lift(cur, sw.hi)
-            system = active_system(cur.delta, cur.h, cur.u, cur.f, cur.nz, self.c.e_eff, self.c.r_eff)
-            idx = system[0]
+            system = ActiveSet(*active_system(cur.delta, cur.h, cur.u, cur.f, cur.nz, self.c.e_eff, self.c.r_eff))
+            idx = system.idx
             self.history.append((res_h / scale, err / f_n, int(flipped), len(idx)))
             if res_h <= H_TOL * scale and abs(err) <= LOAD_TOL * f_n and not flipped:
                 if not sw.release_unconfirmed(cur.f):
@@ -356,7 +370,7 @@ class HalfSpace(PeriodSolver):
                 zeta = cur.zeta + max(-cur.delta0_max, 0.0) + 0.5 * estimate
                 cur = self._trial(grid, disc, cur.delta, zeta, sw.hi)
                 continue
-            if not system[-1]:
+            if not system.on_loaded:
                 # every penetrating bump is unloaded: the Newton matrix has no load row
                 # (df/ddelta = 0); take the uncoupled step, each closes its own penetration
                 delta = cur.delta.copy()
@@ -374,7 +388,7 @@ class HalfSpace(PeriodSolver):
             raise RuntimeError(f"half-space complementarity did not converge at F_N = {f_n:g} N, "
                                f"slider at x = {x:.4g} m (separation residual {res_h:.3g} m, "
                                f"load residual {err / f_n:.3g})")
-        if system[-2]:                                  # report the separated ones as separated
+        if system.off_loaded:                           # report the separated ones as separated
             delta = np.zeros_like(cur.delta)
             delta[idx] = cur.delta[idx]
             cur = self._trial(grid, disc, delta, cur.zeta, sw.hi, cur)
@@ -412,7 +426,7 @@ class HalfSpace(PeriodSolver):
         separations hp from the active bumps' own loads, a product on their grid), the load
         bordered; a step of zeta outside [-scale/2, max(scale, 1e-3 x estimate)] (estimate:
         approach_estimate [m]) is clamped and the overlaps re-solved at that fixed zeta.
-        ``system``: hs_loops.active_system of the iterate ``cur``."""
+        ``system``: the iterate's ActiveSet."""
         idx, s, hp, w, fa, kf, off_loaded, _on = system
         ga = self._subgrid(grid, idx)
         mu_a = mu[idx] if self.beta_c else None

@@ -25,8 +25,9 @@ is the self term ``body_compliance`` [m/N] (default cap_compliance below).
 
 The influence of a lattice offset (i, j) is the same at every site, so the displacements
 of all bumps, u_i = sum_j K(ij_i - ij_j) f_j, are a linear convolution on the (i, j) index
-grid: zero-padded to at least 2n - 1 per axis and done by real FFTs, cost ~ M log M on the
-M = (2 n_i)(2 n_j) padded grid (LatticeGrid.apply).
+grid: zero-padded (to 2n - 1 per axis of the sites' index box, or for a disc of sites to
+periods just over four times its radius, LatticeInfluence._grid) and done by real FFTs,
+cost ~ M log M on the M padded cells (LatticeGrid.transform).
 """
 import math
 import threading
@@ -173,6 +174,9 @@ class LatticeInfluence:
         return LatticeGrid(i, j, shape, kh, ch)
 
 
+_ROW_HEIGHT = math.sqrt(3.0) / 2.0      # a2's component normal to a1, in pitches
+
+
 @njit(cache=True)
 def index_box(i, j):
     """(i0, j0, n_i, n_j) of the index box of the sites (i, j), and their largest distance from
@@ -183,11 +187,11 @@ def index_box(i, j):
     for k in range(n):
         i0, i1, j0, j1 = min(i0, i[k]), max(i1, i[k]), min(j0, j[k]), max(j1, j[k])
         cx += i[k] + 0.5 * j[k]
-        cy += 0.8660254037844386 * j[k]
+        cy += _ROW_HEIGHT * j[k]
     cx, cy = cx / n, cy / n
     r2 = 0.0
     for k in range(n):
-        dx, dy = i[k] + 0.5 * j[k] - cx, 0.8660254037844386 * j[k] - cy
+        dx, dy = i[k] + 0.5 * j[k] - cx, _ROW_HEIGHT * j[k] - cy
         r2 = max(r2, dx * dx + dy * dy)
     return i0, j0, i1 - i0 + 1, j1 - j0 + 1, np.sqrt(r2)
 
@@ -198,7 +202,7 @@ class LatticeGrid:
     grid (m_i, m_j), ``k_hat``/``c_hat`` the kernels' spectra on it over m_i m_j.
 
     The values enter at ``flat`` = i m_j + j of the (n_i, m_j) rows ``buf`` (zero but at the
-    sites, which every product overwrites; ``scatter``), and ``transform`` returns the
+    sites, which every product overwrites; ``sites`` is buf raveled), and ``transform`` returns the
     product on those rows, raveled, to be read at ``flat`` again (``apply``; the half-space
     solver's compiled loops read and write them directly, hs_loops.py)."""
 
