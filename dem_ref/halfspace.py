@@ -50,6 +50,7 @@ from .hs_loops import (
     active_system,
     contact_vectors,
     converged_state,
+    extrapolate,
     farthest_touch,
     forces,
     frame,
@@ -70,15 +71,6 @@ LOAD_TOL = 1e-10     # relative load residual
 MAX_NEWTON = 100
 MAX_FLIPS = 3        # mu flips of one contact before it is fixed at mu_high
 MAX_MICROCONTACT = 1 / 1.2   # largest Hertz radius / (p/2) of the coupling's range (a < p/2.4)
-
-
-def _extrapolate(vals):
-    """The next of one to three equally spaced samples (oldest first): the polynomial through them."""
-    if len(vals) == 1:
-        return vals[0]
-    if len(vals) == 2:
-        return 2.0 * vals[1] - vals[0]
-    return 3.0 * vals[2] - 3.0 * vals[1] + vals[0]
 
 
 class OutOfRange(RuntimeError):
@@ -329,7 +321,8 @@ class HalfSpace(PeriodSolver):
             if self._bumps is not None:
                 self._disp[:] = np.nan
         elif self._past:
-            guess[0] = _extrapolate([z for _v, z in self._past] + [z_guess])
+            zs = [z_guess] + [z for _v, z in self._past[::-1]]       # newest first
+            guess[0] = extrapolate(*(zs + zs[:2])[:3], len(zs))
         bumps = self._bumps
         prev = (self._disp.copy(), z_guess) if z_guess is not None else None
         _b, _sel, radius, st = self._in_disc(f_n, x, y, radius, solve)
@@ -411,7 +404,10 @@ class HalfSpace(PeriodSolver):
     def _trial(self, grid, disc, delta, zeta, hi, same_zeta=None):
         """The iterate at overlaps delta [m] and approach zeta [m]; ``same_zeta``: an iterate
         at this zeta whose frame and rigid interference are reused (a geometry not recomputed)."""
-        nz, tz, delta0, top = disc.frame(zeta) if same_zeta is None else same_zeta[3:7]
+        if same_zeta is None:
+            nz, tz, delta0, top = disc.frame(zeta)
+        else:
+            nz, tz, delta0, top = same_zeta.nz, same_zeta.tz, same_zeta.delta0, same_zeta.delta0_max
         f, h, u, res = self._separation(grid, delta, delta0, hi)
         return Trial(math.nan, delta, zeta, nz, tz, delta0, top, f, h, u, res)
 

@@ -11,6 +11,7 @@ import math
 
 import numpy as np
 from numba import njit
+from numba.extending import register_jitable
 
 from .coating import switched_jit
 from .hertz import normal_force, normal_stiffness, peak_pressure
@@ -36,13 +37,25 @@ def frame(pz_rel, rho2, dx, r_sum, zeta):
     return nz, tz, delta0, top
 
 
+@register_jitable
+def extrapolate(newest, before, oldest, samples):
+    """The next of ``samples`` (1-3) equally spaced samples, newest first, by the polynomial
+    through them: newest, 2 newest - before, 3 newest - 3 before + oldest (the unused
+    arguments ignored)."""
+    if samples >= 3:
+        return 3.0 * newest - 3.0 * before + oldest
+    if samples == 2:
+        return 2.0 * newest - before
+    return newest
+
+
 @njit(cache=True)
 def start_overlaps(delta0, sel, u1, u2, u3, n_past):
     """A solve's starting overlaps max(delta0 - U, 0) [m] at the candidates ``sel``
     (halfspace._start_overlaps): U [m] extrapolated from the last position's u1 and the
     ``n_past`` (0-2) before it, u2 then u3 (newest first; arrays over all bumps, read at
-    sel), by the polynomial through the newest samples that all exist (not NaN), as
-    halfspace._extrapolate; 0 where u1 is NaN (a bump new to the disc). Also whether any
+    sel), by the polynomial through the newest samples that all exist (not NaN,
+    extrapolate); 0 where u1 is NaN (a bump new to the disc). Also whether any
     candidate has a u1 (False: nothing to extrapolate from)."""
     out = np.empty(sel.size)
     known = False
@@ -53,12 +66,12 @@ def start_overlaps(delta0, sel, u1, u2, u3, n_past):
             continue
         known = True
         if n_past >= 2 and not (math.isnan(b) or math.isnan(c)):
-            u = 3.0 * a - 3.0 * b + c
+            samples = 3
         elif n_past >= 1 and not math.isnan(b):
-            u = 2.0 * a - b
+            samples = 2
         else:
-            u = a
-        out[k] = max(delta0[k] - u, 0.0)
+            samples = 1
+        out[k] = max(delta0[k] - extrapolate(a, b, c, samples), 0.0)
     return out, known
 
 

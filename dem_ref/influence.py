@@ -37,7 +37,7 @@ import numpy as np
 import scipy.fft as sfft
 from numba import njit
 
-from .lattice import cap_height, lattice_offsets
+from .lattice import cap_height, lattice_offsets, offset_xy
 
 try:        # scipy's own pocketfft kernels: the public functions spend as long again on argument handling per call
     from scipy.fft._pocketfft import pypocketfft as _pocketfft
@@ -174,25 +174,23 @@ class LatticeInfluence:
         return LatticeGrid(i, j, shape, kh, ch)
 
 
-_ROW_HEIGHT = math.sqrt(3.0) / 2.0      # a2's component normal to a1, in pitches
-
-
 @njit(cache=True)
 def index_box(i, j):
     """(i0, j0, n_i, n_j) of the index box of the sites (i, j), and their largest distance from
-    their centroid in pitches (site at (i + j/2, sqrt(3)/2 j) p, rotated)."""
+    their centroid in pitches (lattice.offset_xy at p = 1, unrotated: distances do not turn)."""
     n = i.size
     i0, j0, i1, j1 = i[0], j[0], i[0], j[0]
     cx = cy = 0.0
     for k in range(n):
         i0, i1, j0, j1 = min(i0, i[k]), max(i1, i[k]), min(j0, j[k]), max(j1, j[k])
-        cx += i[k] + 0.5 * j[k]
-        cy += _ROW_HEIGHT * j[k]
+        x, y = offset_xy(i[k], j[k], 1.0, 1.0, 0.0)
+        cx += x
+        cy += y
     cx, cy = cx / n, cy / n
     r2 = 0.0
     for k in range(n):
-        dx, dy = i[k] + 0.5 * j[k] - cx, _ROW_HEIGHT * j[k] - cy
-        r2 = max(r2, dx * dx + dy * dy)
+        x, y = offset_xy(i[k], j[k], 1.0, 1.0, 0.0)
+        r2 = max(r2, (x - cx) ** 2 + (y - cy) ** 2)
     return i0, j0, i1 - i0 + 1, j1 - j0 + 1, np.sqrt(r2)
 
 

@@ -9,6 +9,7 @@ import math
 
 import numpy as np
 from numba import njit
+from numba.extending import register_jitable
 
 _M64 = np.uint64(0xFFFFFFFFFFFFFFFF)
 
@@ -67,12 +68,18 @@ def height_offsets(ij, height_scatter, seed):
     return height_scatter * (2.0 * u - 1.0)
 
 
+@register_jitable
+def offset_xy(i, j, pitch, c, s):
+    """(x, y) [m] of the lattice offset i a1 + j a2, a1 = p (1, 0), a2 = p (1/2, sqrt(3)/2),
+    rotated by the angle of cosine c and sine s; numbers or arrays, and inside numba passes."""
+    lx = pitch * (i + 0.5 * j)
+    ly = pitch * (math.sqrt(3.0) / 2.0) * j
+    return c * lx - s * ly, s * lx + c * ly
+
+
 def lattice_offsets(ij, pitch, orientation):
     """Positions (n, 2) [m] of lattice offsets (i, j): i a1 + j a2, rotated by the orientation."""
-    c, s = math.cos(orientation), math.sin(orientation)
-    lx = pitch * (ij[..., 0] + 0.5 * ij[..., 1])
-    ly = pitch * (math.sqrt(3.0) / 2.0) * ij[..., 1]
-    return np.stack([c * lx - s * ly, s * lx + c * ly], axis=-1)
+    return np.stack(offset_xy(ij[..., 0], ij[..., 1], pitch, math.cos(orientation), math.sin(orientation)), axis=-1)
 
 
 def row_step(pitch, orientation, length):
@@ -101,16 +108,14 @@ def hex_sites(pitch, orientation, xmin, xmax, ymin, ymax):
 
 @njit(cache=True)
 def _box_sites(pitch, c, s, i0, i1, j0, j1, xmin, xmax, ymin, ymax):
-    """hex_sites over the index box [i0, i1] x [j0, j1], i-major: lattice_offsets' arithmetic
-    site by site, in one compiled pass."""
+    """hex_sites over the index box [i0, i1] x [j0, j1], i-major: offset_xy site by site, in one
+    compiled pass."""
     n = (i1 - i0 + 1) * (j1 - j0 + 1)
     ij, xy = np.empty((n, 2), np.int64), np.empty((n, 2))
-    h = pitch * (math.sqrt(3.0) / 2.0)
     k = 0
     for i in range(i0, i1 + 1):
         for j in range(j0, j1 + 1):
-            lx, ly = pitch * (i + 0.5 * j), h * j
-            x, y = c * lx - s * ly, s * lx + c * ly
+            x, y = offset_xy(i, j, pitch, c, s)
             if x >= xmin and x <= xmax and y >= ymin and y <= ymax:
                 ij[k, 0], ij[k, 1], xy[k, 0], xy[k, 1] = i, j, x, y
                 k += 1
