@@ -46,7 +46,7 @@ def scene(nu, cells, mu=None):
     _a, p0, _d = hertz_reference(hertz_scene(material=dict(poisson_ratio=nu)), F)
     coating = dict(mu_low=MU1, mu_high=MU2, p_crit=RATIO * p0) if mu is None else \
         dict(mu_low=mu, mu_high=mu, p_crit=RATIO * p0)
-    return hertz_scene(dict(friction_rule="pointwise", smoothing=SMOOTHING), coating=coating,
+    return hertz_scene(dict(smoothing=SMOOTHING), coating=dict(coating, friction_rule="pointwise"),
                        material=dict(poisson_ratio=nu)).replace(
         {"bem.cells_per_radius": float(cells), "bem.tolerance": 1e-8}), p0
 
@@ -87,7 +87,7 @@ def patterned(path, cells, out, loads=None, rules=("per_bump", "pointwise"),
     rows = []
     for f_n in loads or base.load.normal_load:
         for rule in rules:
-            sc = base.replace({"continuum.friction_rule": rule})
+            sc = base.replace({"coating.friction_rule": rule})
             for coupling in couplings:
                 rec, _p, _q = solve_sliding(sc, f_n, 0, coupling=coupling, tolerance=tolerance,
                                             progress=True)

@@ -212,7 +212,7 @@ def friction_rows(only="", ranks=1):
         res = json.loads((out / "results.json").read_text())
         scene = load(root / "scenes" / "validation" / f"{name}.toml")
         for p in res["points"]:
-            rule = p["params"].get("continuum.friction_rule", scene.continuum.friction_rule)
+            rule = p["params"].get("coating.friction_rule", scene.coating.friction_rule)
             case = f"{rule} {1e3 * p['normal_load']:.3g} mN"
             row = dict(scene=name, case=case, ranks=ranks, error=p.get("error"),
                        peak_mib=usage.ru_maxrss / 1024, process_wall_s=time.perf_counter() - t0,

@@ -24,7 +24,12 @@ ROOT = Path(__file__).resolve().parent.parent
 CHILD = r"""
 import json, resource, sys, time
 case, arg, repeat = sys.argv[1], sys.argv[2], int(sys.argv[3])
-from continuum.scene import from_dict, load
+case, _, rule = case.partition(":")          # "hs:per_bump": the case under that friction rule
+from continuum.scene import from_dict as _from_dict, load
+def from_dict(d):
+    if rule:
+        d = dict(d, coating=dict(d.get("coating", {}), friction_rule=rule))
+    return _from_dict(d)
 out = {}
 if case == "qs":
     from dem_ref.quasistatic import QuasiStatic
@@ -34,7 +39,7 @@ if case == "qs":
     for _ in range(repeat):
         qs = QuasiStatic(from_dict({}))
         t = time.perf_counter(); r = qs.solve(float(arg)); times.append(time.perf_counter() - t)
-    out = dict(times=times, particles=None, contacts=r.n_contacts, steps=None)
+    out = dict(times=times, particles=None, contacts=r.n_contacts, steps=r.iterations, cof=r.cof)
 elif case == "hs":
     from dem_ref.halfspace import HalfSpace
     sc = from_dict({"tethers": {"model": "halfspace"}})
@@ -44,7 +49,7 @@ elif case == "hs":
         hs = HalfSpace(sc)
         t, c = time.perf_counter(), time.process_time(); r = hs.solve(float(arg))
         times.append(time.perf_counter() - t); cpu.append(time.process_time() - c)
-    out = dict(times=times, cpu_times=cpu, particles=None, contacts=r.n_contacts, steps=r.iterations)
+    out = dict(times=times, cpu_times=cpu, particles=None, contacts=r.n_contacts, steps=r.iterations, cof=r.cof)
 elif case.startswith("scenes"):
     import glob, tempfile
     from continuum.studies.dem import run_dem
@@ -62,7 +67,9 @@ else:
     from dem_ref.dynamic import Dynamic
     dem = {} if case == "dyn_paper" else {"timestep_rule": "stability", "stability_fraction": 0.1,
                                            "start": "equilibrium", "equilibration_time": "2 us"}
-    sc = from_dict({"coating": {"p_crit": "4 GPa"}, "dem": dem})
+    if case == "dyn_short":                  # above F_trans at 2 GPa: the friction rules differ
+        dem["sliding_time"] = "12 us"
+    sc = from_dict({"coating": {"p_crit": "2 GPa" if case == "dyn_short" else "4 GPa"}, "dem": dem})
     Dynamic(sc.replace({"dem.sliding_time": 1e-7, "dem.equilibration_time": 1e-7})).solve(float(arg))
     t = time.perf_counter(); r = Dynamic(sc).solve(float(arg)); el = time.perf_counter() - t
     out = dict(times=[el], particles=r.extra["particles"], contacts=r.n_contacts,

@@ -41,7 +41,9 @@ SceneSource = str | Path | Mapping | Scene
 @dataclass(frozen=True)
 class Point:
     """One load point of a study. SI: loads and forces [N], lengths [m], pressures [Pa];
-    ``error`` names why a failed point failed (its numbers are then NaN)."""
+    ``error`` names why a failed point failed (its numbers are then NaN). ``cof`` is under
+    the scene's ``friction_rule``; a reduction's point also has ``cof_by_rule``, the COF
+    under both rules ({"pointwise": ..., "per_bump": ...})."""
 
     normal_load: float
     n_contacts: float
@@ -52,13 +54,18 @@ class Point:
     cof: float
     params: dict = field(default_factory=dict)
     error: str | None = None
+    friction_rule: str | None = None
+    cof_by_rule: dict = field(default_factory=dict)
     record: dict = field(default_factory=dict, repr=False)
 
     @classmethod
     def of(cls, rec: Mapping) -> Point:
-        names = [f.name for f in dataclasses.fields(cls) if f.name not in ("params", "error", "record")]
+        other = ("params", "error", "friction_rule", "cof_by_rule", "record")
+        names = [f.name for f in dataclasses.fields(cls) if f.name not in other]
         nums = {k: math.nan if rec.get(k) is None else float(rec[k]) for k in names}
-        return cls(**nums, params=dict(rec.get("params") or {}), error=rec.get("error"), record=dict(rec))
+        return cls(**nums, params=dict(rec.get("params") or {}), error=rec.get("error"),
+                   friction_rule=rec.get("friction_rule"), cof_by_rule=dict(rec.get("cof_by_rule") or {}),
+                   record=dict(rec))
 
 
 @dataclass(frozen=True)
@@ -219,7 +226,8 @@ def _study(model, res, directory):
 # --- figures ----------------------------------------------------------------------------
 def cof_figure(*studies: Study):
     """COF and friction force [mN] against F_N [mN] of every study given (one line per model
-    and variant, failed points left out), each reduction's F_trans dotted: a Figure."""
+    and variant, failed points left out; a reduction's COF under the other friction rule
+    dashed), each reduction's F_trans dotted: a Figure."""
     from continuum.report.figure import friction_axes, subplots
     fig, (a_cof, a_force) = subplots(1, 2, figsize=(10, 4))
     for i, st in enumerate(studies):
@@ -227,8 +235,14 @@ def cof_figure(*studies: Study):
             color = f"C{(2 * i + j) % 10}"
             pts = [p for p in pts if st.model != "continuum" or p.record.get("slide_curve")]   # slid only
             loads = [p.normal_load * 1e3 for p in pts]
-            a_cof.plot(loads, [p.cof for p in pts], "o-", ms=4, color=color, label=label)
+            rule = pts[0].friction_rule if pts else None
+            a_cof.plot(loads, [p.cof for p in pts], "o-", ms=4, color=color,
+                       label=f"{label}, {rule.replace('_', ' ')}" if rule else label)
             a_force.plot(loads, [p.friction_force * 1e3 for p in pts], "o-", ms=4, color=color, label=label)
+            other = [r for r in (pts[0].cof_by_rule if pts else {}) if r != rule]
+            if other and all(p.cof_by_rule for p in pts):
+                a_cof.plot(loads, [p.cof_by_rule[other[0]] for p in pts], "s--", ms=4, mfc="none", color=color,
+                           label=f"{label}, {other[0].replace('_', ' ')}")
             for ft in st.f_trans:
                 if ft.value and _label(st.model, ft.params) == label:
                     a_cof.axvline(ft.value * 1e3, ls=":", color=color)

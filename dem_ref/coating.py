@@ -1,6 +1,28 @@
-"""The coating's pressure-switched friction coefficient (MODEL.md section 2)."""
+"""The coating's pressure-switched friction coefficient (MODEL.md section 2) under its two
+rules ([coating] friction_rule, docs/dem.md "Friction rules").
+
+- ``per_bump`` (the paper's): a whole microcontact slides at mu_high once its peak pressure
+  reaches P_crit, mu = mu_high where P_max >= P_crit, else mu_low.
+- ``pointwise`` (the default): the coating fails where the local pressure exceeds P_crit,
+  so only that part of a contact slides at mu_high. A Hertz microcontact,
+  p(r) = P_max sqrt(1 - r^2/a^2), carries the share
+
+      s = [1 - (P_crit / P_max)^3]_+
+
+  of its load f where p > P_crit (load_share_above), so its tangential force in full
+  sliding is mu f with mu = mu_low + (mu_high - mu_low) s: continuous in the load, mu_low
+  up to P_crit. The reductions apply it so, with the sharp step; the continuum applies
+  mu(p) to its local pressure field (mu_pointwise_values, optionally smoothed).
+
+Below P_crit (every contact superlubric) both rules give mu_low, so F_trans does not
+depend on the rule.
+"""
 import numpy as np
 from numba import njit
+from numba.extending import register_jitable
+
+RULES = ("pointwise", "per_bump")
+DEFAULT_RULE = "pointwise"
 
 
 def switched(p_max, p_crit):
@@ -22,6 +44,49 @@ def friction_coefficient(p_max, mu_low, mu_high, p_crit):
     return np.where(switched(p_max, p_crit), mu_high, mu_low)
 
 
+@njit(cache=True)
+def friction_coefficient_jit(p_max, mu_low, mu_high, p_crit):
+    """Scalar twin of friction_coefficient for the numba kernels."""
+    return mu_high if switched_jit(p_max, p_crit) else mu_low
+
+
+@register_jitable
+def load_share_above(ratio):
+    """The share [-] of a Hertz microcontact's load carried where its pressure exceeds
+    P_crit, from ratio = P_max / P_crit: the pressure p = P_max sqrt(1 - r^2/a^2) exceeds
+    P_crit inside r_c^2 = a^2 (1 - (P_crit/P_max)^2), which carries 1 - (P_crit/P_max)^3
+    of the load,
+        s = [1 - (P_crit / P_max)^3]_+ = [1 - f_crit / f]_+
+    (f ~ P_max^3, so ratio = (f / f_crit)^(1/3) from forces). Scalars (also in numba) or arrays."""
+    return 1.0 - 1.0 / np.maximum(ratio, 1.0) ** 3
+
+
+@register_jitable
+def pointwise_mu(ratio, mu_low, mu_high):
+    """A Hertz microcontact's coefficient [-] in full sliding under the pointwise rule, from
+    ratio = P_max / P_crit: mu = mu_low + (mu_high - mu_low) load_share_above(ratio)."""
+    return mu_low + (mu_high - mu_low) * load_share_above(ratio)
+
+
+def contact_mu(p_max, coating, rule=None):
+    """Each contact's friction coefficient [-] in full sliding under ``rule`` (default:
+    coating.friction_rule) from its peak pressure P_max [Pa]: per_bump, mu_high where
+    P_max >= P_crit, else mu_low; pointwise, mu_low + (mu_high - mu_low) load_share_above."""
+    rule = rule or coating.friction_rule
+    p = np.asarray(p_max, dtype=float)
+    if rule == "pointwise":
+        return pointwise_mu(p / coating.p_crit, coating.mu_low, coating.mu_high)
+    return friction_coefficient(p, coating.mu_low, coating.mu_high, coating.p_crit)
+
+
+@njit(cache=True)
+def contact_mu_jit(p_max, mu_low, mu_high, p_crit, pointwise):
+    """Scalar twin of contact_mu for the numba kernels (``pointwise``: the rule is pointwise)."""
+    if pointwise:
+        return pointwise_mu(p_max / p_crit, mu_low, mu_high)
+    return friction_coefficient_jit(p_max, mu_low, mu_high, p_crit)
+
+
 def mu_pointwise_values(p, mu_low, mu_high, p_crit, smoothing):
     """mu(p) of the continuum's pointwise rule (MODEL.md section 4) on an array of local
     pressures p [Pa]: the smoothed step
@@ -35,12 +100,6 @@ def mu_pointwise_values(p, mu_low, mu_high, p_crit, smoothing):
     return mu_low + (mu_high - mu_low) * 0.5 * (1.0 + np.tanh((p - p_crit) / w))
 
 
-@njit(cache=True)
-def friction_coefficient_jit(p_max, mu_low, mu_high, p_crit):
-    """Scalar twin of friction_coefficient for the numba kernels."""
-    return mu_high if switched_jit(p_max, p_crit) else mu_low
-
-
 def cof_per_bump(force, p_max, mu_low, mu_high, p_crit):
     """Macroscopic COF in full sliding under the per-bump rule (MODEL.md section 2):
     sum_i mu(P_max,i) f_i / sum_i f_i, each microcontact switched whole on its peak pressure."""
@@ -50,11 +109,8 @@ def cof_per_bump(force, p_max, mu_low, mu_high, p_crit):
 
 def cof_pointwise_hertz(force, p_max, mu_low, mu_high, p_crit):
     """Macroscopic COF in full sliding when mu switches on the local pressure of Hertz
-    microcontacts (MODEL.md section 4, "pointwise"): the load of contact i carried where
-    p > P_crit, over r < r_c with 1 - r_c^2/a^2 = (P_crit/P_max,i)^2, is
-    f_i (1 - (P_crit/P_max,i)^3) for P_max,i > P_crit, so
-        COF = mu_low + (mu_high - mu_low) sum_i f_i [1 - (P_crit/P_max,i)^3]_+ / sum_i f_i."""
+    microcontacts (the pointwise rule):
+        COF = mu_low + (mu_high - mu_low) sum_i f_i load_share_above(P_max,i) / sum_i f_i."""
     f = np.asarray(force, dtype=float)
-    p = np.asarray(p_max, dtype=float)
-    share = np.where(p > p_crit, 1.0 - (p_crit / np.where(p > 0, p, 1.0)) ** 3, 0.0)
+    share = load_share_above(np.asarray(p_max, dtype=float) / p_crit)
     return float(mu_low + (mu_high - mu_low) * np.sum(f * share) / np.sum(f))

@@ -28,7 +28,7 @@ import numpy as np
 from numba import njit
 
 from . import hertz
-from .coating import friction_coefficient, friction_coefficient_jit, switched
+from .coating import contact_mu, contact_mu_jit, switched
 from .errors import InputError
 from .hertz import contact_radius_jit, damping_coefficient_jit, normal_force_jit, peak_pressure_jit
 from .lattice import Bumps
@@ -45,12 +45,14 @@ def _forces(i0, i1, sx, sy, sz, u, v, xi, touching, fp, slider, vslider, y_s, pr
     """Contact, tether and damping forces on particles [i0, i1) and the contact force on the slider.
 
     prm = [r_sum, e_eff, r_eff, g_eff, m_p, m_eff, tau, kx, kz, eta_n0, eta_t0, mu_lo, mu_hi,
-    p_crit, reach, pitch]. stats receives [contacts, sum P_max, sum P_max^2, max P_max, radius, leak].
+    p_crit, reach, pitch, pointwise] (pointwise 1: the pointwise rule's mu, coating.contact_mu_jit,
+    else per bump). stats receives [contacts, sum P_max, sum P_max^2, max P_max, radius, leak].
     Returns the contact force on the slider (fx, fz).
     """
     r_sum, e_eff, r_eff, g_eff, m_p = prm[0], prm[1], prm[2], prm[3], prm[4]
     m_eff, tau, kx, kz = prm[5], prm[6], prm[7], prm[8]
     eta_n0, eta_t0, mu_lo, mu_hi, p_crit, reach = prm[9], prm[10], prm[11], prm[12], prm[13], prm[14]
+    pointwise = prm[16] > 0.5
     n = np.empty(3)
     vt = np.empty(3)
     ft = np.empty(3)
@@ -82,7 +84,7 @@ def _forces(i0, i1, sx, sy, sz, u, v, xi, touching, fp, slider, vslider, y_s, pr
         vt[0], vt[1], vt[2] = rvx - vn * n[0], rvy - vn * n[1], rvz - vn * n[2]
         fnd = f_n - damping_coefficient_jit(eta_n0, a, m_eff) * vn
         p = peak_pressure_jit(f_n, e_eff, r_eff)
-        mu = friction_coefficient_jit(p, mu_lo, mu_hi, p_crit)
+        mu = contact_mu_jit(p, mu_lo, mu_hi, p_crit, pointwise)
         update_history(xi[i], n, vt, dt, tangential_stiffness_jit(g_eff, a), mu * f_n, ft)
         eta_t = damping_coefficient_jit(eta_t0, a, m_eff)
         cx = fnd * n[0] + ft[0] - eta_t * vt[0]
@@ -281,7 +283,8 @@ class Dynamic:
         sc, d, c = self.scene, self.scene.dem, self.c
         prm = np.array([c.r_sum, c.e_eff, c.r_eff, c.g_eff, c.m_particle, c.m_eff, d.damping_time,
                         sc.tethers.k_xy, sc.tethers.k_z, d.normal_damping, d.tangential_damping,
-                        sc.coating.mu_low, sc.coating.mu_high, sc.coating.p_crit, ps.reach, sc.pattern.pitch])
+                        sc.coating.mu_low, sc.coating.mu_high, sc.coating.p_crit, ps.reach, sc.pattern.pitch,
+                        float(sc.coating.friction_rule == "pointwise")])
         n_steps = int(math.ceil((d.equilibration_time + d.sliding_time) / dt))
         sample_steps = max(1, int(round(d.sample_every / dt)))
         trace = np.full((n_steps // sample_steps + 2, 4), np.nan)
@@ -322,7 +325,8 @@ class Dynamic:
             friction_force_x=float(friction), approach=float("nan"),
             switched=bool(switched(acc[A_PMAX], self.scene.coating.p_crit)),
             wall_time=time.perf_counter() - t0, iterations=int(n_steps), contacts=contacts,
-            extra=dict(timestep=dt, steps=int(n_steps), particles=len(ps.sx), leaks=int(acc[A_LEAK])))
+            extra=dict(timestep=dt, steps=int(n_steps), particles=len(ps.sx), leaks=int(acc[A_LEAK]),
+                       friction_rule=self.scene.coating.friction_rule))
 
     def _contact_state(self, sx, sy, sz, u, slider):
         """Normal force, P_max and mu of the final contacts (the per-contact arrays)."""
@@ -331,5 +335,5 @@ class Dynamic:
         dist = np.linalg.norm(d, axis=1)
         f = hertz.normal_force(c.r_sum - dist, c.e_eff, c.r_eff)
         p = hertz.peak_pressure(f, c.e_eff, c.r_eff)
-        return dict(force=f, pmax=p, mu=friction_coefficient(p, co.mu_low, co.mu_high, co.p_crit),
+        return dict(force=f, pmax=p, mu=contact_mu(p, co),
                     normal=d / dist[:, None])

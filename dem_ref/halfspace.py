@@ -43,7 +43,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .coating import switched
+from .coating import pointwise_mu, switched
 from .hertz import contact_radius, overlap, radius_at_force
 from .hs_linear import newton_step
 from .hs_loops import (
@@ -70,6 +70,7 @@ H_TOL = 1e-10        # separation residual / rigid approach
 LOAD_TOL = 1e-10     # relative load residual
 MAX_NEWTON = 100
 MAX_FLIPS = 3        # mu flips of one contact before it is fixed at mu_high
+MU_TOL = 1e-15       # pointwise rule: change of a contact's mu counted as a change (round-off)
 MAX_MICROCONTACT = 1 / 1.2   # largest Hertz radius / (p/2) of the coupling's range (a < p/2.4)
 
 
@@ -142,7 +143,8 @@ class Disc:
 
 
 class Switches:
-    """The friction-coefficient state of the candidate bumps of one solve (MODEL.md section 2).
+    """The friction state of the candidate bumps of one solve under the per-bump rule
+    (MODEL.md section 2): ``hi`` whether each carries mu_high, ``mu`` the coefficients.
 
     A contact carries mu_high when its force reaches f_crit (P_max >= P_crit), reversibly.
     Through the coupling (the load tilt mu t_z, the Cerruti term) a contact at P_crit can
@@ -150,18 +152,28 @@ class Switches:
     pinned at mu_high, the tethered solver's rule for a contact at P_crit. A pin is
     confirmed at convergence: a pinned contact below f_crit is released to mu_low once;
     only if it flips back is it left at mu_high (it then sits at P_crit both ways).
+    An iteration that flipped a contact is not the last (``discrete``).
     """
+    discrete = True
 
-    def __init__(self, hi, f_crit):
+    def __init__(self, hi, mu, coating, f_crit):
         self.hi, self.f_crit = hi, f_crit
+        self._levels = (coating.mu_low, coating.mu_high)
+        self.mu = self._mu()
         self.flips = np.zeros(len(hi), dtype=int)
         self.pinned = np.zeros(len(hi), dtype=np.bool_)
         self.released = np.zeros(len(hi), dtype=np.bool_)
 
+    def _mu(self):
+        return np.where(self.hi, self._levels[1], self._levels[0])
+
     def update(self, f):
         """Set each contact's state from its force f [N] (in place, hs_loops.update_switches);
         returns how many states changed."""
-        return update_switches(f, self.f_crit, self.hi, self.flips, self.pinned, MAX_FLIPS)
+        changed = update_switches(f, self.f_crit, self.hi, self.flips, self.pinned, MAX_FLIPS)
+        if changed:
+            self.mu = self._mu()
+        return changed
 
     def release_unconfirmed(self, f):
         """Release the pinned contacts below f_crit that were never released; True if any."""
@@ -173,11 +185,34 @@ class Switches:
             self.pinned &= ~sus
             self.flips[sus] = MAX_FLIPS - 1
             self.released |= sus
+            self.mu = self._mu()
         return bool(sus.any())
 
-    def mu(self, coating):
-        """Friction coefficient of every contact."""
-        return np.where(self.hi, coating.mu_high, coating.mu_low)
+
+class PointwiseShares:
+    """The friction state of the candidate bumps of one solve under the pointwise rule:
+    each contact's mu = coating.pointwise_mu of its own force (P_max / P_crit =
+    (f / f_crit)^(1/3)), continuous in f, lagged by one Newton iteration (a fixed point
+    that converges with the Newton iteration: mu moves with f only through the load tilt
+    and the Cerruti term); ``hi`` where P_max >= P_crit. The interface of Switches; not
+    ``discrete``: an iterate whose residuals, taken with the mu of its own forces, meet
+    the tolerances is converged, however much mu moved."""
+    discrete = False
+
+    def __init__(self, hi, mu, coating, f_crit):
+        self.hi, self.mu, self.f_crit = hi, mu, f_crit
+        self._levels = (coating.mu_low, coating.mu_high)
+
+    def update(self, f):
+        """Each contact's mu from its force f [N]; returns how many moved by more than MU_TOL."""
+        mu = pointwise_mu(np.cbrt(f / self.f_crit), *self._levels)
+        changed = int(np.count_nonzero(np.abs(mu - self.mu) > MU_TOL))
+        self.mu, self.hi = mu, (f > 0.0) & switched(f, self.f_crit)
+        return changed
+
+    def release_unconfirmed(self, f):
+        """Nothing is pinned under the pointwise rule: False."""
+        return False
 
 
 class HalfSpace(PeriodSolver):
@@ -256,14 +291,15 @@ class HalfSpace(PeriodSolver):
     def _new_bumps(self, old):
         n = len(self._bumps)
         self._pz_max = float(np.max(self._pz))
-        delta, hi = np.zeros(n), np.zeros(n, dtype=np.bool_)
+        delta, hi, mu = np.zeros(n), np.zeros(n, dtype=np.bool_), np.full(n, self.scene.coating.mu_low)
         if old is not None:                        # keep the warm start of the bumps kept
             k = id_index(old.ids, self._bumps.ids)
             same = k >= 0
-            delta[same], hi[same] = self._delta[k[same]], self._hi[k[same]]
+            delta[same], hi[same], mu[same] = self._delta[k[same]], self._hi[k[same]], self._mu[k[same]]
         self._delta = delta                        # warm start: local Hertz overlaps
         self._disp = np.full(n, np.nan)            # U = delta0 - delta + h at the last position
-        self._hi = hi                              # warm start: mu_high
+        self._hi = hi                              # warm start: P_max >= P_crit
+        self._mu = mu                              # warm start: mu
         self._past = []                            # (U, z) of the positions before it
         # each bump's neighbours at -P and +P along x on its lattice row (_translated), -1: none
         self._row_nb = None if self._row_step is None else [
@@ -337,41 +373,41 @@ class HalfSpace(PeriodSolver):
         """Semismooth Newton on min(delta, h) = 0 with the bordered load equation (module doc)."""
         grid = self.influence.grid(b.ij[sel])
         disc = Disc(self.c.r_sum, self._pz[sel], b.xy[sel, 0] - x, b.xy[sel, 1] - y)
-        sw = Switches(self._hi[sel].copy(), self.c.f_crit)
+        rule = PointwiseShares if self.scene.coating.friction_rule == "pointwise" else Switches
+        sw = rule(self._hi[sel].copy(), self._mu[sel].copy(), self.scene.coating, self.c.f_crit)
         estimate = self.approach_estimate(f_n)
         cur = self._trial(grid, disc, self._start_overlaps(f_n, x, y, b, sel, disc, disc.z_ref - z),
-                          disc.z_ref - z, sw.hi)
+                          disc.z_ref - z, sw.mu)
         self.history = []
         it, stalls = 0, 0
         for it in range(1, MAX_NEWTON + 1):
             scale = max(cur.delta0_max, 1e-30)
             flipped = sw.update(cur.f)
             if flipped and self.beta_c:              # the Cerruti load follows mu
-                cur = self._trial(grid, disc, cur.delta, cur.zeta, sw.hi, cur)
+                cur = self._trial(grid, disc, cur.delta, cur.zeta, sw.mu, cur)
             res_h = cur.res
-            mu = sw.mu(self.scene.coating) if self.beta_c else None      # only the Cerruti terms need it
-            err = f_n - self._lift(cur, sw.hi)
+            err = f_n - self._lift(cur, sw.mu)
             system = ActiveSet(*active_system(cur.delta, cur.h, cur.u, cur.f, cur.nz, self.c.e_eff, self.c.r_eff))
             idx = system.idx
             self.history.append((res_h / scale, err / f_n, int(flipped), len(idx)))
-            if res_h <= H_TOL * scale and abs(err) <= LOAD_TOL * f_n and not flipped:
+            if res_h <= H_TOL * scale and abs(err) <= LOAD_TOL * f_n and not (flipped and sw.discrete):
                 if not sw.release_unconfirmed(cur.f):
                     break
-                cur = self._trial(grid, disc, cur.delta, cur.zeta, sw.hi, cur)
+                cur = self._trial(grid, disc, cur.delta, cur.zeta, sw.mu, cur)
                 continue
             if len(idx) == 0:                        # nothing touches: move the slider down
                 zeta = cur.zeta + max(-cur.delta0_max, 0.0) + 0.5 * estimate
-                cur = self._trial(grid, disc, cur.delta, zeta, sw.hi)
+                cur = self._trial(grid, disc, cur.delta, zeta, sw.mu)
                 continue
             if not system.on_loaded:
                 # every penetrating bump is unloaded: the Newton matrix has no load row
                 # (df/ddelta = 0); take the uncoupled step, each closes its own penetration
                 delta = cur.delta.copy()
                 delta[idx] = -cur.h[idx]
-                cur = self._trial(grid, disc, delta, cur.zeta, sw.hi, cur)
+                cur = self._trial(grid, disc, delta, cur.zeta, sw.mu, cur)
                 continue
-            step, dz_ = self._newton_direction(grid, cur, system, mu, err, res_h, scale, estimate)
-            best, full, ok = self._line_search(grid, disc, cur, step, dz_, err, scale, f_n, sw.hi)
+            step, dz_ = self._newton_direction(grid, cur, system, sw.mu, err, res_h, scale, estimate)
+            best, full, ok = self._line_search(grid, disc, cur, step, dz_, err, scale, f_n, sw.mu)
             stalls = 0 if ok else stalls + 1
             # two stalls in a row: take the full Newton step (non-monotone escape)
             cur = full if stalls >= 2 else best
@@ -384,8 +420,8 @@ class HalfSpace(PeriodSolver):
         if system.off_loaded:                           # report the separated ones as separated
             delta = np.zeros_like(cur.delta)
             delta[idx] = cur.delta[idx]
-            cur = self._trial(grid, disc, delta, cur.zeta, sw.hi, cur)
-        return self._state(b, sel, disc, cur, sw.hi, sw.mu(self.scene.coating), it, err / f_n, res_h)
+            cur = self._trial(grid, disc, delta, cur.zeta, sw.mu, cur)
+        return self._state(b, sel, disc, cur, sw.hi, sw.mu, it, err / f_n, res_h)
 
     def _start_overlaps(self, f_n, x, y, b, sel, disc, zeta):
         """The overlaps [m] a solve starts from: max(delta0 - U, 0), delta0 the rigid
@@ -401,20 +437,20 @@ class HalfSpace(PeriodSolver):
             delta = self._initial_overlaps(f_n, b.xy[sel, 0] - x, b.xy[sel, 1] - y)
         return delta
 
-    def _trial(self, grid, disc, delta, zeta, hi, same_zeta=None):
-        """The iterate at overlaps delta [m] and approach zeta [m]; ``same_zeta``: an iterate
-        at this zeta whose frame and rigid interference are reused (a geometry not recomputed)."""
+    def _trial(self, grid, disc, delta, zeta, mu, same_zeta=None):
+        """The iterate at overlaps delta [m] and approach zeta [m] with the contacts' friction
+        coefficients mu; ``same_zeta``: an iterate at this zeta whose frame and rigid
+        interference are reused (a geometry not recomputed)."""
         if same_zeta is None:
             nz, tz, delta0, top = disc.frame(zeta)
         else:
             nz, tz, delta0, top = same_zeta.nz, same_zeta.tz, same_zeta.delta0, same_zeta.delta0_max
-        f, h, u, res = self._separation(grid, delta, delta0, hi)
+        f, h, u, res = self._separation(grid, delta, delta0, mu)
         return Trial(math.nan, delta, zeta, nz, tz, delta0, top, f, h, u, res)
 
-    def _lift(self, cur, hi):
-        """Vertical force [N] on the slider: sum_i f_i (-m_z,i), m = n + mu t, mu_high where ``hi``."""
-        co = self.scene.coating
-        return lift(cur.nz, cur.tz, cur.f, hi, co.mu_low, co.mu_high)
+    def _lift(self, cur, mu):
+        """Vertical force [N] on the slider: sum_i f_i (-m_z,i), m = n + mu t."""
+        return lift(cur.nz, cur.tz, cur.f, mu)
 
     def _newton_direction(self, grid, cur, system, mu, err, res_h, scale, estimate):
         """Semismooth Newton direction (step in delta [m], dz in zeta [m]): off the active set
@@ -449,15 +485,15 @@ class HalfSpace(PeriodSolver):
             self._sub = ((grid, idx), ga)
         return ga
 
-    def _line_search(self, grid, disc, cur, step, dz_, err, scale, f_n, hi):
+    def _line_search(self, grid, disc, cur, step, dz_, err, scale, f_n, mu):
         """Backtracking on the natural residual max(|min(delta, h)| / approach, |load| / F_N):
         the first step that lowers it, else the lowest of the trials; returns (best, full
-        step, whether it decreased). ``hi``: the switches the load is taken with."""
+        step, whether it decreased). ``mu``: the coefficients the load is taken with."""
         m0 = max(cur.res / scale, abs(err) / f_n)
         alpha, best, full = 1.0, None, None
         for _ls in range(6):
-            tr = self._trial(grid, disc, stepped(cur.delta, step, alpha), cur.zeta + alpha * dz_, hi)
-            tr = tr._replace(merit=max(tr.res / scale, abs(f_n - self._lift(tr, hi)) / f_n))
+            tr = self._trial(grid, disc, stepped(cur.delta, step, alpha), cur.zeta + alpha * dz_, mu)
+            tr = tr._replace(merit=max(tr.res / scale, abs(f_n - self._lift(tr, mu)) / f_n))
             full = full or tr
             if best is None or tr.merit < best.merit:
                 best = tr
@@ -473,7 +509,7 @@ class HalfSpace(PeriodSolver):
         sub = (1.0 - m.poisson_ratio ** 2) / m.youngs_modulus * c.e_eff
         touch, f, mu, hi, disp, pmax, overlap = converged_state(
             sel, cur.delta, cur.delta0, cur.h, cur.u, cur.f, hi, mu, self.c_body, sub, c.e_eff, c.r_eff,
-            self._delta, self._hi, self._disp)
+            self._delta, self._hi, self._mu, self._disp)
         n, _t, direction = disc.vectors(cur.zeta, touch, mu)
         idx = sel[touch]
         return ContactState(z=disc.z_ref - cur.zeta, iterations=iterations, residual=load_residual, ids=b.ids[idx],
@@ -481,15 +517,15 @@ class HalfSpace(PeriodSolver):
                     normal=n, mu=mu, switched=hi, pmax=pmax, overlap=overlap,
                     separation_residual=res_h)
 
-    def _separation(self, grid, delta, delta0, hi):
+    def _separation(self, grid, delta, delta0, mu):
         """Forces f [N], separations h [m], the normal-load displacements u [m] (the
         Boussinesq and self terms, without Cerruti's) at the candidate bumps for overlaps
         delta, and the natural residual max |min(delta, h)| [m] (hs_loops.forces, gaps)."""
-        c, co = self.c, self.scene.coating
+        c = self.c
         f = forces(delta, c.e_eff, c.r_eff, grid.flat, grid.sites)
         u, h, res = gaps(grid.transform(grid.k_hat), grid.flat, delta, delta0)
         if self.beta_c:
-            h += grid.apply_cerruti(np.where(hi, co.mu_high, co.mu_low) * f)
+            h += grid.apply_cerruti(mu * f)
             res = float(np.max(np.abs(np.minimum(delta, h))))
         return f, h, u, res
 

@@ -139,12 +139,11 @@ def gaps(full, flat, delta, delta0):
 
 
 @njit(cache=True)
-def lift(nz, tz, f, hi, mu_low, mu_high):
-    """Vertical force [N] on the slider, sum_i f_i (-m_z,i), m = n + mu t, mu_high where ``hi``."""
+def lift(nz, tz, f, mu):
+    """Vertical force [N] on the slider, sum_i f_i (-m_z,i), m = n + mu t."""
     acc = 0.0
     for k in range(f.size):
-        mu = mu_high if hi[k] else mu_low
-        acc += -(nz[k] + mu * tz[k]) * f[k]
+        acc += -(nz[k] + mu[k] * tz[k]) * f[k]
     return acc
 
 
@@ -328,8 +327,9 @@ def contact_vectors(dx, dy, pz_rel, r_sum, zeta, idx, mu):
 
 
 @njit(cache=True)
-def converged_state(sel, delta, delta0, h, u, f, hi, mu, c_body, sub, e_eff, r_eff, store_delta, store_hi, store_disp):
-    """halfspace._state's arrays: the converged overlaps delta, switches hi and elastic
+def converged_state(sel, delta, delta0, h, u, f, hi, mu, c_body, sub, e_eff, r_eff, store_delta, store_hi,
+                    store_mu, store_disp):
+    """halfspace._state's arrays: the converged overlaps delta, switches hi, coefficients mu and elastic
     displacements U = delta0 - delta + h [m] of the candidates stored at ``sel`` of the
     ``store_*`` arrays; per touching bump (f > 0) its index among the candidates, force
     [N], mu, switch, displacement (0, 0, -(sub (u - c_b f) + c_b f)) [m] (sub: the
@@ -337,7 +337,7 @@ def converged_state(sel, delta, delta0, h, u, f, hi, mu, c_body, sub, e_eff, r_e
     (hertz.peak_pressure) and overlap [m]."""
     m = 0
     for k in range(sel.size):
-        store_delta[sel[k]], store_hi[sel[k]] = delta[k], hi[k]
+        store_delta[sel[k]], store_hi[sel[k]], store_mu[sel[k]] = delta[k], hi[k], mu[k]
         store_disp[sel[k]] = delta0[k] - delta[k] + h[k]
         if f[k] > 0.0:
             m += 1

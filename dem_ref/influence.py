@@ -37,6 +37,7 @@ import numpy as np
 import scipy.fft as sfft
 from numba import njit
 
+from .hertz import effective_modulus
 from .lattice import cap_height, lattice_offsets, offset_xy
 
 try:        # scipy's own pocketfft kernels: the public functions spend as long again on argument handling per call
@@ -63,6 +64,17 @@ def cerruti_coefficient(e_b, nu_b, e_s, nu_s):
     ahead of the substrate's traction, closes ahead of the slider's).
     """
     return ((1 - 2 * nu_b) * (1 + nu_b) / e_b - (1 - 2 * nu_s) * (1 + nu_s) / e_s) / (2 * math.pi)
+
+
+def dundurs_beta(e_b, nu_b, e_s, nu_s):
+    """Dundurs' beta [-] of a substrate (b) under a slider (s), the normal-tangential
+    coupling of the two bodies: beta = pi E_eff beta_c (cerruti_coefficient), E_eff the
+    composite modulus (hertz.effective_modulus), so that a tangential traction q on the
+    substrate opens the gap by beta / (pi E_eff) int q (x - x') / |x - x'|^2 dA'. 0 for
+    identical bodies (full sliding leaves the frictionless pressure unchanged),
+    dundurs_beta_rigid(nu_b) for a rigid slider."""
+    e_eff = effective_modulus(e_b, nu_b, e_s, nu_s)
+    return math.pi * e_eff * cerruti_coefficient(e_b, nu_b, e_s, nu_s)
 
 
 def dundurs_beta_rigid(nu):

@@ -67,6 +67,11 @@ class Coating:
     mu_low: float = param(0.01, lo=0, lo_open=False, doc="mu1, below P_crit")
     mu_high: float = param(0.5, lo=0, lo_open=False, doc="mu2, at or above P_crit")
     p_crit: float = param(2e9, "Pa", lo=0, doc="critical pressure of the coating")
+    friction_rule: str = param("pointwise", choices=("pointwise", "per_bump"), kind=str,
+                               doc="where the coating fails: 'pointwise', where the local pressure "
+                                   "exceeds p_crit (a Hertz contact's load share "
+                                   "1 - (p_crit/P_max)^3 slides at mu_high); 'per_bump', the whole "
+                                   "microcontact once its P_max reaches p_crit (the paper's rule)")
 
 
 @dataclass(frozen=True)

@@ -26,7 +26,7 @@ import numpy as np
 from numba import njit, prange
 
 from .analytic import series_model
-from .coating import switched_jit
+from .coating import pointwise_mu, switched_jit
 from .contact import contact_constants
 from .errors import InputError
 from .hertz import peak_pressure
@@ -40,6 +40,9 @@ N_TOL = 1e-10          # change of the contact normal that ends the direction it
 NOISE_TOL = 1e-8       # relative residual accepted once Z is bracketed to 1e-15: the
                        # particle tolerances above leave ~1e-10 of noise in sum f_z
 MAX_Z_ITER = 200
+MU_TOL = 1e-12         # pointwise rule: change of a contact's mu that ends its fixed point
+                       # (its force then moves by ~1e-14 relative through the tilt)
+MAX_MU_ITER = 50
 
 
 @njit(cache=True)
@@ -119,20 +122,53 @@ def _particle(d0x, d0y, d0z, kx, ky, kz, r_sum, k_h, mu, res, warm):
     return True
 
 
+@njit(cache=True)
+def _pointwise_particle(d0x, d0y, d0z, kx, ky, kz, r_sum, k_h, mu_low, mu_high, f_crit, res, warm):
+    """_particle under the pointwise rule: mu = mu_low + (mu_high - mu_low) [1 - f_crit/f]_+
+    (coating.pointwise_mu of P_max / P_crit = (f / f_crit)^(1/3)) of the
+    contact's own force f, by fixed point from the warm start's force (|d mu / d ln f| <=
+    mu_high - mu_low, and f moves with mu only through the tilt of its direction, so each
+    pass gains about two digits) until mu moves by at most MU_TOL. Returns (touches, mu)."""
+    s = warm[0]
+    mu = pointwise_mu(s * (k_h / f_crit) ** (1.0 / 3.0), mu_low, mu_high) if s > 0.0 else mu_low
+    for _it in range(MAX_MU_ITER):
+        if not _particle(d0x, d0y, d0z, kx, ky, kz, r_sum, k_h, mu, res, warm):
+            return False, mu
+        mu_new = pointwise_mu((res[0] / f_crit) ** (1.0 / 3.0), mu_low, mu_high)
+        if abs(mu_new - mu) <= MU_TOL:
+            break
+        mu = mu_new
+    return True, mu
+
+
 @njit(cache=True, parallel=True)
-def _load(px, py, pz, X, Y, Z, kx, ky, kz, r_sum, k_h, mu_low, mu_high, f_crit, out, mu_out,
+def _load(px, py, pz, X, Y, Z, kx, ky, kz, r_sum, k_h, mu_low, mu_high, f_crit, pointwise, out, mu_out,
           sw, warm):
     """Total vertical contact force on the slider at height Z and its derivative dG/dZ.
 
-    A contact's coefficient is mu_high when its own force reaches f_crit: solved with
-    the coefficient of its previous state, then once more with the other one if that
-    contradicts; a contact that contradicts both ways sits at P_crit and counts as
-    switched (mu_high).
+    Per-bump rule: a contact's coefficient is mu_high when its own force reaches f_crit:
+    solved with the coefficient of its previous state, then once more with the other one
+    if that contradicts; a contact that contradicts both ways sits at P_crit and counts as
+    switched (mu_high). Pointwise rule (``pointwise``): _pointwise_particle, switched where
+    f >= f_crit.
     """
     g = 0.0
     dg = 0.0
     for i in prange(px.shape[0]):
         res = out[i]
+        if pointwise:
+            touches, mu = _pointwise_particle(px[i] - X, py[i] - Y, pz[i] - Z, kx, ky, kz, r_sum, k_h,
+                                              mu_low, mu_high, f_crit, res, warm[i])
+            if not touches:
+                res[:] = 0.0
+                mu_out[i] = 0.0
+                sw[i] = False
+                continue
+            sw[i] = switched_jit(res[0], f_crit)
+            mu_out[i] = mu
+            g -= res[0] * res[3]
+            dg -= res[10] * res[3]
+            continue
         hi = sw[i]
         if not _particle(px[i] - X, py[i] - Y, pz[i] - Z, kx, ky, kz, r_sum, k_h,
                          mu_high if hi else mu_low, res, warm[i]):
@@ -157,21 +193,22 @@ def _load(px, py, pz, X, Y, Z, kx, ky, kz, r_sum, k_h, mu_low, mu_high, f_crit, 
 
 @njit(cache=True)
 def solve_position(px, py, pz, X, Y, f_n, z_guess, kx, ky, kz, r_sum, k_h,
-                   mu_low, mu_high, f_crit, out, mu_out, sw, warm):
+                   mu_low, mu_high, f_crit, pointwise, out, mu_out, sw, warm):
     """Slider height Z [m] at which the contacts carry f_n [N]: safeguarded Newton on Z.
 
     Converged: residual below LOAD_TOL f_n, or Z bracketed to 1e-15 with a residual
     below NOISE_TOL f_n plus the largest jump a mu switch can cause.
 
     Returns (Z, iterations, converged, residual / f_n). ``out`` (n, 11) receives each particle's
-    state as in _particle, ``mu_out`` its friction coefficient, ``sw`` whether its
-    pressure reached P_crit; ``sw`` and ``warm`` (n, 4) also carry a starting guess in.
+    state as in _particle, ``mu_out`` its friction coefficient (``pointwise``: the pointwise
+    rule, else per bump), ``sw`` whether its pressure reached P_crit; ``sw`` and ``warm``
+    (n, 4) also carry a starting guess in.
     """
     z_hi = np.max(pz) + r_sum          # above this nothing touches
     z_lo = -1e300
     z = min(z_guess, z_hi)
     for it in range(MAX_Z_ITER):
-        g, dg = _load(px, py, pz, X, Y, z, kx, ky, kz, r_sum, k_h, mu_low, mu_high, f_crit,
+        g, dg = _load(px, py, pz, X, Y, z, kx, ky, kz, r_sum, k_h, mu_low, mu_high, f_crit, pointwise,
                       out, mu_out, sw, warm)
         r = g - f_n
         if abs(r) <= LOAD_TOL * f_n:
@@ -278,6 +315,7 @@ class PeriodSolver:
                              "need lattice = 'hex'")
         self.scene = scene
         self.c = contact_constants(scene.pattern, scene.material, scene.slider, scene.coating)
+        self.pointwise = scene.coating.friction_rule == "pointwise"
         self.series = series_model(scene.pattern, scene.tethers, scene.slider, self.c)
         period = hex_period(scene.pattern)
         self.period = period if period is not None else scene.pattern.pitch
@@ -330,7 +368,8 @@ class PeriodSolver:
             st = self.solve_at(f_n, x, 0.0, z_guess, radius)
             z_guess, radius = st["z"], st["radius"]
             states.append(st)
-        return period_average(f_n, states, self.positions, self.c.r_sum, t0)
+        return period_average(f_n, states, self.positions, self.c.r_sum, t0,
+                              dict(friction_rule=self.scene.coating.friction_rule))
 
     def peak_ratio(self, f_n: float) -> float:
         """The largest P_max / P_crit at load f_n [N] over solve()'s slider positions, in its
@@ -419,7 +458,8 @@ class QuasiStatic(PeriodSolver):
             warm = self._warm[sel]
             z, its, ok, resid = solve_position(px, py, pz, x, y, f_n, guess[0], t.k_xy, t.k_xy, t.k_z,
                                                self.c.r_sum, self.c.k_h, sc.coating.mu_low,
-                                               sc.coating.mu_high, self.c.f_crit, out, mu, sw, warm)
+                                               sc.coating.mu_high, self.c.f_crit, self.pointwise,
+                                               out, mu, sw, warm)
             self._sw[sel], self._warm[sel] = sw, warm
             if not ok:
                 raise RuntimeError(f"quasi-static load balance did not converge at F_N = {f_n} N")

@@ -17,9 +17,10 @@ COARSE = dict(apex_size=0.5, block_width=20.0, block_depth=20.0, far_size=0.3, g
 
 
 def hertz_scene(continuum=None, coating=None, material=None, mesh=None):
-    """A flat-block scene (composite modulus by default) with section overrides."""
+    """A flat-block scene (composite modulus by default) with section overrides; it slides
+    (the FE's rigid-slider coupling, tested as such) unless ``continuum`` says otherwise."""
     from continuum.scene import from_dict
-    return from_dict({"pattern": {"lattice": "flat"}, "continuum": dict(continuum or {}),
+    return from_dict({"pattern": {"lattice": "flat"}, "continuum": dict(dict(sliding="yes"), **(continuum or {})),
                       "coating": dict(coating or {}), "material": dict(material or {}),
                       "mesh": dict(mesh or {})}, name="fe-test")
 

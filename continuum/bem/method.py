@@ -1,14 +1,16 @@
 """Which continuum solver a load point gets under [continuum] method (docs/bem.md, "auto").
 
 'fe' and 'bem' are taken as given ('bem' with sliding is refused by the scene reader,
-refusal). 'auto' picks the BEM for frictionless normal loading ([continuum] sliding =
-"no") of a patterned scene whose FE mesh at this load and level would be larger than
+refusal). 'auto' picks the BEM for frictionless normal loading (the FE would not slide:
+moduli.fe_slides) of a patterned scene whose FE mesh at this load and level would be larger than
 [bem] fe_max_nodes (meshes.plan's node estimate; a mesh the mesher refuses counts as
 larger), and the FE otherwise: the FE where it is affordable (it has the elastic caps and
 friction), the BEM beyond, where it agrees with the FE to 1 % in per-bump force. A load
 sweep may so be split: the FE's mesh is then planned for the largest FE load (split).
 """
 from __future__ import annotations
+
+from .moduli import fe_slides
 
 
 def choose(scene, f_n, level):
@@ -18,7 +20,7 @@ def choose(scene, f_n, level):
     method = scene.continuum.method
     if method != "auto":
         return method
-    if scene.continuum.sliding == "yes" or scene.pattern.lattice == "flat":
+    if fe_slides(scene) or scene.pattern.lattice == "flat":
         return "fe"
     from meshes.plan import MeshError, plan
 

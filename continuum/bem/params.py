@@ -27,6 +27,9 @@ class Bem:
                                   doc="compliance of each cap in series with the half-space under its "
                                       "own force; 0: rigid heights; 'auto': h / (pi b^2 E'), b = p/2, "
                                       "E' the FE's substrate modulus (dem_ref.influence.cap_compliance)")
+    apex_cells: int = param(32, lo=0, lo_open=False, kind=int,
+                            doc="pointwise friction: cells per Hertz radius of the fine patch each bump "
+                                "near P_crit is re-solved on (bem/apex.py); 0: the grid's own cells only")
     fe_max_nodes: float = param(20_000, lo=0, lo_open=False,
                                 doc="[continuum] method = 'auto': frictionless normal loading of a "
                                     "patterned scene goes to the BEM when the FE mesh is estimated "

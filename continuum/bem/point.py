@@ -3,7 +3,9 @@
 solve_point(scene, f_n, level) returns (record, per-bump arrays) with the per-point keys of
 continuum/fe_study.point_record (normal_load, n_contacts, contact_radius, pmax_mean,
 pmax_std, pmax_max, approach, switched, wall_time, iterations, dofs, cells, level, ...)
-and ``method = "bem"``; friction_force and cof are NaN (frictionless normal contact).
+and ``method = "bem"``; ``cof_field`` the full-sliding COF on the frictionless field under the
+scene's friction rule (friction.py), which is the point's ``cof`` (and friction_force)
+where the scene's bodies do not couple (beta = 0), NaN otherwise; ``coupling`` says which.
 pmax_* are Hertz of each bump's force, as the FE's (bumps.py); pmax_moment_max and
 pmax_shape_ratio (moment estimate / Hertz of the most loaded bump) check it, the largest
 cell pressure is ``pmax_cell_max``; a flat scene's pmax_max is the moment estimate. The
@@ -26,10 +28,12 @@ from dem_ref import hertz
 from dem_ref.coating import switched
 from meshes.build import stderr_progress
 
+from .apex import refined_friction
 from .bumps import per_bump, whole
+from .friction import field_cof
 from .grid import plan_grid
 from .influence import Influence, WithCapCompliance
-from .moduli import cap_compliance, moduli
+from .moduli import cap_compliance, moduli, normal_field_coupling, scene_beta
 from .solver import solve
 from .start import start_pressure
 from .surface import build_surface
@@ -80,10 +84,32 @@ def solve_point(scene, f_n, level, progress=True):
         if say:
             say(f"bem: contact reaches the grid's edge band; domain x{GROW:g} -> {domain:.3g}")
     rec, arrays = record(scene, grid, surf, sol, op, e_star, f_n)
+    rec.update(_apex(scene, grid, surf, sol, e_star, rec, say))
     rec.update(domain_replans=replans, domain=domain,
                edge_contact=_touches_edge(sol.pressure, grid, _band(scene, grid)),
                wall_time=time.perf_counter() - t0)
     return rec, arrays
+
+
+def _apex(scene, grid, surf, sol, e_star, rec, say):
+    """The pointwise COF with the apexes near P_crit resolved (apex.py) at [bem] apex_cells
+    x 2^L cells per radius (level L: refined with the grid, so that ``superlub refine`` reads
+    the COF's convergence in both) and half as many (``cof_apex``, ``cof_apex_half``, their
+    change the error indicator ``apex_change``); it is the point's cof where the field's is
+    the scene's (beta = 0). Nothing for the per-bump rule (P_max from each force) or a flat block."""
+    cells = scene.bem.apex_cells * 2 ** grid.level
+    if scene.coating.friction_rule != "pointwise" or surf.caps is None or cells <= 0:
+        return {}
+    f = rec["normal_load"]
+    if say:
+        say(f"bem: resolving the apexes near P_crit at {cells // 2} and {cells} cells per radius")
+    half, full = (refined_friction(scene, grid, surf, sol, e_star, n) for n in (max(cells // 2, 1), cells))
+    out = dict(cof_apex=full["friction_force"] / f, cof_apex_half=half["friction_force"] / f,
+               apex_refined=len(full["refined"]), apex_cells=cells)
+    out["apex_change"] = abs(out["cof_apex"] / out["cof_apex_half"] - 1.0)
+    if math.isfinite(rec["cof"]):
+        out.update(cof=out["cof_apex"], friction_force=full["friction_force"])
+    return out
 
 
 def _contacts(scene, sol, grid, surf):
@@ -112,11 +138,16 @@ def record(scene, grid, surf, sol, op, e_star, f_n):
     arrays, pm, radius, n_contacts, pmax_cell, extra = _contacts(scene, sol, grid, surf)
     pmax_max = float(pm.max()) if len(pm) else 0.0
     in_contact = int(np.count_nonzero(sol.pressure))
+    f_total = float(sol.pressure.sum() * area)
+    cof_field = field_cof(scene, grid, surf, sol.pressure)
+    exact, coupling = normal_field_coupling(scene)
     rec = dict(
-        method="bem", normal_load=float(sol.pressure.sum() * area), n_contacts=n_contacts,
+        method="bem", normal_load=f_total, n_contacts=n_contacts,
         contact_radius=radius, pmax_mean=float(pm.mean()) if len(pm) else 0.0,
         pmax_std=float(pm.std()) if len(pm) else 0.0, pmax_max=pmax_max, pmax_cell_max=pmax_cell,
-        friction_force=math.nan, cof=math.nan, approach=sol.approach, z_top=surf.z_top,
+        friction_force=cof_field * f_total if exact else math.nan, cof=cof_field if exact else math.nan,
+        cof_field=cof_field, friction_rule=scene.coating.friction_rule, beta_scene=scene_beta(scene),
+        coupling=coupling, approach=sol.approach, z_top=surf.z_top,
         switched=bool(switched(pmax_max, scene.coating.p_crit)), iterations=sol.iterations,
         cg_residual=sol.residual, gap_residual=sol.gap_residual, penetration=sol.penetration,
         target_load=f_n, modulus=scene.continuum.modulus, e_star=e_star, dofs=grid.cells,

@@ -31,7 +31,7 @@ The coupled problem is a fixed point (load control, A sum p = F_N, solver.solve)
 
     p_0 = frictionless;  q_k = mu(p_k) p_k;  p_{k+1} = solve(g0 + C q_k)
 
-with Anderson mixing on q, until sum |mu(p) p - q| / sum |q| < tolerance. mu(p) ([continuum] friction_rule):
+with Anderson mixing on q, until sum |mu(p) p - q| / sum |q| < tolerance. mu(p) ([coating] friction_rule):
 'pointwise', the FE's smoothed step dem_ref.coating.mu_pointwise_values with
 [continuum] smoothing (w = smoothing p_crit; 0: the sharp step) on the cell pressure, so
 that the reference is the FE's model; 'per_bump', mu(P_max) (dem_ref.coating) of each
@@ -47,12 +47,12 @@ import time
 import numpy as np
 
 from dem_ref import hertz
-from dem_ref.coating import friction_coefficient, mu_pointwise_values
 from dem_ref.errors import InputError
-from dem_ref.influence import dundurs_beta_rigid as dundurs_beta
+from dem_ref.influence import dundurs_beta_rigid
 from meshes.build import stderr_progress
 
-from .bumps import assign, per_bump, whole
+from .bumps import whole
+from .friction import mu_rule
 from .grid import plan_grid
 from .influence import CerrutiInfluence
 from .moduli import moduli
@@ -64,28 +64,6 @@ from .surface import build_surface
 
 class CouplingNotSettled(InputError):
     """The p -> q -> p fixed point did not settle (a one-line error, as the CG's)."""
-
-
-def mu_rule(scene, grid, surf):
-    """mu(p) [-] of a cell pressure field p [Pa] under [continuum] friction_rule (module docstring)."""
-    c, co = scene.continuum, scene.coating
-    if c.friction_rule == "pointwise":
-        return lambda p: mu_pointwise_values(p, co.mu_low, co.mu_high, co.p_crit, c.smoothing)
-    if surf.caps is None:
-        return lambda p: np.full(p.shape, float(friction_coefficient(
-            whole(p, grid)["pmax"], co.mu_low, co.mu_high, co.p_crit)))
-    e_star = moduli(scene)[0]
-    r_eff = hertz.effective_radius(scene.pattern.bump_radius, scene.slider.radius)
-
-    def per_bump_mu(p):
-        pmax = per_bump(p, grid, surf, (e_star, r_eff))["pmax"]
-        mu = np.full(p.shape, co.mu_low)
-        x, y = grid.axes()
-        i, j = np.nonzero(p > 0.0)
-        k = assign(surf.owner[i, j], np.column_stack([x[i], y[j]]), surf.caps.xy)
-        mu[i, j] = friction_coefficient(pmax[k], co.mu_low, co.mu_high, co.p_crit)
-        return mu
-    return per_bump_mu
 
 
 def full_sliding(op, cerruti, gap0, load, area, mu_of, p_start, bem, tolerance=1e-5,
@@ -182,7 +160,7 @@ def solve_sliding(scene, f_n, level, coupling=True, tolerance=1e-5, progress=Fal
     say = stderr_progress if progress else None
     e_star = moduli(scene)[0]
     if beta is None:
-        beta = dundurs_beta(scene.material.poisson_ratio) if coupling else 0.0
+        beta = dundurs_beta_rigid(scene.material.poisson_ratio) if coupling else 0.0
     grid = plan_grid(scene, f_n, level)
     surf = build_surface(scene, grid)
     op = operator(scene, grid, surf, e_star)
@@ -194,6 +172,6 @@ def solve_sliding(scene, f_n, level, coupling=True, tolerance=1e-5, progress=Fal
     rec = summary(scene, grid, sol, q, f_n, e_star)
     rec.update(beta=beta, coupling_iterations=len(history), coupling_history=history,
                edge_contact=_touches_edge(sol.pressure, grid, _band(scene, grid)),
-               products=op.products + cerruti.products, friction_rule=scene.continuum.friction_rule,
+               products=op.products + cerruti.products, friction_rule=scene.coating.friction_rule,
                wall_time=time.perf_counter() - t0)
     return rec, sol.pressure, q

@@ -45,15 +45,14 @@ def run(args):
           f"{_range(res['holds']['range'])}, the half-space one {_range(res['holds_halfspace']['range'])}; "
           f"{out / 'results.json'}")
     for row in res.get("friction", []):
-        rules = row["rules"]
-        slid = (f"{row['rule']}: continuum COF {row['cof']:.4f}; " if row["cof"] is not None
-                else f"{row['method']} normal state: ")
-        print(f"  friction @ {format_load(row['load'])}, {slid}rules on the continuum's contacts: per-bump "
+        rules, rule = row["rules"], row["rule"]
+        own = (f"continuum COF ({rule}) {row['cof']:.4f}; " if row["cof"] is not None
+               else f"{row['method']} normal state (no COF for these bodies): ")
+        red = ", ".join(f"{m} {row['reductions'][m][rule]['cof_at_position']:.4f}" for m in ("tethered", "halfspace"))
+        print(f"  friction @ {format_load(row['load'])}, {own}rules on the continuum's contacts: per-bump "
               f"{rules['per_bump'][0]:.4f} ({_band(rules['per_bump'])} for P_max -/+1 %), pointwise "
-              f"{rules['pointwise'][0]:.4f} ({_band(rules['pointwise'])}); tethered "
-              f"{row['reductions']['tethered']['cof_at_position']:.4f}, half-space "
-              f"{row['reductions']['halfspace']['cof_at_position']:.4f}; {row['switched']} of "
-              f"{row['contacts']} bumps switched, {row['knife_edge']} within 1 % of P_crit")
+              f"{rules['pointwise'][0]:.4f} ({_band(rules['pointwise'])}); reductions ({rule}): {red}; "
+              f"{row['switched']} of {row['contacts']} bumps switched, {row['knife_edge']} within 1 % of P_crit")
     return 0
 
 

@@ -4,12 +4,12 @@ Design maps and inverse design (docs/design.md). With a two-key [sweep] (lists o
 {from, to, count, spacing}): F_trans and the COF at the scene's loads over the grid, with
 the same ``points`` and ``f_trans`` entries as ``superlub dem`` on the scene, contour maps
 with the paper's operating point and the region where the reduction was validated against
-the continuum. With a [design] section (f_trans_min and [design.free] keys with bounds):
-the feasible designs and the one closest to the scene's own (reference) design, by
-scipy.optimize on the reduction's F_trans; ``--check`` solves that design with the
-boundary elements at min(its F_trans, [design] check_load = 1 N) and compares P_max with
-P_crit. Writes DIR/results.json (kind "design"), design_f_trans.png, design_cof.png
-(design_inverse.png without a map). Default DIR: out/<scene>/design-<model>/.
+the continuum. With a [design] section (targets f_trans_min and/or cof_max at cof_load,
+and [design.free] keys with bounds): the feasible designs and the one closest to the
+scene's own (reference) design, by scipy.optimize on the reduction's F_trans and COF;
+``--check`` solves that design with the boundary elements at min(its F_trans, [design]
+check_load = 1 N) and compares P_max with P_crit. Writes DIR/results.json (kind "design"),
+design_f_trans.png, design_cof.png (design_inverse.png without a map). Default DIR: out/<scene>/design-<model>/.
 """
 from pathlib import Path
 
@@ -62,11 +62,14 @@ def summary(res):
             lines.append(f"  inverse design: {inv['note']}")
         else:
             ft = inv["design_f_trans"]["value"]
+            cof = (f", COF at {inv['cof_load']:g} N = {inv['design_cof']:.4g} ({inv['friction_rule']} rule)"
+                   if inv.get("cof_max") is not None else "")
             lines.append(f"  inverse design: {len(inv['feasible'])} of {len(inv['grid'])} grid designs feasible; "
                          "closest to the reference: "
                          + ", ".join(f"{k} = {v:.4g} ({inv['relative_change'][k]:+.1%})"
                                      for k, v in inv["design"].items())
-                         + f", F_trans = {ft:.5g} N ({inv['evaluations']} F_trans searches)")
+                         + (f", F_trans = {ft:.5g} N" if ft is not None else "") + cof
+                         + f" ({inv['evaluations']} solves)")
     chk = res.get("check")
     if chk:
         lines.append(f"  continuum check ({chk['method']}) at {chk['load']:g} N: "

@@ -66,7 +66,7 @@ class FeModel:
         self.pb = ContactProblem(mesh, facet_tags, youngs=self.e_sub, poisson=nu,
                                  order=self.cont.element_order, penalty=self.cont.penalty,
                                  slider_radius=scene.slider.radius, z_top=z_top,
-                                 coating=scene.coating, friction_rule=self.cont.friction_rule,
+                                 coating=scene.coating, friction_rule=scene.coating.friction_rule,
                                  smoothing=self.cont.smoothing, mu_pressure=self.cont.mu_pressure,
                                  slider_x=self.cont.slider_x)
         r_eff = hertz.effective_radius(scene.pattern.bump_radius, scene.slider.radius)
@@ -404,7 +404,7 @@ class FeModel:
         raise ConvergenceError(f"{phase}: the lagged mu did not settle in "
                                f"{self.cont.per_bump_iterations} fixed-point iterations (mu "
                                "cycles across p_crit); allowed fixes: [continuum] "
-                               "per_bump_iterations, smoothing, friction_rule, mu_pressure")
+                               "per_bump_iterations, smoothing, mu_pressure, [coating] friction_rule")
 
     def dofs(self):
         V = self.pb.V

@@ -32,16 +32,17 @@ class Continuum:
                                doc="slider approach for control = 'indentation'")
     load_tolerance: float = param(1e-4, lo=0, hi=0.1,
                                   doc="relative tolerance of F_N under control = 'force'")
-    sliding: str = param("yes", choices=("yes", "no"), kind=str,
-                         doc="after the normal load, slide the slider along x")
-    friction_rule: str = param("pointwise", choices=("pointwise", "per_bump"), kind=str,
-                               doc="mu switch on the local pressure, or on each bump's peak pressure")
+    sliding: str = param("auto", choices=("auto", "yes", "no"), kind=str,
+                         doc="after the normal load, slide the slider along x: 'auto' where the FE's "
+                             "sliding is the scene's coupling (a rigid slider), else the COF from the "
+                             "normal field (exact for identical bodies, beta = 0); docs/continuum.md")
     mu_pressure: str = param("projected", choices=("projected", "quadrature"), kind=str,
                              doc="pressure of the pointwise mu(p): L2 projection of kappa <g>_+ "
                                  "onto P1 surface nodes (lagged, fixed point per increment), or "
                                  "kappa <g>_+ at the quadrature points")
-    smoothing: float = param(0.02, lo=0, hi=1,
-                             doc="width of the pointwise mu(p) step, relative to p_crit")
+    smoothing: float = param(0.02, lo=0, lo_open=False, hi=1,
+                             doc="width of the pointwise mu(p) step, relative to p_crit (0: the sharp "
+                                 "step; the FE's Newton needs a width)")
     slip_regularisation: float = param(1e-3, lo=0, hi=1,
                                        doc="eps of the regularised Coulomb law, relative to the "
                                            "normal approach")

@@ -41,9 +41,10 @@ from dolfinx import mesh as dmesh
 from mpi4py import MPI
 
 from dem_ref import hertz
+from dem_ref.coating import cof_per_bump, friction_coefficient
 from meshes import tags
 
-from . import compat
+from . import compat, friction
 from .newton import ConvergenceError
 
 SLIP_FACTOR = 10.0
@@ -195,6 +196,30 @@ class PostProcess:
         dofs = dofs[dofs < self._owned]
         local = float(np.max(self.p_nodal.x.array[dofs])) if len(dofs) else 0.0
         return self.pb.mesh.comm.allreduce(local, op=MPI.MAX)
+
+    def field_cof(self, state):
+        """COF [-] of full sliding with beta = 0 on the current (frictionless) state ``state``
+        (evaluate's dict) under the scene's friction rule (continuum/bem/friction.py on the
+        FE's field): pointwise, int mu(p) t_z ds / int t_z ds with the coating's sharp step
+        on the FE's recovered pressure (projected here first; the quadrature-point pressure
+        under [continuum] mu_pressure = 'quadrature'); per bump, sum mu(P_max,i) f_i / sum f_i
+        over the bumps (a flat block: mu of its P_max)."""
+        pb, c = self.pb, self.pb.coating
+        if pb.friction_rule == "per_bump" and c.mu_low != c.mu_high:
+            bumps = state.get("bumps")
+            if bumps is None:
+                return float(friction_coefficient(state["pmax_max"], c.mu_low, c.mu_high, c.p_crit))
+            f = bumps["force"] * bumps["images"]
+            return cof_per_bump(f, bumps["pmax"], c.mu_low, c.mu_high, c.p_crit) if f.sum() > 0 else float("nan")
+        if pb.p_mu is not None:
+            self.project_pressure()
+        if not hasattr(self, "_mu_fz"):
+            p = pb.pressure if pb.p_mu is None else pb.p_mu
+            mu = friction.mu_pointwise(p, c.mu_low, c.mu_high, c.p_crit, 0.0)
+            self._mu_fz = fem.form(mu * pb.slider_traction_normal[2] * pb.ds_c)
+        comm = pb.mesh.comm
+        fz = compat.assemble_scalar(self._global["fz"], comm)
+        return compat.assemble_scalar(self._mu_fz, comm) / fz if fz > 0 else float("nan")
 
     def normal_force(self):
         """F_N [N] alone (the z force on the slider, full model): one facet integral."""

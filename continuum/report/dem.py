@@ -49,20 +49,41 @@ def _scene_of(results, params):
     return from_dict(d).replace(dict(params))
 
 
+RULE_NAMES = {"pointwise": "pointwise", "per_bump": "per bump"}
+
+
+def _rule_values(p, key, rule):
+    """A point's ``key`` ("cof" or "friction_force") under ``rule``: its *_by_rule entry, or
+    the point's own value when it has none (results written before the rules were both kept)."""
+    by = p.get(f"{key}_by_rule")
+    return by[rule] if by else (p[key] if rule == p.get("friction_rule", rule) else None)
+
+
 def plot_cof(results, out):
-    """COF and friction force against F_N; swept seeds become mean and spread (error bars)."""
+    """COF and friction force against F_N under both friction rules (the scene's solid, the
+    other dashed, same colour per variant); swept seeds become mean and spread (error bars)."""
     fig, (a1, a2) = subplots(1, 2, figsize=(10, 4))
+    rule = results["scene"]["coating"].get("friction_rule", "per_bump")
+    rules = [rule] + [r for r in RULE_NAMES if r != rule]
     for i, (params, pts) in enumerate(_groups(results, drop=("pattern.seed",)).items()):
         f = sorted({p["normal_load"] for p in pts})
-        for ax, key, scale in ((a1, "cof", 1.0), (a2, "friction_force", 1e3)):
-            vals = [[p[key] * scale for p in pts if p["normal_load"] == x] for x in f]
-            ax.errorbar(np.asarray(f) * 1e3, [np.mean(v) for v in vals], yerr=[np.std(v) for v in vals],
-                        fmt="o-", ms=4, capsize=2, color=f"C{i % 10}", label=_label(dict(params)))
+        for r, fmt in zip(rules, ("o-", "s--")):
+            for ax, key, scale in ((a1, "cof", 1.0), (a2, "friction_force", 1e3)):
+                vals = [[v * scale for p in pts if p["normal_load"] == x
+                         for v in [_rule_values(p, key, r)] if v is not None] for x in f]
+                if not all(vals):
+                    continue
+                label = f"{_label(dict(params))}, {RULE_NAMES[r]}"
+                ax.errorbar(np.asarray(f) * 1e3, [np.mean(v) for v in vals], yerr=[np.std(v) for v in vals],
+                            fmt=fmt, ms=4, capsize=2, color=f"C{i % 10}", mfc="none" if r != rule else None,
+                            label=label)
         if len(results["f_trans"]) <= 10:
             for ft in results["f_trans"]:
                 if ft["value"] and all(ft["params"].get(k) == v for k, v in params):
                     a1.axvline(ft["value"] * 1e3, ls=":", color=f"C{i % 10}")
-    friction_axes(a1, a2, cof_title="COF (dotted: F_trans; bars: spread over seeds)")
+    friction_axes(a1, a2, cof_title=f"COF: {RULE_NAMES[rule]} rule (scene's) solid, the other dashed; "
+                                    "dotted: F_trans")
+    a1.title.set_fontsize(9)
     a1.legend(fontsize=7)
     save(fig, out / "cof_vs_load.png")
 

@@ -4,7 +4,8 @@ design_f_trans.png: F_trans [mN] over the two swept keys, log colour scale, the 
 where the reduction was validated against the continuum hatched '//', those outside its
 range hatched 'xx', the paper's operating point (star), and with an inverse design the
 target contour, the reference (circle) and the design found (diamond).
-design_cof.png: the COF at each of the scene's loads, one panel per load.
+design_cof.png: the COF at each of the scene's loads, one panel per load and friction rule
+(the scene's rule in the first row(s), the other below).
 design_inverse.png (an inverse design without a map): its grid of two free keys as the map.
 """
 from __future__ import annotations
@@ -77,7 +78,7 @@ def _marks(ax, res, factors):
         ax.plot(ref[k1] * factors[0], ref[k2] * factors[1], "o", ms=13, mfc="none", mec="k", mew=1.5,
                 label="reference design", zorder=5)
         ax.plot(best[k1] * factors[0], best[k2] * factors[1], "D", ms=9, mfc="limegreen", mec="k",
-                label=f"closest design with F_trans >= {inv['f_trans_min'] * 1e3:g} mN", zorder=5)
+                label="closest design meeting the target", zorder=5)
 
 
 def _hatch(ax, xx, yy, mask, hatch, label):
@@ -105,7 +106,7 @@ def plot_f_trans(res, path):
             cl = ax.contour(xx, yy, np.where(ok, f, np.nan), levels=decades, colors="w", linewidths=0.7)
             ax.clabel(cl, fmt=lambda v: f"{v:g} mN", fontsize=7)
     inv = res.get("inverse")
-    if inv and ok.any() and np.nanmin(f) < inv["f_trans_min"] * 1e3 < np.nanmax(f):
+    if inv and inv.get("f_trans_min") and ok.any() and np.nanmin(f) < inv["f_trans_min"] * 1e3 < np.nanmax(f):
         ax.contour(xx, yy, np.where(ok, f, np.nan), levels=[inv["f_trans_min"] * 1e3], colors="r",
                    linewidths=2.0)
         ax.plot([], [], "r-", lw=2, label=f"target F_trans = {inv['f_trans_min'] * 1e3:g} mN")
@@ -124,25 +125,33 @@ def plot_f_trans(res, path):
 
 
 def plot_cof(res, path):
-    """The COF maps, one panel per load (module doc)."""
+    """The COF maps, one panel per load and friction rule (module doc)."""
     loads = list(res["maps"]["cof"])
     if not loads:
         return None
+    coating = res["scene"]["coating"]
+    rule = coating.get("friction_rule", "per_bump")
+    by_rule = res["maps"].get("cof_by_rule") or {rule: res["maps"]["cof"]}
+    rules = [rule] + [r for r in by_rule if r != rule]
     n = len(loads)
     cols = min(n, 3)
-    rows = math.ceil(n / cols)
-    fig, axes = subplots(rows, cols, figsize=(4.6 * cols, 3.9 * rows), squeeze=False)
-    mu = (res["scene"]["coating"]["mu_low"], res["scene"]["coating"]["mu_high"])
-    for ax, load in zip(axes.flat, loads):
-        (xx, yy), factors = _axes(ax, res)
-        cof = _array(res["maps"]["cof"][load])
-        cs = ax.contourf(xx, yy, cof, levels=np.linspace(min(mu), max(mu), 11), cmap="magma_r",
-                         extend="both")
-        fig.colorbar(cs, ax=ax, label="COF")
-        _marks(ax, res, factors)
-        ax.set_title(f"COF at F_N = {float(load) * 1e3:g} mN", fontsize=9)
-    for ax in list(axes.flat)[n:]:
-        ax.axis("off")
+    per_rule = math.ceil(n / cols)
+    fig, axes = subplots(per_rule * len(rules), cols, figsize=(4.6 * cols, 3.9 * per_rule * len(rules)),
+                         squeeze=False)
+    mu = (coating["mu_low"], coating["mu_high"])
+    for r_i, r in enumerate(rules):
+        block = list(axes[r_i * per_rule:(r_i + 1) * per_rule].flat)
+        for ax, load in zip(block, loads):
+            (xx, yy), factors = _axes(ax, res)
+            cof = _array(by_rule[r][load])
+            cs = ax.contourf(xx, yy, cof, levels=np.linspace(min(mu), max(mu), 11), cmap="magma_r",
+                             extend="both")
+            fig.colorbar(cs, ax=ax, label="COF")
+            _marks(ax, res, factors)
+            ax.set_title(f"COF, {r.replace('_', ' ')} rule{' (scene)' if r == rule else ''}, "
+                         f"F_N = {float(load) * 1e3:g} mN", fontsize=9)
+        for ax in block[n:]:
+            ax.axis("off")
     save(fig, path)
     return path
 

@@ -174,14 +174,18 @@ def _appendix(doc, scenes):
 
 def computed(point, key):
     """True when ``point`` has a computed value for ``key``: present, not NaN, not an empty
-    variant (an unswept scene), and for COF and friction force a point that slid (a
-    continuum point without its sliding phase stores 0 or NaN there: not a result)."""
+    variant (an unswept scene). A continuum point's COF is None or NaN where it has none
+    (a normal point of bodies that couple, beta != 0, continuum/bem/moduli.fe_coupling)."""
     v = point.get(key)
-    if v is None or v == {} or (isinstance(v, float) and math.isnan(v)):
-        return False
-    if key in ("cof", "friction_force") and point.get("method") in ("fe", "bem"):
-        return point.get("method") == "fe" and (point.get("slide_distance") or 0.0) > 0
-    return True
+    return not (v is None or v == {} or (isinstance(v, float) and math.isnan(v)))
+
+
+def _rule_columns(points):
+    """The friction rules of the points' ``cof_by_rule``, the points' own rule first ([] without)."""
+    by = next((p for p in points if "cof_by_rule" in p), None)
+    if by is None:
+        return []
+    return sorted(by["cof_by_rule"], key=lambda r: r != by.get("friction_rule"))
 
 
 def _points_table(doc, data):
@@ -193,9 +197,15 @@ def _points_table(doc, data):
     doc.heading("Load points", 3)
     ok = [p for p in points if "error" not in p]
     cols = [(k, title, s) for k, title, s in POINT_COLUMNS if any(computed(p, k) for p in ok)]
-    doc.table([c[1] for c in cols],
-              [[fmt(p[k] if s is None else p[k] * s) if computed(p, k) else "-" for k, _, s in cols]
-               for p in ok])
+    head = [c[1] for c in cols]
+    rows = [[fmt(p[k] if s is None else p[k] * s) if computed(p, k) else "-" for k, _, s in cols] for p in ok]
+    rules = _rule_columns(ok)
+    if rules and "COF" in head:          # the COF under each friction rule, the scene's first
+        at = head.index("COF")
+        head[at:at + 1] = [f"COF, {r.replace('_', ' ')}" for r in rules]
+        for row, p in zip(rows, ok):
+            row[at:at + 1] = [fmt(p["cof_by_rule"][r]) if "cof_by_rule" in p else row[at] for r in rules]
+    doc.table(head, rows)
     failed = [p for p in points if "error" in p]
     if failed:
         doc.heading("Failed solves", 4)
@@ -381,7 +391,7 @@ def _design_section(doc, data):
     inv = data.get("inverse")
     if inv:
         doc.heading("Inverse design", 3)
-        doc.para(f"target F_trans >= {fmt(inv['f_trans_min'])} N; free: "
+        doc.para(f"target {target_text(inv)}; free: "
                  + ", ".join(f"{k} in [{fmt(b[0])}, {fmt(b[1])}]" for k, b in inv["bounds"].items())
                  + f"; {len(inv['feasible'])} of {len(inv['grid'])} grid designs feasible.")
         if inv.get("design") is None:
@@ -390,9 +400,12 @@ def _design_section(doc, data):
             doc.table(("key", "reference", "design", "change"),
                       [(k, fmt(inv["reference"][k]), fmt(v), f"{inv['relative_change'][k]:+.1%}")
                        for k, v in inv["design"].items()])
+            cof = (f"; COF at {fmt(inv['cof_load'])} N ({inv['friction_rule'].replace('_', ' ')} rule) "
+                   f"{fmt(inv.get('design_cof'))} (reference {fmt(inv.get('reference_cof'))})"
+                   if inv.get("cof_max") is not None else "")
             doc.para(f"F_trans of the design {fmt(inv['design_f_trans'].get('value'))} N "
-                     f"(reference {fmt(inv.get('reference_f_trans'))} N); {inv['method']}; "
-                     f"{inv['evaluations']} F_trans searches.")
+                     f"(reference {fmt(inv.get('reference_f_trans'))} N){cof}; {inv['method']}; "
+                     f"{inv['evaluations']} solves (F_trans searches and load points).")
     chk = data.get("check")
     if chk:
         doc.heading("Continuum check of the design", 3)
@@ -401,6 +414,13 @@ def _design_section(doc, data):
                   [(fmt(chk["load"]), chk.get("method"), fmt(chk["continuum_pmax"] * 1e-9),
                     fmt(chk["reduction_pmax"] * 1e-9), fmt(chk["continuum_over_p_crit"]),
                     fmt(chk["continuum_f_trans_estimate"]), chk["estimate"])])
+
+
+def target_text(inv):
+    """An inverse design's targets as text: 'F_trans >= 1 N and COF <= 0.05 at 0.03 N'."""
+    parts = ([f"F_trans >= {fmt(inv['f_trans_min'])} N"] if inv.get("f_trans_min") is not None else []) + (
+        [f"COF <= {fmt(inv['cof_max'])} at {fmt(inv['cof_load'])} N"] if inv.get("cof_max") is not None else [])
+    return " and ".join(parts)
 
 
 def _transition_table(doc, data):
@@ -435,23 +455,32 @@ def _rule_cells(rule):
 
 
 def _friction_table(doc, rows):
-    """compare's friction rows: the continuum's COF (only when some point slid), both rules
-    on its contacts, the reductions' COF with the slider where the continuum's stands."""
-    slid = any(r["cof"] is not None for r in rows)
-    doc.heading("Friction: switch rules against the continuum", 3)
-    doc.para("COF of both switch rules on the continuum's own contacts (each with every P_max "
-             "1 % lower .. 1 % higher), beside both reductions' (their per-bump rule, slider at "
-             "the continuum's position)" + ("." if slid else "; the continuum did not slide here, "
-                                            "so it has no COF of its own."))
-    head = ("F_N [mN]",) + (("continuum rule", "continuum COF") if slid else ("continuum",))
-    doc.table(head + ("per-bump rule", "P_max -/+1 %", "pointwise rule", "P_max -/+1 %", "tethered",
-                      "half-space", "switched / contacts", "within 1 % of P_crit"),
-              [(fmt(r["load"] * 1e3),
-                *((r["rule"] or f"{r['method']} (normal)", fmt(r["cof"])) if slid else (f"{r['method']} (normal)",)),
+    """compare's friction rows: the continuum's COF under the scene's rule (and what coupling
+    it is), both rules on its contacts, the reductions' COF under both rules with the slider
+    where the continuum's stands."""
+    rule = rows[0]["rule"] if rows else "pointwise"
+    other = "per_bump" if rule == "pointwise" else "pointwise"
+
+    def name(r):
+        return r.replace("_", " ")
+    doc.heading("Friction above F_trans: the rules against the continuum", 3)
+    doc.para(f"The scene's rule is {name(rule)}. The continuum's COF is for the scene's bodies "
+             "(its coupling below; error: the change of the apex refinement when halved); "
+             "beside it both rules applied to its own contacts (each with every P_max 1 % lower .. "
+             "1 % higher) and both reductions' COF under both rules, slider at the continuum's position.")
+    doc.table(("F_N [mN]", f"continuum ({name(rule)})", "error", "per-bump rule on its contacts",
+               "P_max -/+1 %", "pointwise rule on its contacts", "P_max -/+1 %",
+               f"tethered ({name(rule)} / {name(other)})", f"half-space ({name(rule)} / {name(other)})",
+               "switched / contacts", "within 1 % of P_crit"),
+              [(fmt(r["load"] * 1e3), fmt(r["cof"]),
+                f"{r['cof_error']:.1%}" if r.get("cof_error") is not None else "-",
                 *_rule_cells(r["rules"]["per_bump"]), *_rule_cells(r["rules"]["pointwise"]),
-                fmt(r["reductions"]["tethered"]["cof_at_position"]),
-                fmt(r["reductions"]["halfspace"]["cof_at_position"]),
+                *(f"{fmt(r['reductions'][m][rule]['cof_at_position'])} / "
+                  f"{fmt(r['reductions'][m][other]['cof_at_position'])}" for m in ("tethered", "halfspace")),
                 f"{r['switched']} / {r['contacts']}", r["knife_edge"]) for r in rows])
+    couplings = sorted({r["coupling"] for r in rows if r.get("coupling")})
+    if couplings:
+        doc.para("Continuum coupling: " + "; ".join(couplings) + ".")
 
 
 TABLES = (_mesh_table, _points_table, _f_trans_table, _transition_table, _friction_only, _compare_tables,

@@ -4,13 +4,15 @@ from __future__ import annotations
 from .schema import SECTIONS, SceneError, check_value, fields_of, key_meta
 from .sweep import flatten
 
-DESIGN_KEYS = ("f_trans_min", "free", "grid", "check_load", "validated")
+DESIGN_KEYS = ("f_trans_min", "cof_max", "cof_load", "free", "grid", "check_load", "validated")
 
 
 def design_section(raw, sections):
     """The [design] section (inverse design, docs/design.md), SI:
 
-        f_trans_min = "1 N"                  the target: F_trans >= this
+        f_trans_min = "1 N"                  a target: F_trans >= this
+        cof_max = 0.05                       a target: COF <= this at cof_load (the scene's
+        cof_load = "30 mN"                   friction rule); one target or both
         grid = 9                             coarse grid points per free key (feasible designs)
         check_load = "1 N"                   largest load of the continuum check (BEM)
         validated = "file.toml"              the validated-region file (default: the shipped one)
@@ -24,9 +26,16 @@ def design_section(raw, sections):
     if bad:
         raise SceneError(f"[design] {bad[0]}: unknown key; allowed: {', '.join(DESIGN_KEYS)}")
     out = {}
-    for key in ("f_trans_min", "check_load"):
+    for key in ("f_trans_min", "check_load", "cof_load"):
         if key in raw:
             out[key] = check_value(f"[design] {key}", raw[key], dict(fields_of(SECTIONS["load"])["normal_load"]))
+    if "cof_max" in raw:
+        out["cof_max"] = check_value("[design] cof_max", raw["cof_max"], dict(fields_of(SECTIONS["coating"])["mu_high"],
+                                                                               lo=0.0, lo_open=True))
+    if ("cof_max" in out) != ("cof_load" in out):
+        have, need = ("cof_max", "cof_load") if "cof_max" in out else ("cof_load", "cof_max")
+        raise SceneError(f"[design] {need}: missing; {have} needs it (a friction target is COF <= cof_max "
+                         'at cof_load, e.g. cof_max = 0.05 with cof_load = "30 mN")')
     if "grid" in raw:
         g = raw["grid"]
         if isinstance(g, bool) or not isinstance(g, int) or g < 2:
@@ -54,7 +63,7 @@ def design_section(raw, sections):
             raise SceneError(f"[design.free] {key}: the reference design's value {ref:g} lies "
                              f"outside [{lo:g}, {hi:g}]; set it in [{key.split('.')[0]}] or widen the bounds")
         out["free"][key] = (lo, hi)
-    if out["free"] and "f_trans_min" not in out:
+    if out["free"] and "f_trans_min" not in out and "cof_max" not in out:
         raise SceneError("[design] f_trans_min: missing; the inverse design needs a target, "
-                         'e.g. f_trans_min = "1 N"')
+                         'e.g. f_trans_min = "1 N", or cof_max = 0.05 with cof_load = "30 mN"')
     return out if (out["free"] or len(out) > 1) else {}

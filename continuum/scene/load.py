@@ -6,7 +6,7 @@ from pathlib import Path
 from continuum.bem.method import refusal as bem_refusal
 
 from .design import design_section
-from .schema import SECTIONS, Scene, SceneError, field_value, fields_of, key_meta
+from .schema import SECTIONS, Scene, SceneError, field_value, fields_of, key_meta, moved_from
 from .sweep import flatten, sweep_values
 
 try:
@@ -28,6 +28,7 @@ def from_dict(data: dict, name: str = "scene", source: str | None = None) -> Sce
             raise SceneError(f"{sec} = {given!r}: expected a [{sec}] table")
         fields = fields_of(cls)
         for key in given:
+            moved_from(f"{sec}.{key}")
             if key not in fields:
                 raise SceneError(f"[{sec}] {key}: unknown key; allowed: {', '.join(fields)}")
         sections[sec] = cls(**{k: field_value(sec, k, v, fields[k]) for k, v in given.items()})

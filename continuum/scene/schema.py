@@ -16,6 +16,8 @@ from meshes.params import Mesh
 from .units import describe, to_si
 
 SECTIONS = dict(DEM_SECTIONS, mesh=Mesh, continuum=Continuum, bem=Bem)
+# keys that moved to another section: their old place -> the new one
+MOVED = {"continuum.friction_rule": "coating.friction_rule"}
 
 
 class SceneError(InputError):
@@ -138,9 +140,20 @@ def fields_of(cls):
     return {f.name: dict(f.metadata, _default=f.default) for f in dataclasses.fields(cls)}
 
 
+def moved_from(key, where=None):
+    """A one-line SceneError when the dotted ``key`` is one that moved (MOVED): named as a
+    section's key, or as the dotted key of ``where`` (e.g. "[sweep]")."""
+    if key in MOVED:
+        new = MOVED[key]
+        (old_sec, old_name), (sec, name) = key.split("."), new.split(".")
+        said = f"{where} {key}: moved to {new}" if where else f"[{old_sec}] {old_name}: moved to [{sec}] {name}"
+        raise SceneError(f"{said} (it applies to every model); allowed: {name} in [{sec}]")
+
+
 def key_meta(key, where, real=True, example="pattern.pitch"):
     """The field metadata of a dotted scene key (``real``: a real-valued scalar one), or a
     one-line SceneError naming ``where`` and an ``example`` key."""
+    moved_from(key, where)
     parts = key.split(".")
     if len(parts) != 2 or parts[0] not in SECTIONS or parts[1] not in fields_of(SECTIONS[parts[0]]):
         raise SceneError(f"{where} {key}: not a scene key; allowed: section.key, e.g. \"{example}\"")

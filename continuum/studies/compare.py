@@ -30,9 +30,12 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from continuum.bem.moduli import fe_slides
 from continuum.results import CHECK_NAMES, MODEL_NAMES
 from dem_ref import hertz
 from dem_ref.quasistatic import QuasiStatic
+
+from .friction_check import continuum_cof
 
 if TYPE_CHECKING:
     from continuum.scene import Scene
@@ -42,7 +45,8 @@ if TYPE_CHECKING:
 TOLERANCES = {
     "n_contacts": (0.05, "bumps in contact: 5 %, and at least one bump"),
     "pmax_max": (0.03, "F_trans ~ P_max^(1/s), s ~ 0.12-0.17: 3 % in P_max is 18-25 % in F_trans"),
-    "cof": (0.10, "COF is mu1 or a mix of mu1 and mu2: 10%"),
+    "cof": (0.03, "COF under the scene's friction rule, slider over the continuum's position: 3 %, "
+                  "the accuracy a design above F_trans is judged by (below it every model gives mu1)"),
     "forces": (0.02, "per-bump forces: RMS difference within 2 % of the largest continuum force "
                      "(the continuum's own level 0 -> 1 change is 0.4 % RMS)"),
     "f_trans": (0.25, "3 % in P_max at the switch (the P_max tolerance) over the slope s ~ 0.12-0.17"),
@@ -278,8 +282,9 @@ def _model_checks(scene, model, d, arr, p, fa, load):
                   floor=1.0, tol_key="n_contacts"),
           verdict("pmax_max" + tag, _origin(d, "pmax_max"), p["pmax_max"], load=load,
                   tol_key="pmax_max")]
-    if scene.continuum.sliding == "yes" and slid(p):
-        vs.append(verdict("cof" + tag, d["cof"], p["cof"], load=load, tol_key="cof"))
+    cof = continuum_cof(p)
+    if cof is not None:
+        vs.append(verdict("cof" + tag, _origin(d, "cof"), cof, load=load, tol_key="cof"))
     if "mismatch" in entry:
         vs.append(verdict("forces" + tag, entry["mismatch"], 0.0, load=load, absolute=True,
                           tol_key="forces"))
@@ -459,8 +464,11 @@ def _at_origin(arr):
         return {}
     f = np.asarray(arr["force"])
     on = f > 0
-    return dict(n_contacts_origin=float(on.sum()),
-                pmax_max_origin=float(np.max(np.asarray(arr["pmax"])[on])) if on.any() else 0.0)
+    out = dict(n_contacts_origin=float(on.sum()),
+               pmax_max_origin=float(np.max(np.asarray(arr["pmax"])[on])) if on.any() else 0.0)
+    if "mu" in arr and on.any():      # COF there: the load-weighted mu, as the continuum's int mu p dA / F_N
+        out["cof_origin"] = float(np.sum(np.asarray(arr["mu"])[on] * f[on]) / np.sum(f[on]))
+    return out
 
 
 def _origin(d, q):
@@ -472,10 +480,12 @@ def _row_table(row):
     for m in MODELS:
         d = row.get(m)
         for q in ("n_contacts", "pmax_max", "cof", "contact_radius"):
-            computed = d and (m != "fe" or q != "cof" or slid(d))
-            out[f"{q}_{m}"] = d.get(q) if computed else None
+            if not d:
+                out[f"{q}_{m}"] = None
+            else:
+                out[f"{q}_{m}"] = continuum_cof(d) if (m == "fe" and q == "cof") else d.get(q)
         if m != "fe" and d:
-            for q in ("n_contacts", "pmax_max"):
+            for q in ("n_contacts", "pmax_max", "cof"):
                 out[f"{q}_{m}_origin"] = _origin(d, q)
     return out
 
@@ -515,7 +525,7 @@ def run_compare(scene: Scene, out_dir: str | Path, level: int | None = None, pro
     single_pts = [p for p in done[-1]["points"] if "error" not in p] if single is not None else None
     res = analyse(scene, runs, single_pts)
     res["calibration"].update(single_bump_method=scene.continuum.method, single_bump_note=single_note)
-    if scene.continuum.sliding == "yes" or friction:
+    if fe_slides(scene) or friction:
         res["friction"] = _friction(scene, *runs["fe"])
     res.update(scene=scene.to_dict(), versions=versions(), machine=machine(),
                command=f"superlub compare {scene.source or scene.name}"
@@ -551,10 +561,13 @@ def _friction(scene, fe_dir, fe):
     """compare's friction rows (continuum.studies.friction_check) on the continuum's points."""
     from dem_ref.halfspace import HalfSpace
 
+    from .dem import other_rule
     from .friction_check import friction_rows
     pts = [p for p in fe["points"] if "error" not in p]
+    rules = (scene.coating.friction_rule, other_rule(scene.coating.friction_rule))
     return friction_rows(scene, pts, [load_arrays(fe_dir, p) for p in pts],
-                         {"tethered": QuasiStatic(scene), "halfspace": HalfSpace(scene)})
+                         {name: {r: cls(scene.replace({"coating.friction_rule": r})) for r in rules}
+                          for name, cls in (("tethered", QuasiStatic), ("halfspace", HalfSpace))})
 
 
 def _call(fn, args):

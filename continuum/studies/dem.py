@@ -101,11 +101,11 @@ def run_dem(scene: Scene, out_dir: str | Path, mode: str | None = None, progress
 
 
 def run_variant(params, variant, out_dir, mode, model, version, progress=False, counter=(0, 0),
-                on_record=None, clock=None):
+                on_record=None, clock=None, f_trans=True):
     """One variant's load points and F_trans search with one solver, cached in out_dir.
 
-    Returns (point records, F_trans record); ``on_record(points, f_trans)`` is called
-    after each record (the serial study rewrites results.json there). ``counter`` =
+    Returns (point records, F_trans record; None with ``f_trans=False``); ``on_record(points,
+    f_trans)`` is called after each record (the serial study rewrites results.json there). ``counter`` =
     (points before this variant, points in the study), for the progress lines, ``clock``
     the study's StudyClock for their estimate of the time left.
     """
@@ -114,6 +114,7 @@ def run_variant(params, variant, out_dir, mode, model, version, progress=False, 
     clock = clock or StudyClock(counter[1] or len(loads))
     variant = variant.replace({"dem.mode": mode, "tethers.model": model})
     solver = _solver(variant, mode, progress)
+    other = OtherRule(variant, mode, progress)
     vdict = variant.to_dict()
     points = []
     for n, f_n in enumerate(loads):
@@ -123,10 +124,11 @@ def run_variant(params, variant, out_dir, mode, model, version, progress=False, 
         if rec is None:
             try:
                 res = solver.solve(f_n)
+                rules = by_rule(res, variant.coating.friction_rule, other)
             except RuntimeError as exc:
                 rec = failure(params, f"F_N = {f_n:g} N", exc, normal_load=f_n)
             else:
-                rec = cache.put(key, dict(params=params, **res.summary()), res.contacts)
+                rec = cache.put(key, dict(params=params, **res.summary(), **rules), res.contacts)
         points.append(rec)
         clock.done(None if reused or "error" in rec else rec["wall_time"])
         if on_record is not None:
@@ -135,8 +137,10 @@ def run_variant(params, variant, out_dir, mode, model, version, progress=False, 
             print(f"[{counter[0] + n + 1}/{counter[1]}] " + (f"FAILED {rec['error']}" if "error" in rec else
                   f"{format_params(params)} F_N={f_n:g} N: "
                   f"N={rec['n_contacts']:.1f} Pmax={rec['pmax_max'] / 1e9:.2f} GPa "
-                  f"COF={rec['cof']:.4f} ({_cost(rec, reused)}); {clock.line()}"),
+                  f"COF={rec['cof']:.4f}{_other_cof(rec)} ({_cost(rec, reused)}); {clock.line()}"),
                   file=sys.stderr, flush=True)
+    if not f_trans:
+        return points, None
     key = key_of("f_trans", dataclasses.asdict(variant.pattern), vdict, min(loads), version)
     rec = cache.get(key)
     if rec is None:
@@ -152,12 +156,48 @@ def run_variant(params, variant, out_dir, mode, model, version, progress=False, 
     return points, rec
 
 
+def other_rule(rule: str) -> str:
+    """The friction rule a scene did not choose ([coating] friction_rule)."""
+    return "per_bump" if rule == "pointwise" else "pointwise"
+
+
+class OtherRule:
+    """The same solver of a variant under the other friction rule, built at its first use."""
+
+    def __init__(self, variant, mode, progress):
+        self.variant = variant.replace({"coating.friction_rule": other_rule(variant.coating.friction_rule)})
+        self.mode, self.progress, self._solver = mode, progress, None
+
+    def solve(self, f_n):
+        if self._solver is None:
+            self._solver = _solver(self.variant, self.mode, self.progress)
+        return self._solver.solve(f_n)
+
+
+def by_rule(res, rule, other):
+    """A point's COF and friction force [N] under both friction rules (docs/dem.md, "Friction
+    rules"): ``cof_by_rule`` and ``friction_force_by_rule``, {rule: value}. The scene's rule
+    is ``res``; the other is ``other.solve`` at the same load when a contact reached P_crit
+    (``res.switched``), else the same numbers (every contact at mu_low under both rules)."""
+    alt = other.solve(res.normal_load) if res.switched else res
+    names = (rule, other_rule(rule))
+    return dict(cof_by_rule=dict(zip(names, (res.cof, alt.cof))),
+                friction_force_by_rule=dict(zip(names, (res.friction_force, alt.friction_force))))
+
+
 def _say_f_trans(rec):
     v = rec["value"]
     print(f"      {format_params(rec['params']) or 'F_trans'}: " + (
           f"FAILED {rec['error']}" if "error" in rec else
           f"F_trans = {'none in range' if v is None else f'{v:.4g} N'}"),
           file=sys.stderr, flush=True)
+
+
+def _other_cof(rec):
+    """' (per_bump 0.2208)': the COF under the rule the scene did not choose, where it differs."""
+    rule = rec.get("friction_rule")
+    alt = (rec.get("cof_by_rule") or {}).get(other_rule(rule)) if rule else None
+    return f" ({other_rule(rule)} {alt:.4f})" if alt is not None and alt != rec["cof"] else ""
 
 
 def _cost(rec, reused):

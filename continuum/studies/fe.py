@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from continuum.bem.method import split
-from continuum.bem.moduli import moduli
+from continuum.bem.moduli import fe_coupling, fe_slides, moduli, scene_beta
 from continuum.fe.progress import Progress
 from continuum.results import (
     FE_SOURCES,
@@ -62,11 +62,15 @@ def _say(comm, msg):
 
 
 def resolve_slide(scene):
-    """The scene with an explicit slide distance when sliding is asked and it is 0 (auto):
+    """The scene with [continuum] sliding resolved ('auto': moduli.fe_slides) and an explicit
+    slide distance when it slides and the distance is 0 (auto):
     three Cattaneo-Mindlin full-slip distances 3 mu F (2 - nu) / (16 G a) of a Hertz contact
     of the slider on a flat of the same material at the largest load, so the mesher cuts a
     half model and crops to the path. The solver extends the slide if full sliding needs it."""
     c = scene.continuum
+    if c.sliding == "auto":
+        scene = scene.replace({"continuum.sliding": "yes" if fe_slides(scene) else "no"})
+        c = scene.continuum
     if c.sliding != "yes" or c.slide_distance > 0:
         return scene
     e_sub = moduli(scene)[1]        # the FE's substrate modulus (fe.model.substrate_modulus)
@@ -92,8 +96,9 @@ def mesh_for(scene, level, comm, progress):
     return mesh, facets, summary
 
 
-def point_record(model, state, curve, distance, target, wall):
-    """The per-point dict (SI) and per-bump arrays of a solved FeModel."""
+def point_record(model, state, curve, distance, target, wall, cof_field=None):
+    """The per-point dict (SI) and per-bump arrays of a solved FeModel; ``cof_field`` the
+    full-sliding COF of its normal state's field (beta = 0, postprocess.field_cof)."""
     sc, c = model.scene, model.cont
     f_n = state["normal_force"]
     bumps = state.get("bumps")
@@ -118,7 +123,7 @@ def point_record(model, state, curve, distance, target, wall):
         pmax_mean=float(pm.mean()) if len(pm) else 0.0, pmax_std=float(pm.std()) if len(pm) else 0.0,
         pmax_max=state["pmax_max"], pmax_nodal=state["pmax_nodal"],
         pmax_moment_max=state.get("pmax_moment_max"), pmax_shape_ratio=state.get("pmax_shape_ratio"),
-        **_friction(state, f_n, slid=bool(curve)), approach=float(model.pb.slider.approach.value),
+        **_friction(state, f_n, bool(curve), cof_field, sc), approach=float(model.pb.slider.approach.value),
         switched=any_switched, wall_time=wall, iterations=model.counters["newton"],
         target_load=target, modulus=model.modulus, substrate_modulus=model.e_sub,
         element_order=c.element_order, dofs=model.dofs(), cells=model.summary.get("cells"),
@@ -153,13 +158,14 @@ def solve_point(scene, mesh, facets, summary, f_n, progress=None, fields_dir=Non
                            f"F_N = {f_n:g} N" + (", then sliding" if scene.continuum.sliding == "yes" else ""))
         # normal loading to f_n [N], then sliding if the scene asks
         state = model.normal_state = model.normal(f_n)
+        cof_field = model.post.field_cof(state)
         state, curve, distance = model.slide(f_n, state) if scene.continuum.sliding == "yes" else (state, [], 0.0)
     except BaseException:
         if series is not None:
             series.close()
         model.destroy()
         raise
-    rec, arrays = point_record(model, state, curve, distance, f_n, time.perf_counter() - t0)
+    rec, arrays = point_record(model, state, curve, distance, f_n, time.perf_counter() - t0, cof_field)
     if series is not None:
         from continuum.fe.output import write_png
         rec["fields"] = series.close() + write_png(model, fields_dir)
@@ -324,14 +330,21 @@ def fe_variant(params, variant, out_dir, level, progress, fields, counter=(0, 0)
     return recs
 
 
-def _friction(state, f_n, slid):
-    """friction_force [N] (less the normal load's share), cof and friction_force_x [N] of a
-    point that slid; None (absent, not 0) for a point that only loaded normally."""
-    if not slid:
-        return dict(friction_force=None, cof=None, friction_force_x=None)
-    ft = state["friction_force"] - state["friction_force_normal_part"]
-    return dict(friction_force=ft, cof=ft / f_n if f_n > 0 else math.nan,
-                friction_force_x=state["friction_force"])
+def _friction(state, f_n, slid, cof_field, scene):
+    """friction_force [N] (less the normal load's share), cof and friction_force_x [N], and
+    which coupling they are (moduli.fe_coupling): of the slide for a point that slid; of the
+    normal field (cof_field) for a normal point of a scene with beta = 0; None (absent, not
+    0) otherwise. ``cof_field`` is kept either way."""
+    beta, coupling, scene_coupling = fe_coupling(scene, slid)
+    out = dict(cof_field=cof_field, friction_rule=scene.coating.friction_rule, beta_scene=scene_beta(scene),
+               beta_solved=beta, coupling=coupling, coupling_is_scene=scene_coupling)
+    if slid:
+        ft = state["friction_force"] - state["friction_force_normal_part"]
+        return dict(out, friction_force=ft, cof=ft / f_n if f_n > 0 else math.nan,
+                    friction_force_x=state["friction_force"])
+    if scene_coupling and cof_field is not None:
+        return dict(out, friction_force=cof_field * f_n, cof=cof_field, friction_force_x=None)
+    return dict(out, friction_force=None, cof=None, friction_force_x=None)
 
 
 def point_line(rec, reused):

@@ -1,23 +1,23 @@
-"""The reduction's friction assumption against the continuum (issue 11, item 3).
+"""The reductions' friction against the continuum's, under both friction rules (issue 24).
 
-The tethered and half-space reductions switch a whole microcontact to mu_high once its
-peak pressure reaches P_crit (the per-bump rule, MODEL.md section 2). The continuum can
-instead switch on the local pressure (the pointwise rule): only the part of a contact
-above P_crit, for a Hertz contact the load share 1 - (P_crit / P_max)^3, slides at
-mu_high. For every continuum point this module sets side by side (full sliding):
+The coating fails where its pressure exceeds P_crit ([coating] friction_rule: 'pointwise',
+the default, only the part of a contact above P_crit slides at mu_high, for a Hertz contact
+the load share 1 - (P_crit / P_max)^3; 'per_bump', the paper's, a whole microcontact once
+its P_max reaches P_crit). For every continuum point this module sets side by side:
 
-- the continuum's COF (F_t / F_N of the slide, per its [continuum] friction_rule), when
-  the point slid (a frictionless normal point, FE or BEM, gives the rules' values only:
-  full sliding does not change the contact forces beyond the normal-tangential coupling);
+- the continuum's COF for the scene's bodies under the scene's rule (continuum_cof: a
+  slide that solved the scene's coupling, or the normal field's friction where the bodies
+  do not couple, beta = 0, with its apexes resolved: continuum/bem/friction.py, apex.py),
+  and what coupling that is;
 - what the two rules give on the continuum's own bump forces and peak pressures
-  (dem_ref.coating.cof_per_bump, cof_pointwise_hertz): the per-bump value must equal the
-  per-bump continuum's COF (its own rule), the pointwise one the pointwise continuum's
-  (exact for Hertz contacts without normal-tangential coupling);
-- both reductions' COF with the slider at the continuum's position (their per-bump rule on
-  their own contacts) and over the lattice period;
+  (dem_ref.coating.cof_per_bump, cof_pointwise_hertz): the per-bump value is the
+  per-bump continuum's COF at beta = 0, the pointwise one its Hertz estimate;
+- both reductions' COF under both rules with the slider at the continuum's position (the
+  load-weighted mu of their contacts, sum mu_i f_i / sum f_i, as the continuum's
+  int mu p dA / F_N) and over the lattice period;
 - the sensitivity of each COF to the peak pressures: the COF with every P_max scaled by
   1 -/+ DELTA, and the bumps within DELTA of P_crit (the knife edge: a whole ring that
-  switches on a 1 % change).
+  switches on a 1 % change under the per-bump rule).
 """
 from __future__ import annotations
 
@@ -25,10 +25,26 @@ import math
 
 import numpy as np
 
+from continuum.bem.moduli import BETA_ZERO
 from dem_ref.coating import cof_per_bump, cof_pointwise_hertz, switched
 
 DELTA = 0.01      # the P_max error the sensitivity is reported for (1 %)
 RULES = {"per_bump": cof_per_bump, "pointwise": cof_pointwise_hertz}
+
+
+def continuum_cof(point):
+    """The continuum point's full-sliding COF for the scene's own bodies, or None: its ``cof``
+    where what it solved is the scene's coupling (``coupling_is_scene``: a slide of a rigid
+    slider, or the normal field of identical bodies), else ``cof_field`` where the scene's
+    bodies do not couple (beta = 0: an FE slide of a rigid slider over them is another
+    problem, its normal state's field integral is theirs)."""
+    def finite(v):
+        return v is not None and math.isfinite(v)
+    if point.get("coupling_is_scene") and finite(point.get("cof")):
+        return float(point["cof"])
+    if abs(point.get("beta_scene", math.nan)) < BETA_ZERO and finite(point.get("cof_field")):
+        return float(point["cof_field"])
+    return None
 
 
 def rule_cofs(force, pmax, coating, delta=DELTA):
@@ -55,31 +71,36 @@ def continuum_contacts(arrays):
     return np.repeat(f[on], n[on]), np.repeat(p[on], n[on])
 
 
-def reduction_row(solver, load, x):
-    """A reduction's COF (per-bump rule) at slider x and over the period, its contacts at x."""
-    st = solver.solve_at(load, x, 0.0)
-    c = solver.scene.coating
-    return dict(cof_at_position=cof_per_bump(st["force"], st["pmax"], c.mu_low, c.mu_high, c.p_crit),
-                cof_period=float(solver.solve(load).cof),
-                rules=rule_cofs(st["force"], st["pmax"], c),
-                switched=int(np.sum(switched(st["pmax"], c.p_crit))), contacts=int(len(st["force"])))
+def reduction_row(solvers, load, x):
+    """A reduction's COF under each rule ({rule: solver}) at slider x (its contacts' sum mu_i
+    f_i / sum f_i) and over the period, and its contacts there (under the first rule)."""
+    out = {}
+    for rule, solver in solvers.items():
+        st = solver.solve_at(load, x, 0.0)
+        f = np.asarray(st["force"])
+        out[rule] = dict(cof_at_position=float(np.sum(st["mu"] * f) / np.sum(f)),
+                         cof_period=float(solver.solve(load).cof))
+        if len(out) == 1:
+            c = solver.scene.coating
+            out.update(rules=rule_cofs(st["force"], st["pmax"], c),
+                       switched=int(np.sum(switched(st["pmax"], c.p_crit))), contacts=int(len(f)))
+    return out
 
 
 def friction_rows(scene, points, arrays, reductions):
-    """One row per sliding continuum point (module docstring); ``arrays`` per point,
-    ``reductions`` {name: solver} (QuasiStatic, HalfSpace)."""
+    """One row per continuum point (module docstring); ``arrays`` per point, ``reductions``
+    {name: {rule: solver}} (QuasiStatic, HalfSpace), the scene's rule first."""
     rows = []
     for p, arr in zip(points, arrays):
         if "error" in p or not arr:
             continue
         f, pm = continuum_contacts(arr)
         load = p.get("target_load", p["normal_load"])
-        rule = (p.get("params") or {}).get("continuum.friction_rule", scene.continuum.friction_rule)
         x = (p.get("params") or {}).get("continuum.slider_x", scene.continuum.slider_x)
         n_edge, margin = knife_edge(pm, scene.coating.p_crit)
-        slid = p.get("method", "fe") == "fe" and p.get("slide_distance", 0.0) > 0
-        rows.append(dict(load=load, rule=rule if slid else None, cof=p["cof"] if slid else None,
-                         method=p.get("method", "fe"), slip_fraction=p.get("slip_fraction") if slid else None,
+        rows.append(dict(load=load, rule=scene.coating.friction_rule, cof=continuum_cof(p),
+                         coupling=p.get("coupling"), cof_error=p.get("apex_change"),
+                         method=p.get("method", "fe"), slip_fraction=p.get("slip_fraction"),
                          rules=rule_cofs(f, pm, scene.coating),
                          switched=int(np.sum(switched(pm, scene.coating.p_crit))),
                          contacts=int(len(f)), knife_edge=n_edge, margin=margin,

@@ -174,6 +174,9 @@ def run_refine(scene: Scene, out_dir: str | Path, levels: list[int], progress: b
     (continuum.studies.distributed.Engine) runs the levels, each a ``superlub fe`` run, as tasks."""
     from .distributed import Engine
     from .fe import run_fe
+    if scene.sweep:
+        raise InputError(f"superlub refine: the scene sweeps {', '.join(scene.sweep)}; a refinement "
+                         "study follows one variant: set each key in its section, one scene per value")
     out_dir = Path(out_dir)
     engine = engine or Engine()
     tasks = [(scene, out_dir / f"level-{lv}", lv, progress and not engine.distributed, False)

@@ -229,7 +229,9 @@ def test_superlub_fe_runs_a_bem_scene_with_the_fe_keys(tmp_path):
     assert [p["method"] for p in res["points"]] == ["bem", "bem"]
     for p, f in zip(res["points"], (1e-4, 2e-4)):
         assert all(k in p for k in FE_KEYS)
-        assert p["normal_load"] == pytest.approx(f, rel=1e-12) and math.isnan(p["cof"])
+        assert p["normal_load"] == pytest.approx(f, rel=1e-12)
+        # the paper's identical bodies, every bump below P_crit: the field's COF is mu_low
+        assert p["cof"] == pytest.approx(sc.coating.mu_low, rel=1e-12) and p["beta_scene"] == 0.0
         with np.load(tmp_path / p["arrays"]) as z:
             assert {"ids", "x", "y", "force", "pmax", "pmax_cell", "contact_radius",
                     "slip_fraction", "images"} <= set(z.files)
@@ -245,7 +247,8 @@ def test_auto_picks_the_bem_beyond_the_fe_budget():
     assert sc.continuum.method == "auto"
     assert choose(sc.replace({"bem.fe_max_nodes": 1e9}), 1e-3, 0) == "fe"
     assert choose(sc.replace({"bem.fe_max_nodes": 1.0}), 1e-3, 0) == "bem"
-    sliding = from_dict({"load": {"normal_load": ["1 mN"]}, "bem": {"fe_max_nodes": 1.0}})
+    sliding = from_dict({"load": {"normal_load": ["1 mN"]}, "bem": {"fe_max_nodes": 1.0},
+                         "continuum": {"sliding": "yes"}})
     assert choose(sliding, 1e-3, 0) == "fe"
     assert choose(flat(8.0).replace({"continuum.method": "auto"}), 1e-3, 0) == "fe"
     # a refinement study keeps one method: the FE budget is judged at the scene's own level

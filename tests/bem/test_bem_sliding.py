@@ -16,8 +16,9 @@ from fe_cases import hertz_friction_share, hertz_reference, hertz_scene
 from scipy.integrate import dblquad
 
 from continuum.bem.influence import CerrutiInfluence, cerruti_kernel
-from continuum.bem.sliding import CouplingNotSettled, dundurs_beta, solve_sliding
+from continuum.bem.sliding import CouplingNotSettled, solve_sliding
 from dem_ref.coating import mu_pointwise_values
+from dem_ref.influence import dundurs_beta_rigid
 
 F = 1e-3
 MU1, MU2, RATIO, SMOOTHING = 0.01, 0.5, 0.7, 0.02     # tests/fe/test_fe_friction.py's pointwise case
@@ -26,8 +27,8 @@ MU1, MU2, RATIO, SMOOTHING = 0.01, 0.5, 0.7, 0.02     # tests/fe/test_fe_frictio
 def scene(rule="pointwise", ratio=RATIO, mu=(MU1, MU2), nu=0.3, cells=32.0):
     """The FE tests' flat Hertz scene with p_crit = ratio p0 (p0 the frictionless Hertz peak)."""
     _a, p0, _d = hertz_reference(hertz_scene(material=dict(poisson_ratio=nu)), F)
-    sc = hertz_scene(dict(friction_rule=rule, smoothing=SMOOTHING),
-                     coating=dict(mu_low=mu[0], mu_high=mu[1], p_crit=ratio * p0),
+    sc = hertz_scene(dict(smoothing=SMOOTHING),
+                     coating=dict(mu_low=mu[0], mu_high=mu[1], p_crit=ratio * p0, friction_rule=rule),
                      material=dict(poisson_ratio=nu))
     return sc.replace({"bem.cells_per_radius": float(cells), "bem.tolerance": 1e-8}), p0
 
@@ -120,7 +121,7 @@ def test_coupled_constant_mu_keeps_coulomb_and_shifts_the_pressure_backwards():
     -0.06788, -0.06798, -0.06800, -0.06801, bench/bem_sliding.py); the mirror image
     beta -> -beta moves it forwards by as much (odd in beta) with the same peak pressure."""
     sc, p0 = scene(mu=(MU2, MU2), cells=16.0)
-    beta = dundurs_beta(0.3)
+    beta = dundurs_beta_rigid(0.3)
     rec, _p, _q = solve_sliding(sc, F, 0, tolerance=1e-8)
     mirror, _p, _q = solve_sliding(sc, F, 0, tolerance=1e-8, beta=-beta)
     a = rec["hertz_reference"]["contact_radius"]
@@ -221,8 +222,8 @@ def test_patterned_per_bump_rule_is_the_reductions_law_on_the_bem_forces():
     from continuum.scene import from_dict
     from dem_ref.coating import friction_coefficient
     sc = from_dict({"load": {"normal_load": [F]},
-                    "continuum": dict(method="bem", sliding="no", friction_rule="per_bump"),
-                    "coating": {"mu_low": MU1, "mu_high": MU2, "p_crit": "1.2 GPa"},
+                    "continuum": dict(method="bem", sliding="no"),
+                    "coating": {"mu_low": MU1, "mu_high": MU2, "p_crit": "1.2 GPa", "friction_rule": "per_bump"},
                     "bem": {"cells_per_radius": 4.0}})
     _rec, arrays = solve_point(sc, F, 0, progress=False)
     on = arrays["force"] > 0

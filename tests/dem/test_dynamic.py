@@ -14,17 +14,20 @@ FAST = {"timestep_rule": "stability", "stability_fraction": 0.1, "start": "equil
 
 
 def _dyn(scene_factory, f_n, p_crit="4 GPa", **dem):
-    sc = scene_factory(coating={"p_crit": p_crit}, dem=dict(FAST, **dem))
+    sc = scene_factory(coating={"p_crit": p_crit, "friction_rule": "pointwise"}, dem=dict(FAST, **dem))
     return Dynamic(sc).solve(f_n), sc
 
 
 @pytest.mark.parametrize("p_crit", ["2 GPa", "4 GPa"])
 @pytest.mark.parametrize("f_n", [0.01, 0.1])
 def test_dynamic_matches_quasistatic(scene_factory, f_n, p_crit):
+    """Under the pointwise rule. At 0.1 N and 2 GPa (9x F_trans, ~60 % of the contacts above
+    P_crit) the COF is set by the contacts' mu: there it must agree within 1 % (measured
+    0.07 %; the 12 us pull averages four lattice periods)."""
     dyn, sc = _dyn(scene_factory, f_n, p_crit)
     qs = QuasiStatic(sc).solve(f_n)
     assert dyn.extra["leaks"] == 0
-    assert dyn.cof == pytest.approx(qs.cof, rel=0.03)
+    assert dyn.cof == pytest.approx(qs.cof, rel=0.01 if qs.switched else 0.03)
     assert dyn.n_contacts == pytest.approx(qs.n_contacts, rel=0.03)
 
 

@@ -88,8 +88,8 @@ def test_pressure_switched_mu_matches_hertz_integral(tmp_path):
     sc0 = hertz_scene()
     _a, p0, _d = hertz_reference(sc0, F)
     pc = 0.7 * p0
-    sc = hertz_scene(dict(friction_rule="pointwise", smoothing=0.02, mu_pressure="projected"),
-                     coating=dict(mu_low=mu1, mu_high=mu2, p_crit=pc))
+    sc = hertz_scene(dict(smoothing=0.02, mu_pressure="projected"),
+                     coating=dict(mu_low=mu1, mu_high=mu2, p_crit=pc, friction_rule="pointwise"))
     model, state, _curve = solve_flat(tmp_path / "m", sc, F, n_a=N_A_SWITCH, width=300)
     f_n = state["normal_force"]
     share = hertz_friction_share(lambda p: mu_pointwise_values(p, mu1, mu2, pc, 0.02), p0, 0.7)

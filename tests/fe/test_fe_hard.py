@@ -135,8 +135,8 @@ def test_p_crit_at_the_peak_pressure(tmp_path):
     from fe_cases import hertz_reference, hertz_scene, solve_flat
     f, mu1, mu2, smoothing = 1e-3, 0.01, 0.5, 0.02
     _a, p0, _d = hertz_reference(hertz_scene(), f)
-    sc = hertz_scene(dict(friction_rule="pointwise", smoothing=smoothing, mu_pressure="projected"),
-                     coating=dict(mu_low=mu1, mu_high=mu2, p_crit=p0))
+    sc = hertz_scene(dict(smoothing=smoothing, mu_pressure="projected"),
+                     coating=dict(mu_low=mu1, mu_high=mu2, p_crit=p0, friction_rule="pointwise"))
     out, err = _one_line_or_result(lambda: solve_flat(tmp_path / "m", sc, f, n_a=5, width=300))
     if err is not None:
         print("p_crit = p0:", err)

@@ -5,7 +5,7 @@ from continuum.scene import SceneError, from_dict
 
 
 @pytest.mark.parametrize("key,value,fragment", [
-    ("friction_rule", "bogus", "[continuum] friction_rule = 'bogus'"),
+    ("friction_rule", "pointwise", "[continuum] friction_rule: moved to [coating] friction_rule"),
     ("penalty", -1.0, "[continuum] penalty = -1.0"),
     ("element_order", 3, "[continuum] element_order = 3"),
     ("slide_distance", "1 s", "[continuum] slide_distance"),

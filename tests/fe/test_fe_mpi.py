@@ -62,7 +62,7 @@ def test_a_mesh_refused_on_rank_0_ends_every_rank_with_one_error_line(tmp_path):
     meshing) must reach the other ranks, which would otherwise wait in the broadcast
     forever: exit status 2 and the one-line error said once, well inside the timeout."""
     scene = tmp_path / "small-budget.toml"
-    scene.write_text('[load]\nnormal_load = ["1 mN"]\n[mesh]\nmax_nodes = 1000\n')
+    scene.write_text('[load]\nnormal_load = ["1 mN"]\n[mesh]\nmax_nodes = 1000\n[continuum]\nmethod = "fe"\n')
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
                PYTHONPATH=str(Path(__file__).resolve().parents[2]) + os.pathsep + os.environ.get("PYTHONPATH", ""))
     cmd = [shutil.which("mpirun"), "-n", "2", "--oversubscribe", sys.executable, "-m", "continuum.cli.main",

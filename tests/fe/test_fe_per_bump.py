@@ -1,4 +1,4 @@
-"""The per-bump friction rule of the continuum model ([continuum] friction_rule =
+"""The per-bump friction rule of the continuum model ([coating] friction_rule =
 "per_bump", MODEL.md section 4): each bump's mu is the DEM's rule
 (dem_ref.coating.friction_coefficient) on that bump's FE peak pressure, set as a DG0
 field and iterated to a fixed point per sliding increment (continuum/fe/model.py).
@@ -36,8 +36,8 @@ def test_flat_hertz_per_bump_cof(tmp_path, ratio, mu):
     the resolution); p_crit = ratio x the Hertz p0, far from the FE's peak pressure (P1:
     1.03 / 1.02 p0). Measured COF 0.499985 and 0.0099999, 3 s each."""
     _a, p0, _d = hertz_reference(hertz_scene(), F)
-    sc = hertz_scene(dict(friction_rule="per_bump", element_order=1),
-                     coating=dict(mu_low=MU_LOW, mu_high=MU_HIGH, p_crit=ratio * p0))
+    sc = hertz_scene(dict(element_order=1),
+                     coating=dict(mu_low=MU_LOW, mu_high=MU_HIGH, p_crit=ratio * p0, friction_rule="per_bump"))
     model, state, _ = solve_flat(tmp_path / "m", sc, F, n_a=2.5, width=300)
     print("ratio", ratio, "cof", _cof(state), "pmax/p0", state["pmax_max"] / p0, model.counters)
     assert state["slip_fraction"] > 0.999
@@ -64,8 +64,8 @@ def test_per_bump_mu_and_friction_sum_on_a_patterned_scene(tmp_path):
     p_crit)."""
     from continuum.fe.model import FeModel
     from continuum.studies.fe import resolve_slide
-    sc = resolve_slide(patterned_scene(dict(sliding="yes", friction_rule="per_bump"),
-                                       coating=dict(mu_low=MU_LOW, mu_high=MU_HIGH)))
+    sc = resolve_slide(patterned_scene(dict(sliding="yes"),
+                                       coating=dict(mu_low=MU_LOW, mu_high=MU_HIGH, friction_rule="per_bump")))
     mesh, ft, summary = load_mesh(sc, tmp_path)
     model = FeModel(sc, mesh, ft, summary)
     normal = model.normal(F)

@@ -72,7 +72,7 @@ def test_the_field_series_has_one_step_per_increment_at_p2(tmp_path):
     from continuum.cli.main import main
     indent = 5e-9
     scene = _scene_file(tmp_path, dict(element_order=2, control="indentation", indentation="5 nm",
-                                       load_steps=3, slide_steps=4), ["1 mN"])
+                                       load_steps=3, slide_steps=4, sliding="yes"), ["1 mN"])
     out = tmp_path / "out"
     assert main(["fe", str(scene), "--out", str(out), "--quiet"]) == 0
     rec = json.loads((out / "results.json").read_text())["points"][0]
@@ -98,3 +98,26 @@ def test_the_field_series_has_one_step_per_increment_at_p2(tmp_path):
     # the block's top under the slider sinks by the indentation less the penalty's penetration
     assert -u[:, 2].min() == pytest.approx(indent, rel=0.01)
     assert p.max() == pytest.approx(rec["pmax_nodal"], rel=1e-6)
+
+
+def test_a_normal_point_of_identical_bodies_has_the_friction_of_its_field(tmp_path):
+    """The paper's identical bodies (beta = 0): `superlub fe` does not slide ([continuum]
+    sliding 'auto') and its COF is the pointwise rule on its normal field, int mu(p) p ds /
+    F_N with the sharp step on the recovered pressure: for Hertz mu1 + (mu2 - mu1)(1 - 0.7^3)
+    at P_crit = 0.7 p0. P2, 5 elements across the contact radius: measured +1.9 %, asserted
+    within 3 %: the field's peak there is 1-2 % above Hertz (docs/continuum.md, "Peak
+    pressure") and the share above 0.7 p0 moves 3 (0.7)^3 = 1.03 % per 1 % of it."""
+    from continuum.cli.main import main
+    from dem_ref import hertz
+    e = hertz.effective_modulus(1e11, 0.3, 1e11, 0.3)
+    p0 = float(hertz.peak_pressure(1e-3, e, 5e-3))
+    text = MESH.replace("flat_size = 0.5", "flat_size = 0.2").replace("block_width = 30.0", "block_width = 60.0")
+    text += f'\n[load]\nnormal_load = ["1 mN"]\n\n[coating]\np_crit = {0.7 * p0!r}\n'
+    path = tmp_path / "field.toml"
+    path.write_text(text)
+    out = tmp_path / "out"
+    assert main(["fe", str(path), "--out", str(out), "--no-fields", "--quiet"]) == 0
+    rec = json.loads((out / "results.json").read_text())["points"][0]
+    assert rec["slide_distance"] == 0.0 and rec["beta_scene"] == 0.0 and rec["coupling_is_scene"]
+    assert rec["cof"] == rec["cof_field"]
+    assert rec["cof"] == pytest.approx(0.01 + 0.49 * (1 - 0.7 ** 3), rel=0.03)

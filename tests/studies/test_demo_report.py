@@ -51,6 +51,7 @@ mu_low = 0.3
 mu_high = 0.3
 [continuum]
 element_order = 1
+sliding = "yes"
 slide_distance = "1.6 nm"
 slide_steps = 4
 [mesh]
@@ -130,26 +131,22 @@ def test_every_figure_is_non_blank(demo):
 
 
 def test_no_column_of_an_absent_quantity(demo):
-    """The boundary elements and a continuum point without sliding have no COF: no table
-    has a COF column for them, and no cell shows nan."""
+    """The boundary elements' points of the paper's identical bodies have the COF of their
+    field (beta = 0), shown; no cell shows nan."""
     root, _ = demo
     md = (root / "report.md").read_text()
     assert not re.search(r"\|\s*nan\s*\|", md)
-    for line in md.splitlines():
-        if line.startswith("| F_N"):
-            cells = [c.strip() for c in line.strip("|").split("|")]
-            assert "COF continuum" not in cells and "continuum COF" not in cells, line
     sliding = md[md.index("Continuum model (superlub fe): sliding"):]
     header = next(line for line in sliding.splitlines() if line.startswith("| F_N"))
     assert "COF" in header                       # the point that slid has one
 
 
-def test_a_continuum_point_without_sliding_has_no_cof_column(tmp_path):
-    """An FE point that ran only its normal loading stores COF 0 (superlub fe prints
-    COF=0.0000 for it): the report leaves the column out instead of showing that 0."""
+def test_a_continuum_point_without_a_cof_has_no_cof_column(tmp_path):
+    """A normal FE point of bodies that couple (beta != 0) has no COF (None): the report
+    leaves the column out instead of showing an empty one."""
     from continuum.results import write_json
-    point = dict(method="fe", normal_load=1e-3, n_contacts=31.0, pmax_max=1.26e9, cof=0.0,
-                 friction_force=0.0, slide_distance=0.0, contact_radius=7.9e-6, dofs=1000)
+    point = dict(method="fe", normal_load=1e-3, n_contacts=31.0, pmax_max=1.26e9, cof=None,
+                 friction_force=None, slide_distance=0.0, contact_radius=7.9e-6, dofs=1000, beta_scene=0.07)
     write_json(tmp_path / "fe" / "results.json", dict(kind="fe", points=[point, dict(point, normal_load=2e-3)]))
     assert main(["report", str(tmp_path)]) == 0
     header = next(line for line in (tmp_path / "report.md").read_text().splitlines() if line.startswith("| F_N"))

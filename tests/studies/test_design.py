@@ -22,7 +22,7 @@ import numpy as np
 import pytest
 
 from continuum.cli.main import main
-from continuum.scene import from_dict
+from continuum.scene import SceneError, from_dict
 from continuum.studies.design.inverse import FD_STEP, inverse_design
 from dem_ref.analytic import SeriesReduction
 from dem_ref.errors import InputError
@@ -165,3 +165,36 @@ def test_a_design_map_makes_a_report(tmp_path):
     assert "Design map and inverse design (superlub design)" in page
     assert "Exponents of F_trans" in page and page.count("<img") == 2     # the F_trans and COF maps
     assert "Load points" not in page                # the cells are in the maps, not in 8 rows
+
+
+def test_inverse_design_meets_a_friction_target_where_a_bisection_puts_it(tmp_path):
+    """COF <= 0.1 at 30 mN (tethered reduction, pointwise rule), P_crit free in [1, 6] GPa
+    from the paper's 2 GPa (COF 0.094 there, so infeasible at 1.9 GPa): the COF falls with
+    P_crit, so the closest feasible design is the P_crit where COF = 0.1. A bisection of
+    direct QuasiStatic solves (no inverse-design code) finds it; the design lies on the
+    feasible side within 1e-3 in ln P_crit (SLSQP's forward differences of 2 % on a smooth
+    COF, then the feasibility step)."""
+    from dem_ref.quasistatic import QuasiStatic
+    base = {"load": {"normal_load": ["1 mN"]}, "coating": {"p_crit": "1.9 GPa"}, "dem": {"qs_positions": 4}}
+    sc = from_dict(dict(base, design={"cof_max": 0.1, "cof_load": "30 mN",
+                                      "free": {"coating.p_crit": ["1 GPa", "6 GPa"]}}))
+    inv = inverse_design(sc, tmp_path / "inv", "tethered", progress=False)
+    assert inv["targets"] == ["COF"] and inv["reference_cof"] > 0.1
+    assert inv["design"] is not None and inv["feasible_design"] and inv["design_cof"] <= 0.1
+
+    def cof(p):
+        return QuasiStatic(from_dict(dict(base, coating={"p_crit": p}))).solve(0.03).cof
+    lo, hi = 1.9e9, 6e9
+    while hi / lo > 1 + 1e-6:
+        mid = math.sqrt(lo * hi)
+        lo, hi = (mid, hi) if cof(mid) > 0.1 else (lo, mid)
+    assert math.log(inv["design"]["coating.p_crit"] / hi) == pytest.approx(0.0, abs=1e-3)
+    assert inv["design"]["coating.p_crit"] >= lo
+
+
+def test_a_friction_target_needs_its_load_and_a_model_with_friction(tmp_path):
+    with pytest.raises(SceneError, match="cof_load: missing"):
+        from_dict({"design": {"cof_max": 0.1, "free": {"coating.p_crit": ["1 GPa", "6 GPa"]}}})
+    sc = from_dict({"design": {"cof_max": 0.1, "cof_load": "30 mN", "free": {"coating.p_crit": ["1 GPa", "6 GPa"]}}})
+    with pytest.raises(InputError, match="series model has no COF"):
+        inverse_design(sc, tmp_path / "inv", "series", progress=False)

@@ -70,7 +70,7 @@ def test_cheap_commands_run_on_a_tiny_scene(tmp_path):
 
 # the demo report test's coarse scenes: the boundary elements at 3 cells per microcontact
 # radius, and a coarse P1 Hertz contact (here without its slide)
-REFINE = SLIDING.replace('slide_distance = "1.6 nm"\nslide_steps = 4', 'sliding = "no"')
+REFINE = SLIDING.replace('sliding = "yes"\nslide_distance = "1.6 nm"\nslide_steps = 4', 'sliding = "no"')
 
 
 def test_transition_and_refine_run_on_tiny_scenes(tmp_path):

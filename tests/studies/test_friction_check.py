@@ -21,7 +21,8 @@ F = 2e-3
 
 @pytest.fixture(scope="module")
 def case():
-    sc = from_dict({"load": {"normal_load": [F]}, "continuum": {"sliding": "no"}})
+    sc = from_dict({"load": {"normal_load": [F]}, "continuum": {"sliding": "no"},
+                    "coating": {"friction_rule": "per_bump"}})
     st = QuasiStatic(sc).solve_at(F, 0.0, 0.0)
     levels = np.unique(np.round(st["pmax"], -6))[::-1]
     p_crit = float(0.5 * (levels[1] + levels[2]))          # between the first two rings below the top
@@ -30,14 +31,18 @@ def case():
     arr = dict(ids=st["ids"], x=st["site"][:, 0], y=st["site"][:, 1], force=st["force"],
                pmax=st["pmax"], images=np.ones(len(st["ids"])))
     point = dict(normal_load=F, method="bem", cof=float("nan"))
-    return sc, st, friction_rows(sc, [point], [arr], {"tethered": QuasiStatic(sc)})[0]
+    solvers = {r: QuasiStatic(sc.replace({"coating.friction_rule": r})) for r in ("per_bump", "pointwise")}
+    return sc, st, friction_rows(sc, [point], [arr], {"tethered": solvers})[0]
 
 
 def test_per_bump_rule_on_the_reductions_contacts_is_its_own_cof(case):
     sc, st, row = case
     assert row["cof"] is None and row["method"] == "bem"
     red = row["reductions"]["tethered"]
-    assert row["rules"]["per_bump"][0] == pytest.approx(red["cof_at_position"], rel=1e-12)
+    assert row["rules"]["per_bump"][0] == pytest.approx(red["per_bump"]["cof_at_position"], rel=1e-12)
+    # the reduction under the pointwise rule is the Hertz share on its own contacts, its
+    # equilibrium solved with those mu (the tilt moves its forces by ~1e-4)
+    assert row["rules"]["pointwise"][0] == pytest.approx(red["pointwise"]["cof_at_position"], rel=1e-3)
     assert row["switched"] == red["switched"] == int(np.sum(st["pmax"] >= sc.coating.p_crit)) > 1
 
 

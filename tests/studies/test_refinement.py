@@ -65,3 +65,13 @@ def test_bump_force_change_between_levels(tmp_path):
     assert step["max_change"] == pytest.approx(1e-5 / (2e-4 * 1.02), rel=1e-12)
     rel = np.array([0.02 * 2e-4, 0.02 * 1e-4, 1e-5]) / (2e-4 * 1.02)
     assert step["rms_change"] == pytest.approx(float(np.sqrt(np.mean(rel ** 2))), rel=1e-12)
+
+
+def test_refine_refuses_a_swept_scene_in_one_line(tmp_path, capsys):
+    """A refinement follows one variant: a [sweep] would mix its variants' points per load."""
+    from continuum.cli.main import main
+    scene = tmp_path / "swept.toml"
+    scene.write_text('[load]\nnormal_load = ["1 mN"]\n[sweep]\n"coating.p_crit" = ["1 GPa", "2 GPa"]\n')
+    assert main(["refine", str(scene), "--levels", "0..1", "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "sweeps coating.p_crit" in err and len(err.splitlines()) == 1

@@ -30,6 +30,7 @@ from continuum.results import DEM_SOURCES, PointCache, code_version, key_of, mac
 from continuum.studies.dem import _quasistatic, run_variant
 from continuum.studies.distributed import Engine, numba_threads, study_threads
 from dem_ref.analytic import SeriesReduction
+from dem_ref.coating import RULES
 from dem_ref.contact import contact_constants
 from dem_ref.errors import InputError
 from dem_ref.halfspace import MAX_MICROCONTACT
@@ -238,7 +239,14 @@ def maps(results, region):
                                                                c["in_range"] and "note" not in ft)),
         "cof": {f"{f:g}": _grid(results, lambda ft, c, i, k=k: results["points"][i * per_load + k].get("cof"))
                 for k, f in enumerate(results["loads"])},
+        "cof_by_rule": {rule: {f"{f:g}": _grid(results, lambda ft, c, i, k=k, r=rule: _rule_cof(
+            results["points"][i * per_load + k], r)) for k, f in enumerate(results["loads"])} for rule in RULES},
     }
+
+
+def _rule_cof(point, rule):
+    """A map point's COF under ``rule`` (None where it failed)."""
+    return (point.get("cof_by_rule") or {}).get(rule)
 
 
 def closed_form_exponents(key, scene):
