@@ -44,7 +44,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .coating import switched
-from .hertz import contact_radius, overlap, radius_at_force
+from .hertz import contact_radius, overlap, plane_strain_modulus, profile_peak, radius_at_force
 from .hs_linear import newton_step
 from .hs_loops import (
     active_system,
@@ -214,7 +214,7 @@ class HalfSpace(PeriodSolver):
     def _approach_estimate(self, f_n):
         c, rs = self.c, self.scene.slider.radius
         a = float(radius_at_force(f_n, c.e_eff, rs))
-        f_c = 3.0 * f_n / (2.0 * math.pi * a * a) * math.sqrt(3.0) / 2.0 * self.scene.pattern.pitch ** 2
+        f_c = profile_peak(f_n, a) * math.sqrt(3.0) / 2.0 * self.scene.pattern.pitch ** 2
         smooth = a * a / rs + overlap(f_c, c.e_eff, c.r_eff) + self.c_body * f_c
         return max(float(self.series.overlap_w0(f_n)), smooth)
 
@@ -470,7 +470,7 @@ class HalfSpace(PeriodSolver):
         """Store the converged overlaps and switches; the contact state dict of solve_at
         (hs_loops.converged_state)."""
         c, m = self.c, self.scene.material
-        sub = (1.0 - m.poisson_ratio ** 2) / m.youngs_modulus * c.e_eff
+        sub = c.e_eff / plane_strain_modulus(m.youngs_modulus, m.poisson_ratio)
         touch, f, mu, hi, disp, pmax, overlap = converged_state(
             sel, cur.delta, cur.delta0, cur.h, cur.u, cur.f, hi, mu, self.c_body, sub, c.e_eff, c.r_eff,
             self._delta, self._hi, self._disp)

@@ -11,6 +11,17 @@ from numba import njit
 from numba.extending import register_jitable
 
 
+def plane_strain_modulus(e, nu):
+    """E* [Pa] = E / (1 - nu^2) of an elastic half-space (a rigid body pressed on it sees E*)."""
+    return e / (1.0 - nu * nu)
+
+
+def modulus_from_plane_strain(e_star, nu):
+    """E [Pa] = E* (1 - nu^2): the Young's modulus whose half-space has E* (inverse of
+    plane_strain_modulus)."""
+    return e_star * (1.0 - nu * nu)
+
+
 def effective_modulus(e1, nu1, e2, nu2):
     """E_eff [Pa]: 1/E_eff = (1 - nu1^2)/E1 + (1 - nu2^2)/E2."""
     return 1.0 / ((1.0 - nu1 * nu1) / e1 + (1.0 - nu2 * nu2) / e2)
@@ -53,6 +64,12 @@ def overlap(force, e_eff, r_eff):
 def radius_at_force(force, e_eff, r_eff):
     """a [m] = (3 f R_eff / (4 E_eff))^(1/3): the Hertz contact radius under force f [N]."""
     return (3.0 * np.maximum(force, 0.0) * r_eff / (4.0 * e_eff)) ** (1.0 / 3.0)
+
+
+def profile_peak(force, radius):
+    """p0 [Pa] = 3 f / (2 pi a^2): the peak of the Hertz profile p0 sqrt(1 - r^2/a^2) that
+    carries force f [N] over the disc of radius a [m] (peak_pressure with a the Hertz radius)."""
+    return 3.0 * force / (2.0 * math.pi * radius * radius)
 
 
 @register_jitable

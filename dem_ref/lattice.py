@@ -139,7 +139,16 @@ class Bumps:
         return len(self.ids)
 
 
+def sag(rho, radius):
+    """R - sqrt(R^2 - rho^2) [m]: how far a sphere of radius R [m] has left its tangent plane
+    at horizontal distance rho [m] from the point of contact, in the cancellation-free form
+    rho^2 / (R + sqrt(R^2 - rho^2)) (rho > R counts as on the equator's plane: rho^2 / R).
+    Floats or numpy arrays: the slider's and a cap's height profile (docs/model.md section 4)."""
+    rho2 = np.asarray(rho, float) ** 2
+    return rho2 / (radius + np.sqrt(np.maximum(radius * radius - rho2, 0.0)))
+
+
 def cap_height(bump_radius, base_radius):
     """h [m] = R - sqrt(R^2 - b^2) of a spherical cap of apex radius R and base radius b
-    (b is capped at R: a hemisphere when the caps are sparser than 2 R)."""
-    return bump_radius - math.sqrt(bump_radius ** 2 - min(base_radius, bump_radius) ** 2)
+    (b is capped at R: a hemisphere when the caps are sparser than 2 R): sag(b, R)."""
+    return float(sag(min(base_radius, bump_radius), bump_radius))

@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 from dem_ref.contact import contact_constants
+from dem_ref.hertz import modulus_from_plane_strain, plane_strain_modulus
 from dem_ref.influence import cap_compliance as column_compliance
 
 
@@ -18,9 +19,9 @@ def moduli(scene):
     """(E* [Pa] of the half-space, E' [Pa] of the caps) under [continuum] modulus."""
     m = scene.material
     if scene.continuum.modulus == "substrate":
-        return m.youngs_modulus / (1.0 - m.poisson_ratio ** 2), m.youngs_modulus
+        return plane_strain_modulus(m.youngs_modulus, m.poisson_ratio), m.youngs_modulus
     c = contact_constants(scene.pattern, m, scene.slider, scene.coating)
-    return c.e_eff, c.e_eff * (1.0 - m.poisson_ratio ** 2)
+    return c.e_eff, modulus_from_plane_strain(c.e_eff, m.poisson_ratio)
 
 
 def cap_compliance(scene):

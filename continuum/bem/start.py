@@ -32,7 +32,7 @@ def hertz_discs(grid, centres, forces, e_star, r_eff):
         if f <= 0.0 or not len(i) or not len(j):
             continue
         r2 = ((x[i, None] - cx) ** 2 + (y[None, j] - cy) ** 2) / (a * a)
-        p0 = 3.0 * f / (2.0 * np.pi * a * a)
+        p0 = hertz.profile_peak(f, a)
         p[np.ix_(i, j)] += p0 * np.sqrt(np.maximum(1.0 - r2, 0.0))
     return p
 

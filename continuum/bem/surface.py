@@ -19,16 +19,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dem_ref.lattice import Bumps
+from dem_ref.lattice import Bumps, sag
 from meshes.plan import _caps
 from meshes.zone import Zone
-
-
-def sag(rho, radius):
-    """rho^2 / (R + sqrt(R^2 - rho^2)) [m]: depth of a sphere of radius R [m] below its
-    lowest point at horizontal distance rho [m] (cancellation-free R - sqrt(R^2 - rho^2))."""
-    rho2 = np.asarray(rho, float) ** 2
-    return rho2 / (radius + np.sqrt(np.maximum(radius * radius - rho2, 0.0)))
 
 
 @dataclass

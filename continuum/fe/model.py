@@ -60,7 +60,7 @@ class FeModel:
         self.progress, self.on_state, self._stage = progress or Progress(rank=-1), on_state, "normal loading"
         self.e_sub, self.modulus = substrate_modulus(scene)
         nu = scene.material.poisson_ratio
-        self.e_star = self.e_sub / (1.0 - nu * nu)
+        self.e_star = hertz.plane_strain_modulus(self.e_sub, nu)
         bumps = summary.get("bumps") or []
         z_top = max([b["apex_z"] for b in bumps], default=0.0)
         self.pb = ContactProblem(mesh, facet_tags, youngs=self.e_sub, poisson=nu,

@@ -32,6 +32,7 @@ import numpy as np
 
 from continuum.results import CHECK_NAMES, MODEL_NAMES
 from dem_ref import hertz
+from dem_ref.lattice import sag
 from dem_ref.quasistatic import QuasiStatic
 
 if TYPE_CHECKING:
@@ -150,7 +151,7 @@ def neighbour_share(scene, fe_rec, fe_arr, k_single, c):
     r_s = scene.slider.radius
     r = np.hypot(fe_arr["x"], fe_arr["y"])
     dz = np.asarray(fe_arr.get("dz", np.zeros(len(f))))
-    w = fe_rec["approach"] - (r_s - np.sqrt(r_s ** 2 - r ** 2)) - (float(np.max(dz)) - dz)
+    w = fe_rec["approach"] - sag(r, r_s) - (float(np.max(dz)) - dz)
     sub = w - hertz.overlap(f, c.e_eff, c.r_eff)
     share = (sub - f / k_single) / np.where(sub > 0, sub, np.nan)
     share = share[touching & (sub > 0)]
@@ -572,9 +573,9 @@ def single_bump_scene(scene):
     from dem_ref.contact import contact_constants
     c = contact_constants(scene.pattern, scene.material, scene.slider, scene.coating)
     r_s, p = scene.slider.radius, scene.pattern.pitch
-    sag = r_s - math.sqrt(r_s * r_s - p * p) - 2.0 * scene.pattern.height_scatter
-    if sag <= 0:
+    gap = sag(p, r_s) - 2.0 * scene.pattern.height_scatter
+    if gap <= 0:
         raise ValueError("height scatter too large for a single-bump study")
-    f1 = float(hertz.normal_force(sag, c.e_eff, c.r_eff))
+    f1 = float(hertz.normal_force(gap, c.e_eff, c.r_eff))
     return scene.replace({"load.normal_load": (0.1 * f1, 0.2 * f1, 0.4 * f1),
                           "continuum.sliding": "no"})

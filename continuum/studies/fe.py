@@ -72,7 +72,7 @@ def resolve_slide(scene):
     e_sub = moduli(scene)[1]        # the FE's substrate modulus (fe.model.substrate_modulus)
     nu = scene.material.poisson_ratio
     f = max(scene.load.normal_load)
-    a = float(hertz.radius_at_force(f, e_sub / (1 - nu * nu), scene.slider.radius))
+    a = float(hertz.radius_at_force(f, hertz.plane_strain_modulus(e_sub, nu), scene.slider.radius))
     mu = max(scene.coating.mu_low, scene.coating.mu_high)
     slip = full_slip_distance(mu, f, a, shear_modulus(e_sub, nu), nu)
     return scene.replace({"continuum.slide_distance": 3 * slip})

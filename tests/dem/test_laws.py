@@ -130,3 +130,37 @@ def test_macroscopic_cof_of_the_two_switch_rules():
     expected = mu1 + (mu2 - mu1) * np.sum(f * np.array(shares)) / f.sum()
     assert coating.cof_pointwise_hertz(f, p, mu1, mu2, pc) == pytest.approx(expected, rel=1e-5)
     assert coating.cof_pointwise_hertz(f, 0.5 * p, mu1, mu2, pc) == pytest.approx(mu1)
+
+
+def test_plane_strain_modulus_is_an_elastic_body_under_a_rigid_one():
+    """E* = E / (1 - nu^2) is the composite modulus when the other body is rigid (E2 -> inf)."""
+    for e, nu in ((100e9, 0.3), (3e9, 0.49), (200e9, -0.2)):
+        assert hertz.plane_strain_modulus(e, nu) == pytest.approx(hertz.effective_modulus(e, nu, 1e300, 0.3),
+                                                                  rel=1e-14)
+        # the inverse recovers E to round-off
+        assert hertz.modulus_from_plane_strain(hertz.plane_strain_modulus(e, nu), nu) == pytest.approx(e, rel=1e-15)
+
+
+def test_profile_peak_carries_its_force():
+    """p0 sqrt(1 - r^2/a^2) with p0 = profile_peak(f, a) integrates to f over the disc
+    (midpoint rule in r, 1e5 rings: error ~ 1e-7 from the square-root edge)."""
+    f, a = 2e-4, 3e-6
+    r = (np.arange(100_000) + 0.5) * a / 100_000
+    total = np.sum(hertz.profile_peak(f, a) * np.sqrt(1 - (r / a) ** 2) * 2 * math.pi * r) * a / 100_000
+    assert total == pytest.approx(f, rel=1e-6)
+    e_eff, r_eff = hertz.effective_modulus(E, NU, E, NU), hertz.effective_radius(R, RS)
+    a_h = hertz.radius_at_force(f, e_eff, r_eff)     # with the Hertz radius it is P_max
+    assert hertz.profile_peak(f, a_h) == pytest.approx(hertz.peak_pressure(f, e_eff, r_eff), rel=1e-13)
+
+
+def test_sag_and_cap_height_against_the_sphere():
+    """sag(rho, R) = R - sqrt(R^2 - rho^2): equal to that form where it does not cancel, to
+    the series rho^2/(2R) + rho^4/(8R^3) + rho^6/(16R^5) where it does (next term
+    (5/128) (rho/R)^6 of the first: < 1e-17 here), and cap_height is it at the base."""
+    from dem_ref.lattice import cap_height, sag
+    assert sag(3e-6, 5e-6) == pytest.approx(1e-6, rel=1e-15)           # 3-4-5 triangle
+    rho = np.array([1e-6, 1e-5, 3e-6])
+    series = rho ** 2 / (2 * RS) + rho ** 4 / (8 * RS ** 3) + rho ** 6 / (16 * RS ** 5)
+    np.testing.assert_allclose(sag(rho, RS), series, rtol=1e-14)
+    assert cap_height(5e-6, 1.5e-6) == pytest.approx(5e-6 - math.sqrt(25e-12 - 2.25e-12), rel=1e-12)
+    assert cap_height(5e-6, 1e-5) == pytest.approx(5e-6, rel=1e-15)     # base capped at R: a hemisphere

@@ -29,6 +29,7 @@ import numpy as np
 from continuum.results import DEM_SOURCES, PointCache, code_version, key_of, machine, versions, write_json
 from continuum.studies.dem import _quasistatic, run_variant
 from continuum.studies.distributed import Engine, numba_threads, study_threads
+from dem_ref import hertz
 from dem_ref.analytic import SeriesReduction
 from dem_ref.contact import contact_constants
 from dem_ref.errors import InputError
@@ -262,7 +263,7 @@ def closed_form_exponents(key, scene):
     if key in ("material.youngs_modulus", "slider.youngs_modulus"):
         body = scene.material if key.startswith("material") else scene.slider
         e, nu = body.youngs_modulus, body.poisson_ratio
-        g = c.e_eff * (1.0 - nu * nu) / e         # d ln E_eff / d ln E
+        g = c.e_eff / hertz.plane_strain_modulus(e, nu)      # d ln E_eff / d ln E
         return -4.0 * g, -4.0 * g
     return None
 
