@@ -28,6 +28,7 @@ import contextlib
 import os
 import pickle
 import shutil
+import socket
 import subprocess
 import sys
 import tempfile
@@ -57,11 +58,13 @@ class Engine:
         return self.workers is not None or self.scheduler is not None
 
     def describe(self):
-        """The ``engine`` entry of results.json (not part of any point's record)."""
+        """The ``engine`` entry of results.json (not part of any point's record): for a
+        running scheduler, ``processes`` says what its workers are (asked of them)."""
         if not self.distributed:
             return {"kind": "serial"}
+        processes = self.processes if self.scheduler is None else _workers_in_processes(self.client())
         return {"kind": "dask", "workers": self.workers, "scheduler": self.scheduler,
-                "processes": self.processes, "ranks": self.ranks}
+                "processes": processes, "ranks": self.ranks}
 
     # --- running tasks ---------------------------------------------------------------
     def map(self, fn, tasks, on_result=None, label="task", points=None):
@@ -166,6 +169,18 @@ def _busy(client):
     except Exception:                            # noqa: BLE001 - progress only
         return []
     return [k for w, v in info.items() for k in list(processing.get(w, ()))[:v.get("nthreads", 1)]]
+
+
+def _workers_in_processes(client):
+    """True when every worker of ``client`` runs in a process other than this one, False
+    when every one runs in this process (threads), None for a mix or no workers."""
+    here = (socket.gethostname(), os.getpid())
+    try:
+        where = client.run(lambda: (socket.gethostname(), os.getpid()))
+    except Exception:                            # noqa: BLE001 - a description only
+        return None
+    apart = {tuple(w) != here for w in where.values()}
+    return apart.pop() if len(apart) == 1 else None
 
 
 def _numba_threads(client):

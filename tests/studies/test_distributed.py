@@ -11,15 +11,13 @@ cache; no cache file written before the kill is rewritten, then or by a rerun.
 import json
 import os
 import signal
-import threading
-import time
 
 import pytest
 
 from continuum.cli.main import main
 from continuum.scene import from_dict, load
 from continuum.studies.dem import run_dem
-from continuum.studies.distributed import Engine
+from continuum.studies.distributed import Engine, _workers_in_processes
 
 SWEEP = """[load]
 normal_load = ["1 mN", "10 mN", "0.1 N"]
@@ -76,29 +74,45 @@ def _files(points):
     return {f.name: (f.stat().st_ino, f.stat().st_mtime_ns) for f in points.glob("*.json")}
 
 
+def _die_after_first_point(flag):
+    """Run in each worker: the first worker to store a point (the flag file, created
+    exclusively, says which) writes that point's name and the cache's files into the flag
+    and kills itself with SIGKILL right after it, mid-task (the first of its task's four
+    files); every later store, on any worker, runs as usual."""
+    from continuum import results
+    put = results.PointCache.put
+
+    def put_then_die(self, key, record, arrays=None):
+        out = put(self, key, record, arrays)
+        try:
+            fd = os.open(flag, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+        except FileExistsError:
+            return out
+        with os.fdopen(fd, "w") as f:
+            json.dump({"point": f"{key}.json", "files": _files(self.dir)}, f)
+        os.kill(os.getpid(), signal.SIGKILL)
+    results.PointCache.put = put_then_die
+
+
 def test_killed_worker_recomputes_no_finished_point(tmp_path):
     scene = tmp_path / "kill.toml"
     scene.write_text(KILL)
     sc = load(scene)
-    out = tmp_path / "out"
+    out, flag = tmp_path / "out", tmp_path / "killed.json"
     points = out / "points"
-    done = []
     with Engine(workers=2, progress=False) as eng:
         pids = eng.client().run(os.getpid)
-        th = threading.Thread(target=lambda: done.append(run_dem(sc, out, progress=False, engine=eng)))
-        th.start()
-        deadline = time.time() + 300
-        while time.time() < deadline and not list(points.glob("*.json")):
-            time.sleep(0.05)
-        os.kill(sorted(pids.values())[0], signal.SIGKILL)      # one worker, mid-study
-        before = _files(points)
-        th.join(600)
-    assert done, "the study did not finish after the worker was killed"
-    res = done[0]
-    assert 1 <= len(before) < 8, "the worker was not killed mid-study"
+        assert _workers_in_processes(eng.client()) is True      # what --scheduler would record
+        eng.client().run(_die_after_first_point, str(flag))
+        res = run_dem(sc, out, progress=False, engine=eng)
+        alive = eng.client().run(os.getpid)
+    killed = json.loads(flag.read_text())
+    before = {k: tuple(v) for k, v in killed["files"].items()}
+    assert killed["point"] in before and len(before) < 8          # killed mid-study
+    assert len(set(pids.values()) - set(alive.values())) == 1      # that worker is gone
     assert len(res["points"]) == 6 and len(res["f_trans"]) == 2 and not res["failed"]
     after = _files(points)
-    assert all(after[k] == v for k, v in before.items())        # none rewritten by the retry
+    assert all(after[k] == v for k, v in before.items())        # not rewritten by the retry
     again = run_dem(sc, out, progress=False)                    # and a rerun recomputes nothing
     assert _files(points) == after
     assert _strip(again["points"]) == _strip(res["points"]) and again["f_trans"] == res["f_trans"]
@@ -128,7 +142,8 @@ def test_bem_fe_study_on_dask_equals_serial(tmp_path):
 
 def test_scheduler_address_runs_on_that_clusters_workers(tmp_path):
     """--scheduler ADDRESS: a study attached to a running scheduler (here a threaded local
-    cluster started apart) runs its tasks there and gives the serial records."""
+    cluster started apart) runs its tasks there and gives the serial records; its engine
+    entry says the workers are threads, as that cluster started them."""
     from distributed import LocalCluster
 
     from continuum.studies.design.study import run_design
@@ -140,6 +155,6 @@ def test_scheduler_address_runs_on_that_clusters_workers(tmp_path):
             dask = run_design(sc, tmp_path / "d", engine=eng, progress=False)
             ran = eng.client().run(lambda dask_worker: dask_worker.state.executed_count)
         assert dask["engine"] == {"kind": "dask", "workers": None, "scheduler": cluster.scheduler_address,
-                                  "processes": True, "ranks": 1}
+                                  "processes": False, "ranks": 1}
     assert sum(ran.values()) >= 4                   # the four cells ran on that cluster's workers
     assert dask["maps"] == serial["maps"] and _strip(dask["points"]) == _strip(serial["points"])

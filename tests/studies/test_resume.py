@@ -1,10 +1,8 @@
 """A study killed part-way and restarted recomputes nothing it had finished."""
 import json
-import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 from continuum.cli.main import main
@@ -20,24 +18,37 @@ sliding_time = "2 us"
 """
 
 
+# The study's process, killed (SIGKILL: no chance to clean up) right after the cache
+# stores its STOP-th file: the interruption point is the test's, not a deadline's.
+KILLED_RUN = """
+import os, signal, sys
+from continuum import results
+from continuum.cli.main import main
+stop, put = int(sys.argv[1]), results.PointCache.put
+def put_then_die(self, key, record, arrays=None):
+    out = put(self, key, record, arrays)
+    if len(list(self.dir.glob("*.json"))) >= stop:
+        os.kill(os.getpid(), signal.SIGKILL)
+    return out
+results.PointCache.put = put_then_die
+main(sys.argv[2:])
+"""
+
+
 def test_killed_study_resumes_without_recomputing(tmp_path, capsys):
     scene = tmp_path / "s.toml"
     scene.write_text(SCENE)
     out = tmp_path / "out"
-    proc = subprocess.Popen([sys.executable, "-m", "continuum.cli.main", "dem", str(scene),
-                             "--out", str(out), "--no-plots", "--quiet"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = subprocess.run([sys.executable, "-c", KILLED_RUN, "2", "dem", str(scene),
+                           "--out", str(out), "--no-plots", "--quiet"],
+                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=600)
+    assert proc.returncode == -signal.SIGKILL
     points = out / "points"
-    deadline = time.time() + 300
-    while time.time() < deadline and len(list(points.glob("*.json"))) < 1:
-        time.sleep(0.2)
-    os.kill(proc.pid, signal.SIGKILL)                  # no chance to clean up
-    proc.wait()
     finished = {f.name: f.stat().st_mtime_ns for f in points.glob("*.json")}
-    assert 1 <= len(finished) < 5, "the study was not interrupted part-way"
+    assert len(finished) == 2, "killed after its second point"
     assert main(["dem", str(scene), "--out", str(out), "--no-plots"]) == 0
     err = capsys.readouterr().err
-    assert err.count("(cached)") >= len(finished)
+    assert err.count("(cached)") == len(finished)
     for name, mtime in finished.items():
         assert (points / name).stat().st_mtime_ns == mtime      # not rewritten
     res = json.loads((out / "results.json").read_text())
