@@ -2,7 +2,7 @@
 
     .venv/bin/python bench/meshes.py [--loads 1mN,10mN,0.1N,1N] [--levels 0,1]
 
-Per paper load (the default scene, MODEL.md section 1) and level: nodes (and the
+Per paper load (the default scene, docs/model.md section 1) and level: nodes (and the
 estimate made before meshing), cells, bumps meshed, min quality, wall time, peak
 memory (each case in its own process, ru_maxrss). Targets (issue 3): 1 mN at level 0
 in <= 30 s, 1 N at level 0 in <= 5 min, memory within the budget. A case whose

@@ -1,4 +1,4 @@
-"""Closed-form scaling of the tethered-particle reduction (MODEL.md section 3).
+"""Closed-form scaling of the tethered-particle reduction (docs/model.md section 3).
 
 A bump at distance r from the contact centre is pressed by w(r) = w0 - r^2/(2 R_s);
 with n_A bumps per area the load is F_N = 2 pi n_A R_s * int_0^w0 f(w) dw. The spring
@@ -140,7 +140,7 @@ class SeriesReduction:
 
     def peak_ratio(self, f_n):
         """P_max / P_crit of the central contact at load f_n [N]: (f_max / f_crit)^(1/3)
-        (Hertz, MODEL.md section 2); below 1 exactly when superlubric(f_n)."""
+        (Hertz, docs/model.md section 2); below 1 exactly when superlubric(f_n)."""
         f_max = float(self.series.central_force(f_n))
         ratio = (f_max / self.c.f_crit) ** (1.0 / 3.0)
         return min(ratio, BELOW_ONE) if f_max < self.c.f_crit else max(ratio, 1.0)

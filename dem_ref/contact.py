@@ -1,4 +1,4 @@
-"""The contact constants of a scene: E_eff, R_eff, k_H, G_eff, f_crit, masses (MODEL.md section 2).
+"""The contact constants of a scene: E_eff, R_eff, k_H, G_eff, f_crit, masses (docs/model.md section 2).
 
 One place that turns the scene's sections into the numbers every solver uses.
 """

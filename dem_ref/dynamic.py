@@ -1,4 +1,4 @@
-"""The paper's dynamic protocol (MODEL.md section 2, "Protocol (dynamic)").
+"""The paper's dynamic protocol (docs/model.md section 2, "Protocol (dynamic)").
 
 The slider (translations x and z; y held, no rotations) is pressed with F_N for
 ``equilibration_time``, then a support pulls it along x at ``sliding_velocity`` through a

@@ -1,8 +1,8 @@
 """Quasi-static reduction with the bumps coupled through the elastic half-space (docs/halfspace.md).
 
 Same lattice, caps, Hertz microcontacts and friction law as the tethered reduction
-(quasistatic.py, MODEL.md section 2); the independent tethers are replaced by the two
-elastic bodies (MODEL.md section 4, influence.py). For bump i with local Hertz overlap
+(quasistatic.py, docs/model.md section 2); the independent tethers are replaced by the two
+elastic bodies (docs/model.md section 6, influence.py). For bump i with local Hertz overlap
 delta_i >= 0 and force f_i = k_H delta_i^1.5 (hertz.normal_force), the separation left
 at its apex is
 
@@ -142,7 +142,7 @@ class Disc:
 
 
 class Switches:
-    """The friction-coefficient state of the candidate bumps of one solve (MODEL.md section 2).
+    """The friction-coefficient state of the candidate bumps of one solve (docs/model.md section 2).
 
     A contact carries mu_high when its force reaches f_crit (P_max >= P_crit), reversibly.
     Through the coupling (the load tilt mu t_z, the Cerruti term) a contact at P_crit can

@@ -1,4 +1,4 @@
-"""Hertz normal contact between two spheres (MODEL.md section 2), SI units.
+"""Hertz normal contact between two spheres (docs/model.md section 2), SI units.
 
 Every function works on floats and on numpy arrays, and compiles under numba
 (the dynamic and quasi-static kernels call the jitted twins at the bottom; the

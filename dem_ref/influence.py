@@ -1,6 +1,6 @@
 """Elastic coupling of the bumps through the two bodies, and its product as a lattice FFT.
 
-docs/halfspace.md states every choice; MODEL.md section 4 is the physics (elastic bodies
+docs/halfspace.md states every choice; docs/model.md section 6 is the physics (elastic bodies
 instead of independent springs). Both bodies are elastic half-spaces (small slopes:
 the slider's tilt over the contact, a/R_s < 0.02, is neglected here), so a point load on
 one bump moves the two surfaces apart at another bump, a distance r away:
@@ -74,7 +74,8 @@ def dundurs_beta_rigid(nu):
 
 
 def cap_compliance(pattern, material):
-    """Closed-form self compliance of a bump's cap [m/N]: h / (pi b^2 E_b), b = p/2 (MODEL.md 4).
+    """Closed-form self compliance of a bump's cap [m/N]: h / (pi b^2 E_b), b = p/2
+    (docs/model.md section 6).
 
     The cap as a column of its base area carrying the bump's load: the order of the
     compliance the cap adds to the half-space Hertz contact at its apex. It holds while

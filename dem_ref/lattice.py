@@ -1,4 +1,4 @@
-"""Hexagonal bump lattice: sites, ids, and the seeded height scatter (MODEL.md section 1).
+"""Hexagonal bump lattice: sites, ids, and the seeded height scatter (docs/model.md section 1).
 
 Sites are r = i a1 + j a2 with a1 = p (1, 0), a2 = p (1/2, sqrt(3)/2), rotated by the
 pattern's orientation. A site's id and its height offset dz depend only on (i, j) and

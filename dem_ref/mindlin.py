@@ -1,4 +1,4 @@
-"""The modified Mindlin tangential contact with its displacement history (MODEL.md section 2).
+"""The modified Mindlin tangential contact with its displacement history (docs/model.md section 2).
 
 F_t = -min(k_t a |xi|, mu f_N) t + F_damp,t,  k_t = 8 G_eff,
 1/G_eff = (2 - nu1)/G1 + (2 - nu2)/G2; when the elastic force exceeds the Coulomb

@@ -2,7 +2,7 @@
 
 Each field carries its unit and allowed range in ``metadata``; the scene reader
 (continuum/scene/) validates a TOML file against exactly these fields, so the
-schema lives here once. Defaults: MODEL.md section 1.
+schema lives here once. Defaults: docs/model.md section 1.
 """
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Quasi-static tethered-particle solver (MODEL.md section 2, "Quasi-static limit").
+"""Quasi-static tethered-particle solver (docs/model.md section 2, "Quasi-static limit").
 
 For a slider position (X, Y) the slider height Z is found such that the vertical
 contact forces add up to F_N (normal-load control). Every particle is in full 3D
@@ -258,7 +258,7 @@ class PointResult:
     extra: dict = field(default_factory=dict)
 
     def summary(self):
-        """The per-point keys of results.json (MODEL.md outputs), SI: every field but the arrays."""
+        """The per-point keys of results.json (docs/model.md section 2, "Outputs"), SI: every field but the arrays."""
         scalars = {f.name: getattr(self, f.name) for f in fields(self) if f.name not in ("contacts", "extra")}
         return dict(scalars, **self.extra)
 

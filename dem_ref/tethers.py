@@ -1,4 +1,4 @@
-"""Tether springs and the global viscous damping of every body (MODEL.md section 2).
+"""Tether springs and the global viscous damping of every body (docs/model.md section 2).
 
 Both work on floats or arrays, component by component, and compile under numba.
 """

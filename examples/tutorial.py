@@ -23,7 +23,7 @@ OUT = "out/tutorial"
 # ## 1. The design as a scene
 #
 # A scene is the design: the pattern, the material, the slider, the coating and the loads.
-# Values carry their units; every key left out is the paper's default (MODEL.md section 1,
+# Values carry their units; every key left out is the paper's default (docs/model.md section 1,
 # docs/scenes.md). Here: a hexagonal lattice of 5 um bumps at a 3 um pitch, E = 100 GPa,
 # a 5 mm slider, a coating that fails above P_crit = 2 GPa (mu 0.01 below, 0.5 above).
 

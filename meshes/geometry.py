@@ -1,7 +1,7 @@
 """The block and its caps in Gmsh's OpenCASCADE kernel, with the physical tags of meshes.tags.
 
 A cap is the part above its base plane z = base_z of the sphere of radius R centred at
-(x_k, y_k, h_k - R), h_k = h0 + dz_k its apex height (MODEL.md section 4; meshes.plan
+(x_k, y_k, h_k - R), h_k = h0 + dz_k its apex height (docs/model.md section 4; meshes.plan
 decides base_z: 0, or dz_k on a pedestal / in a well). Wells are cut from the block,
 caps and pedestals fused with it, the result intersected with the model's box (the
 symmetry cut); every surface is then classified from its bounding box and type:

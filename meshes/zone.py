@@ -12,7 +12,7 @@ zone that the reduction leaves open gets the floor radius A_FLOOR * a_max so tha
 resolved if the continuum closes it (continuum.studies.zone_guard checks after the solve that the
 contact stayed inside). A flat scene
 (lattice = "flat") has no bumps: its zone is the Hertz contact of the slider on the
-block, a = (3 F R_s / (4 E_eff))^(1/3) (MODEL.md section 4).
+block, a = (3 F R_s / (4 E_eff))^(1/3) (docs/model.md section 4).
 """
 from __future__ import annotations
 

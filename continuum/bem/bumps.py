@@ -1,4 +1,4 @@
-"""Per-bump results of a BEM pressure field (MODEL.md section 4, "Per-bump results").
+"""Per-bump results of a BEM pressure field (docs/model.md section 7, "Per bump").
 
 Each loaded cell belongs to the cap it lies on, or on the flat to its nearest lattice site.
 Per bump k, with cell area A = h^2, pressures p_j [Pa] and cell centres x_j relative to its

@@ -1,7 +1,7 @@
 """Half-space influence coefficients of square cells (normal pressure: Boussinesq; tangential
 traction: Cerruti) and their product by zero-padded FFT.
 
-Composite Boussinesq (MODEL.md section 4; Johnson, Contact Mechanics, 3.2): a pressure
+Composite Boussinesq (docs/model.md section 7; Johnson, Contact Mechanics, 3.2): a pressure
 p(x') [Pa] on the surface moves the two bodies apart by
 
     u(x) = 1 / (pi E_eff) int p(x') / |x - x'| dA'            [m],

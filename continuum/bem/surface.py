@@ -1,6 +1,6 @@
 """The undeformed gap between the slider and the patterned surface on the BEM grid.
 
-Surface heights (MODEL.md section 4; the caps exactly as meshes.plan._caps builds them for
+Surface heights (docs/model.md section 4; the caps exactly as meshes.plan._caps builds them for
 the mesher): bump k is the sphere of apex radius R with its apex at z = h0 + dz_k over
 its site, inside its base radius b_k (meshes/plan.py: the sphere cut at z = 0, or a cap of
 base b0 on a pedestal / in a well at z = dz_k); z = 0 elsewhere. Slider (as

@@ -1,7 +1,7 @@
 """superlub fe SCENE.toml [--level L] [--out DIR]
 
 Runs the scene's load sweep (and its [sweep] combinations) through the continuum model
-(dolfinx, MODEL.md section 4): the mesher's block, a rigid sphere pressed by normal load
+(dolfinx, docs/model.md section 4): the mesher's block, a rigid sphere pressed by normal load
 and slid along x. Writes DIR/results.json (the per-point keys of ``superlub dem`` plus
 DOFs, iterations, load steps), per-bump arrays DIR/points/*.npz and, per point,
 DIR/fields/<load>_<variant>/fields.xdmf (the time series over the increments) and

@@ -1,4 +1,4 @@
-"""Friction laws of the continuum model (MODEL.md section 4), as UFL expressions.
+"""Friction laws of the continuum model (docs/model.md section 4), as UFL expressions.
 
 - mu(p), pointwise rule: a smoothed step from mu_low to mu_high centred on p_crit,
       mu(p) = mu_low + (mu_high - mu_low) (1 + tanh((p - p_crit) / w)) / 2,

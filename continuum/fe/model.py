@@ -1,4 +1,4 @@
-"""One FE load point: frictionless normal loading, then sliding (MODEL.md section 4).
+"""One FE load point: frictionless normal loading, then sliding (docs/model.md section 4).
 
 Normal phase: the slider approach d is ramped (Stepper) to an estimate (``approach_estimate``:
 the half-space reduction's for a patterned mesh, Hertz's for a flat block), then, under
@@ -215,7 +215,7 @@ class FeModel:
 
     def approach_estimate(self, target):
         """The slider's approach [m] from z_top at F_N = target [N]: the half-space
-        reduction's (dem_ref.halfspace, MODEL.md's bumps on the same E_eff, coupled through
+        reduction's (dem_ref.halfspace, docs/model.md section 6: the bumps on the same E_eff, coupled through
         the substrate) for patterned meshes, Hertz's d = a^2 / R_s on E* for a flat block;
         the Hertz estimate of a patterned contact is far too stiff (F_N = 0.13 mN at the
         1 mN estimate on the paper's lattice). The load balance corrects either."""

@@ -1,4 +1,4 @@
-"""The ``[continuum]`` scene section: the FE model's numerical choices (MODEL.md section 4).
+"""The ``[continuum]`` scene section: the FE model's numerical choices (docs/model.md section 4).
 
 Values in SI or dimensionless; the scene reader validates a TOML file against these
 fields. docs/continuum.md explains the defaults (measured studies).

@@ -1,4 +1,4 @@
-"""Contact results of a solved state (MODEL.md section 4, "Per-bump results").
+"""Contact results of a solved state (docs/model.md section 4, "Per-bump results").
 
 Global: the force on the slider F = int (p N - t_T) ds (slider.py, friction.py) times the
 symmetry factor (4 quarter, 2 half), F_N its z and F_t its -x component (friction resists

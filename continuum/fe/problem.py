@@ -1,6 +1,6 @@
 """The UFL model: linear elasticity + penalty normal contact + regularised Coulomb friction.
 
-MODEL.md section 4. Unknown: the substrate displacement u [m] (Lagrange P1 or P2). With
+docs/model.md section 4. Unknown: the substrate displacement u [m] (Lagrange P1 or P2). With
 sigma = lambda tr(eps) I + 2 G eps (E', nu) the residual is
     R(u; v) = int sigma(u) : eps(v) dx + int kappa <g>_+ N . v ds - int t_T . v ds,
 the penalty part being the derivative of int kappa <g>_+^2 / 2 ds (slider.py: g, N),

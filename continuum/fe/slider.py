@@ -1,4 +1,4 @@
-"""The rigid analytic slider: a sphere of radius R_s over the z axis (MODEL.md section 4).
+"""The rigid analytic slider: a sphere of radius R_s over the z axis (docs/model.md section 4).
 
 Its lowest point sits at (x0 + X, 0, z_top - d): x0 its start ([continuum] slider_x), X
 the sliding offset along x, d the normal approach (indentation) measured from z_top, the highest point of the undeformed

@@ -139,7 +139,7 @@ def _scene_value(sec, key, value):
 
 def scene_changes(scene):
     """[(section, key, value, default)] of the scene's values that differ from the defaults
-    (the paper's, MODEL.md section 1), formatted; a sweep as its own rows."""
+    (the paper's, docs/model.md section 1), formatted; a sweep as its own rows."""
     from continuum.scene import from_dict
     defaults = from_dict({}).to_dict()
     rows = []

@@ -77,5 +77,5 @@ def load(path: str | Path) -> Scene:
 
 
 def default() -> Scene:
-    """The paper's defaults (MODEL.md section 1) as a Scene."""
+    """The paper's defaults (docs/model.md section 1) as a Scene."""
     return from_dict({}, name="default")

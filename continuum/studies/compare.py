@@ -9,7 +9,7 @@ _single_bump), and writes DIR/results.json (kind "compare") with:
   where it slid), contact radius; per-bump forces and P_max matched by bump id (the FE's
   are full-bump equivalents) with the bumps' positions, for the maps;
 - fitted exponents of N and P_max against F_N next to the S (1/2, 1/6) and O (2/5, 1/5)
-  limits (MODEL.md section 3); F_trans of each model, the continuum's interpolated in
+  limits (docs/model.md section 3); F_trans of each model, the continuum's interpolated in
   log P_max against log F_N between the loads that bracket P_crit, with an error bar
   (continuum_f_trans);
 - K_z calibration: from the single-bump compliance, w = f / K_z + (f / k_H)^(2/3) solved

@@ -1,7 +1,7 @@
 """The reduction's friction assumption against the continuum (issue 11, item 3).
 
 The tethered and half-space reductions switch a whole microcontact to mu_high once its
-peak pressure reaches P_crit (the per-bump rule, MODEL.md section 2). The continuum can
+peak pressure reaches P_crit (the per-bump rule, docs/model.md section 2). The continuum can
 instead switch on the local pressure (the pointwise rule): only the part of a contact
 above P_crit, for a Hertz contact the load share 1 - (P_crit / P_max)^3, slides at
 mu_high. For every continuum point this module sets side by side (full sliding):

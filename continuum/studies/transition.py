@@ -1,7 +1,7 @@
 """superlub transition: the continuum's F_trans from continuum solves that bracket it.
 
 F_trans is the largest normal load at which every bump's peak pressure stays below P_crit
-(MODEL.md section 2). Per slider position x_s (``[continuum] slider_x``: 0 over a bump,
+(docs/model.md section 2). Per slider position x_s (``[continuum] slider_x``: 0 over a bump,
 p/2 between two bumps, by default both), the continuum's largest per-bump P_max
 (the moment estimator, continuum/fe/postprocess.py) is found at loads that bracket
 P_crit, and F_trans is interpolated in log P_max against log F_N between them:

@@ -28,7 +28,7 @@ MAX_REPLANS = 3
 
 
 def neighbour_offsets(pattern):
-    """(6, 2) [m]: the six nearest-neighbour vectors of the hexagonal lattice (MODEL.md 1)."""
+    """(6, 2) [m]: the six nearest-neighbour vectors of the hexagonal lattice (docs/model.md section 1)."""
     ang = pattern.orientation + np.arange(6) * math.pi / 3.0
     return pattern.pitch * np.column_stack([np.cos(ang), np.sin(ang)])
 

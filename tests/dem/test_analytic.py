@@ -1,4 +1,4 @@
-"""Closed forms of MODEL.md section 3 against direct numerical integration of the contact."""
+"""Closed forms of docs/model.md section 3 against direct numerical integration of the contact."""
 import math
 
 import numpy as np
@@ -43,7 +43,7 @@ def test_limits_are_the_series_model_at_extreme_stiffness():
     p = 2e9
     assert soft.transition_load(p) == pytest.approx(soft.spring_transition(p), rel=1e-3)
     assert stiff.transition_load(p) == pytest.approx(stiff.overlap_transition(p), rel=1e-3)
-    # series F_trans is the sum of the two limits' (MODEL.md section 3)
+    # series F_trans is the sum of the two limits' (docs/model.md section 3)
     mid = SeriesModel(N_A, RS, 1.1e5, KH, E_EFF, R_EFF)
     assert mid.transition_load(p) == pytest.approx(mid.spring_transition(p) + mid.overlap_transition(p), rel=1e-12)
 

@@ -75,7 +75,7 @@ def test_the_kernels_mu_switches_on_loading_and_back_on_unloading(scene_factory)
     """The force kernel's own mu (not a recomputation): load one bump past P_crit while it
     slides (|F_t| = mu_high F_n, the Coulomb limit of a contact in full slip), unload it
     below P_crit keeping its tangential history (|F_t| = mu_low F_n: the switch has no
-    memory, MODEL.md section 2), load it again (mu_high). The overlaps put the Hertz peak
+    memory, docs/model.md section 2), load it again (mu_high). The overlaps put the Hertz peak
     pressure at 1.2 and 0.8 P_crit, computed from P_max = (6 F E*^2 / pi^3 R*^2)^(1/3)."""
     import math
 

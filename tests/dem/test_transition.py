@@ -24,7 +24,7 @@ def test_none_when_the_smallest_load_already_fails(scene_factory):
 
 
 def _power_law(f_star, s, calls):
-    """A peak ratio (f / f_star)^s [-] (P_max ~ F_N^s, MODEL.md section 3) that counts its calls."""
+    """A peak ratio (f / f_star)^s [-] (P_max ~ F_N^s, docs/model.md section 3) that counts its calls."""
     def ratio(f):
         calls.append(f)
         return (f / f_star) ** s

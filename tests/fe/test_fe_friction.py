@@ -1,4 +1,4 @@
-"""Sliding on a Hertz contact (MODEL.md section 4 cross-checks), half model, P2.
+"""Sliding on a Hertz contact (docs/model.md section 4 cross-checks), half model, P2.
 
 References: Cattaneo-Mindlin for a rigid sphere on an elastic half-space,
     Q(dx) = mu F [1 - (1 - dx / dx_full)^(3/2)],  dx_full = 3 mu F (2 - nu) / (16 G a),

@@ -1,5 +1,5 @@
 """The issue's hard cases: each converges to a checked answer or ends in a one-line
-ConvergenceError naming the fix, with its iterations recorded (MODEL.md section 4).
+ConvergenceError naming the fix, with its iterations recorded (docs/model.md section 4).
 
 Single apex: at 1 uN only the central bump of the paper's lattice touches (its Hertz
 approach a^2 / R = 0.33 nm stays below the slider's rise of p^2 / (2 R_s) = 0.9 nm over

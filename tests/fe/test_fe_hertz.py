@@ -1,4 +1,4 @@
-"""Normal contact of the continuum model against Hertz (MODEL.md section 4 cross-checks).
+"""Normal contact of the continuum model against Hertz (docs/model.md section 4 cross-checks).
 
 Rigid sphere (R_s = 5 mm) on a flat block of composite modulus, 1 mN, quarter model,
 P2, graded flat blocks of the mesher (tests/fe_cases.py). Tolerances: the block's finite size adds

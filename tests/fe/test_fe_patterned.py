@@ -1,4 +1,4 @@
-"""Patterned scenes through the continuum model: per-bump post-processing (MODEL.md section 4).
+"""Patterned scenes through the continuum model: per-bump post-processing (docs/model.md section 4).
 
 The paper's hexagonal lattice (p = 3 um, R = 5 um) under the 5 mm slider at 1 mN, on
 coarse meshes of the mesher (P1, 2 elements per predicted microcontact radius, a block

@@ -1,5 +1,5 @@
 """The per-bump friction rule of the continuum model ([continuum] friction_rule =
-"per_bump", MODEL.md section 4): each bump's mu is the DEM's rule
+"per_bump", docs/model.md section 4): each bump's mu is the DEM's rule
 (dem_ref.coating.friction_coefficient) on that bump's FE peak pressure, set as a DG0
 field and iterated to a fixed point per sliding increment (continuum/fe/model.py).
 

@@ -1,4 +1,4 @@
-"""The FE's UFL friction law and the reductions' numpy law are one rule (MODEL.md sections
+"""The FE's UFL friction law and the reductions' numpy law are one rule (docs/model.md sections
 2 and 4): on the same pressures, including P_crit itself and its float neighbours, the
 UFL expression (continuum.fe.friction.mu_pointwise, sharp and smoothed) interpolated at
 P1 nodes equals dem_ref.coating's values to round-off."""
@@ -43,7 +43,7 @@ def test_fe_rule_equals_the_reductions_rule(smoothing):
 
 def test_sharp_rule_is_the_per_bump_switch():
     """The sharp pointwise rule, the per-bump law and its numba twin switch at the same
-    pressure: mu_low below P_crit, mu_high from P_crit on (MODEL.md section 2)."""
+    pressure: mu_low below P_crit, mu_high from P_crit on (docs/model.md section 2)."""
     p = pressures()
     per_bump = friction_coefficient(p, MU_LOW, MU_HIGH, P_CRIT)
     assert np.array_equal(per_bump, mu_pointwise_values(p, MU_LOW, MU_HIGH, P_CRIT, 0.0))

@@ -16,7 +16,7 @@ def test_a_scene_from_a_dict_converts_units_and_keeps_the_defaults():
     sc = api.scene({"coating": {"p_crit": "4 GPa"}, "load": {"normal_load": ["1 mN", "0.2 N"]}})
     assert sc.coating.p_crit == pytest.approx(4e9)
     assert sc.load.normal_load == pytest.approx((1e-3, 0.2))
-    assert sc.pattern.bump_radius == pytest.approx(5e-6)       # MODEL.md's default
+    assert sc.pattern.bump_radius == pytest.approx(5e-6)       # docs/model.md section 1's default
 
 
 def test_with_values_sets_keys_with_units_and_unsweeps_them():

@@ -9,7 +9,7 @@ dem study's own variant code (continuum.studies.dem.run_variant).
 
 Inverse design: the series model (dem_ref.analytic.SeriesReduction) with K_z far below
 (S limit) or far above (O limit) the Hertz stiffness, where F_trans = C R_eff^e_R P_crit^e_P
-with (e_R, e_P) = (4, 6) or (3, 5) (MODEL.md section 3); the series model's F_trans differs
+with (e_R, e_P) = (4, 6) or (3, 5) (docs/model.md section 3); the series model's F_trans differs
 from that power law by the other limit's share, below 1e-6 here (asserted). With
 u = ln(x / x_ref) the closest design to the reference with F_trans >= target minimises
 |u|^2 on the line e_R w(u_R) + e_P u_P = ln(target / F_ref), w = ln(R_eff / R_eff,ref)

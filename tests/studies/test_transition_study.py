@@ -1,6 +1,6 @@
 """The continuum F_trans search (continuum/studies/transition.py) on references it must reproduce.
 
-- On an exact power law P_max = c F^s (the S and O limits are such laws, MODEL.md section 3)
+- On an exact power law P_max = c F^s (the S and O limits are such laws, docs/model.md section 3)
   the log-log interpolation between any bracket is exact, and one secant step from two
   solves lands SEED_SPREAD past P_crit.
 - The error bar of P_max: from a refine study (force convergence and Hertz-law check,

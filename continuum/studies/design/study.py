@@ -207,7 +207,7 @@ def at_f_trans(scene, model, ft):
 
 
 def operating_point(keys):
-    """The paper's value of each map key (the dataclass defaults, MODEL.md section 1)."""
+    """The paper's value of each map key (the dataclass defaults, docs/model.md section 1)."""
     from continuum.scene import SECTIONS
     out = {}
     for k in keys:
@@ -243,7 +243,7 @@ def maps(results, region):
 
 
 def closed_form_exponents(key, scene):
-    """(S, O) exponents of F_trans in ``key`` from MODEL.md section 3, at the scene's values,
+    """(S, O) exponents of F_trans in ``key`` from docs/model.md section 3, at the scene's values,
     or None: F_S = pi n_A R_s f_c^2 / K_z, F_O = (4 pi/5) n_A R_s f_c^(5/3) k_H^(-2/3),
     f_c = pi^3 R_eff^2 P_crit^3 / (6 E_eff^2), k_H = (4/3) E_eff sqrt(R_eff), n_A ∝ p^-2."""
     c = contact_constants(scene.pattern, scene.material, scene.slider, scene.coating)
