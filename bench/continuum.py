@@ -20,7 +20,8 @@ friction-2gpa-per-bump.toml and friction-2gpa-pointwise.toml (2 GPa, 17 mN), eac
 scenes by a part of their name, ``--ranks N`` runs each under mpirun -n N): per point its
 DOFs, Newton and linear iterations, wall time and COF from the scene's results.json, and
 the peak memory of the scene's process (its ranks' largest under mpirun). It prints a
-table and writes JSON; sections not rerun keep their last values.
+table and writes JSON, each new row with its date, version and machine; sections not
+rerun keep their last values.
 """
 import argparse
 import json
@@ -57,6 +58,7 @@ def main():
     args = ap.parse_args()
     # sections not rerun keep their last values
     out = json.loads(args.out.read_text()) if args.out.exists() else {}
+    previous = json.loads(json.dumps(out))
     out["kind"] = "bench-continuum"
     if not args.no_hertz:
         out["hertz"] = hertz_levels(args.levels)
@@ -74,7 +76,21 @@ def main():
         old = {(r["scene"], r["case"], r["ranks"]): r for r in out.get("friction", [])}
         old.update({(r["scene"], r["case"], r["ranks"]): r for r in friction_rows(args.only, args.ranks)})
         out["friction"] = list(old.values())
+    stamp_new_rows(out, previous)
     args.out.write_text(json.dumps(out, indent=1) + "\n")
+
+
+def stamp_new_rows(out, previous):
+    """Each row this run wrote records its date, version and machine (rows kept from an
+    earlier run keep theirs, or none)."""
+    from continuum.results import recorded
+    rec = recorded(_HERE.parent)
+    old = {json.dumps(r, sort_keys=True) for rows in previous.values() if isinstance(rows, list) for r in rows}
+    for rows in out.values():
+        if isinstance(rows, list):
+            for r in rows:
+                if json.dumps(r, sort_keys=True) not in old:
+                    r.setdefault("recorded", rec)
 
 
 def peak_mib():

@@ -1,6 +1,6 @@
-"""Benchmarks of the tethered-particle reduction: prints a table, writes bench/results/dem.json.
+"""Benchmarks of the tethered-particle reduction: prints a table, writes bench/dem.json.
 
-    .venv/bin/python bench/dem.py [--full] [--repeat N]
+    .venv/bin/python bench/dem.py [--full] [--repeat N] [--only CASE]
 
 Cases (issue targets in brackets): the quasi-static load point at 1 N, paper defaults
 [<= 10 ms]; every scene of scenes/paper/ [<= 60 s together]; the half-space reduction's
@@ -10,7 +10,9 @@ load point (8 slider positions) from 1 mN (~30 contacts) to 8 N (~3000 contacts)
 over the full 120 us [<= 10 min]. Each case runs in its own process, so its peak memory
 (ru_maxrss) is its own [<= 2 GiB]. Timings on a shared machine are noisy: medians; the
 half-space points also report the median process CPU time (immune to other jobs on the
-cores), and a point meets its target when either median does.
+cores), and a point meets its target when either median does. Every row records its date,
+version and machine (continuum.results.recorded); ``--only`` keeps the other rows of the
+file. docs/performance.md is generated from the file (tools/performance_page.py).
 """
 import argparse
 import json
@@ -18,6 +20,10 @@ import statistics
 import subprocess
 import sys
 from pathlib import Path
+
+# bench/continuum.py beside this file would shadow the continuum package
+sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).resolve().parent]
+from continuum.results import recorded  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -91,7 +97,7 @@ def main(argv=None):
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--only", help="run only the cases whose name starts with this (e.g. hs)")
     args = ap.parse_args(argv)
-    rows = []
+    rows, rec = [], recorded(ROOT)
     for case, arg, label, target in CASES:
         if case == "dyn_paper" and not args.full:
             continue
@@ -109,7 +115,7 @@ def main(argv=None):
         rows.append(dict(case=case, label=label, median_s=med, cpu_median_s=cpu, target_s=target,
                          meets_target=target is None or med <= target or (cpu is not None and cpu <= target),
                          **{k: v for k, v in r.items() if k not in ("times", "cpu_times")},
-                         times=r["times"]))
+                         times=r["times"], recorded=rec))
     print(f"{'case':44s} {'median':>10s} {'cpu':>9s} {'target':>8s} {'ok':>3s} {'particles':>9s} "
           f"{'contacts':>8s} {'steps':>9s} {'peak MiB':>8s}")
     def fmt(v, f):
@@ -121,9 +127,13 @@ def main(argv=None):
         print(f"{r['label']:44s} {r['median_s']:9.4f}s {cpu} {tgt} {'yes' if r['meets_target'] else 'NO':>3s} "
               f"{fmt(r['particles'], '{:d}'):>9s} {fmt(r['contacts'], '{:.1f}'):>8s} "
               f"{fmt(r['steps'], '{:d}'):>9s} {r['peak_mib']:8.0f}")
-    out = ROOT / "bench" / "results" / "dem.json"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(rows, indent=1))
+    out = ROOT / "bench" / "dem.json"
+    if args.only and out.exists():               # keep the other rows of an earlier run
+        done = {(r["case"], r["label"]) for r in rows}
+        order = [label for _c, _a, label, _t in CASES]
+        rows = [r for r in json.loads(out.read_text())["rows"] if (r["case"], r["label"]) not in done] + rows
+        rows.sort(key=lambda r: order.index(r["label"]))
+    out.write_text(json.dumps(dict(kind="bench-dem", rows=rows), indent=1) + "\n")
     print(f"written {out}")
 
 

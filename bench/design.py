@@ -18,8 +18,8 @@ maps and plots):
 
 Also recorded: each process's CPU time (its reaped children's included), the load average
 of the machine before each row (other jobs share its 2 cores: timings are wall-clock), and
-the maps' F_trans range. The maps' results.json are kept in out/bench-design/<row>/
-(docs/design.md reads the 40 x 40 tethered and half-space maps from there).
+the maps' F_trans range, and per row its date, version and machine. The maps'
+results.json are kept in out/bench-design/<row>/.
 """
 import argparse
 import json
@@ -31,6 +31,10 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+
+# bench/continuum.py beside this file would shadow the continuum package
+sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).resolve().parent]
+from continuum.results import recorded  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 MAP = ROOT / "scenes" / "design" / "paper-radius-pcrit.toml"
@@ -120,7 +124,7 @@ def main(argv=None):
     ap.add_argument("--speedup-repeat", type=int, default=3, metavar="K",
                     help="pairs of 1- and 2-worker runs of the speed-up row (default 3)")
     args = ap.parse_args(argv)
-    rows = []
+    rows, rec = [], recorded(ROOT)
     for name, label, target in ROWS:
         if args.only and not name.startswith(args.only):
             continue
@@ -135,7 +139,7 @@ def main(argv=None):
             r = run_hs_1n()
         if name == "speedup":
             label = f"{args.speedup_cells} x {args.speedup_cells} map, tethered: 1 worker / 2 workers"
-        r.update(case=name, label=label, target_s=target,
+        r.update(case=name, label=label, target_s=target, recorded=rec,
                  meets_target=None if target is None else bool(r["wall_s"] <= target))
         rows.append(r)
     print(f"{'case':46s} {'wall':>9s} {'cpu':>9s} {'target':>8s} {'ok':>3s} {'load':>5s}  note")
@@ -158,7 +162,7 @@ def main(argv=None):
         done = {r["case"] for r in rows}
         rows = [r for r in json.loads(args.out.read_text())["rows"] if r["case"] not in done] + rows
         rows.sort(key=lambda r: [n for n, _l, _t in ROWS].index(r["case"]))
-    args.out.write_text(json.dumps(dict(rows=rows, machine=dict(cpus=os.cpu_count())), indent=1))
+    args.out.write_text(json.dumps(dict(kind="bench-design", rows=rows), indent=1) + "\n")
     print(f"written {args.out}")
 
 

@@ -1,4 +1,4 @@
-"""Benchmarks of the mesher: prints a table, writes bench/results/meshes.json.
+"""Benchmarks of the mesher: prints a table, writes bench/meshes.json.
 
     .venv/bin/python bench/meshes.py [--loads 1mN,10mN,0.1N,1N] [--levels 0,1]
 
@@ -6,7 +6,8 @@ Per paper load (the default scene, docs/model.md section 1) and level: nodes (an
 estimate made before meshing), cells, bumps meshed, min quality, wall time, peak
 memory (each case in its own process, ru_maxrss). Targets (issue 3): 1 mN at level 0
 in <= 30 s, 1 N at level 0 in <= 5 min, memory within the budget. A case whose
-estimate exceeds [mesh] max_nodes is reported as refused, with the estimate.
+estimate exceeds [mesh] max_nodes is reported as refused, with the estimate. Every row
+records its date, version and machine (continuum.results.recorded).
 """
 import argparse
 import json
@@ -14,6 +15,10 @@ import subprocess
 import sys
 import tempfile
 from pathlib import Path
+
+# bench/continuum.py beside this file would shadow the continuum package
+sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).resolve().parent]
+from continuum.results import recorded  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -43,9 +48,9 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--loads", default="1 mN,10 mN,0.1 N,1 N")
     ap.add_argument("--levels", default="0,1")
-    ap.add_argument("--out", type=Path, default=ROOT / "bench" / "results" / "meshes.json")
+    ap.add_argument("--out", type=Path, default=ROOT / "bench" / "meshes.json")
     args = ap.parse_args(argv)
-    rows = []
+    rows, rec = [], recorded(ROOT)
     print(f"{'load':>7} {'L':>2} {'nodes':>9} {'estimate':>9} {'cells':>9} {'bumps':>6} "
           f"{'q_min':>6} {'time s':>8} {'MiB':>7}  target")
     for load in [s.strip() for s in args.loads.split(",")]:
@@ -57,7 +62,7 @@ def main(argv=None):
                 r = {"error": p.stderr.strip().splitlines()[-1] if p.stderr.strip() else "failed"}
             else:
                 r = json.loads(p.stdout.strip().splitlines()[-1])
-            r.update(load=load, level=level)
+            r.update(load=load, level=level, recorded=rec)
             target = TARGETS.get((load, level))
             r["target_s"] = target
             rows.append(r)
@@ -71,7 +76,7 @@ def main(argv=None):
                 print(f"{load:>7} {level:>2}  {r.get('refused') or r.get('error')}")
             sys.stdout.flush()
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps(rows, indent=1) + "\n")
+    args.out.write_text(json.dumps(dict(kind="bench-meshes", rows=rows), indent=1) + "\n")
     print(f"written {args.out}")
 
 

@@ -14,7 +14,7 @@ machine: the bracket at P_crit = 2 GPa in at most 30 minutes per position. Cases
 - ``bem-2gpa-l1``: the same at level 1 (16 cells per radius, the validation's setting);
 - ``fe-2gpa``: scenes/validation/transition-2gpa.toml (FE, P2 level 0), about an hour.
 
-It prints a table and writes JSON.
+It prints a table and writes JSON, each row with its date, version and machine.
 """
 import argparse
 import json
@@ -24,6 +24,10 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+# bench/continuum.py beside this file would shadow the continuum package
+sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).resolve().parent]
+from continuum.results import recorded  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 CASES = {
@@ -63,19 +67,19 @@ def main():
     bad = [c for c in names if c not in CASES]
     if bad:
         sys.exit(f"--cases: unknown {bad}; choose from {', '.join(CASES)}")
-    rows, totals = [], []
+    rows, totals, rec = [], [], recorded(ROOT)
     print(f"{'case':>12} {'x_s um':>7} {'solves':>6} {'DOFs/cells':>11} {'time s':>8} {'F_trans mN':>11} {'+-':>6}")
     for name in names:
         r, t = run_case(name)
-        rows += r
-        totals.append(t)
+        rows += [dict(row, recorded=rec) for row in r]
+        totals.append(dict(t, recorded=rec))
         for row in r:
             ft = row["f_trans"]
             print(f"{name:>12} {row['slider_x'] * 1e6:7.2f} {row['solves']:6d} {row['size']:11d} "
                   f"{row['position_time']:8.1f} {ft * 1e3 if ft else float('nan'):11.3f} "
                   f"{(row['f_trans_error'] or float('nan')):6.1%}")
         print(f"{name:>12} total {t['wall_time']:.1f} s, peak {t['peak_mib']:.0f} MiB")
-    args.out.write_text(json.dumps(dict(rows=rows, totals=totals), indent=1))
+    args.out.write_text(json.dumps(dict(kind="bench-transition", rows=rows, totals=totals), indent=1) + "\n")
     print(f"wrote {args.out}")
 
 

@@ -69,6 +69,53 @@ def machine():
             "cpus": os.cpu_count(), "node": platform.node()}
 
 
+def recorded(root=None):
+    """What a benchmark row records beside its numbers (bench/*.json, docs/performance.md):
+    the UTC date and time, the version (superlub's, with the git commit and "-dirty" for
+    uncommitted changes when run from a checkout) and the machine (CPU model, cores,
+    memory, system, Python, the 1-minute load average before the run)."""
+    import datetime
+    import subprocess
+    root = Path(root or Path(__file__).resolve().parents[1])
+
+    def git(*args):
+        try:
+            return subprocess.run(["git", *args], cwd=root, capture_output=True, text=True,
+                                  check=True).stdout.strip()
+        except (OSError, subprocess.CalledProcessError):
+            return ""
+    commit = git("rev-parse", "--short", "HEAD")
+    if commit and git("status", "--porcelain", "--untracked-files=no"):
+        commit += "-dirty"
+    try:
+        version = metadata.version("superlub")
+    except metadata.PackageNotFoundError:
+        version = None
+    return {"date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+            "version": version, "commit": commit or None,
+            "machine": {"cpu": _cpu_model(), "cpus": os.cpu_count(), "memory_gib": _memory_gib(),
+                        "system": platform.platform(), "python": sys.version.split()[0],
+                        "load_average": round(os.getloadavg()[0], 2)}}
+
+
+def _cpu_model():
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def _memory_gib():
+    try:
+        kib = int(Path("/proc/meminfo").read_text().split("MemTotal:")[1].split()[0])
+        return round(kib / 2 ** 20, 1)
+    except (OSError, IndexError, ValueError):
+        return None
+
+
 class PointCache:
     """Finished solves of a study on disk: DIR/points/<key>.json and .npz."""
 
