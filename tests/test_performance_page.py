@@ -22,10 +22,7 @@ def test_the_committed_page_is_the_scripts_output():
 
 def test_every_benchmark_file_is_on_the_page_with_its_runs():
     """Each bench/*.json has its section, and each section names the run(s) of its rows."""
-    tool = _tool()
-    names = {name for name, _render in tool.FILES}
     files = {p.name for p in (ROOT / "bench").glob("*.json")}
-    assert files <= names, f"no renderer for {sorted(files - names)}"
     text = (ROOT / "docs" / "performance.md").read_text()
     for name in files:
         assert f"bench/{name}" in text
@@ -45,3 +42,13 @@ def test_a_row_shows_the_run_it_came_from(tmp_path):
     text = tool.page(tmp_path)
     assert "2030-01-02 03:04 UTC, superlub 9.9 (commit abc1234), Test CPU, 64 cores, 512.0 GiB" in text
     assert "| [1] |" in text and "| [2] |" in text and "[2] not recorded" in text
+
+
+def test_a_benchmark_without_a_layout_gets_a_table_of_its_rows(tmp_path):
+    """A new bench file (or a new section of bench/continuum.json) is on the page as it is."""
+    tool = _tool()
+    (tmp_path / "new.json").write_text(json.dumps({"rows": [{"case": "a", "wall_s": 1.5, "nested": {"x": 1}}]}))
+    (tmp_path / "continuum.json").write_text(json.dumps({"kind": "bench-continuum", "extra": [{"n": 3}]}))
+    text = tool.page(tmp_path)
+    assert "## bench/new.json" in text and "| case | wall_s |" in text and "| a | 1.5 |" in text
+    assert "bench/continuum.json, `extra`" in text and "| 3 |" in text

@@ -182,58 +182,65 @@ def transition(data):
          "peak memory"], rows, cells)
 
 
+CONTINUUM_CMD = "PYTHONPATH=. .venv/bin/python bench/continuum.py"
+# bench/continuum.json's sections: (key, title, what it measures, header, the cells of a row)
+CONTINUUM = (
+    ("hertz", "FE: Hertz levels (`bench/continuum.py`)",
+     f"`{CONTINUUM_CMD}` (bench/continuum.json, `hertz`): P2 on the mesher's flat block, 1 mN at the Hertz "
+     "indentation, block 1000 contact radii; the force error against Hertz.",
+     ["elements per contact radius", "DOFs", "force error", "Newton", "linear", "time", "peak memory"],
+     lambda r: [number(r["n_a"], "{:g}"), number(r["dofs"], "{:d}"), percent(r["force_error"]), r["newton"],
+                r["linear"], seconds(r["time"]), number(r.get("peak_mib"), "{:.0f} MiB")]),
+    ("rules", "FE: model only what the scene needs (`bench/continuum.py --rules`)",
+     f"`{CONTINUUM_CMD} --rules` (`rules`): the paper's pattern at 1 mN, normal loading, coarse P1: the "
+     "quarter model against the full one, the cropped zone against bumps meshed twice as far.",
+     ["rule", "case", "bumps meshed", "DOFs", "F_N", "Newton", "mesh", "solve"],
+     lambda r: [r["rule"], r["case"], r["bumps"], number(r["dofs"], "{:d}"), load_label(r["normal_force"]),
+                r["newton"], seconds(r["mesh_time"]), seconds(r["solve_time"])]),
+    ("patterned", "FE: the patterned scene (`bench/continuum.py --patterned`)",
+     f"`{CONTINUUM_CMD} --patterned` (`patterned`): scenes/validation/patterned.toml, P2 level 0.",
+     ["case", "symmetry", "bumps meshed", "DOFs", "contacts", "Newton", "linear", "mesh", "solve", "peak memory"],
+     lambda r: [r["case"], r.get("symmetry", "-"), r["bumps"], number(r["dofs"], "{:d}"),
+                number(r["contacts"], "{:.0f}"), r["newton"], r["linear"], seconds(r["mesh_time"]),
+                seconds(r["solve_time"]), number(r.get("peak_mib"), "{:.0f} MiB")]),
+    ("bem", "Boundary elements (`bench/continuum.py --bem`)",
+     f"`{CONTINUUM_CMD} --bem` (`bem`): Hertz (flat, 1 mN) and the validation scene with the boundary "
+     "elements at 1 mN to 1 N, each in its own process.",
+     ["case", "cells per radius", "grid cells", "contacts", "CG iterations", "wall", "peak memory"],
+     lambda r: [r["case"], number(r["cells_per_radius"], "{:g}"), number(r["cells"], "{:d}"),
+                number(r["n_contacts"], "{:.0f}"), r["iterations"], seconds(r["wall_time"]),
+                number(r.get("peak_mib"), "{:.0f} MiB")]),
+    ("friction", "FE: sliding points (`bench/continuum.py --friction`)",
+     f"`{CONTINUUM_CMD} --no-hertz --friction` (`friction`): the validation's sliding points, each scene a "
+     "`superlub fe` process of its own (`--ranks N`: under mpirun -n N); the point's own wall time.",
+     ["scene", "case", "MPI ranks", "DOFs", "Newton", "linear", "wall", "target", "met", "COF", "peak memory"],
+     lambda r: [r["scene"], r["case"], r["ranks"], number(r.get("dofs"), "{:d}"), r.get("newton_iterations"),
+                r.get("linear_iterations"), seconds(r.get("wall_time")), seconds(r.get("target_s")), met(r),
+                number(r.get("cof"), "{:.5f}"), number(r.get("peak_mib"), "{:.0f} MiB")]),
+)
+
+
 def continuum(data):
-    parts = []
-    cmd = "PYTHONPATH=. .venv/bin/python bench/continuum.py"
-    if data.get("hertz"):
-        parts.append(section(
-            "FE: Hertz levels (`bench/continuum.py`)",
-            f"`{cmd}` (bench/continuum.json, `hertz`): P2 on the mesher's flat block, 1 mN at the Hertz "
-            "indentation, block 1000 contact radii; the force error against Hertz.",
-            ["elements per contact radius", "DOFs", "force error", "Newton", "linear", "time", "peak memory"],
-            data["hertz"], lambda r: [number(r["n_a"], "{:g}"), number(r["dofs"], "{:d}"), percent(r["force_error"]),
-                                      r["newton"], r["linear"], seconds(r["time"]),
-                                      number(r.get("peak_mib"), "{:.0f} MiB")]))
-    if data.get("rules"):
-        parts.append(section(
-            "FE: model only what the scene needs (`bench/continuum.py --rules`)",
-            f"`{cmd} --rules` (`rules`): the paper's pattern at 1 mN, normal loading, coarse P1: the "
-            "quarter model against the full one, the cropped zone against bumps meshed twice as far.",
-            ["rule", "case", "bumps meshed", "DOFs", "F_N", "Newton", "mesh", "solve"],
-            data["rules"], lambda r: [r["rule"], r["case"], r["bumps"], number(r["dofs"], "{:d}"),
-                                      load_label(r["normal_force"]), r["newton"], seconds(r["mesh_time"]),
-                                      seconds(r["solve_time"])]))
-    if data.get("patterned"):
-        parts.append(section(
-            "FE: the patterned scene (`bench/continuum.py --patterned`)",
-            f"`{cmd} --patterned` (`patterned`): scenes/validation/patterned.toml, P2 level 0.",
-            ["case", "symmetry", "bumps meshed", "DOFs", "contacts", "Newton", "linear", "mesh", "solve",
-             "peak memory"],
-            data["patterned"], lambda r: [r["case"], r.get("symmetry", "-"), r["bumps"], number(r["dofs"], "{:d}"),
-                                          number(r["contacts"], "{:.0f}"), r["newton"], r["linear"],
-                                          seconds(r["mesh_time"]), seconds(r["solve_time"]),
-                                          number(r.get("peak_mib"), "{:.0f} MiB")]))
-    if data.get("bem"):
-        parts.append(section(
-            "Boundary elements (`bench/continuum.py --bem`)",
-            f"`{cmd} --bem` (`bem`): Hertz (flat, 1 mN) and the validation scene with the boundary "
-            "elements at 1 mN to 1 N, each in its own process.",
-            ["case", "cells per radius", "grid cells", "contacts", "CG iterations", "wall", "peak memory"],
-            data["bem"], lambda r: [r["case"], number(r["cells_per_radius"], "{:g}"), number(r["cells"], "{:d}"),
-                                    number(r["n_contacts"], "{:.0f}"), r["iterations"], seconds(r["wall_time"]),
-                                    number(r.get("peak_mib"), "{:.0f} MiB")]))
-    if data.get("friction"):
-        parts.append(section(
-            "FE: sliding points (`bench/continuum.py --friction`)",
-            f"`{cmd} --no-hertz --friction` (`friction`): the validation's sliding points, each scene a "
-            "`superlub fe` process of its own (`--ranks N`: under mpirun -n N); the point's own wall time.",
-            ["scene", "case", "MPI ranks", "DOFs", "Newton", "linear", "wall", "target", "met", "COF",
-             "peak memory"],
-            data["friction"], lambda r: [r["scene"], r["case"], r["ranks"], number(r.get("dofs"), "{:d}"),
-                                         r.get("newton_iterations"), r.get("linear_iterations"),
-                                         seconds(r.get("wall_time")), seconds(r.get("target_s")), met(r),
-                                         number(r.get("cof"), "{:.5f}"), number(r.get("peak_mib"), "{:.0f} MiB")]))
+    known = {key for key, *_ in CONTINUUM}
+    parts = [section(title, what, header, data[key], cells)
+             for key, title, what, header, cells in CONTINUUM if data.get(key)]
+    parts += [generic(f"bench/continuum.json, `{key}`", rows) for key, rows in data.items()
+              if key not in known and _rows(rows)]
     return "\n\n".join(parts)
+
+
+def _rows(value):
+    return isinstance(value, list) and value and all(isinstance(r, dict) for r in value)
+
+
+def generic(name, rows):
+    """A table of a benchmark this script has no layout for: every scalar field of its rows."""
+    keys = [k for k in dict.fromkeys(k for r in rows for k in r) if k != "recorded"
+            and all(not isinstance(r.get(k), (dict, list)) for r in rows)]
+    def cell(v):
+        return number(v, "{:.4g}") if isinstance(v, float) else ("-" if v is None else str(v))
+    return section(name, f"The rows of {name} as the benchmark wrote them.", keys, rows,
+                   lambda r: [cell(r.get(k)) for k in keys])
 
 
 def speed(data):
@@ -295,12 +302,20 @@ FILES = (("dem.json", dem), ("speed.json", speed), ("design.json", design), ("me
 
 
 def page(bench=ROOT / "bench"):
-    """The page's Markdown from the JSON files in ``bench``."""
+    """The page's Markdown from the JSON files in ``bench`` (a file without its own layout
+    gets a table of its rows' fields)."""
     parts = [HEAD.strip()]
     for name, render in FILES:
         path = Path(bench) / name
         if path.exists():
             parts.append(render(json.loads(path.read_text())))
+    known = {name for name, _render in FILES}
+    for path in sorted(Path(bench).glob("*.json")):
+        if path.name not in known:
+            data = json.loads(path.read_text())
+            rows = data if _rows(data) else data.get("rows") if isinstance(data, dict) else None
+            if _rows(rows):
+                parts.append(generic(f"bench/{path.name}", rows))
     return "\n\n".join(parts) + "\n"
 
 
