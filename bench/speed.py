@@ -12,14 +12,16 @@ the FE's level 1 to 0.16 % of the largest bump force at 1 mN, docs/bem.md). The 
   fresh solvers after a first that compiles), compared at slider position 0;
 - boundary elements at 4 and 8 cells per radius (the default 8 is level 0);
 - the FE (P2, level 0 by default, ``--fe-levels``) at ``--fe-loads`` (one `superlub fe`
-  process per point; its own record's wall time, the process's beside it).
+  process per point, rerun once if it had to compile forms; its own record's wall time,
+  the process's beside it).
 
 Errors: ``pmax`` = |largest per-bump P_max - the reference's| / the reference's (every
 model's P_max is Hertz of its bump force, docs/model.md section 4: what F_trans hangs on),
 ``forces`` = RMS over the reference's touching bumps of the per-bump force difference over
 the reference's largest force (a quarter-model FE over its own bumps), ``contacts`` the
-difference in bumps touching. Every row records its date, version and machine;
-docs/performance.md is generated from the file (tools/performance_page.py).
+difference in bumps touching. Every row records its date, version and machine; rows of
+loads not run keep their values from the file. docs/performance.md is generated from the
+file (tools/performance_page.py).
 """
 import argparse
 import json
@@ -70,18 +72,24 @@ def bem_row(scene, f_n, cells, level=0):
 
 
 def fe_row(f_n, level):
-    """The FE (P2) at ``level``, frictionless normal, in a `superlub fe` process of its own."""
-    with tempfile.TemporaryDirectory(prefix="bench_speed_fe_") as tmp:
-        scene = Path(tmp) / "fe.toml"
-        scene.write_text(SCENE.read_text().split("[load]")[0]
-                         + f'[load]\nnormal_load = [{f_n!r}]\n[continuum]\nmethod = "fe"\nsliding = "no"\n')
-        t = time.perf_counter()
-        subprocess.run([sys.executable, "-m", "continuum.cli.main", "fe", str(scene), "--level", str(level),
-                        "--no-fields", "--quiet", "--out", tmp], cwd=ROOT, check=True)
-        process = time.perf_counter() - t
-        res = json.loads((Path(tmp) / "results.json").read_text())
-        p = res["points"][0]
-        arr = dict(np.load(Path(tmp) / p["arrays"]))
+    """The FE (P2) at ``level``, frictionless normal, in a `superlub fe` process of its own;
+    run again when the first run compiled forms (dolfinx's JIT cache was cold), so the
+    time is the solve's, not the compiler's."""
+    for _ in range(2):
+        with tempfile.TemporaryDirectory(prefix="bench_speed_fe_") as tmp:
+            scene = Path(tmp) / "fe.toml"
+            scene.write_text(SCENE.read_text().split("[load]")[0]
+                             + f'[load]\nnormal_load = [{f_n!r}]\n[continuum]\nmethod = "fe"\nsliding = "no"\n')
+            t = time.perf_counter()
+            proc = subprocess.run([sys.executable, "-m", "continuum.cli.main", "fe", str(scene), "--level",
+                                   str(level), "--no-fields", "--out", tmp], cwd=ROOT, check=True,
+                                  capture_output=True, text=True)
+            process = time.perf_counter() - t
+            res = json.loads((Path(tmp) / "results.json").read_text())
+            p = res["points"][0]
+            arr = dict(np.load(Path(tmp) / p["arrays"]))
+        if "compiling forms" not in proc.stderr:
+            break
     return dict(model="FE", setting=f"P2 level {level}", wall_s=p["wall_time"], process_s=process,
                 size=p["dofs"], bumps=dict(ids=arr["ids"], force=arr["force"], pmax=arr["pmax"]),
                 symmetric_cut=True)
@@ -128,6 +136,10 @@ def main(argv=None):
             e = "reference" if err is None else f"P_max {err['pmax']:.2e}, forces {err['forces']:.2e}"
             print(f"{format_load(f_n):>7} {row['model']:18s} {row['setting']:22s} {row['wall_s']:10.4f} s  {e}",
                   flush=True)
+    if args.out.exists():                       # keep the rows of the loads not run now
+        ran = set(args.loads)
+        rows = [r for r in json.loads(args.out.read_text())["rows"] if r["normal_load"] not in ran] + rows
+        rows.sort(key=lambda r: r["normal_load"])
     args.out.write_text(json.dumps(dict(kind="bench-speed", scene=str(SCENE.relative_to(ROOT)),
                                         reference="boundary elements, 16 cells per radius", rows=rows),
                                    indent=1) + "\n")
