@@ -39,8 +39,10 @@ lint: $(STAMP)
 test-slow: $(STAMP)
 	$(VENV)/bin/python -m pytest -m slow
 
+# the reductions' benchmark (bench/dem.json), then docs/performance.md from every bench/*.json
 bench: $(STAMP)
 	$(VENV)/bin/python bench/dem.py
+	$(VENV)/bin/python tools/performance_page.py
 
 clean:
 	rm -rf out .pytest_cache
