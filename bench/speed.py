@@ -92,7 +92,7 @@ def fe_row(f_n, level):
             break
     return dict(model="FE", setting=f"P2 level {level}", wall_s=p["wall_time"], process_s=process,
                 size=p["dofs"], bumps=dict(ids=arr["ids"], force=arr["force"], pmax=arr["pmax"]),
-                symmetric_cut=True)
+                symmetric_cut=True, n_contacts=int(round(p["n_contacts"])))     # the full model's
 
 
 def errors(row, ref):
@@ -129,9 +129,9 @@ def main(argv=None):
         models += [fe_row(f_n, lv) for lv in args.fe_levels if any(abs(f_n / g - 1) < 1e-9 for g in args.fe_loads)]
         for row in models + [ref]:
             err = None if row is ref else errors(row, ref)
+            touching = row.get("n_contacts", int(np.sum(row["bumps"]["force"] > 0)))
             rows.append(dict({k: v for k, v in row.items() if k not in ("bumps", "symmetric_cut")},
-                             normal_load=f_n, reference=row is ref, errors=err,
-                             n_contacts=int(np.sum(row["bumps"]["force"] > 0)),
+                             normal_load=f_n, reference=row is ref, errors=err, n_contacts=touching,
                              pmax_max=float(np.max(row["bumps"]["pmax"])), recorded=rec))
             e = "reference" if err is None else f"P_max {err['pmax']:.2e}, forces {err['forces']:.2e}"
             print(f"{format_load(f_n):>7} {row['model']:18s} {row['setting']:22s} {row['wall_s']:10.4f} s  {e}",

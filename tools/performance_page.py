@@ -68,7 +68,7 @@ def table(header, rows):
 
 def met(row):
     flag = row.get("meets_target")
-    return "-" if flag is None else ("yes" if flag else "no")
+    return "-" if flag is None or row.get("target_s") is None else ("yes" if flag else "no")
 
 
 # --- the runs behind a table ---------------------------------------------------------------
