@@ -7,7 +7,8 @@ estimate made before meshing), cells, bumps meshed, min quality, wall time, peak
 memory (each case in its own process, ru_maxrss). Targets (issue 3): 1 mN at level 0
 in <= 30 s, 1 N at level 0 in <= 5 min, memory within the budget. A case whose
 estimate exceeds [mesh] max_nodes is reported as refused, with the estimate. Every row
-records its date, version and machine (continuum.results.recorded).
+records its date, version and machine (continuum.results.recorded); rows of cases not run
+keep their values from the file.
 """
 import argparse
 import json
@@ -19,6 +20,7 @@ from pathlib import Path
 # bench/continuum.py beside this file would shadow the continuum package
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).resolve().parent]
 from continuum.results import recorded  # noqa: E402
+from continuum.scene import from_dict  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -76,6 +78,12 @@ def main(argv=None):
                 print(f"{load:>7} {level:>2}  {r.get('refused') or r.get('error')}")
             sys.stdout.flush()
     args.out.parent.mkdir(parents=True, exist_ok=True)
+    if args.out.exists():                        # keep the rows of the (load, level) cases not run now
+        ran = {(r["load"], r["level"]) for r in rows}
+        old = json.loads(args.out.read_text())
+        old = old["rows"] if isinstance(old, dict) else old
+        rows = [r for r in old if (r["load"], r["level"]) not in ran] + rows
+        rows.sort(key=lambda r: (r["level"], from_dict({"load": {"normal_load": r["load"]}}).load.normal_load))
     args.out.write_text(json.dumps(dict(kind="bench-meshes", rows=rows), indent=1) + "\n")
     print(f"written {args.out}")
 

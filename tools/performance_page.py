@@ -158,9 +158,9 @@ def design(data):
         "`PYTHONPATH=. .venv/bin/python bench/design.py` (bench/design.json): each row a fresh "
         "`superlub design` process with an empty cache, timed as a whole (Python start, the Dask "
         "cluster, every cell, maps and plots); `hs_1n` is the half-space load point at 1 N (CPU median).",
-        ["row", "wall", "CPU", "target", "met", "what it did"],
+        ["row", "wall", "CPU", "target", "met", "load average before", "what it did"],
         rows, lambda r: [r["label"], seconds(r["wall_s"]), seconds(r.get("cpu_s")), seconds(r.get("target_s")),
-                         met(r), note(r)])
+                         met(r), number(r.get("load_average"), "{:.1f}"), note(r)])
 
 
 def transition(data):
