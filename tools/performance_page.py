@@ -133,12 +133,15 @@ def meshes(data):
         "`.venv/bin/python bench/meshes.py` (bench/meshes.json): the default scene's mesh at each "
         "load and level, each in its own process: nodes against the estimate made before meshing, "
         "bumps meshed, the worst element, wall time and peak memory.",
-        ["load", "level", "nodes", "estimate", "cells", "caps", "min quality", "time", "target", "peak memory"],
+        ["load", "level", "nodes", "estimate", "cells", "caps", "min quality", "time", "target", "met",
+         "peak memory"],
         rows, lambda r: [r["load"], r["level"], number(r.get("nodes"), "{:d}"),
                          number(r.get("estimated_nodes"), "{:.0f}"), number(r.get("cells"), "{:d}"),
                          number(r.get("bumps_meshed"), "{:d}"), number(r.get("quality_min"), "{:.3f}"),
                          seconds(r.get("time")) if "nodes" in r else (r.get("refused") or r.get("error")),
-                         seconds(r.get("target_s")), number(r.get("peak_mib"), "{:.0f} MiB")])
+                         seconds(r.get("target_s")),
+                         met(dict(r, meets_target="nodes" in r and r["time"] <= (r.get("target_s") or math.inf))),
+                         number(r.get("peak_mib"), "{:.0f} MiB")])
 
 
 def design(data):
