@@ -1,8 +1,8 @@
 """Quasi-static reduction with the bumps coupled through the elastic half-space (docs/halfspace.md).
 
 Same lattice, caps, Hertz microcontacts and friction law as the tethered reduction
-(quasistatic.py, MODEL.md section 2); the independent tethers are replaced by the two
-elastic bodies (MODEL.md section 4, influence.py). For bump i with local Hertz overlap
+(quasistatic.py, docs/model.md section 2); the independent tethers are replaced by the two
+elastic bodies (docs/model.md section 6, influence.py). For bump i with local Hertz overlap
 delta_i >= 0 and force f_i = k_H delta_i^1.5 (hertz.normal_force), the separation left
 at its apex is
 
@@ -44,7 +44,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .coating import pointwise_mu, switched
-from .hertz import contact_radius, overlap, radius_at_force
+from .hertz import contact_radius, overlap, plane_strain_modulus, profile_peak, radius_at_force
 from .hs_linear import newton_step
 from .hs_loops import (
     active_system,
@@ -144,7 +144,7 @@ class Disc:
 
 class Switches:
     """The friction state of the candidate bumps of one solve under the per-bump rule
-    (MODEL.md section 2): ``hi`` whether each carries mu_high, ``mu`` the coefficients.
+    (docs/model.md section 2): ``hi`` whether each carries mu_high, ``mu`` the coefficients.
 
     A contact carries mu_high when its force reaches f_crit (P_max >= P_crit), reversibly.
     Through the coupling (the load tilt mu t_z, the Cerruti term) a contact at P_crit can
@@ -249,7 +249,7 @@ class HalfSpace(PeriodSolver):
     def _approach_estimate(self, f_n):
         c, rs = self.c, self.scene.slider.radius
         a = float(radius_at_force(f_n, c.e_eff, rs))
-        f_c = 3.0 * f_n / (2.0 * math.pi * a * a) * math.sqrt(3.0) / 2.0 * self.scene.pattern.pitch ** 2
+        f_c = profile_peak(f_n, a) * math.sqrt(3.0) / 2.0 * self.scene.pattern.pitch ** 2
         smooth = a * a / rs + overlap(f_c, c.e_eff, c.r_eff) + self.c_body * f_c
         return max(float(self.series.overlap_w0(f_n)), smooth)
 
@@ -506,7 +506,7 @@ class HalfSpace(PeriodSolver):
         """Store the converged overlaps and switches; the contact state dict of solve_at
         (hs_loops.converged_state)."""
         c, m = self.c, self.scene.material
-        sub = (1.0 - m.poisson_ratio ** 2) / m.youngs_modulus * c.e_eff
+        sub = c.e_eff / plane_strain_modulus(m.youngs_modulus, m.poisson_ratio)
         touch, f, mu, hi, disp, pmax, overlap = converged_state(
             sel, cur.delta, cur.delta0, cur.h, cur.u, cur.f, hi, mu, self.c_body, sub, c.e_eff, c.r_eff,
             self._delta, self._hi, self._mu, self._disp)

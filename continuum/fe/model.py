@@ -1,4 +1,4 @@
-"""One FE load point: frictionless normal loading, then sliding (MODEL.md section 4).
+"""One FE load point: frictionless normal loading, then sliding (docs/model.md section 4).
 
 Normal phase: the slider approach d is ramped (Stepper) to an estimate (``approach_estimate``:
 the half-space reduction's for a patterned mesh, Hertz's for a flat block), then, under
@@ -60,7 +60,7 @@ class FeModel:
         self.progress, self.on_state, self._stage = progress or Progress(rank=-1), on_state, "normal loading"
         self.e_sub, self.modulus = substrate_modulus(scene)
         nu = scene.material.poisson_ratio
-        self.e_star = self.e_sub / (1.0 - nu * nu)
+        self.e_star = hertz.plane_strain_modulus(self.e_sub, nu)
         bumps = summary.get("bumps") or []
         z_top = max([b["apex_z"] for b in bumps], default=0.0)
         self.pb = ContactProblem(mesh, facet_tags, youngs=self.e_sub, poisson=nu,
@@ -215,7 +215,7 @@ class FeModel:
 
     def approach_estimate(self, target):
         """The slider's approach [m] from z_top at F_N = target [N]: the half-space
-        reduction's (dem_ref.halfspace, MODEL.md's bumps on the same E_eff, coupled through
+        reduction's (dem_ref.halfspace, docs/model.md section 6: the bumps on the same E_eff, coupled through
         the substrate) for patterned meshes, Hertz's d = a^2 / R_s on E* for a flat block;
         the Hertz estimate of a patterned contact is far too stiff (F_N = 0.13 mN at the
         1 mN estimate on the paper's lattice). The load balance corrects either."""
