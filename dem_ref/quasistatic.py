@@ -42,7 +42,7 @@ NOISE_TOL = 1e-8       # relative residual accepted once Z is bracketed to 1e-15
 MAX_Z_ITER = 200
 MU_TOL = 1e-12         # pointwise rule: change of a contact's mu that ends its fixed point
                        # (its force then moves by ~1e-14 relative through the tilt)
-MAX_MU_ITER = 50
+MAX_OUTER = 40         # direction (and pointwise mu) iterations of one particle
 
 
 @njit(cache=True)
@@ -75,14 +75,20 @@ def _overlap_root(s, d0x, d0y, d0z, qx, qy, qz, l0, delta0, dq, qq, k_h):
 
 
 @njit(cache=True)
-def _particle(d0x, d0y, d0z, kx, ky, kz, r_sum, k_h, mu, res, warm):
+def _particle(d0x, d0y, d0z, kx, ky, kz, r_sum, k_h, mu, res, warm, pointwise=False, mu_low=0.0,
+              mu_high=0.0, f_crit=1.0):
     """Equilibrium of one particle whose rest centre sits at d0 from the slider centre.
 
-    Writes res = [f, mx, my, mz, ux, uy, uz, nx, ny, nz, df/dZ]: Hertz force f [N],
+    Writes res = [f, mx, my, mz, ux, uy, uz, nx, ny, nz, df/dZ, mu]: Hertz force f [N],
     force direction m = n + mu t (force on the particle is f m), displacement u [m],
-    contact normal n (slider -> particle) and the derivative of f with respect to the
-    slider height Z. ``warm`` = [s, nx, ny, nz] of an earlier solve (s <= 0: none) is
-    the starting point and receives the new one. Returns False when it does not touch.
+    contact normal n (slider -> particle), the derivative of f with respect to the
+    slider height Z and the coefficient mu it carries. ``warm`` = [s, nx, ny, nz] of an
+    earlier solve (s <= 0: none) is the starting point and receives the new one.
+    ``pointwise``: mu is the pointwise rule's of its own force, coating.pointwise_mu of
+    P_max / P_crit = (f / f_crit)^(1/3), updated with the direction in the same loop
+    (from the warm start's force; mu moves f only through the tilt of its direction, so
+    each pass gains about two digits) until it moves by at most MU_TOL. Returns False
+    when it does not touch.
     """
     l0 = math.sqrt(d0x * d0x + d0y * d0y + d0z * d0z)
     delta0 = r_sum - l0
@@ -94,10 +100,12 @@ def _particle(d0x, d0y, d0z, kx, ky, kz, r_sum, k_h, mu, res, warm):
         nx, ny, nz = warm[1], warm[2], warm[3]
     else:
         nx, ny, nz = d0x / l0, d0y / l0, d0z / l0
+    if pointwise:
+        mu = pointwise_mu(s * (k_h / f_crit) ** (1.0 / 3.0), mu_low, mu_high) if s > 0.0 else mu_low
     f = 0.0
     dphi = 1.0
     mx = my = mz = qx = qy = qz = 0.0
-    for _outer in range(8):
+    for _outer in range(MAX_OUTER):
         tx, ty, tz = 1.0 - nx * nx, -nx * ny, -nx * nz
         tn = math.sqrt(tx * tx + ty * ty + tz * tz)
         tx, ty, tz = tx / tn, ty / tn, tz / tn
@@ -111,34 +119,22 @@ def _particle(d0x, d0y, d0z, kx, ky, kz, r_sum, k_h, mu, res, warm):
         lc = math.sqrt(cx * cx + cy * cy + cz * cz)
         ex, ey, ez = cx / lc - nx, cy / lc - ny, cz / lc - nz
         nx, ny, nz = cx / lc, cy / lc, cz / lc
-        if ex * ex + ey * ey + ez * ez < N_TOL * N_TOL:
+        settled = ex * ex + ey * ey + ez * ez < N_TOL * N_TOL
+        if pointwise:
+            mu_new = pointwise_mu((f / f_crit) ** (1.0 / 3.0), mu_low, mu_high)
+            settled = settled and abs(mu_new - mu) <= MU_TOL
+        if settled:
             break
+        if pointwise:
+            mu = mu_new
     res[0] = f
     res[1], res[2], res[3] = mx, my, mz
     res[4], res[5], res[6] = f * qx, f * qy, f * qz
     res[7], res[8], res[9] = nx, ny, nz
     res[10] = 3.0 * k_h * s * s / dphi * (d0z / l0)
+    res[11] = mu
     warm[0], warm[1], warm[2], warm[3] = s, nx, ny, nz
     return True
-
-
-@njit(cache=True)
-def _pointwise_particle(d0x, d0y, d0z, kx, ky, kz, r_sum, k_h, mu_low, mu_high, f_crit, res, warm):
-    """_particle under the pointwise rule: mu = mu_low + (mu_high - mu_low) [1 - f_crit/f]_+
-    (coating.pointwise_mu of P_max / P_crit = (f / f_crit)^(1/3)) of the
-    contact's own force f, by fixed point from the warm start's force (|d mu / d ln f| <=
-    mu_high - mu_low, and f moves with mu only through the tilt of its direction, so each
-    pass gains about two digits) until mu moves by at most MU_TOL. Returns (touches, mu)."""
-    s = warm[0]
-    mu = pointwise_mu(s * (k_h / f_crit) ** (1.0 / 3.0), mu_low, mu_high) if s > 0.0 else mu_low
-    for _it in range(MAX_MU_ITER):
-        if not _particle(d0x, d0y, d0z, kx, ky, kz, r_sum, k_h, mu, res, warm):
-            return False, mu
-        mu_new = pointwise_mu((res[0] / f_crit) ** (1.0 / 3.0), mu_low, mu_high)
-        if abs(mu_new - mu) <= MU_TOL:
-            break
-        mu = mu_new
-    return True, mu
 
 
 @njit(cache=True, parallel=True)
@@ -149,23 +145,22 @@ def _load(px, py, pz, X, Y, Z, kx, ky, kz, r_sum, k_h, mu_low, mu_high, f_crit, 
     Per-bump rule: a contact's coefficient is mu_high when its own force reaches f_crit:
     solved with the coefficient of its previous state, then once more with the other one
     if that contradicts; a contact that contradicts both ways sits at P_crit and counts as
-    switched (mu_high). Pointwise rule (``pointwise``): _pointwise_particle, switched where
-    f >= f_crit.
+    switched (mu_high). Pointwise rule (``pointwise``): each particle's mu settled on its
+    own force inside _particle, switched where f >= f_crit.
     """
     g = 0.0
     dg = 0.0
     for i in prange(px.shape[0]):
         res = out[i]
         if pointwise:
-            touches, mu = _pointwise_particle(px[i] - X, py[i] - Y, pz[i] - Z, kx, ky, kz, r_sum, k_h,
-                                              mu_low, mu_high, f_crit, res, warm[i])
-            if not touches:
+            if not _particle(px[i] - X, py[i] - Y, pz[i] - Z, kx, ky, kz, r_sum, k_h, mu_low, res, warm[i],
+                             True, mu_low, mu_high, f_crit):
                 res[:] = 0.0
                 mu_out[i] = 0.0
                 sw[i] = False
                 continue
             sw[i] = switched_jit(res[0], f_crit)
-            mu_out[i] = mu
+            mu_out[i] = res[11]
             g -= res[0] * res[3]
             dg -= res[10] * res[3]
             continue
@@ -195,6 +190,7 @@ def _load(px, py, pz, X, Y, Z, kx, ky, kz, r_sum, k_h, mu_low, mu_high, f_crit, 
 def solve_position(px, py, pz, X, Y, f_n, z_guess, kx, ky, kz, r_sum, k_h,
                    mu_low, mu_high, f_crit, pointwise, out, mu_out, sw, warm):
     """Slider height Z [m] at which the contacts carry f_n [N]: safeguarded Newton on Z.
+    (``out`` has _particle's 12 columns.)
 
     Converged: residual below LOAD_TOL f_n, or Z bracketed to 1e-15 with a residual
     below NOISE_TOL f_n plus the largest jump a mu switch can cause.
@@ -452,7 +448,7 @@ class QuasiStatic(PeriodSolver):
             px, py, pz = b.xy[sel, 0], b.xy[sel, 1], self._pz[sel]
             if guess[0] is None:
                 guess[0] = np.max(pz) + self.c.r_sum - self.series.approach(self.series.central_force(f_n))
-            out = np.zeros((len(sel), 11))
+            out = np.zeros((len(sel), 12))
             mu = np.zeros(len(sel))
             sw = self._sw[sel]
             warm = self._warm[sel]

@@ -126,6 +126,20 @@ def dem(data):
                          number(r.get("steps"), "{:d}"), number(r.get("peak_mib"), "{:.0f} MiB")])
 
 
+def rules(data):
+    rows = data["rows"]
+    return section(
+        "Friction rules (`bench/rules.py`)",
+        "`.venv/bin/python bench/rules.py` (bench/rules.json): the pointwise rule's cost against the "
+        "per-bump rule on the same points (P_crit 2 GPa, far above F_trans), the two rules' child "
+        "processes alternating (CPU medians; the dynamic run one each per round). Target: pointwise at "
+        "most 1.10 times the per-bump time.",
+        ["case", "pointwise", "per bump", "ratio", "met", "COF pointwise / per bump"],
+        rows, lambda r: [r["label"], seconds(r["median_s"]["pointwise"]), seconds(r["median_s"]["per_bump"]),
+                         f"{r['ratio']:.2f}", "yes" if r["meets_target"] else "no",
+                         f"{r['cof']['pointwise']:.4f} / {r['cof']['per_bump']:.4f}"])
+
+
 def meshes(data):
     rows = data["rows"]
     return section(
@@ -300,7 +314,7 @@ def speed_figure(data, path):
     save(fig, path)
 
 
-FILES = (("dem.json", dem), ("speed.json", speed), ("design.json", design), ("meshes.json", meshes),
+FILES = (("dem.json", dem), ("rules.json", rules), ("speed.json", speed), ("design.json", design), ("meshes.json", meshes),
          ("continuum.json", continuum), ("transition.json", transition))
 
 
