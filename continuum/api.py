@@ -30,8 +30,10 @@ from pathlib import Path
 from typing import Any
 
 from continuum.scene import Scene, SceneError, from_dict, load
+from dem_ref.params import Tethers, choice_names
 
-MODELS = {"tethered": "independent", "halfspace": "halfspace"}
+# the reductions by every name a scene gives them: [tethers] model's choices and old names
+MODELS = choice_names(Tethers, "model")
 
 Quantity = float | str
 SceneSource = str | Path | Mapping | Scene
@@ -146,17 +148,20 @@ def _out(out: str | Path | None, sc: Scene, kind: str) -> Path:
 def reduction(source: SceneSource, model: str = "tethered", loads: Sequence[Quantity] | None = None,
               out: str | Path | None = None, progress: bool = False) -> Study:
     """A reduction's load sweep (every [sweep] variant) and F_trans per variant: what
-    ``superlub dem SCENE --model independent|halfspace --out DIR`` computes.
+    ``superlub dem SCENE --model tethered|halfspace --out DIR`` computes.
 
-    ``model``: "tethered" (the paper's independent tethers) or "halfspace" (bumps coupled
-    through the elastic half-space); ``loads``: replace [load] normal_load; ``out``: the
-    study's directory (default out/api/<scene>-<model>)."""
+    ``model``: "tethered" (the paper's independent tethers; "independent", the scene's old
+    name, is taken too) or "halfspace" (bumps coupled through the elastic half-space), the
+    values of [tethers] model; ``loads``: replace [load] normal_load; ``out``: the study's
+    directory (default out/api/<scene>-<model>)."""
     from continuum.studies.dem import run_dem
     if model not in MODELS:
-        raise SceneError(f"model = {model!r}: not a reduction; allowed: 'tethered', 'halfspace'")
+        raise SceneError(f"model = {model!r}: not a reduction; allowed: 'tethered', 'halfspace' "
+                         "(or 'independent', the old name of 'tethered')")
+    model = MODELS[model]
     sc = _with_loads(scene(source), loads)
     directory = _out(out, sc, model)
-    res = run_dem(sc, directory, progress=progress, model=MODELS[model])
+    res = run_dem(sc, directory, progress=progress, model=model)
     return _study(model, res, directory)
 
 

@@ -3,8 +3,12 @@
 A study writes each finished solve under DIR/points/<key>.json (+ .npz arrays), the key
 hashing the resolved scene variant, the load and the code version, so an interrupted
 or repeated run reuses what it finished. results.json is rewritten atomically after
-every point: a reader never sees half a file.
+every point: a reader never sees half a file. Ctrl-C (KeyboardInterrupt) inside a study's
+keep_finished block writes its results.json once more with the points finished so far
+(``interrupted``: true) and raises Interrupted, whose message `superlub` prints as its one
+line before exiting with 130.
 """
+import contextlib
 import json
 import os
 import platform
@@ -67,6 +71,31 @@ def versions():
 def machine():
     return {"platform": platform.platform(), "processor": platform.machine(),
             "cpus": os.cpu_count(), "node": platform.node()}
+
+
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C during a study, raised once its finished points are written: the message says
+    how many and where (continuum.cli.main prints it as one line, exit 130)."""
+
+
+@contextlib.contextmanager
+def keep_finished(results, path, save=None):
+    """Run a study's block; on Ctrl-C write ``results`` with ``interrupted`` = True (``save()``,
+    default: to ``path``) and raise Interrupted naming its finished points. An Interrupted of
+    a study inside the block (compare's reductions) passes through: it has written its own."""
+    try:
+        yield
+    except Interrupted:
+        raise
+    except KeyboardInterrupt:
+        results["interrupted"] = True
+        if save is not None:
+            save()
+        else:
+            write_json(path, results)
+        n = len(results.get("points", []))
+        raise Interrupted(f"{n} finished point{'s' * (n != 1)} written to {path}; "
+                          "the next run resumes from them") from None
 
 
 class PointCache:

@@ -34,6 +34,7 @@ from .hertz import contact_radius_jit, damping_coefficient_jit, normal_force_jit
 from .lattice import Bumps
 from .mindlin import tangential_stiffness, tangential_stiffness_jit, update_history
 from .quasistatic import PointResult, QuasiStatic
+from .sizing import check_dynamic
 from .tethers import tether_force_jit, viscous_force_jit
 
 # accumulator slots
@@ -211,10 +212,10 @@ class Dynamic:
     """The dynamic protocol for one scene; ``solve(f_n)`` returns a quasistatic.PointResult."""
 
     def __init__(self, scene, progress=None):
-        if scene.tethers.model != "independent":
+        if scene.tethers.model != "tethered":
             raise InputError(f"tethers.model = {scene.tethers.model!r} with dem.mode = 'dynamic': the "
                              "dynamic protocol has independent tethers only; use mode = 'quasistatic' "
-                             "or model = 'independent'")
+                             "or model = 'tethered'")
         self.scene = scene
         self.qs = QuasiStatic(scene)     # refuses a flat lattice; gives the start state and reach
         self.c = self.qs.c
@@ -242,19 +243,25 @@ class Dynamic:
         """The paper's protocol at normal load f_n [N] (module doc): the PointResult of the
         quasi-static solver, averaged over the sliding phase."""
         t0 = time.perf_counter()
+        check_dynamic(self, f_n)                # before anything is built (dem_ref.sizing)
         st = self.qs.solve_at(f_n, 0.0)
         dt = self.timestep(st)
+        check_dynamic(self, f_n, dt, self._reach(st))
         ps = self._particles(st)
         acc, trace, n_steps = self._integrate(f_n, dt, ps)
         return self._result(f_n, dt, ps, acc, trace, n_steps, t0)
+
+    def _reach(self, st):
+        """The quasi-static contact radius of state ``st`` with margin [m]: 1.3 a + 3 p (a contact
+        beyond it is counted as a leak)."""
+        return 1.3 * np.max(np.hypot(st["site"][:, 0], st["site"][:, 1])) + 3.0 * self.scene.pattern.pitch
 
     def _particles(self, st):
         """The bumps along the slider's path, x-sorted, at rest: displaced to the
         quasi-static state ``st`` with the slider at its height ([dem] start "equilibrium"),
         or undisplaced with the slider just touching the highest ("contact")."""
         sc, c = self.scene, self.c
-        # reach: the QS contact radius with margin; a contact beyond it is counted as a leak
-        reach = 1.3 * np.max(np.hypot(st["site"][:, 0], st["site"][:, 1])) + 3.0 * sc.pattern.pitch
+        reach = self._reach(st)
         slide = sc.dem.sliding_velocity * sc.dem.sliding_time
         bumps = Bumps(sc.pattern, -reach - 2 * sc.pattern.pitch, slide + reach + 2 * sc.pattern.pitch,
                       -reach, reach)

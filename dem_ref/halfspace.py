@@ -188,6 +188,8 @@ class HalfSpace(PeriodSolver):
     ``cerruti=False`` drops the tangential-load term (to measure it; docs/halfspace.md).
     """
 
+    MODEL = "halfspace"
+
     def __init__(self, scene, coupling=True, cerruti=True):
         super().__init__(scene)
         m, s = scene.material, scene.slider

@@ -9,46 +9,61 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, fields
 
+MAX_BUMPS = 250_000       # [dem] max_bumps' default (dem_ref.sizing, docs/scenes.md)
+MAX_STEPS = 20_000_000     # [dem] max_steps' default
+
 
 def param(default, unit=None, lo=None, hi=None, lo_open=True, hi_open=True,
-          choices=None, kind=float, doc="", auto=False):
+          choices=None, kind=float, doc="", auto=False, aliases=None, budget=False):
     """A dataclass field with its SI unit (None: dimensionless) and allowed range.
 
     ``auto``: the field also takes the string "auto", a value the solver derives from
-    other fields (its doc says how).
+    other fields (its doc says how). ``aliases``: {old name: choice} of a choice field,
+    accepted and replaced by the choice when a scene is read. ``budget``: a size limit
+    (bumps, cells, nodes) rather than physics; property tests draw it up to its default.
     """
     meta = dict(unit=unit, lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open,
-                choices=choices, kind=kind, doc=doc, auto=auto)
+                choices=choices, kind=kind, doc=doc, auto=auto, aliases=aliases or {}, budget=budget)
     return field(default=tuple(default) if isinstance(default, (list, tuple)) else default, metadata=meta)
 
 
+def closed(lo, hi):
+    """The range keywords of param() for lo <= value <= hi."""
+    return dict(lo=lo, hi=hi, lo_open=False, hi_open=False)
+
+
+# The ranges below are where the models' physics holds and their arithmetic stays finite
+# (docs/scenes.md, "Ranges"): lengths from 10 nm (continuum elasticity) to 1 cm, moduli from
+# 1 MPa to 10 TPa, loads from 1 pN to 1 MN; a value beyond one is refused by the scene reader.
 @dataclass(frozen=True)
 class Pattern:
     lattice: str = param("hex", choices=("hex", "flat"), kind=str,
                          doc="hexagonal lattice of bumps, or a flat surface")
-    pitch: float = param(3e-6, "m", lo=0, doc="nearest-neighbour distance p")
-    bump_radius: float = param(5e-6, "m", lo=0, doc="bump (particle) radius R")
-    height_scatter: float = param(0.0, "m", lo=0, lo_open=False,
+    pitch: float = param(3e-6, "m", **closed(1e-8, 1e-2), doc="nearest-neighbour distance p")
+    bump_radius: float = param(5e-6, "m", **closed(1e-8, 1e-2), doc="bump (particle) radius R")
+    height_scatter: float = param(0.0, "m", **closed(0.0, 1e-2),
                                   doc="Dz: each bump shifted by uniform dz in [-Dz, Dz]")
-    seed: int = param(0, lo=0, lo_open=False, kind=int, doc="seed of the height scatter")
-    orientation: float = param(0.0, "rad", doc="angle of a lattice vector to the sliding direction x")
+    seed: int = param(0, **closed(0, 2 ** 63 - 1), kind=int, doc="seed of the height scatter")
+    orientation: float = param(0.0, "rad", **closed(-2 * math.pi, 2 * math.pi),
+                               doc="angle of a lattice vector to the sliding direction x")
 
 
 @dataclass(frozen=True)
 class Material:
-    youngs_modulus: float = param(100e9, "Pa", lo=0, doc="E of bumps / substrate")
+    youngs_modulus: float = param(100e9, "Pa", **closed(1e6, 1e13), doc="E of bumps / substrate")
     poisson_ratio: float = param(0.3, lo=-1, hi=0.5, doc="nu of bumps / substrate")
-    density: float = param(2200.0, "kg/m^3", lo=0, doc="particle density")
+    density: float = param(2200.0, "kg/m^3", **closed(1.0, 1e5), doc="particle density")
 
 
 @dataclass(frozen=True)
 class Tethers:
-    k_xy: float = param(1.27e4, "N/m", lo=0, doc="lateral tether stiffness K_x = K_y")
-    k_z: float = param(1.1e5, "N/m", lo=0, doc="normal tether stiffness K_z")
-    model: str = param("independent", choices=("independent", "halfspace"), kind=str,
+    k_xy: float = param(1.27e4, "N/m", **closed(1e-2, 1e12), doc="lateral tether stiffness K_x = K_y")
+    k_z: float = param(1.1e5, "N/m", **closed(1e-2, 1e12), doc="normal tether stiffness K_z")
+    model: str = param("tethered", choices=("tethered", "halfspace"), kind=str,
+                       aliases={"independent": "tethered"},
                        doc="quasi-static reduction: bumps on independent tethers, or coupled "
                            "through the elastic half-space (dem_ref.halfspace; K_x, K_z unused)")
-    body_compliance: float = param("auto", "m/N", lo=0, lo_open=False, auto=True,
+    body_compliance: float = param("auto", "m/N", **closed(0.0, 1e3), auto=True,
                                    doc="halfspace: extra normal compliance of a bump's cap beyond "
                                        "the half-space Hertz contact; 'auto' = h / (pi b^2 E), "
                                        "b = p/2 (dem_ref.influence.cap_compliance)")
@@ -56,22 +71,22 @@ class Tethers:
 
 @dataclass(frozen=True)
 class Slider:
-    radius: float = param(5e-3, "m", lo=0, doc="slider radius R_s")
-    youngs_modulus: float = param(100e9, "Pa", lo=0, doc="E_s")
+    radius: float = param(5e-3, "m", **closed(1e-7, 10.0), doc="slider radius R_s")
+    youngs_modulus: float = param(100e9, "Pa", **closed(1e6, 1e13), doc="E_s")
     poisson_ratio: float = param(0.3, lo=-1, hi=0.5, doc="nu_s")
-    mass: float = param(9.2e-14, "kg", lo=0, doc="slider mass (the paper's 9.2e-11 g)")
+    mass: float = param(9.2e-14, "kg", **closed(1e-20, 1e3), doc="slider mass (the paper's 9.2e-11 g)")
 
 
 @dataclass(frozen=True)
 class Coating:
-    mu_low: float = param(0.01, lo=0, lo_open=False, doc="mu1, below P_crit")
-    mu_high: float = param(0.5, lo=0, lo_open=False, doc="mu2, at or above P_crit")
-    p_crit: float = param(2e9, "Pa", lo=0, doc="critical pressure of the coating")
+    mu_low: float = param(0.01, **closed(0.0, 10.0), doc="mu1, below P_crit")
+    mu_high: float = param(0.5, **closed(0.0, 10.0), doc="mu2, at or above P_crit")
+    p_crit: float = param(2e9, "Pa", **closed(1e6, 1e12), doc="critical pressure of the coating")
 
 
 @dataclass(frozen=True)
 class Load:
-    normal_load: tuple = param((1e-3, 3e-3, 1e-2, 3e-2, 0.1, 0.3, 1.0), "N", lo=0,
+    normal_load: tuple = param((1e-3, 3e-3, 1e-2, 3e-2, 0.1, 0.3, 1.0), "N", **closed(1e-12, 1e6),
                                doc="the load sweep F_N")
 
 
@@ -79,28 +94,36 @@ class Load:
 class Dem:
     mode: str = param("quasistatic", choices=("quasistatic", "dynamic"), kind=str,
                       doc="fast equilibrium solver or the paper's time integration")
-    timestep: float = param(1e-11, "s", lo=0, doc="dynamic time step (paper: 1e-5 us)")
-    damping_time: float = param(1e-6, "s", lo=0, doc="tau of the global viscous damping")
-    equilibration_time: float = param(20e-6, "s", lo=0, lo_open=False, doc="normal loading phase")
-    sliding_time: float = param(100e-6, "s", lo=0, doc="sliding phase")
-    sliding_velocity: float = param(1.0, "m/s", lo=0, doc="velocity of the pulled support")
-    pulling_stiffness: float = param(1e6, "N/m", lo=0,
+    timestep: float = param(1e-11, "s", **closed(1e-18, 1e-3), doc="dynamic time step (paper: 1e-5 us)")
+    damping_time: float = param(1e-6, "s", **closed(1e-15, 1e3), doc="tau of the global viscous damping")
+    equilibration_time: float = param(20e-6, "s", **closed(0.0, 1.0), doc="normal loading phase")
+    sliding_time: float = param(100e-6, "s", lo=0, hi=1.0, hi_open=False, doc="sliding phase")
+    sliding_velocity: float = param(1.0, "m/s", **closed(1e-9, 1e3), doc="velocity of the pulled support")
+    pulling_stiffness: float = param(1e6, "N/m", **closed(1e-3, 1e12),
                                      doc="spring between support and slider (choice)")
-    normal_damping: float = param(1e9, "1/(m*s)", lo=0, lo_open=False,
+    normal_damping: float = param(1e9, "1/(m*s)", **closed(0.0, 1e18),
                                   doc="eta_n0 of the viscoelastic normal damping (1e-3 /(us um))")
-    tangential_damping: float = param(1e8, "1/(m*s)", lo=0, lo_open=False,
+    tangential_damping: float = param(1e8, "1/(m*s)", **closed(0.0, 1e18),
                                       doc="eta_t0 of the tangential damping (1e-4 /(us um))")
-    qs_positions: int = param(8, lo=1, lo_open=False, kind=int,
+    qs_positions: int = param(8, **closed(1, 64), kind=int,
                               doc="quasi-static: slider positions per lattice period")
     start: str = param("contact", choices=("contact", "equilibrium"), kind=str,
                        doc="dynamic: start with the slider touching, or at the quasi-static state")
-    sample_every: float = param(1e-8, "s", lo=0, doc="dynamic: sampling interval of contact statistics")
+    sample_every: float = param(1e-8, "s", **closed(1e-18, 1.0),
+                                doc="dynamic: sampling interval of contact statistics")
     timestep_rule: str = param("fixed", choices=("fixed", "stability"), kind=str,
                                doc="dynamic: 'fixed' uses timestep; 'stability' a fraction of 2/omega_max")
     stability_fraction: float = param(0.1, lo=0, hi=1, hi_open=False,
                                       doc="dynamic: dt = fraction * 2/omega_max with timestep_rule = 'stability'")
     integrate: str = param("near", choices=("near", "all"), kind=str,
                            doc="dynamic: integrate only particles near the slider, or all of them")
+    max_bumps: int = param(MAX_BUMPS, **closed(1, 10 ** 9), kind=int, budget=True,
+                           doc="budget: refuse a load point whose candidate bumps (the bumps one "
+                               "slider position solves for; dynamic: the particles) are estimated "
+                               "above this many (dem_ref.sizing)")
+    max_steps: int = param(MAX_STEPS, **closed(1, 10 ** 12), kind=int, budget=True,
+                           doc="budget: refuse a dynamic run of more time steps than this "
+                               "(dem_ref.sizing)")
 
 
 DEM_SECTIONS = {"pattern": Pattern, "material": Material, "tethers": Tethers,
@@ -113,6 +136,13 @@ def spec(cls, name):
         if f.name == name:
             return f.metadata
     raise KeyError(name)
+
+
+def choice_names(cls, name) -> dict:
+    """{every name a scene may give the choice field ``name`` of ``cls``: the choice it stands
+    for}: each choice by itself, each old name (``aliases``) by its new one."""
+    meta = spec(cls, name)
+    return {**{c: c for c in meta["choices"]}, **meta["aliases"]}
 
 
 def hex_period(pattern: Pattern) -> float:

@@ -32,6 +32,7 @@ from .errors import InputError
 from .hertz import peak_pressure
 from .lattice import Bumps
 from .params import hex_period
+from .sizing import check_bumps, check_point, load_limit, region_bumps
 from .transition import BELOW_ONE
 
 LOAD_TOL = 1e-10       # relative residual of sum f_z = F_N
@@ -268,9 +269,13 @@ class PeriodSolver:
     positions along one lattice period, the bump region, and the period average.
 
     A subclass provides ``solve_at(f_n, x, y, z_guess, radius)`` returning the dict of
-    per-contact arrays described in QuasiStatic.solve_at, and ``_new_bumps(old)`` for its
-    per-bump warm-start state.
+    per-contact arrays described in QuasiStatic.solve_at, ``_new_bumps(old)`` for its
+    per-bump warm-start state, and ``MODEL`` (its name: "tethered", "halfspace"). A load
+    beyond the model's range or the scene's [dem] max_bumps is refused before any bump is
+    generated (dem_ref.sizing, BeyondRange); ``load_limit()`` is the largest load it takes.
     """
+
+    MODEL = "tethered"
 
     def __init__(self, scene):
         if scene.pattern.lattice != "hex":
@@ -287,9 +292,13 @@ class PeriodSolver:
         self._radius = 0.0
 
     def bumps(self, radius):
-        """Bumps covering the slider's path over one period with a margin ``radius`` [m]."""
+        """Bumps covering the slider's path over one period with a margin ``radius`` [m]
+        (refused beyond [dem] max_bumps before they are generated: sizing.check_bumps)."""
         if self._bumps is None or radius > self._radius:
-            r = self._radius = radius * 1.25
+            r = radius * 1.25
+            check_bumps(self, region_bumps(self.scene.pattern.pitch, self.period + 2.0 * r, 2.0 * r),
+                        f"the candidate region of radius {r:.3g} m")
+            self._radius = r
             old = self._bumps
             self._bumps = Bumps(self.scene.pattern, -r, self.period + r, -r, r)
             self._pz = self._bumps.dz.copy()
@@ -299,12 +308,17 @@ class PeriodSolver:
     def _new_bumps(self, old):
         """Allocate per-bump warm-start state for a new self._bumps (``old``: the previous Bumps or None)."""
 
+    def load_limit(self) -> float:
+        """The largest load [N] this solver takes (dem_ref.sizing.load_limit)."""
+        return load_limit(self)
+
     def _in_disc(self, f_n, x, y, radius, solve):
         """Run ``solve(bumps, sel) -> (Z, result)`` on the bumps ``sel`` of the candidate disc
         around (x, y), enlarged until it provably holds every contact (``_disc_short``).
         Returns (bumps, sel, radius, result)."""
         if not f_n > 0:
             raise InputError(f"load.normal_load = {f_n!r} N: must be > 0")
+        check_point(self, f_n)
         radius = radius or self._candidate_radius(f_n)
         for _attempt in range(20):
             b = self.bumps(radius + abs(x))

@@ -15,6 +15,8 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 
+from .errors import BeyondRange
+
 RTOL = 1e-4
 BELOW_ONE = math.nextafter(1.0, 0.0)   # the largest peak ratio of a superlubric state
 OVERSHOOT = 1.15   # the peak ratio aimed at when the seed was superlubric (_extrapolate)
@@ -116,8 +118,17 @@ def transition_load(solver, f_min: float, rtol: float = RTOL, f_cap: float = 1e6
     evaluations, rtol, and at_value (contacts averaged over the slider positions and the
     largest P_max [Pa] at F_trans) when the solver records its last superlubric solve.
     The series model's F_trans seeds the bracket (raised by _extrapolate until it fails),
-    which secant_transition closes.
+    which secant_transition closes. The search stays at or below the solver's
+    ``load_limit()`` (dem_ref.sizing: the slider buried, the scene's bump budget): a
+    solver still superlubric there gives value None, ``range_limit`` and the note "F_trans
+    beyond the model's range (above X N)", as does a refusal (BeyondRange) during the
+    search.
     """
+    limit = solver.load_limit() if hasattr(solver, "load_limit") else None
+    if limit is not None and f_min > limit:
+        return dict(value=None, bracket=[None, None], evaluations=0, rtol=rtol, range_limit=limit,
+                    note=f"F_trans beyond the model's range: the search's start {f_min:g} N lies above {limit:.4g} N")
+    cap = f_cap if limit is None else min(f_cap, limit)
     evaluations = 0
 
     def ratio(f):
@@ -130,16 +141,30 @@ def transition_load(solver, f_min: float, rtol: float = RTOL, f_cap: float = 1e6
         return dict(value=None, bracket=[None, f_min], evaluations=evaluations, rtol=rtol)
     guess = float(solver.series.transition_load(solver.scene.coating.p_crit))
     lo, hi = f_min, max(guess, 2.0 * f_min)
+    if limit is not None:
+        hi = min(hi, limit)
+
+    def beyond(f):
+        return dict(value=None, bracket=[f, None], evaluations=evaluations, rtol=rtol, range_limit=limit,
+                    note=f"F_trans beyond the model's range (above {f:.4g} N)")
     while True:
+        if hi <= lo:                     # f_min is the limit itself
+            return beyond(lo)
         try:
             r_hi = ratio(hi)
+        except BeyondRange:              # a candidate disc that grew past the budget
+            return beyond(lo)
         except RuntimeError as exc:      # a load beyond what the solver can solve
             return dict(value=None, bracket=[lo, None], evaluations=evaluations, rtol=rtol,
                         note=f"superlubric up to {lo:g} N; the solver failed at {hi:g} N ({exc})")
         if r_hi >= 1.0:
             break
+        if limit is not None and hi >= limit:
+            return beyond(hi)
         lo, r_lo, hi = hi, r_hi, _extrapolate(lo, hi, r_lo, r_hi)
-        if hi > f_cap:
+        if hi > cap and cap == limit:    # the last trial: the limit itself
+            hi = limit
+        elif hi > cap:
             return dict(value=None, bracket=[lo, None], evaluations=evaluations, rtol=rtol,
                         note=f"superlubric up to {lo:g} N")
     lo, hi, _ = secant_transition(ratio, lo, hi, r_lo, r_hi, rtol)

@@ -7,34 +7,35 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from dem_ref.params import param
+from dem_ref.params import closed, param
 
 
 @dataclass(frozen=True)
 class Mesh:
     refinement: int = param(0, lo=0, lo_open=False, hi=6, hi_open=False, kind=int,
                             doc="level L: every element size is halved per level")
-    safety_factor: float = param(1.5, lo=1, lo_open=False,
+    safety_factor: float = param(1.5, **closed(1.0, 100.0),
                                  doc="bumps are meshed within this factor times the predicted "
                                      "macroscopic contact radius (plus the sliding distance)")
     symmetry: str = param("auto", choices=("auto", "none"), kind=str,
                           doc="'auto': a quarter model for normal loading, a half for sliding "
                               "along x, where the pattern allows; 'none': the full block")
-    cap_base_radius: float = param(0.0, "m", lo=0, lo_open=False,
+    cap_base_radius: float = param(0.0, "m", **closed(0.0, 1e-2),
                                    doc="base radius b of a cap with dz = 0; 0: the largest that "
                                        "keeps every meshed cap inside p/2 (p/2 without scatter)")
-    block_width: float = param(300.0, lo=0, doc="block half-width over the contact radius "
+    block_width: float = param(300.0, lo=0, hi=1e5, hi_open=False, doc="block half-width over the contact radius "
                                                  "(far-field force error ~ +0.2 %, docs/meshes.md)")
-    block_depth: float = param(300.0, lo=0, doc="block depth over the contact radius")
-    apex_size: float = param(0.5, lo=0, doc="element size at an apex over that bump's "
+    block_depth: float = param(300.0, lo=0, hi=1e5, hi_open=False, doc="block depth over the contact radius")
+    apex_size: float = param(0.5, lo=0, hi=100.0, hi_open=False, doc="element size at an apex over that bump's "
                                             "predicted microcontact radius, at level 0 (the "
                                             "validation's: per-bump forces within 0.7 % of "
                                             "level 1, docs/validation.md)")
-    flat_size: float = param(0.1, lo=0, doc="flat block: element size at the centre over "
+    flat_size: float = param(0.1, lo=0, hi=100.0, hi_open=False, doc="flat block: element size at the centre over "
                                             "the Hertz contact radius, at level 0")
     growth: float = param(0.5, lo=0, hi=2, doc="size growth per unit distance away from "
                                                "the finest sizes (P2 grades well at 0.5)")
     far_size: float = param(0.1, lo=0, hi=1, hi_open=False,
                             doc="largest element size over the block depth, at level 0")
-    max_nodes: int = param(2_000_000, lo=0, kind=int,
-                           doc="budget: refuse a mesh estimated above this many nodes")
+    max_nodes: int = param(50_000, lo=0, hi=10 ** 10, hi_open=False, kind=int, budget=True,
+                           doc="budget: refuse a mesh estimated above this many nodes (the FE at P2 needs "
+                               "~0.12 MB per node: 5e4 nodes ~ 6 GB)")

@@ -100,7 +100,7 @@ def _predictions(scene, f_max, x0=0.0):
     """
     from dem_ref.halfspace import HalfSpace
     parts, models, c = [], {}, None
-    for name, cls in (("independent", QuasiStatic), ("halfspace", HalfSpace)):
+    for name, cls in (("tethered", QuasiStatic), ("halfspace", HalfSpace)):
         try:
             solver = cls(scene)
             st = solver.solve_at(f_max, x0, 0.0)

@@ -1,4 +1,4 @@
-"""superlub dem SCENE.toml [--mode quasistatic|dynamic] [--model independent|halfspace] [--out DIR]
+"""superlub dem SCENE.toml [--mode quasistatic|dynamic] [--model tethered|halfspace] [--out DIR]
 
 Runs the scene's load sweep (and its [sweep] combinations) through the tethered-particle
 reduction (or, with tethers.model = "halfspace", the reduction coupled through the
@@ -16,8 +16,9 @@ def add_arguments(p):
     p.add_argument("scene", help="scene file (TOML)")
     p.add_argument("--mode", choices=("quasistatic", "dynamic"),
                    help="override [dem] mode of the scene")
-    p.add_argument("--model", choices=("independent", "halfspace"),
-                   help="override [tethers] model: independent tethers or the coupled half-space")
+    p.add_argument("--model", choices=("tethered", "halfspace", "independent"),
+                   help="override [tethers] model: tethered (independent tethers; 'independent' is its "
+                        "old name) or the coupled half-space")
     p.add_argument("--out", type=Path, help="output directory (default: out/<scene name>)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     from continuum.studies.distributed import add_arguments as engine_arguments

@@ -16,9 +16,9 @@ from pathlib import Path
 
 def add_arguments(p):
     p.add_argument("scene", help="scene file (TOML) with a two-key [sweep] and/or a [design] section")
-    p.add_argument("--model", default="tethered", choices=("tethered", "halfspace", "series"),
-                   help="the reduction: tethered (independent tethers), halfspace (coupled), or the "
-                        "closed-form series model (F_trans only)")
+    p.add_argument("--model", default="tethered", choices=("tethered", "halfspace", "series", "independent"),
+                   help="the reduction: tethered (independent tethers; 'independent' is its old name), "
+                        "halfspace (coupled), or the closed-form series model (F_trans only)")
     p.add_argument("--out", type=Path, help="output directory (default: out/<scene>/design-<model>)")
     p.add_argument("--check", action="store_true",
                    help="solve the inverse design's result with the boundary elements (~1 min at 1 N)")

@@ -2,7 +2,8 @@
 
 Subcommands import their heavy dependencies (dolfinx) only when they run, so
 ``superlub dem`` starts fast. Bad input (dem_ref.errors.InputError) is printed as one
-line and exits with code 2.
+line and exits with code 2; Ctrl-C prints one line (how many finished points the study
+wrote, and where) and exits with code 130.
 """
 import argparse
 import importlib
@@ -54,8 +55,12 @@ def main(argv=None):
         if mpi is None or mpi.COMM_WORLD.rank == 0:
             print(f"superlub {args.command}: error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print(f"superlub {args.command}: interrupted; finished points are kept", file=sys.stderr)
+    except KeyboardInterrupt as exc:          # Ctrl-C: the study wrote what it finished
+        from continuum.results import Interrupted
+        mpi = sys.modules.get("mpi4py.MPI")
+        if mpi is None or mpi.COMM_WORLD.rank == 0:
+            detail = str(exc) if isinstance(exc, Interrupted) else "finished points are kept"
+            print(f"superlub {args.command}: interrupted; {detail}", file=sys.stderr)
         return 130
 
 

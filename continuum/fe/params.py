@@ -5,7 +5,7 @@ fields. docs/continuum.md explains the defaults (measured studies).
 """
 from dataclasses import dataclass
 
-from dem_ref.params import param
+from dem_ref.params import closed, param
 
 
 @dataclass(frozen=True)
@@ -14,7 +14,7 @@ class Continuum:
                         doc="continuum solver: 'fe' (dolfinx, friction, elastic caps), 'bem' "
                             "(FFT boundary elements, frictionless normal contact on a half-space), "
                             "'auto': the one the scene needs (docs/continuum.md)")
-    slider_x: float = param(0.0, "m", lo=None,
+    slider_x: float = param(0.0, "m", **closed(-1e-2, 1e-2),
                             doc="x of the slider's axis over the lattice at the start: 0 over the "
                                 "bump at the origin, p/2 between two bumps")
     element_order: int = param(2, lo=1, hi=2, lo_open=False, hi_open=False, kind=int,
@@ -22,13 +22,13 @@ class Continuum:
     modulus: str = param("composite", choices=("composite", "substrate"), kind=str,
                          doc="'composite': substrate E' with E'/(1-nu^2) = E_eff (rigid slider "
                              "standing for an elastic one); 'substrate': the material's own E")
-    penalty: float = param(100.0, lo=0,
+    penalty: float = param(100.0, lo=0, hi=1e8, hi_open=False,
                            doc="kappa0 of the penalty kappa = kappa0 E' / h_local")
     penalty_continuation: int = param(0, lo=0, hi=6, lo_open=False, hi_open=False, kind=int,
                                       doc="extra solves per step with kappa0 / 10^k, k = n..1")
     control: str = param("force", choices=("force", "indentation"), kind=str,
                          doc="normal control: [load] normal_load, or the indentation below")
-    indentation: float = param(0.0, "m", lo=0, lo_open=False,
+    indentation: float = param(0.0, "m", **closed(0.0, 1e-2),
                                doc="slider approach for control = 'indentation'")
     load_tolerance: float = param(1e-4, lo=0, hi=0.1,
                                   doc="relative tolerance of F_N under control = 'force'")
@@ -45,22 +45,22 @@ class Continuum:
     slip_regularisation: float = param(1e-3, lo=0, hi=1,
                                        doc="eps of the regularised Coulomb law, relative to the "
                                            "normal approach")
-    load_steps: int = param(1, lo=1, lo_open=False, kind=int,
+    load_steps: int = param(1, **closed(1, 10_000), kind=int,
                             doc="initial number of normal load increments")
-    slide_steps: int = param(6, lo=1, lo_open=False, kind=int,
+    slide_steps: int = param(6, **closed(1, 10_000), kind=int,
                              doc="initial number of sliding increments")
-    slide_distance: float = param(0.0, "m", lo=0, lo_open=False,
+    slide_distance: float = param(0.0, "m", **closed(0.0, 1e-2),
                                   doc="slider travel along x; 0: 3 Cattaneo-Mindlin slip distances")
-    max_step_cuts: int = param(8, lo=0, lo_open=False, kind=int,
+    max_step_cuts: int = param(8, **closed(0, 30), kind=int,
                                doc="halvings of a failed increment before giving up")
     snes_rtol: float = param(1e-9, lo=0, hi=1, doc="Newton: relative residual tolerance")
     snes_atol: float = param(1e-10, lo=0, hi=1,
                              doc="Newton: absolute residual tolerance, relative to F_N")
-    snes_max_it: int = param(40, lo=1, lo_open=False, kind=int, doc="Newton iterations per solve")
+    snes_max_it: int = param(40, **closed(1, 10_000), kind=int, doc="Newton iterations per solve")
     linear_solver: str = param("gamg", choices=("gamg", "lu"), kind=str,
                                doc="CG/GMRES + GAMG with rigid-body near-nullspace, or direct LU")
     ksp_rtol: float = param(1e-5, lo=0, hi=1, doc="relative tolerance of the Krylov solver "
                                                    "(inexact Newton: the SNES tolerances set the answer)")
-    per_bump_iterations: int = param(20, lo=1, lo_open=False, kind=int,
+    per_bump_iterations: int = param(20, **closed(1, 10_000), kind=int,
                                      doc="fixed-point iterations of a lagged mu (per-bump rule, "
                                          "projected pressure) per increment")

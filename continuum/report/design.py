@@ -117,7 +117,9 @@ def plot_f_trans(res, path):
     _hatch(ax, xx, yy, validated, "//", what)
     _hatch(ax, xx, yy, ~(_array(res["maps"]["in_range"]) > 0), "xx", "outside the reduction's range")
     _marks(ax, res, factors)
-    model = {"independent": "tethered", "halfspace": "half-space", "series": "series model"}[res["model"]]
+    # "independent": the tethered model's name in a results.json written before the rename
+    model = {"tethered": "tethered", "independent": "tethered", "halfspace": "half-space",
+             "series": "series model"}[res["model"]]
     ax.set_title(f"F_trans, {model} reduction ({res['scene']['name']})", fontsize=10)
     ax.legend(fontsize=7, loc="best", framealpha=0.85)
     save(fig, path, dpi=120)

@@ -46,8 +46,13 @@ def from_dict(data: dict, name: str = "scene", source: str | None = None) -> Sce
 
 
 def _check_consistency(scene):
-    """Rules across fields."""
+    """Rules across fields: the cap model's geometry (MODEL.md section 4), the slider larger
+    than a bump, a continuum method that can run the scene."""
     p = scene.pattern
+    if p.lattice == "hex" and p.pitch > 2.0 * p.bump_radius:
+        raise SceneError(f"[pattern] pitch = {p.pitch:g} m: more than twice bump_radius = {p.bump_radius:g} m, "
+                         "outside the cap model (caps of base radius p/2 on spheres of radius R); "
+                         "allowed: p <= 2 R")
     if p.height_scatter >= p.bump_radius:
         raise SceneError(f"[pattern] height_scatter = {p.height_scatter:g} m: not below "
                          f"bump_radius = {p.bump_radius:g} m; allowed: 0 <= Dz < R")

@@ -29,7 +29,8 @@ def _default(value, unit) -> str:
 
 def _allowed(meta) -> str:
     if meta["choices"]:
-        return ", ".join(f'"{c}"' for c in meta["choices"])
+        old = "".join(f' ("{a}": the old name of "{c}")' for a, c in meta.get("aliases", {}).items())
+        return ", ".join(f'"{c}"' for c in meta["choices"]) + old
     text = ("integer " if meta["kind"] is int else "") + " and ".join(bounds(meta))
     return (text + (', or "auto"' if meta.get("auto") else "")).strip() or "any"
 

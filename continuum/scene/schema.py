@@ -85,7 +85,8 @@ def bounds(meta):
 def allowed(meta):
     """What a field takes, for a one-line error: 'a quantity in m (like "5 um") > 0'."""
     if meta["choices"]:
-        return "one of " + ", ".join(repr(c) for c in meta["choices"])
+        old = "".join(f" ({a!r}: the old name of {c!r})" for a, c in meta.get("aliases", {}).items())
+        return "one of " + ", ".join(repr(c) for c in meta["choices"]) + old
     parts = bounds(meta)
     what = "an integer" if meta["kind"] is int else describe(meta["unit"])
     return what + (" " + " and ".join(parts) if parts else "") + (' or "auto"' if meta.get("auto") else "")
@@ -98,6 +99,7 @@ def check_value(where, raw, meta):
     if meta.get("auto") and raw == "auto":
         return raw
     if meta["kind"] is str:
+        raw = meta.get("aliases", {}).get(raw, raw) if isinstance(raw, str) else raw
         if not isinstance(raw, str) or raw not in meta["choices"]:
             fail("not an allowed choice")
         return raw

@@ -503,7 +503,7 @@ def run_compare(scene: Scene, out_dir: str | Path, level: int | None = None, pro
     say = progress and not engine.distributed
     single, single_note = _single_bump(scene)
     jobs = [(run_dem, (scene.replace({"tethers.model": m}), out_dir / name, None, say))
-            for name, m in (("tethered", "independent"), ("halfspace", "halfspace"))]
+            for name, m in (("tethered", "tethered"), ("halfspace", "halfspace"))]
     if continuum_dir is None:
         jobs.append((run_fe, (scene, out_dir / "fe", level, say, False)))
     if single is not None:

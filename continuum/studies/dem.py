@@ -5,6 +5,11 @@ rewritten atomically after each, so an interrupted sweep resumes where it stoppe
 A solve that fails (RuntimeError: a non-convergence) does not end the study: the point or
 F_trans search is recorded with ``error`` naming the variant and the load, its numbers
 left out, and results.json counts them under ``failed`` (never cached, so it is retried).
+Before the first solve every variant's loads are checked against its model's range and
+budget (check_study, dem_ref.sizing): one beyond them ends the study with its one-line
+InputError. A design map runs its cells without that check: a point refused there
+(BeyondRange) is recorded with ``error`` and ``out_of_range``, counted under
+``out_of_range``, not ``failed``.
 The variants are the tasks of a continuum.studies.distributed.Engine (serial by default): each
 runs its loads and then its F_trans search with one solver, as the serial loop does.
 """
@@ -22,13 +27,18 @@ from continuum.results import (
     code_version,
     failure,
     format_params,
+    keep_finished,
     key_of,
     machine,
     versions,
     write_json,
 )
+from dem_ref.dynamic import Dynamic
+from dem_ref.errors import BeyondRange
 from dem_ref.halfspace import HalfSpace
+from dem_ref.params import Tethers, choice_names
 from dem_ref.quasistatic import PeriodSolver, QuasiStatic
+from dem_ref.sizing import check_dynamic, check_point
 from dem_ref.transition import transition_load
 from meshes.build import stderr_progress
 
@@ -42,7 +52,6 @@ if TYPE_CHECKING:
 def _solver(scene, mode, progress):
     """The solver of a scene variant: dynamic, or the quasi-static reduction of tethers.model."""
     if mode == "dynamic":
-        from dem_ref.dynamic import Dynamic
         return Dynamic(scene, progress=stderr_progress if progress else None)
     return _quasistatic(scene)
 
@@ -55,15 +64,16 @@ def run_dem(scene: Scene, out_dir: str | Path, mode: str | None = None, progress
             model: str | None = None, engine: Engine | None = None) -> dict:
     """Run ``scene`` and write out_dir/results.json; returns the results dict.
 
-    ``mode`` overrides dem.mode, ``model`` tethers.model ("independent" or "halfspace");
+    ``mode`` overrides dem.mode, ``model`` tethers.model ("tethered" or "halfspace");
     ``engine`` (continuum.studies.distributed.Engine) runs the variants, serially by default.
     """
     out_dir = Path(out_dir)
     engine = engine or Engine()
     mode = mode or scene.dem.mode
-    model = model or scene.tethers.model
+    model = choice_names(Tethers, "model").get(model, model) if model else scene.tethers.model
     version = code_version(DEM_SOURCES)
     variants = scene.variants()
+    check_study(variants, mode, model)
     scene_dict = scene.to_dict()
     scene_dict["tethers"]["model"] = model      # the --model override, as run
     results = {"kind": "dem", "mode": mode, "scene": scene_dict, "points": [],
@@ -80,24 +90,37 @@ def run_dem(scene: Scene, out_dir: str | Path, mode: str | None = None, progress
         done = [s for s in slots if s is not None]
         results["points"] = [p for pts, _f in done for p in pts]
         results["f_trans"] = [f for _p, f in done if f is not None]
-        results["failed"] = sum("error" in r for r in results["points"] + results["f_trans"])
+        results.update(count_failed(results["points"] + results["f_trans"]))
         write_json(out_dir / "results.json", results)
 
     serial_lines = progress and not engine.distributed
     tasks = [(params, variant, str(out_dir), mode, model, version, serial_lines, (i * len(loads), total))
              for i, (params, variant) in enumerate(variants)]
-    if engine.distributed:
-        engine.map(run_variant, tasks, on_result=lambda i, r: (write(i, r), _say_f_trans(r[1]) if progress else None),
-                   label="dem", points=[len(loads)] * len(tasks))
-    else:
-        clock = StudyClock(total)
-        with numba_threads(study_threads(len(tasks))):
-            for i, task in enumerate(tasks):    # serial: results.json after every point, as before
-                slots[i] = ([], None)
-                write(i, run_variant(*task, on_record=lambda pts, ft, i=i: write(i, (pts, ft)), clock=clock))
+    with keep_finished(results, out_dir / "results.json"):
+        if engine.distributed:
+            engine.map(run_variant, tasks, label="dem", points=[len(loads)] * len(tasks),
+                       on_result=lambda i, r: (write(i, r), _say_f_trans(r[1]) if progress else None))
+        else:
+            clock = StudyClock(total)
+            with numba_threads(study_threads(len(tasks))):
+                for i, task in enumerate(tasks):    # serial: results.json after every point, as before
+                    slots[i] = ([], None)
+                    write(i, run_variant(*task, on_record=lambda pts, ft, i=i: write(i, (pts, ft)), clock=clock))
     results["wall_time"] = time.perf_counter() - t_start
     write_json(out_dir / "results.json", results)
     return results
+
+
+def check_study(variants, mode, model):
+    """Every variant's loads against its reduction's range and budget (dem_ref.sizing), before
+    any solve: raises the first BeyondRange, prefixed with the variant."""
+    for params, variant in variants:
+        solver = _solver(variant.replace({"dem.mode": mode, "tethers.model": model}), mode, False)
+        for f_n in variant.load.normal_load:
+            try:
+                check_dynamic(solver, f_n) if mode == "dynamic" else check_point(solver, f_n)
+            except BeyondRange as exc:
+                raise BeyondRange(f"{format_params(params) + ': ' if params else ''}{exc}") from None
 
 
 def run_variant(params, variant, out_dir, mode, model, version, progress=False, counter=(0, 0),
@@ -123,6 +146,8 @@ def run_variant(params, variant, out_dir, mode, model, version, progress=False, 
         if rec is None:
             try:
                 res = solver.solve(f_n)
+            except BeyondRange as exc:
+                rec = failure(params, f"F_N = {f_n:g} N", exc, normal_load=f_n, out_of_range=True)
             except RuntimeError as exc:
                 rec = failure(params, f"F_N = {f_n:g} N", exc, normal_load=f_n)
             else:
@@ -143,13 +168,20 @@ def run_variant(params, variant, out_dir, mode, model, version, progress=False, 
         qs = solver if isinstance(solver, PeriodSolver) else _quasistatic(variant)
         try:
             rec = cache.put(key, dict(params=params, **transition_load(qs, min(loads))))
-        except RuntimeError as exc:
+        except (RuntimeError, BeyondRange) as exc:
             rec = failure(params, "the F_trans search", exc, value=None)
     if on_record is not None:
         on_record(points, rec)
     if progress:
         _say_f_trans(rec)
     return points, rec
+
+
+def count_failed(records):
+    """{"failed": records with an error, "out_of_range": those refused as beyond the range}
+    (a refused point is not a failed one)."""
+    refused = sum(bool(r.get("out_of_range")) for r in records)
+    return {"failed": sum("error" in r for r in records) - refused, "out_of_range": refused}
 
 
 def _say_f_trans(rec):

@@ -25,6 +25,7 @@ from continuum.results import (
     code_version,
     failure,
     format_params,
+    keep_finished,
     key_of,
     machine,
     versions,
@@ -33,7 +34,9 @@ from continuum.results import (
 from continuum.studies.progress import StudyClock
 from dem_ref import hertz
 from dem_ref.coating import switched
+from dem_ref.errors import InputError
 from dem_ref.mindlin import full_slip_distance, shear_modulus
+from dem_ref.sizing import check_continuum
 
 if TYPE_CHECKING:
     from continuum.scene import Scene
@@ -265,6 +268,7 @@ def run_fe(scene: Scene, out_dir: str | Path, level: int | None = None, progress
                "command": f"superlub fe {scene.source or scene.name}"
                           + (f" --level {level}" if level is not None else "")}
     variants = scene.variants()
+    on_root(comm, lambda: check_fe_study(variants, level))
     loads = scene.load.normal_load
     t_start = time.perf_counter()
     slots = [[] for _ in variants]
@@ -278,17 +282,43 @@ def run_fe(scene: Scene, out_dir: str | Path, level: int | None = None, progress
     tasks = [(params, variant, str(out_dir), level, progress and not engine.distributed, fields,
               (i * len(loads), len(variants) * len(loads)))
              for i, (params, variant) in enumerate(variants)]
-    if engine.distributed:
-        engine.map(fe_variant, tasks, on_result=write, label="fe", points=[len(loads)] * len(tasks))
-    else:
-        clock = StudyClock(len(variants) * len(loads))
-        for i, task in enumerate(tasks):
-            fe_variant(*task, on_record=lambda recs, i=i: write(i, recs), clock=clock)
+    def save():
+        if comm.rank == 0:
+            write_json(out_dir / "results.json", results)
+    with keep_finished(results, out_dir / "results.json", save):
+        if engine.distributed:
+            engine.map(fe_variant, tasks, on_result=write, label="fe", points=[len(loads)] * len(tasks))
+        else:
+            clock = StudyClock(len(variants) * len(loads))
+            for i, task in enumerate(tasks):
+                fe_variant(*task, on_record=lambda recs, i=i: write(i, recs), clock=clock)
     results["failed"] = sum("error" in r for r in results["points"])
     results["wall_time"] = time.perf_counter() - t_start
     if comm.rank == 0:
         write_json(out_dir / "results.json", results)
     return results
+
+
+def check_fe_study(variants, level):
+    """Every variant's loads against the continuum's range and budgets before any solve: the
+    slider buried (dem_ref.sizing.check_continuum), the FE mesh of the variant's FE loads
+    ([mesh] max_nodes, meshes.plan) and each boundary-element grid ([bem] max_cells,
+    continuum.bem.grid.plan_grid). Raises the first refusal (an InputError), prefixed with
+    the variant."""
+    from continuum.bem.grid import plan_grid
+    from meshes.plan import plan
+    for params, variant in variants:
+        try:
+            for f_n in variant.load.normal_load:
+                check_continuum(variant, f_n)
+            methods, solved = split(resolve_slide(variant), level)      # as PointRunner plans them
+            for f_n, method in methods.items():
+                if method == "bem":
+                    plan_grid(variant, f_n, variant.mesh.refinement if level is None else level)
+            if "fe" in methods.values():
+                plan(solved, level)
+        except InputError as exc:
+            raise type(exc)(f"{format_params(params) + ': ' if params else ''}{exc}") from None
 
 
 def fe_variant(params, variant, out_dir, level, progress, fields, counter=(0, 0), on_record=None,

@@ -65,8 +65,9 @@ def test_kernel_spectra_are_shared_only_between_equal_kernels():
 
 
 def _two_bumps(scene_factory, **over):
-    """A 20 um lattice under the 5 mm slider at x = p/2 + shift: two bumps touch."""
-    sec = {"pattern": {"pitch": "20 um"}, "tethers": {"model": "halfspace"},
+    """A 20 um lattice of 10 um bumps (hemispheres: the cap model's sparsest, p = 2 R) under the
+    5 mm slider at x = p/2 + shift: two bumps touch."""
+    sec = {"pattern": {"pitch": "20 um", "bump_radius": "10 um"}, "tethers": {"model": "halfspace"},
            "coating": {"mu_low": 0.0, "mu_high": 0.0}}
     for k, v in over.items():
         sec.setdefault(k, {}).update(v)

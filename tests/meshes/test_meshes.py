@@ -129,6 +129,15 @@ def test_quality_and_orientation(levels, scatter_mesh):
         assert s["quality_median"] > 0.7
 
 
+def test_the_node_estimate_is_the_mesh_built(levels, scatter_mesh):
+    """[mesh] max_nodes is checked on the node estimate made before meshing (meshes.sizes): it
+    against the nodes Gmsh built, levels 0 and 1 and a full model with height scatter, within
+    a factor 1.6 either way (docs/meshes.md: actual / estimate 0.80-1.46 on the fitted meshes)."""
+    for res in (*levels[1], scatter_mesh[1]):
+        s = res.summary
+        assert 1 / 1.6 < s["nodes"] / s["rules"]["estimated_nodes"] < 1.6, (s["nodes"], s["rules"]["estimated_nodes"])
+
+
 def test_same_scene_gives_the_same_mesh(tmp_path, scene_factory):
     sc = scene_factory(pattern={"lattice": "flat"}, load={"normal_load": "1 mN"})
     a = build_mesh(sc, 0, tmp_path / "a", render=False)

@@ -42,11 +42,11 @@ def test_halfspace_model_writes_the_same_outputs(tmp_path, capsys):
     """--model halfspace: the same results keys, per-contact arrays and plots as the tethers."""
     scene = _write(tmp_path, SMALL)
     runs = {}
-    for model in ("independent", "halfspace"):
+    for model in ("tethered", "halfspace"):
         out = tmp_path / model
         assert main(["dem", str(scene), "--out", str(out), "--model", model]) == 0
         runs[model] = (out, json.loads((out / "results.json").read_text()))
-    (oi, ri), (oh, rh) = runs["independent"], runs["halfspace"]
+    (oi, ri), (oh, rh) = runs["tethered"], runs["halfspace"]
     assert rh["model"] == "halfspace" and rh["scene"]["tethers"]["model"] == "halfspace"
     assert set(ri["points"][0]) <= set(rh["points"][0])
     assert rh["points"][0]["model"] == "halfspace" and len(rh["f_trans"]) == 2

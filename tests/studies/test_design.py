@@ -48,9 +48,8 @@ def test_every_map_cell_is_superlub_dem_on_its_scene(tmp_path, model):
                  "--no-plots", "--quiet"]) == 0
     res = json.loads((tmp_path / "map" / "results.json").read_text())
     assert res["kind"] == "design" and len(res["f_trans"]) == 4 and len(res["points"]) == 8
-    dem_model = "independent" if model == "tethered" else model
     # the whole scene through superlub dem: the same f_trans entries and points
-    assert main(["dem", str(scene), "--model", dem_model, "--out", str(tmp_path / "dem"),
+    assert main(["dem", str(scene), "--model", model, "--out", str(tmp_path / "dem"),
                  "--no-plots", "--quiet"]) == 0
     whole = json.loads((tmp_path / "dem" / "results.json").read_text())
     assert res["f_trans"] == whole["f_trans"]
@@ -61,7 +60,7 @@ def test_every_map_cell_is_superlub_dem_on_its_scene(tmp_path, model):
         cell = tmp_path / f"cell{c}.toml"
         cell.write_text(f'[pattern]\nbump_radius = {r!r}\n[coating]\np_crit = {p!r}\n'
                         '[load]\nnormal_load = ["0.1 mN", "10 mN"]\n')
-        assert main(["dem", str(cell), "--model", dem_model, "--out", str(tmp_path / f"dem{c}"),
+        assert main(["dem", str(cell), "--model", model, "--out", str(tmp_path / f"dem{c}"),
                      "--no-plots", "--quiet"]) == 0
         dem = json.loads((tmp_path / f"dem{c}" / "results.json").read_text())
         assert dem["scene"]["pattern"]["bump_radius"] == r and dem["scene"]["coating"]["p_crit"] == p

@@ -45,13 +45,13 @@ def test_the_tutorial_writes_its_figures_and_report(tutorial):
     assert 1e-3 < g["f_trans_halfspace"] < 0.1 and g["f_trans_tethered"] < g["f_trans_halfspace"]
 
 
-@pytest.mark.parametrize("model,cli_model", [("halfspace", "halfspace"), ("tethered", "independent")])
-def test_the_api_f_trans_and_points_are_the_cli_ones(tutorial, tmp_path, model, cli_model):
+@pytest.mark.parametrize("model", ["halfspace", "tethered"])
+def test_the_api_f_trans_and_points_are_the_cli_ones(tutorial, tmp_path, model):
     from continuum.cli.main import main
     _run_dir, g = tutorial
     scene_file = tmp_path / "tutorial.toml"
     scene_file.write_text(toml_of(g["scene"]))
-    assert main(["dem", str(scene_file), "--model", cli_model, "--out", str(tmp_path / "cli"),
+    assert main(["dem", str(scene_file), "--model", model, "--out", str(tmp_path / "cli"),
                  "--no-plots", "--quiet"]) == 0
     cli = json.loads((tmp_path / "cli" / "results.json").read_text())
     study = g[model]

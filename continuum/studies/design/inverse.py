@@ -82,7 +82,7 @@ def effective(ft):
     return 0.5 * hi if hi else 1e-12
 
 
-def inverse_design(scene, out_dir, model="independent", engine=None, progress=True):
+def inverse_design(scene, out_dir, model="tethered", engine=None, progress=True):
     """Run the inverse design of ``scene``'s [design] section; returns its dict (module doc)."""
     spec = scene.design
     if not spec.get("free"):

@@ -17,11 +17,11 @@ from pathlib import Path
 from dem_ref.errors import InputError
 
 DEFAULT = Path(__file__).with_name("validated.toml")
-MODELS = {"independent": "tethered", "halfspace": "halfspace"}
+MODELS = {"tethered": "tethered", "halfspace": "halfspace"}
 
 
 def load_region(model, path=None):
-    """The validated region of ``model`` ("independent" or "halfspace"): dict with
+    """The validated region of ``model`` ("tethered" or "halfspace"): dict with
     normal_load (lo, hi) [N], n_contacts (lo, hi), source, file; None for other models."""
     from continuum.scene import from_dict, tomllib
     from continuum.scene.units import to_si

@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from continuum.results import machine, versions, write_json
+from continuum.results import Interrupted, machine, versions, write_json
 from dem_ref.errors import InputError
 
 from .region import load_region, validated
@@ -37,7 +37,11 @@ def run(scene: Scene, out_dir: str | Path, model: str, engine: Engine | None = N
                    region=load_region(model, scene.design.get("validated")))
     if scene.design.get("free"):
         from .inverse import inverse_design, reference
-        inv = inverse_design(scene, out_dir, model, engine=engine, progress=progress)
+        try:
+            inv = inverse_design(scene, out_dir, model, engine=engine, progress=progress)
+        except KeyboardInterrupt:       # its F_trans searches are cached one by one
+            raise Interrupted(f"the inverse design's finished F_trans searches are in {out_dir / 'points'}; "
+                              "the next run resumes from them") from None
         for g in inv["grid"]:
             g["validated"] = validated(res.get("region"), g["f_trans"], g["n_at_f_trans"], g["in_range"])
         res["inverse"] = inv

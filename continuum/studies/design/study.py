@@ -26,27 +26,37 @@ from pathlib import Path
 
 import numpy as np
 
-from continuum.results import DEM_SOURCES, PointCache, code_version, key_of, machine, versions, write_json
-from continuum.studies.dem import _quasistatic, run_variant
+from continuum.results import (
+    DEM_SOURCES,
+    PointCache,
+    code_version,
+    keep_finished,
+    key_of,
+    machine,
+    versions,
+    write_json,
+)
+from continuum.studies.dem import _quasistatic, count_failed, run_variant
 from continuum.studies.distributed import Engine, numba_threads, study_threads
 from dem_ref.analytic import SeriesReduction
 from dem_ref.contact import contact_constants
-from dem_ref.errors import InputError
+from dem_ref.errors import BeyondRange, InputError
 from dem_ref.halfspace import MAX_MICROCONTACT
 from dem_ref.influence import body_compliance
 from dem_ref.lattice import cap_height
+from dem_ref.params import Tethers, choice_names
 from dem_ref.transition import transition_load
 
 from .region import load_region, validated
 
-MODELS = {"tethered": "independent", "independent": "independent", "halfspace": "halfspace",
-          "series": "series"}
+MODELS = dict(choice_names(Tethers, "model"), series="series")
 CELL_SOURCES = DEM_SOURCES + ("continuum/studies/design/study.py",)
 WRITE_EVERY = 5.0     # s between the progress rewrites of results.json
 
 
 def model_name(model):
-    """'independent', 'halfspace' or 'series' for a --model value (tethered = independent)."""
+    """'tethered', 'halfspace' or 'series' for a --model value ('independent': the scene's old
+    name of 'tethered')."""
     if model not in MODELS:
         raise InputError(f"--model {model!r}: allowed: tethered, halfspace, series")
     return MODELS[model]
@@ -62,7 +72,7 @@ def grid_keys(scene):
     return keys
 
 
-def run_design(scene, out_dir, model="independent", engine=None, progress=True):
+def run_design(scene, out_dir, model="tethered", engine=None, progress=True):
     """The design map of ``scene``; writes out_dir/results.json and returns it (module doc)."""
     out_dir = Path(out_dir)
     model = model_name(model)
@@ -89,7 +99,7 @@ def run_design(scene, out_dir, model="independent", engine=None, progress=True):
         results["points"] = [p for pts, _f, _c in done for p in pts]
         results["f_trans"] = [f for _p, f, _c in done]
         results["cells"] = [c for _p, _f, c in done]
-        results["failed"] = sum("error" in r for r in results["points"] + results["f_trans"])
+        results.update(count_failed(results["points"] + results["f_trans"]))
 
     def write(i, res):
         # the cache holds every finished cell; results.json in between is a progress view,
@@ -103,15 +113,19 @@ def run_design(scene, out_dir, model="independent", engine=None, progress=True):
 
     tasks = [(params, variant, str(out_dir), model, dem_version, cell_version)
              for params, variant in variants]
-    if engine.distributed:
-        engine.map(design_cell, tasks, on_result=write, label="design",
-                   points=[len(loads) + 1] * len(tasks))
-    else:
-        with numba_threads(study_threads(len(tasks))):
-            for i, task in enumerate(tasks):
-                write(i, design_cell(*task))
-                if progress:
-                    _say(i, len(tasks), slots[i][1])
+    def save():             # Ctrl-C: every finished cell into results.json
+        assemble()
+        write_json(out_dir / "results.json", results)
+    with keep_finished(results, out_dir / "results.json", save):
+        if engine.distributed:
+            engine.map(design_cell, tasks, on_result=write, label="design",
+                       points=[len(loads) + 1] * len(tasks))
+        else:
+            with numba_threads(study_threads(len(tasks))):
+                for i, task in enumerate(tasks):
+                    write(i, design_cell(*task))
+                    if progress:
+                        _say(i, len(tasks), slots[i][1])
     assemble()
     results["maps"] = maps(results, region)
     results["exponents"] = exponents(results, scene)
@@ -157,7 +171,7 @@ def fresh_f_trans(params, variant, out_dir, version):
     if rec is None:
         try:
             rec = cache.put(key, dict(params=params, **transition_load(_quasistatic(variant), f_min)))
-        except RuntimeError as exc:
+        except (RuntimeError, BeyondRange) as exc:
             rec = dict(params=params, value=None, error=f"the F_trans search: {exc}")
     return rec
 
@@ -200,7 +214,7 @@ def at_f_trans(scene, model, ft):
         return dict(n_at_f_trans=float(s.n_contacts(f)), pmax_at_f_trans=float(s.pmax(f)))
     try:
         res = _quasistatic(scene).solve(f)
-    except RuntimeError as exc:
+    except (RuntimeError, BeyondRange) as exc:
         return dict(n_at_f_trans=None, pmax_at_f_trans=None, error=f"solve at F_trans {f:g} N: {exc}")
     return dict(n_at_f_trans=res.n_contacts, pmax_at_f_trans=res.pmax_max)
 
@@ -225,17 +239,24 @@ def _grid(results, get):
 
 
 def maps(results, region):
-    """The map arrays ([i over keys[0]][j over keys[1]], None where undefined)."""
+    """The map arrays ([i over keys[0]][j over keys[1]], None where undefined). A cell is in
+    range when its closed-form indicators are (range_indicators), its F_trans search ended
+    without a note (none beyond the model's range or past a solver failure) and none of its
+    load points was refused as beyond the range (BeyondRange)."""
     per_load = len(results["loads"])
+
+    def in_range(ft, c, i):
+        pts = results["points"][i * per_load:(i + 1) * per_load]
+        return c["in_range"] and "note" not in ft and not any(p.get("out_of_range") for p in pts)
     return {
         "f_trans": _grid(results, lambda ft, c, i: ft.get("value")),
         "n_at_f_trans": _grid(results, lambda ft, c, i: c.get("n_at_f_trans")),
         "pmax_at_f_trans": _grid(results, lambda ft, c, i: c.get("pmax_at_f_trans")),
         "microcontact_ratio": _grid(results, lambda ft, c, i: c["microcontact_ratio"]),
         "cap_approach_ratio": _grid(results, lambda ft, c, i: c["cap_approach_ratio"]),
-        "in_range": _grid(results, lambda ft, c, i: c["in_range"] and "note" not in ft),
+        "in_range": _grid(results, in_range),
         "validated": _grid(results, lambda ft, c, i: validated(region, ft.get("value"), c.get("n_at_f_trans"),
-                                                               c["in_range"] and "note" not in ft)),
+                                                               in_range(ft, c, i))),
         "cof": {f"{f:g}": _grid(results, lambda ft, c, i, k=k: results["points"][i * per_load + k].get("cof"))
                 for k, f in enumerate(results["loads"])},
     }
