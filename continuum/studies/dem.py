@@ -93,10 +93,16 @@ def run_dem(scene: Scene, out_dir: str | Path, mode: str | None = None, progress
         results.update(count_failed(results["points"] + results["f_trans"]))
         write_json(out_dir / "results.json", results)
 
+    def save():             # Ctrl-C: the points the unfinished variants (Dask tasks) cached too
+        for i, (_params, variant) in enumerate(variants):
+            if slots[i] is None:
+                slots[i] = (cached_points(out_dir, variant, mode, model, version), None)
+        write(0, slots[0])
+
     serial_lines = progress and not engine.distributed
     tasks = [(params, variant, str(out_dir), mode, model, version, serial_lines, (i * len(loads), total))
              for i, (params, variant) in enumerate(variants)]
-    with keep_finished(results, out_dir / "results.json"):
+    with keep_finished(results, out_dir / "results.json", save):
         if engine.distributed:
             engine.map(run_variant, tasks, label="dem", points=[len(loads)] * len(tasks),
                        on_result=lambda i, r: (write(i, r), _say_f_trans(r[1]) if progress else None))
@@ -140,7 +146,7 @@ def run_variant(params, variant, out_dir, mode, model, version, progress=False, 
     vdict = variant.to_dict()
     points = []
     for n, f_n in enumerate(loads):
-        key = key_of("point", vdict, f_n, version)
+        key = key_of("point", vdict, f_n, version)      # cached_points' key
         rec = cache.get(key)
         reused = rec is not None
         if rec is None:
@@ -175,6 +181,13 @@ def run_variant(params, variant, out_dir, mode, model, version, progress=False, 
     if progress:
         _say_f_trans(rec)
     return points, rec
+
+
+def cached_points(out_dir, variant, mode, model, version):
+    """The point records of ``variant`` that run_variant cached in out_dir, in load order."""
+    cache, vdict = PointCache(out_dir), variant.replace({"dem.mode": mode, "tethers.model": model}).to_dict()
+    found = (cache.get(key_of("point", vdict, f_n, version)) for f_n in variant.load.normal_load)
+    return [r for r in found if r is not None]
 
 
 def count_failed(records):
