@@ -1,12 +1,13 @@
 """Benchmarks of the mesher: prints a table, writes bench/results/meshes.json.
 
-    .venv/bin/python bench/meshes.py [--loads 1mN,10mN,0.1N,1N] [--levels 0,1]
+    .venv/bin/python bench/meshes.py [--loads 1mN,10mN,0.1N,1N] [--levels 0,1] [--max-nodes 2000000]
 
 Per paper load (the default scene, MODEL.md section 1) and level: nodes (and the
 estimate made before meshing), cells, bumps meshed, min quality, wall time, peak
 memory (each case in its own process, ru_maxrss). Targets (issue 3): 1 mN at level 0
-in <= 30 s, 1 N at level 0 in <= 5 min, memory within the budget. A case whose
-estimate exceeds [mesh] max_nodes is reported as refused, with the estimate.
+in <= 30 s, 1 N at level 0 in <= 5 min, memory within the budget. The mesher alone is
+measured, so [mesh] max_nodes is --max-nodes (2e6, the mesher's ~7 GiB; the scene default,
+5e4, is the FE's budget); a case whose estimate exceeds it is reported as refused.
 """
 import argparse
 import json
@@ -22,8 +23,8 @@ import json, resource, sys, time
 from continuum.scene import from_dict
 from meshes.build import build_mesh
 from meshes.plan import MeshError
-load, level, out = sys.argv[1], int(sys.argv[2]), sys.argv[3]
-sc = from_dict({"load": {"normal_load": load}}, name="bench")
+load, level, out, max_nodes = sys.argv[1], int(sys.argv[2]), sys.argv[3], int(sys.argv[4])
+sc = from_dict({"load": {"normal_load": load}, "mesh": {"max_nodes": max_nodes}}, name="bench")
 t = time.perf_counter()
 try:
     s = build_mesh(sc, level, out, render=False).summary
@@ -43,6 +44,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--loads", default="1 mN,10 mN,0.1 N,1 N")
     ap.add_argument("--levels", default="0,1")
+    ap.add_argument("--max-nodes", type=int, default=2_000_000, help="[mesh] max_nodes of the cases")
     ap.add_argument("--out", type=Path, default=ROOT / "bench" / "results" / "meshes.json")
     args = ap.parse_args(argv)
     rows = []
@@ -51,7 +53,7 @@ def main(argv=None):
     for load in [s.strip() for s in args.loads.split(",")]:
         for level in [int(v) for v in args.levels.split(",")]:
             with tempfile.TemporaryDirectory() as d:
-                p = subprocess.run([sys.executable, "-c", CHILD, load, str(level), d],
+                p = subprocess.run([sys.executable, "-c", CHILD, load, str(level), d, str(args.max_nodes)],
                                    capture_output=True, text=True, cwd=ROOT)
             if p.returncode != 0:
                 r = {"error": p.stderr.strip().splitlines()[-1] if p.stderr.strip() else "failed"}

@@ -16,7 +16,10 @@ Every function runs the study module the matching ``superlub`` command runs
 (continuum.studies.dem.run_dem, .fe.run_fe, .compare.run_compare) into a directory, so a
 result is the same numbers as the CLI's on the same scene and is cached the same way (a
 repeated call reuses the finished points). Quantities are SI in every result (N, m, Pa);
-inputs take numbers in SI or strings with units ("3 mN", "4 GPa"). Figures are built
+inputs take numbers in SI or strings with units ("3 mN", "4 GPa"), and every value a scene
+takes (``model="independent"``, the scene's old name of "tethered", as well). Bad input, and
+a load beyond a model's range or budget, raise an InputError of one line, the one the
+command line prints. Figures are built
 without pyplot (continuum/report/figure.py): no backend is chosen for the caller; show one
 in a notebook by leaving it as a cell's value, or ``fig.savefig("x.png")``.
 """
@@ -167,7 +170,9 @@ def reduction(source: SceneSource, model: str = "tethered", loads: Sequence[Quan
 
 def reduction_point(source: SceneSource, load: Quantity, model: str = "tethered",
                     out: str | Path | None = None) -> Point:
-    """One load [N, or a string with units] through a reduction (a scene without [sweep])."""
+    """One load [N, or a string with units] through a reduction (a scene without [sweep]).
+    A load beyond the model's range or the scene's budget (docs/scenes.md, "Ranges and
+    budgets") raises dem_ref.errors.BeyondRange, an InputError of one line, before any solve."""
     sc = scene(source)
     if sc.sweep:
         raise SceneError("reduction_point: the scene has a [sweep]; pick a variant with "

@@ -44,6 +44,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .coating import switched
+from .errors import OutOfRange
 from .hertz import contact_radius, overlap, radius_at_force
 from .hs_linear import newton_step
 from .hs_loops import (
@@ -71,10 +72,6 @@ LOAD_TOL = 1e-10     # relative load residual
 MAX_NEWTON = 100
 MAX_FLIPS = 3        # mu flips of one contact before it is fixed at mu_high
 MAX_MICROCONTACT = 1 / 1.2   # largest Hertz radius / (p/2) of the coupling's range (a < p/2.4)
-
-
-class OutOfRange(RuntimeError):
-    """A load whose microcontacts are too large for the point-load coupling."""
 
 
 class Trial(NamedTuple):

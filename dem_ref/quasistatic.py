@@ -32,7 +32,7 @@ from .errors import InputError
 from .hertz import peak_pressure
 from .lattice import Bumps
 from .params import hex_period
-from .sizing import check_bumps, check_point, load_limit, region_bumps
+from .sizing import REGION_GROWTH, check_bumps, check_point, load_limit, region_bumps
 from .transition import BELOW_ONE
 
 LOAD_TOL = 1e-10       # relative residual of sum f_z = F_N
@@ -295,7 +295,7 @@ class PeriodSolver:
         """Bumps covering the slider's path over one period with a margin ``radius`` [m]
         (refused beyond [dem] max_bumps before they are generated: sizing.check_bumps)."""
         if self._bumps is None or radius > self._radius:
-            r = radius * 1.25
+            r = radius * REGION_GROWTH
             check_bumps(self, region_bumps(self.scene.pattern.pitch, self.period + 2.0 * r, 2.0 * r),
                         f"the candidate region of radius {r:.3g} m")
             self._radius = r

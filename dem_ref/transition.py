@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 
-from .errors import BeyondRange
+from .errors import BeyondRange, OutOfRange
 
 RTOL = 1e-4
 BELOW_ONE = math.nextafter(1.0, 0.0)   # the largest peak ratio of a superlubric state
@@ -122,7 +122,8 @@ def transition_load(solver, f_min: float, rtol: float = RTOL, f_cap: float = 1e6
     ``load_limit()`` (dem_ref.sizing: the slider buried, the scene's bump budget): a
     solver still superlubric there gives value None, ``range_limit`` and the note "F_trans
     beyond the model's range (above X N)", as does a refusal (BeyondRange) during the
-    search.
+    search; a start beyond the model's range (OutOfRange at f_min) gives value None and a
+    note too.
     """
     limit = solver.load_limit() if hasattr(solver, "load_limit") else None
     if limit is not None and f_min > limit:
@@ -136,7 +137,11 @@ def transition_load(solver, f_min: float, rtol: float = RTOL, f_cap: float = 1e6
         evaluations += 1
         return solver.peak_ratio(f)
 
-    r_lo = ratio(f_min)
+    try:
+        r_lo = ratio(f_min)
+    except OutOfRange as exc:            # the start itself lies beyond the model's range
+        return dict(value=None, bracket=[None, None], evaluations=evaluations, rtol=rtol,
+                    note=f"no F_trans within the model's range: its start {f_min:g} N is beyond it ({exc})")
     if r_lo >= 1.0:
         return dict(value=None, bracket=[None, f_min], evaluations=evaluations, rtol=rtol)
     guess = float(solver.series.transition_load(solver.scene.coating.p_crit))

@@ -213,6 +213,9 @@ def _study_section(doc, path, data, seen_scenes, pyvista_ok, steps=()):
         doc.para(f"FAILED: step {st['name']} exited with {st['returncode']} in this run; "
                  + ("these results are from an earlier run." if st["stale"] else
                     "what it wrote before failing follows."))
+    if data.get("interrupted"):
+        doc.para("INTERRUPTED (Ctrl-C): the points below are the ones finished; the same command "
+                 "again solves the rest.")
     scene = data.get("scene")
     if isinstance(scene, dict):
         key = json.dumps(scene, sort_keys=True)

@@ -11,6 +11,7 @@ scene's and the API's names of the models.
 """
 import json
 import math
+import os
 import re
 import subprocess
 import sys
@@ -125,23 +126,25 @@ def compiled():
     ("tethered", "0.3 um", 1000.0, 2), ("tethered", "0.3 um", 1000.0, 8), ("halfspace", "1 um", 60.0, 8)])
 def test_the_memory_estimate_is_the_memory_used(compiled, model, pitch, load, positions):
     """sizing.point_bytes against the resident memory a solve adds in a fresh process (the rise
-    of its peak over that after a small warm solve), at 3.2e5-4.4e5 bumps: within 0.8-1.25x
-    (the model's fit: -10/+13 %; measured 0.92-0.99, the same in repeated runs)."""
+    of its peak, VmHWM, over that after a small warm solve), at 3.2e5-4.4e5 bumps: within
+    0.8-1.25x (the model's fit: -10/+13 %; measured 0.92-0.99, the same in repeated runs)."""
     code = f"""
-import json, resource
+import json
 from continuum.scene import from_dict
 from dem_ref.halfspace import HalfSpace
 from dem_ref.quasistatic import QuasiStatic
 from dem_ref.sizing import point_bytes
+from point_probe import peak_rss
 cls = {{"tethered": QuasiStatic, "halfspace": HalfSpace}}["{model}"]
 cls(from_dict({{}})).solve(1e-3)
-base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+base = peak_rss()
 s = cls(from_dict({{"pattern": {{"pitch": "{pitch}"}}, "dem": {{"qs_positions": {positions}, "max_bumps": 10 ** 6}}}}))
 estimate = point_bytes(s, {load})
 s.solve({load})
-print(json.dumps([len(s._bumps), estimate, (resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - base) * 1024]))
+print(json.dumps([len(s._bumps), estimate, peak_rss() - base]))
 """
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT,
+                         env=dict(os.environ, PYTHONPATH=str(ROOT / "tests" / "studies")))
     n, estimate, grown = json.loads(out.stdout)
     assert n > 3e5
     assert 0.8 < grown / estimate < 1.25, grown / estimate
@@ -216,6 +219,21 @@ def test_fe_refuses_a_buried_slider_in_one_line(tmp_path, capsys):
     assert not (tmp_path / "fe" / "points").exists()
 
 
+@pytest.mark.parametrize("dem,needle", [
+    ({"timestep": "1e-15 s"}, "[dem] max_steps = 20000000: the dynamic run at F_N = 0.001 N takes 1.2e+11 steps"),
+    ({"sliding_velocity": "1000 m/s", "sliding_time": "1 ms"}, "[dem] max_bumps = 250000: the dynamic run"),
+])
+def test_the_dynamic_protocol_is_refused_beyond_its_budgets(tmp_path, capsys, dem, needle):
+    """Too many time steps ([dem] max_steps) or a sliding band of too many particles ([dem]
+    max_bumps: 1 m of sliding): one line before the first step."""
+    text = "[load]\nnormal_load = \"1 mN\"\n[dem]\nmode = \"dynamic\"\n" + "".join(
+        f'{k} = "{v}"\n' for k, v in dem.items())
+    path = _scene_file(tmp_path, text)
+    assert main(["dem", str(path), "--out", str(tmp_path / "out"), "--no-plots", "--quiet"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and needle in err, err
+
+
 # --- the F_trans search at the range ------------------------------------------------------
 def test_f_trans_beyond_the_range_is_an_outcome(scene_factory):
     """Soft tethers under a small slider: the transition lies where the slider is buried;
@@ -226,6 +244,18 @@ def test_f_trans_beyond_the_range_is_an_outcome(scene_factory):
     assert res["value"] is None and res["range_limit"] == solver.load_limit()
     assert res["note"] == f"F_trans beyond the model's range (above {solver.load_limit():.4g} N)"
     assert solver.superlubric(solver.load_limit())
+
+
+def test_a_search_starting_beyond_the_coupling_is_an_outcome(scene_factory):
+    """The half-space reduction whose microcontacts at the search's start already leave its
+    point-load coupling (1.17 x p/2; a draw of bench/bounded.py's issue row): a note, not a
+    failure."""
+    sc = scene_factory(pattern={"pitch": "1.894 um", "bump_radius": "27.68 um"},
+                       material={"youngs_modulus": "500.1 GPa"}, slider={"radius": "0.2046 mm"},
+                       coating={"p_crit": "18.67 GPa"})
+    res = transition_load(HalfSpace(sc), 0.3012)
+    assert res["value"] is None and res["evaluations"] == 1
+    assert res["note"].startswith("no F_trans within the model's range: its start 0.3012 N is beyond it")
 
 
 def test_a_design_map_marks_the_cells_beyond_the_range(tmp_path):

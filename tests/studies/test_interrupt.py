@@ -57,6 +57,8 @@ def test_dem_keeps_the_finished_points_and_resumes(tmp_path, capsys, monkeypatch
                    "the next run resumes from them"
     res = json.loads((out / "results.json").read_text())
     assert res["interrupted"] and [p["normal_load"] for p in res["points"]] == [1e-3, 2e-3]
+    assert main(["report", str(out)]) == 0                         # an interrupted study reads back
+    assert "INTERRUPTED" in (out / "report.md").read_text()
     finished = {f: f.stat().st_mtime_ns for f in (out / "points").glob("*.json")}
     assert len(finished) == 2
     again = Interrupter(monkeypatch, QuasiStatic, "solve")
@@ -148,6 +150,7 @@ def test_design_keeps_the_finished_cells_and_resumes(tmp_path, capsys, monkeypat
                    "the next run resumes from them"
     res = json.loads((out / "results.json").read_text())
     assert res["interrupted"] and len(res["f_trans"]) == 1 and len(res["cells"]) == 1
+    assert main(["report", str(out)]) == 0 and "INTERRUPTED" in (out / "report.md").read_text()
     again = Interrupter(monkeypatch, QuasiStatic, "solve")
     assert main(argv) == 0
     assert again.calls == 2 + 9
