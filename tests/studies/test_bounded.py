@@ -123,7 +123,9 @@ def compiled():
 
 
 @pytest.mark.parametrize("model,pitch,load,positions", [
-    ("tethered", "0.3 um", 1000.0, 2), ("tethered", "0.3 um", 1000.0, 8), ("halfspace", "1 um", 60.0, 8)])
+    ("tethered", "0.3 um", 1000.0, 8),
+    pytest.param("tethered", "0.3 um", 1000.0, 2, marks=pytest.mark.slow),
+    pytest.param("halfspace", "1 um", 60.0, 8, marks=pytest.mark.slow)])
 def test_the_memory_estimate_is_the_memory_used(compiled, model, pitch, load, positions):
     """sizing.point_bytes against the resident memory a solve adds in a fresh process (the rise
     of its peak, VmHWM, over that after a small warm solve), at 3.2e5-4.4e5 bumps: within
