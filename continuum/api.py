@@ -16,7 +16,10 @@ Every function runs the study module the matching ``superlub`` command runs
 (continuum.studies.dem.run_dem, .fe.run_fe, .compare.run_compare) into a directory, so a
 result is the same numbers as the CLI's on the same scene and is cached the same way (a
 repeated call reuses the finished points). Quantities are SI in every result (N, m, Pa);
-inputs take numbers in SI or strings with units ("3 mN", "4 GPa"). Figures are built
+inputs take numbers in SI or strings with units ("3 mN", "4 GPa"), and every value a scene
+takes (``model="independent"``, the scene's old name of "tethered", as well). Bad input, and
+a load beyond a model's range or budget, raise an InputError of one line, the one the
+command line prints. Figures are built
 without pyplot (continuum/report/figure.py): no backend is chosen for the caller; show one
 in a notebook by leaving it as a cell's value, or ``fig.savefig("x.png")``.
 """
@@ -30,8 +33,10 @@ from pathlib import Path
 from typing import Any
 
 from continuum.scene import Scene, SceneError, from_dict, load
+from dem_ref.params import Tethers, choice_names
 
-MODELS = {"tethered": "independent", "halfspace": "halfspace"}
+# the reductions by every name a scene gives them: [tethers] model's choices and old names
+MODELS = choice_names(Tethers, "model")
 
 Quantity = float | str
 SceneSource = str | Path | Mapping | Scene
@@ -153,23 +158,28 @@ def _out(out: str | Path | None, sc: Scene, kind: str) -> Path:
 def reduction(source: SceneSource, model: str = "tethered", loads: Sequence[Quantity] | None = None,
               out: str | Path | None = None, progress: bool = False) -> Study:
     """A reduction's load sweep (every [sweep] variant) and F_trans per variant: what
-    ``superlub dem SCENE --model independent|halfspace --out DIR`` computes.
+    ``superlub dem SCENE --model tethered|halfspace --out DIR`` computes.
 
-    ``model``: "tethered" (the paper's independent tethers) or "halfspace" (bumps coupled
-    through the elastic half-space); ``loads``: replace [load] normal_load; ``out``: the
-    study's directory (default out/api/<scene>-<model>)."""
+    ``model``: "tethered" (the paper's independent tethers; "independent", the scene's old
+    name, is taken too) or "halfspace" (bumps coupled through the elastic half-space), the
+    values of [tethers] model; ``loads``: replace [load] normal_load; ``out``: the study's
+    directory (default out/api/<scene>-<model>)."""
     from continuum.studies.dem import run_dem
     if model not in MODELS:
-        raise SceneError(f"model = {model!r}: not a reduction; allowed: 'tethered', 'halfspace'")
+        raise SceneError(f"model = {model!r}: not a reduction; allowed: 'tethered', 'halfspace' "
+                         "(or 'independent', the old name of 'tethered')")
+    model = MODELS[model]
     sc = _with_loads(scene(source), loads)
     directory = _out(out, sc, model)
-    res = run_dem(sc, directory, progress=progress, model=MODELS[model])
+    res = run_dem(sc, directory, progress=progress, model=model)
     return _study(model, res, directory)
 
 
 def reduction_point(source: SceneSource, load: Quantity, model: str = "tethered",
                     out: str | Path | None = None) -> Point:
-    """One load [N, or a string with units] through a reduction (a scene without [sweep])."""
+    """One load [N, or a string with units] through a reduction (a scene without [sweep]).
+    A load beyond the model's range or the scene's budget (docs/scenes.md, "Ranges and
+    budgets") raises dem_ref.errors.BeyondRange, an InputError of one line, before any solve."""
     sc = scene(source)
     if sc.sweep:
         raise SceneError("reduction_point: the scene has a [sweep]; pick a variant with "

@@ -44,6 +44,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .coating import pointwise_mu, switched
+from .errors import OutOfRange
 from .hertz import contact_radius, overlap, plane_strain_modulus, profile_peak, radius_at_force
 from .hs_linear import newton_step
 from .hs_loops import (
@@ -72,10 +73,6 @@ MAX_NEWTON = 100
 MAX_FLIPS = 3        # mu flips of one contact before it is fixed at mu_high
 MU_TOL = 1e-15       # pointwise rule: change of a contact's mu counted as a change (round-off)
 MAX_MICROCONTACT = 1 / 1.2   # largest Hertz radius / (p/2) of the coupling's range (a < p/2.4)
-
-
-class OutOfRange(RuntimeError):
-    """A load whose microcontacts are too large for the point-load coupling."""
 
 
 class Trial(NamedTuple):
@@ -222,6 +219,8 @@ class HalfSpace(PeriodSolver):
     (with isotropic tethers and mu = 0 this is the tethered model with K = 1/c_b; tests).
     ``cerruti=False`` drops the tangential-load term (to measure it; docs/halfspace.md).
     """
+
+    MODEL = "halfspace"
 
     def __init__(self, scene, coupling=True, cerruti=True):
         super().__init__(scene)

@@ -314,8 +314,8 @@ def speed_figure(data, path):
     save(fig, path)
 
 
-FILES = (("dem.json", dem), ("rules.json", rules), ("speed.json", speed), ("design.json", design), ("meshes.json", meshes),
-         ("continuum.json", continuum), ("transition.json", transition))
+FILES = (("dem.json", dem), ("rules.json", rules), ("speed.json", speed), ("design.json", design),
+         ("meshes.json", meshes), ("continuum.json", continuum), ("transition.json", transition))
 
 
 def page(bench=ROOT / "bench"):

@@ -35,11 +35,13 @@ def test_dundurs_beta_is_the_textbook_one(e_s, nu_s, e_b, nu_b):
 
 def test_the_fe_slides_where_its_coupling_is_the_scene_s():
     """'auto': identical bodies (beta 0) do not slide (their COF is the normal field's); a
-    slider 10^4 times stiffer than the block (beta within 1e-4 of the rigid 0.286) does."""
+    slider 100 times stiffer than the block (10 TPa, the scene's largest modulus: beta
+    0.0057 below the rigid 0.286) slides with the FE's coupling called the scene's within
+    BETA_MATCH = 0.01."""
     same = from_dict({})
     assert scene_beta(same) == 0.0 and not fe_slides(same)
     assert fe_coupling(same, slid=True)[2] is False          # a slide there is not the scene's coupling
-    rigid = from_dict({"slider": {"youngs_modulus": "1e6 GPa"}})
+    rigid = from_dict({"slider": {"youngs_modulus": "1e4 GPa"}})
     assert fe_slides(rigid) and fe_coupling(rigid, slid=True)[2] is True
     assert fe_slides(from_dict({"continuum": {"sliding": "yes"}}))
     assert not fe_slides(rigid.replace({"continuum.sliding": "no"}))

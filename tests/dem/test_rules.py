@@ -63,12 +63,17 @@ def _solver(kind, rule, p_crit, **sections):
 @pytest.mark.parametrize("rule", ["per_bump", "pointwise"])
 def test_p_crit_above_or_below_every_pressure_gives_one_coefficient(kind, rule):
     """P_crit = 50 GPa (above every P_max at 30 mN, ~2.5 GPa): every contact at mu_low,
-    exactly; P_crit = 1 mPa (below every local pressure, P_crit/P_max ~ 1e-12, so the share
-    is 1 to round-off): every contact at mu_high. The COF is then mu sum f t_x / F_N, mu
-    times a geometric factor within 1e-5 of 1 (the contact normals tilt by r/R_s < 4e-3 rad)."""
-    for p_crit, mu in (("50 GPa", MU1), ("1 mPa", MU2)):
+    exactly; P_crit = 1 MPa (the scene's lowest, below every local pressure): every contact
+    at mu_high, under the pointwise rule within (mu_high - mu_low)(P_crit/P_max)^3. The
+    COF is then mu sum f t_x / F_N, mu times a geometric factor within 1e-5 of 1 (the
+    contact normals tilt by r/R_s < 4e-3 rad)."""
+    for p_crit, mu in (("50 GPa", MU1), ("1 MPa", MU2)):
         res = _solver(kind, rule, p_crit).solve(0.03)
-        assert np.all(res.contacts["mu"] == mu)
+        if mu == MU1 or rule == "per_bump":
+            assert np.all(res.contacts["mu"] == mu)
+        else:           # 1 - share = (P_crit / P_max)^3 on each contact, mu to the solvers' 1e-12
+            bound = (MU2 - MU1) * (1e6 / res.contacts["pmax"]) ** 3
+            assert np.all(np.abs(res.contacts["mu"] - mu) <= bound + 2e-12)
         assert res.cof == pytest.approx(mu, rel=1e-5)
         assert res.extra["friction_rule"] == rule
 

@@ -120,7 +120,7 @@ def targets(spec, ev, params_of):
     return out
 
 
-def inverse_design(scene, out_dir, model="independent", engine=None, progress=True):
+def inverse_design(scene, out_dir, model="tethered", engine=None, progress=True):
     """Run the inverse design of ``scene``'s [design] section; returns its dict (module doc)."""
     spec = scene.design
     if not spec.get("free"):
