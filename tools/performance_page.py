@@ -300,8 +300,20 @@ def speed_figure(data, path):
     save(fig, path)
 
 
-FILES = (("dem.json", dem), ("speed.json", speed), ("design.json", design), ("meshes.json", meshes),
-         ("continuum.json", continuum), ("transition.json", transition))
+def rules(data):
+    rows = data["rows"]
+    return section(
+        "Friction rules (`bench/rules.py`)",
+        "`.venv/bin/python bench/rules.py` (bench/rules.json): the pointwise rule's cost against the "
+        "per-bump rule on the same points, the two alternating (median CPU time of each).",
+        ["case", "pointwise", "per bump", "ratio", "target", "met", "COF pointwise / per bump"],
+        rows, lambda r: [r["label"], seconds(r["median_s"]["pointwise"]), seconds(r["median_s"]["per_bump"]),
+                         f"{r['ratio']:.3f}", f"<= {r['target_ratio']:g}", "yes" if r["meets_target"] else "no",
+                         f"{number(r['cof']['pointwise'], '{:.4f}')} / {number(r['cof']['per_bump'], '{:.4f}')}"])
+
+
+FILES = (("dem.json", dem), ("speed.json", speed), ("rules.json", rules), ("design.json", design),
+         ("meshes.json", meshes), ("continuum.json", continuum), ("transition.json", transition))
 
 
 def page(bench=ROOT / "bench"):
