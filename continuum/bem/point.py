@@ -147,7 +147,7 @@ def record(scene, grid, surf, sol, op, e_star, f_n):
         pmax_std=float(pm.std()) if len(pm) else 0.0, pmax_max=pmax_max, pmax_cell_max=pmax_cell,
         friction_force=cof_field * f_total if exact else math.nan, cof=cof_field if exact else math.nan,
         cof_field=cof_field, friction_rule=scene.coating.friction_rule, beta_scene=scene_beta(scene),
-        coupling=coupling, approach=sol.approach, z_top=surf.z_top,
+        coupling=coupling, coupling_is_scene=exact, beta_solved=0.0, approach=sol.approach, z_top=surf.z_top,
         switched=bool(switched(pmax_max, scene.coating.p_crit)), iterations=sol.iterations,
         cg_residual=sol.residual, gap_residual=sol.gap_residual, penetration=sol.penetration,
         target_load=f_n, modulus=scene.continuum.modulus, e_star=e_star, dofs=grid.cells,

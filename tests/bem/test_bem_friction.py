@@ -130,3 +130,18 @@ def test_apex_patches_converge_and_keep_each_bump_force(patterned_point):
         assert hertz.peak_pressure(patch["force"], e_star, r_eff) > 0.9 * sc.coating.p_crit
     assert len(runs[64]["refined"]) >= 7                       # the centre and its ring switch at 1 mN
     assert np.all([pt["grown"] == 0 for pt in runs[64]["patches"]])
+
+
+def test_the_patterned_point_reports_its_resolved_apexes_as_the_continuum_cof():
+    """A BEM point of the pattern at 1 mN (P_crit 1.1 GPa, 4 cells per radius): its cof is the
+    apex-refined value at [bem] apex_cells (16) beside the half-resolution one, not the grid's
+    own field (9 % low here, the apexes spanned by two cells), and it is the COF compare's
+    friction check takes for the scene's bodies."""
+    from continuum.studies.friction_check import continuum_cof
+    sc = from_dict({"coating": {"p_crit": "1.1 GPa"}, "continuum": {"method": "bem", "sliding": "no"},
+                    "bem": {"cells_per_radius": 4.0, "apex_cells": 16}})
+    rec, _arrays = solve_point(sc, F, 0, progress=False)
+    assert rec["cof"] == rec["cof_apex"] and rec["apex_refined"] >= 7 and rec["coupling_is_scene"]
+    assert abs(rec["cof_field"] / rec["cof"] - 1.0) > 0.05
+    assert rec["apex_change"] == pytest.approx(abs(rec["cof_apex"] / rec["cof_apex_half"] - 1.0))
+    assert continuum_cof(rec) == rec["cof"]
