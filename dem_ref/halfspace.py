@@ -45,7 +45,7 @@ import numpy as np
 
 from .coating import pointwise_mu, switched
 from .errors import OutOfRange
-from .hertz import contact_radius, overlap, plane_strain_modulus, profile_peak, radius_at_force
+from .hertz import contact_radius, curved_peak_ratio, overlap, plane_strain_modulus, profile_peak, radius_at_force
 from .hs_linear import newton_step
 from .hs_loops import (
     active_system,
@@ -188,21 +188,24 @@ class Switches:
 
 class PointwiseShares:
     """The friction state of the candidate bumps of one solve under the pointwise rule:
-    each contact's mu = coating.pointwise_mu of its own force (P_max / P_crit =
-    (f / f_crit)^(1/3)), continuous in f, lagged by one Newton iteration (a fixed point
+    each contact's mu = coating.pointwise_mu of its own pressure peak, P_max' / P_crit =
+    (f / f_crit)^(1/3) curved(f) (``curved``: the peak's ratio to Hertz's of the force, from
+    the curvature the neighbours' loads give the substrate under it, hertz.curved_peak_ratio;
+    1 without the coupling), continuous in f, lagged by one Newton iteration (a fixed point
     that converges with the Newton iteration: mu moves with f only through the load tilt
-    and the Cerruti term); ``hi`` where P_max >= P_crit. The interface of Switches; not
+    and the Cerruti term); ``hi`` where the Hertz P_max >= P_crit (the switch and F_trans
+    keep the Hertz P_max of each force, as the continuum's). The interface of Switches; not
     ``discrete``: an iterate whose residuals, taken with the mu of its own forces, meet
     the tolerances is converged, however much mu moved."""
     discrete = False
 
-    def __init__(self, hi, mu, coating, f_crit):
-        self.hi, self.mu, self.f_crit = hi, mu, f_crit
+    def __init__(self, hi, mu, coating, f_crit, curved):
+        self.hi, self.mu, self.f_crit, self.curved = hi, mu, f_crit, curved
         self._levels = (coating.mu_low, coating.mu_high)
 
     def update(self, f):
         """Each contact's mu from its force f [N]; returns how many moved by more than MU_TOL."""
-        mu = pointwise_mu(np.cbrt(f / self.f_crit), *self._levels)
+        mu = pointwise_mu(np.cbrt(f / self.f_crit) * self.curved(f), *self._levels)
         changed = int(np.count_nonzero(np.abs(mu - self.mu) > MU_TOL))
         self.mu, self.hi = mu, (f > 0.0) & switched(f, self.f_crit)
         return changed
@@ -372,8 +375,11 @@ class HalfSpace(PeriodSolver):
         """Semismooth Newton on min(delta, h) = 0 with the bordered load equation (module doc)."""
         grid = self.influence.grid(b.ij[sel])
         disc = Disc(self.c.r_sum, self._pz[sel], b.xy[sel, 0] - x, b.xy[sel, 1] - y)
-        rule = PointwiseShares if self.scene.coating.friction_rule == "pointwise" else Switches
-        sw = rule(self._hi[sel].copy(), self._mu[sel].copy(), self.scene.coating, self.c.f_crit)
+        state = (self._hi[sel].copy(), self._mu[sel].copy(), self.scene.coating, self.c.f_crit)
+        if self.scene.coating.friction_rule == "pointwise":
+            sw = PointwiseShares(*state, lambda f: curved_peak_ratio(grid.apply_curvature(f), self.c.r_eff))
+        else:
+            sw = Switches(*state)
         estimate = self.approach_estimate(f_n)
         cur = self._trial(grid, disc, self._start_overlaps(f_n, x, y, b, sel, disc, disc.z_ref - z),
                           disc.z_ref - z, sw.mu)

@@ -78,6 +78,15 @@ def peak_pressure(force, e_eff, r_eff):
     return (6.0 * np.maximum(force, 0.0) * e_eff * e_eff / (math.pi ** 3 * r_eff * r_eff)) ** (1.0 / 3.0)
 
 
+@register_jitable
+def curved_peak_ratio(kappa, r_eff):
+    """P_max' / P_max [-] of a Hertz contact whose gap carries an extra isotropic curvature
+    kappa [1/m] (the substrate's under a microcontact, from its neighbours' loads:
+    influence.curvature_kernel): the effective radius 1/R' = 1/R_eff + kappa, and at a given
+    force P_max ~ R^(-2/3), so P_max' / P_max = (1 + kappa R_eff)^(2/3)."""
+    return (1.0 + kappa * r_eff) ** (2.0 / 3.0)
+
+
 def reference(force, e_star, radius):
     """Hertz of a sphere of ``radius`` [m] on a flat of E* [Pa] under ``force`` [N]: contact
     radius [m], peak pressure [Pa], approach [m] (the continuum records' hertz_reference)."""

@@ -56,6 +56,14 @@ def boussinesq(r, e_eff):
     return 1.0 / (math.pi * e_eff * r)
 
 
+def curvature_kernel(r, e_eff):
+    """The curvature [1/(m N)] a unit normal point load a distance r [m] away gives the gap
+    between the two bodies: half the surface Laplacian of boussinesq, (1/2) lap(1 / (pi
+    E_eff r)) = 1 / (2 pi E_eff r^3). Summed over the neighbours' loads it is the kappa of
+    a microcontact's effective radius, 1/R' = 1/R_eff + kappa (hertz.curved_peak_ratio)."""
+    return 1.0 / (2.0 * math.pi * e_eff * r ** 3)
+
+
 def cerruti_coefficient(e_b, nu_b, e_s, nu_s):
     """beta_c [1/Pa]: relative normal displacement per tangential load q [N] is beta_c q dx / r^2.
 
@@ -140,6 +148,14 @@ class LatticeInfluence:
         c = np.where(zero, 0.0, self.beta_c * xy[..., 0] / (rr * rr) if self.coupling else 0.0)
         return k, c
 
+    def curvature(self, di, dj):
+        """The curvature kernel [1/(m N)] at offsets (curvature_kernel; 0 at the site itself
+        and without the coupling)."""
+        ij = np.stack(np.broadcast_arrays(di, dj), axis=-1)
+        r = np.hypot(*np.moveaxis(lattice_offsets(ij, self.pitch, self.orientation), -1, 0))
+        zero = r == 0.0
+        return np.where(zero, 0.0, curvature_kernel(np.where(zero, 1.0, r), self.e_eff) if self.coupling else 0.0)
+
     def _spectra(self, mi, mj, shortest):
         """Kernel spectra on the (mi, mj) grid (over mi mj, the inverse transform's
         normalisation): each cell holds the kernels at one offset of its class modulo
@@ -160,8 +176,10 @@ class LatticeInfluence:
                         length = np.minimum(lk, length)
                 a, b = best
             pk, pc = self.kernel(a, b)
+            pq = self.curvature(a, b)
             norm = 1.0 / (mi * mj)
-            self._cache[key] = ((mi, mj), rfft2(pk) * norm, rfft2(pc) * norm if self.beta_c else None)
+            self._cache[key] = ((mi, mj), rfft2(pk) * norm, rfft2(pc) * norm if self.beta_c else None,
+                                rfft2(pq) * norm)
         return self._cache[key]
 
     def grid(self, ij):
@@ -183,8 +201,8 @@ class LatticeInfluence:
         i, j = i - i0, j - j0
         mi, mj = sfft.next_fast_len(2 * ni - 1, True), sfft.next_fast_len(2 * nj - 1, True)
         m = sfft.next_fast_len(max(ni, nj, int(4.0 * rho) + 1), True)
-        shape, kh, ch = self._spectra(m, m, True) if m * m < mi * mj else self._spectra(mi, mj, False)
-        return LatticeGrid(i, j, shape, kh, ch)
+        shape, kh, ch, qh = self._spectra(m, m, True) if m * m < mi * mj else self._spectra(mi, mj, False)
+        return LatticeGrid(i, j, shape, kh, ch, qh)
 
 
 @njit(cache=True)
@@ -217,8 +235,8 @@ class LatticeGrid:
     product on those rows, raveled, to be read at ``flat`` again (``apply``; the half-space
     solver's compiled loops read and write them directly, hs_loops.py)."""
 
-    def __init__(self, i, j, shape, k_hat, c_hat):
-        self.i, self.j, self.shape, self.k_hat, self.c_hat = i, j, shape, k_hat, c_hat
+    def __init__(self, i, j, shape, k_hat, c_hat, q_hat=None):
+        self.i, self.j, self.shape, self.k_hat, self.c_hat, self.q_hat = i, j, shape, k_hat, c_hat, q_hat
         self.flat = i * shape[1] + j
         n = int(i.max()) + 1
         self.buf = np.zeros((n, shape[1]))
@@ -254,6 +272,11 @@ class LatticeGrid:
     def apply(self, f):
         """Normal-load displacements [m] at the sites (n,) of loads f (n,) [N] there."""
         return self._conv(f, self.k_hat)
+
+    def apply_curvature(self, f):
+        """The curvature [1/m] (n,) the loads f (n,) [N] of the other sites give the substrate
+        under each site (curvature_kernel)."""
+        return self._conv(f, self.q_hat)
 
     def apply_cerruti(self, q):
         """Normal displacements [m] (n,) from tangential loads q (n,) [N] along +x on the substrate."""

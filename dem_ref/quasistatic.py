@@ -41,8 +41,8 @@ N_TOL = 1e-10          # change of the contact normal that ends the direction it
 NOISE_TOL = 1e-8       # relative residual accepted once Z is bracketed to 1e-15: the
                        # particle tolerances above leave ~1e-10 of noise in sum f_z
 MAX_Z_ITER = 200
-MU_TOL = 1e-12         # pointwise rule: change of a contact's mu that ends its fixed point
-                       # (its force then moves by ~1e-14 relative through the tilt)
+MU_TOL = 1e-9          # pointwise rule: change of a contact's mu that ends its fixed point (its
+                       # vertical force then moves by ~f t_z 1e-9 < 1e-11 f, t_z < 0.01 the tilt)
 MAX_OUTER = 40         # direction (and pointwise mu) iterations of one particle
 
 
@@ -103,6 +103,7 @@ def _particle(d0x, d0y, d0z, kx, ky, kz, r_sum, k_h, mu, res, warm, pointwise=Fa
         nx, ny, nz = d0x / l0, d0y / l0, d0z / l0
     if pointwise:
         mu = pointwise_mu(s * (k_h / f_crit) ** (1.0 / 3.0), mu_low, mu_high) if s > 0.0 else mu_low
+    mu_last = g_last = 0.0          # the previous mu and its fixed-point residual (secant)
     f = 0.0
     dphi = 1.0
     mx = my = mz = qx = qy = qz = 0.0
@@ -122,12 +123,16 @@ def _particle(d0x, d0y, d0z, kx, ky, kz, r_sum, k_h, mu, res, warm, pointwise=Fa
         nx, ny, nz = cx / lc, cy / lc, cz / lc
         settled = ex * ex + ey * ey + ez * ez < N_TOL * N_TOL
         if pointwise:
-            mu_new = pointwise_mu((f / f_crit) ** (1.0 / 3.0), mu_low, mu_high)
-            settled = settled and abs(mu_new - mu) <= MU_TOL
+            g = pointwise_mu((f / f_crit) ** (1.0 / 3.0), mu_low, mu_high) - mu
+            settled = settled and abs(g) <= MU_TOL
         if settled:
             break
-        if pointwise:
-            mu = mu_new
+        if pointwise:           # secant on g(mu) = mu(f(mu)) - mu, the fixed point where it stalls
+            step = g
+            if _outer > 0 and g != g_last:
+                step = -g * (mu - mu_last) / (g - g_last)
+            mu_last, g_last = mu, g
+            mu = min(max(mu + step, mu_low), mu_high)
     res[0] = f
     res[1], res[2], res[3] = mx, my, mz
     res[4], res[5], res[6] = f * qx, f * qy, f * qz

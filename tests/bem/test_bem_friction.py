@@ -145,3 +145,19 @@ def test_the_patterned_point_reports_its_resolved_apexes_as_the_continuum_cof():
     assert abs(rec["cof_field"] / rec["cof"] - 1.0) > 0.05
     assert rec["apex_change"] == pytest.approx(abs(rec["cof_apex"] / rec["cof_apex_half"] - 1.0))
     assert continuum_cof(rec) == rec["cof"]
+
+
+@pytest.mark.slow      # ~5 min: a 0.5 N boundary-element point with 257 apexes re-solved twice
+def test_the_half_space_pointwise_cof_is_the_continuum_s_at_half_a_newton():
+    """0.5 N, P_crit 3 GPa, slider over a bump: the half-space reduction's pointwise COF (its
+    peaks curved by the neighbours' loads, dem_ref.hertz.curved_peak_ratio) against the
+    continuum's for the paper's identical bodies (boundary elements, 4 cells per radius,
+    apexes at 32: within 0.1 % of the converged 0.05940, docs/validation.md). Within 3 %,
+    the design target; measured -0.1 % (without the curvature -5.6 %)."""
+    from dem_ref.halfspace import HalfSpace
+    sc = from_dict({"coating": {"p_crit": "3 GPa"}, "continuum": {"method": "bem", "sliding": "no"},
+                    "bem": {"cells_per_radius": 4.0, "apex_cells": 32}})
+    rec, _arrays = solve_point(sc, 0.5, 0, progress=False)
+    st = HalfSpace(sc).solve_at(0.5, 0.0)
+    cof = float(np.sum(st["mu"] * st["force"]) / np.sum(st["force"]))
+    assert cof == pytest.approx(rec["cof"], rel=0.03)

@@ -37,6 +37,12 @@ def test_fft_convolution_equals_the_dense_sum():
     np.testing.assert_allclose(g.apply(f), k @ f, rtol=1e-12, atol=1e-12 * np.max(k @ f))
     q = 0.5 * f
     np.testing.assert_allclose(g.apply_cerruti(q), c @ q, rtol=1e-10, atol=1e-12 * np.max(np.abs(c @ q)))
+    # the curvature the other sites' loads give the substrate: sum_j f_j / (2 pi E r_ij^3)
+    xy_k = lattice_offsets(ij, 3e-6, 0.3)
+    r_ij = np.hypot(xy_k[:, None, 0] - xy_k[None, :, 0], xy_k[:, None, 1] - xy_k[None, :, 1])
+    np.fill_diagonal(r_ij, np.inf)
+    kappa = np.sum(f[None, :] / r_ij ** 3, axis=1) / (2 * math.pi * 5.5e10)
+    np.testing.assert_allclose(g.apply_curvature(f), kappa, rtol=1e-11)
     # the kernel is Boussinesq's 1/(pi E r) off the diagonal, the self compliance on it
     r = np.hypot(*(lattice_offsets(np.array([[1, 0], [2, -1]]), 3e-6, 0.3)).T)
     np.testing.assert_allclose(inf.kernel(np.array([1, 2]), np.array([0, -1]))[0], 1 / (math.pi * 5.5e10 * r))

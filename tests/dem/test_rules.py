@@ -71,23 +71,37 @@ def test_p_crit_above_or_below_every_pressure_gives_one_coefficient(kind, rule):
         res = _solver(kind, rule, p_crit).solve(0.03)
         if mu == MU1 or rule == "per_bump":
             assert np.all(res.contacts["mu"] == mu)
-        else:           # 1 - share = (P_crit / P_max)^3 on each contact, mu to the solvers' 1e-12
+        else:           # 1 - share = (P_crit / P_max)^3 on each contact, mu to the solvers' 1e-9
             bound = (MU2 - MU1) * (1e6 / res.contacts["pmax"]) ** 3
-            assert np.all(np.abs(res.contacts["mu"] - mu) <= bound + 2e-12)
+            assert np.all(np.abs(res.contacts["mu"] - mu) <= bound + 1e-9)
         assert res.cof == pytest.approx(mu, rel=1e-5)
         assert res.extra["friction_rule"] == rule
+
+
+def _peaks(solver, st):
+    """The contacts' pressure peaks [Pa]: Hertz of each force, and for the half-space
+    reduction times (1 + kappa R_eff)^(2/3), kappa = sum_j f_j / (2 pi E_eff r_ij^3) over
+    the other contacts (a dense sum over their rest sites)."""
+    if not isinstance(solver, HalfSpace):
+        return st["pmax"]
+    xy, f = st["site"], st["force"]
+    r = np.hypot(xy[:, None, 0] - xy[None, :, 0], xy[:, None, 1] - xy[None, :, 1])
+    np.fill_diagonal(r, np.inf)
+    kappa = np.sum(f[None, :] / r ** 3, axis=1) / (2 * math.pi * solver.c.e_eff)
+    return st["pmax"] * (1 + kappa * solver.c.r_eff) ** (2 / 3)
 
 
 @pytest.mark.parametrize("kind", ["tethered", "halfspace"])
 def test_each_contact_carries_the_pointwise_mu_of_its_own_force(kind):
     """Above F_trans (30 mN, P_crit 2 GPa): each contact's mu is pointwise_mu of its own
-    P_max to 1e-12 (the fixed points' tolerance), some above mu_low and all below mu_high
-    (a continuum of values, where the per-bump rule has two), and the COF lies between
-    the load-weighted mean of those mu (no tilt) within the geometric factor."""
+    pressure peak to 1e-9 (the solvers' tolerances: quasistatic.MU_TOL 1e-9, the
+    half-space's Newton to its load and separation tolerances; its peak includes the
+    curvature its neighbours' loads give the substrate, _peaks), some above mu_low and all
+    below mu_high (a continuum of values, where the per-bump rule has two)."""
     solver = _solver(kind, "pointwise", "2 GPa")
     st = solver.solve_at(0.03, 0.0)
-    expected = coating.contact_mu(st["pmax"], solver.scene.coating)
-    np.testing.assert_allclose(st["mu"], expected, rtol=0, atol=1e-12)
+    expected = coating.contact_mu(_peaks(solver, st), solver.scene.coating)
+    np.testing.assert_allclose(st["mu"], expected, rtol=0, atol=1e-9)
     assert np.any(st["mu"] > MU1 + 1e-3) and np.all(st["mu"] < MU2)
     assert len(np.unique(np.round(st["mu"], 6))) > 3
     per_bump = _solver(kind, "per_bump", "2 GPa").solve_at(0.03, 0.0)
@@ -132,12 +146,12 @@ def test_cerruti_pointwise_point_converges_with_consistent_mu():
     """E = 200 GPa on 100 GPa (the Cerruti term on), 0.5 N, P_crit 4 GPa, second slider
     position (tests/dem/test_halfspace.py's per-bump case): under the pointwise rule the
     lagged mu converges with the Newton iteration, each contact's mu that of its own
-    P_max to 1e-10, and the state is in equilibrium (load to 1e-9 F_N)."""
+    pressure peak (_peaks) to 1e-10, and the state is in equilibrium (load to 1e-9 F_N)."""
     hs = _solver("halfspace", "pointwise", "4 GPa", material={"youngs_modulus": "200 GPa"})
     assert hs.beta_c < 0
     st = hs.solve_at(0.5, hs.positions[1])
     assert st["iterations"] < 40
-    np.testing.assert_allclose(st["mu"], coating.contact_mu(st["pmax"], hs.scene.coating), rtol=0, atol=1e-10)
+    np.testing.assert_allclose(st["mu"], coating.contact_mu(_peaks(hs, st), hs.scene.coating), rtol=0, atol=1e-10)
     assert np.any(st["mu"] > MU1 + 1e-3)
     lift = -np.sum(st["force"] * st["direction"][:, 2])
     assert lift == pytest.approx(0.5, rel=1e-9)
