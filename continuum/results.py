@@ -30,6 +30,24 @@ MODEL_NAMES = {"tethered": "tethered", "halfspace": "half-space", "fe": "continu
 CHECK_NAMES = {"n_contacts": "bumps in contact", "pmax_max": "largest P_max", "forces": "per-bump forces",
                "cof": "COF", "F_trans": "F_trans", "exponent of n_contacts": "exponent of N",
                "exponent of pmax_max": "exponent of P_max"}
+# what compare's verdict rows of the half-space reduction were suffixed with before each row
+# carried its ``model`` (read by verdict_rows only)
+_OLD_HALFSPACE_SUFFIX = " (half-space)"
+
+
+def verdict_rows(verdicts: list[dict]) -> list[dict]:
+    """A compare result's verdict rows, each with its ``model`` ("tethered", "halfspace")
+    and its bare ``quantity``. A results.json written before rows carried ``model`` named
+    the half-space's checks "forces (half-space)"; such rows are read as the same row with
+    the field."""
+    out = []
+    for v in verdicts:
+        if "model" not in v:
+            half = v["quantity"].endswith(_OLD_HALFSPACE_SUFFIX)
+            v = dict(v, quantity=v["quantity"].removesuffix(_OLD_HALFSPACE_SUFFIX),
+                     model="halfspace" if half else "tethered")
+        out.append(v)
+    return out
 
 
 def format_params(params):

@@ -70,6 +70,7 @@ def run(args):
         refine = dict(refine, law_by_position=law_errors(args.law), law_source=str(args.law))
     out = args.out or Path("out") / scene.name / "transition"
     if args.reanalyse:
+        from continuum.studies.transition import reanalyse
         res = reanalyse(scene, out, refine)
         _print(res)
         return 0 if all("f_trans" in r for r in res["positions"]) else 1
@@ -81,26 +82,6 @@ def run(args):
     _print(res)
     print(f"superlub transition: {out / 'results.json'}")
     return 0 if all("f_trans" in r for r in res["positions"]) else 1
-
-
-def reanalyse(scene, out, refine):
-    """Re-summarise a finished study's positions (continuum.studies.transition.summarise)."""
-    import json
-
-    from continuum.report.transition import plot
-    from continuum.results import write_json
-    from continuum.studies.transition import governing, summarise
-    from dem_ref.errors import InputError
-    f = out / "results.json"
-    if not f.exists():
-        raise InputError(f"--reanalyse: no {f}; run superlub transition without it first")
-    res = json.loads(f.read_text())
-    res["positions"] = [summarise(r, res["p_crit"], refine) for r in res["positions"]]
-    res["governing"] = governing(res)
-    res["refine"] = refine
-    write_json(f, res)
-    plot(scene, res, out / "transition.png")
-    return res
 
 
 def _print(res):

@@ -1,15 +1,19 @@
-"""Figures of a `superlub compare` result (continuum.studies.compare): per-bump forces against
-distance and as maps over the lattice, each reduction's error against load, COF and friction
-force against load with F_trans, the scaling exponents. Axes in mN, um, GPa."""
+"""A `superlub compare` result (continuum.studies.compare) in the report: its figures (per-bump
+forces against distance and as maps over the lattice, each reduction's error against load,
+COF and friction force against load with F_trans, the scaling exponents; axes in mN, um,
+GPa) and its section's tables (side by side, friction above F_trans, every check, K_z). Its
+verdict opens the report (continuum.report.verdict)."""
 from __future__ import annotations
 
 from pathlib import Path
 
 import numpy as np
 
-from continuum.results import MODEL_NAMES
+from continuum.results import MODEL_NAMES, verdict_rows
 
+from .doc import Doc, Renderer, computed, fmt
 from .figure import friction_axes, save, subplots
+from .verdict import VERDICT_FIGURES, compare_rows, verdict_table
 
 
 def plot(res, out_dir):
@@ -59,15 +63,16 @@ def plot_errors(res, path):
     """Each reduction's error against the continuum over the load, one panel per checked
     quantity, its tolerance dashed: where a reduction holds, at a glance."""
     fig, axes = subplots(1, len(ERROR_PANELS), figsize=(4.0 * len(ERROR_PANELS), 3.4))
-    tolerances = {v["quantity"]: v["tolerance"] for v in res["verdicts"]}
+    verdicts = verdict_rows(res["verdicts"])
+    tolerances = {v["quantity"]: v["tolerance"] for v in verdicts if v["model"] == "tethered"}
     for ax, (q, title) in zip(axes, ERROR_PANELS):
         tol = tolerances.get(q)
-        for i, (tag, name) in enumerate((("", "tethered"), (" (half-space)", "half-space"))):
-            pts = sorted((v["load"], v["difference"]) for v in res["verdicts"]
-                         if v["quantity"] == q + tag and v["difference"] is not None)
+        for i, m in enumerate(("tethered", "halfspace")):
+            pts = sorted((v["load"], v["difference"]) for v in verdicts
+                         if v["quantity"] == q and v["model"] == m and v["difference"] is not None)
             if pts:
                 x, y = zip(*pts)
-                ax.loglog(np.asarray(x) * 1e3, np.maximum(y, 1e-5), "o-", color=f"C{i}", label=name)
+                ax.loglog(np.asarray(x) * 1e3, np.maximum(y, 1e-5), "o-", color=f"C{i}", label=MODEL_NAMES[m])
         if tol is not None:
             ax.axhline(tol, ls="--", color="k", lw=0.8, label=f"tolerance {tol:.0%}")
         ax.set(xlabel="normal load F_N [mN]", ylabel="difference to the continuum", title=title)
@@ -179,3 +184,75 @@ def plot_friction(res, path):
     friction_axes(a1, a2)
     a1.legend(fontsize=7)
     save(fig, path)
+
+
+def tables(doc: Doc, path: Path, data: dict) -> None:
+    """Side by side, the friction rows (when compare ran them), every check, K_z."""
+    doc.heading("Side by side", 3)
+    doc.table(*compare_rows(data))
+    doc.para("The reductions' N and P_max: slider over the bump at the origin, where the "
+             "continuum's stands (what the checks compare); their COF and contact radius a: "
+             "over the lattice period.")
+    if data.get("friction"):
+        friction_table(doc, data["friction"])
+    doc.heading("Every check", 3)
+    doc.table(*verdict_table(data["verdicts"]))
+    calibration_table(doc, data)
+
+
+def calibration_table(doc: Doc, data: dict) -> None:
+    """K_z: the scene's, the single-bump continuum's (when it ran), the fitted one; the
+    neighbours' share of each bump's substrate deflection (needs the single-bump K_z)."""
+    cal = data.get("calibration") or {}
+    cols = [(k, title) for k, title in (("k_z_scene", "scene K_z [N/m]"),
+                                        ("k_z_single_bump", "single-bump K_z [N/m]"),
+                                        ("k_z_fit", "fitted K_z [N/m]"), ("fit_cost", "fit cost"))
+            if computed(cal, k)]
+    share = [r for r in data.get("neighbour_share", []) if computed(r, "median")]
+    if not (cols or share or cal.get("single_bump_note")):
+        return
+    doc.heading("Tether stiffness K_z and the neighbours' share", 3)
+    if cols:
+        doc.table([t for _, t in cols], [[fmt(cal[k]) for k, _ in cols]])
+    if cal.get("single_bump_note"):
+        doc.para(cal["single_bump_note"] + ".")
+    if share:
+        doc.table(("F_N [mN]", "neighbours' share of the substrate deflection: median", "max"),
+                  [(fmt(r["load"] * 1e3), fmt(r["median"]), fmt(r["max"])) for r in share])
+
+
+def _rule_cells(rule):
+    """A rule's COF and its band at P_max -/+ 1 %: two table cells."""
+    return fmt(rule[0]), f"{fmt(rule[1])}..{fmt(rule[2])}"
+
+
+def friction_table(doc: Doc, rows: list[dict]) -> None:
+    """compare's friction rows: the continuum's COF under the scene's rule (and what coupling
+    it is), both rules on its contacts, the reductions' COF under both rules with the slider
+    where the continuum's stands."""
+    rule = rows[0]["rule"] if rows else "pointwise"
+    other = "per_bump" if rule == "pointwise" else "pointwise"
+
+    def name(r):
+        return r.replace("_", " ")
+    doc.heading("Friction above F_trans: the rules against the continuum", 3)
+    doc.para(f"The scene's rule is {name(rule)}. The continuum's COF is for the scene's bodies "
+             "(its coupling below; error: the change of the apex refinement when halved); "
+             "beside it both rules applied to its own contacts (each with every P_max 1 % lower .. "
+             "1 % higher) and both reductions' COF under both rules, slider at the continuum's position.")
+    doc.table(("F_N [mN]", f"continuum ({name(rule)})", "error", "per-bump rule on its contacts",
+               "P_max -/+1 %", "pointwise rule on its contacts", "P_max -/+1 %",
+               f"tethered ({name(rule)} / {name(other)})", f"half-space ({name(rule)} / {name(other)})",
+               "switched / contacts", "within 1 % of P_crit"),
+              [(fmt(r["load"] * 1e3), fmt(r["cof"]),
+                f"{r['cof_error']:.1%}" if r.get("cof_error") is not None else "-",
+                *_rule_cells(r["rules"]["per_bump"]), *_rule_cells(r["rules"]["pointwise"]),
+                *(f"{fmt(r['reductions'][m][rule]['cof_at_position'])} / "
+                  f"{fmt(r['reductions'][m][other]['cof_at_position'])}" for m in ("tethered", "halfspace")),
+                f"{r['switched']} / {r['contacts']}", r["knife_edge"]) for r in rows])
+    couplings = sorted({r["coupling"] for r in rows if r.get("coupling")})
+    if couplings:
+        doc.para("Continuum coupling: " + "; ".join(couplings) + ".")
+
+
+RENDERER = Renderer("Reduction against continuum (superlub compare)", tables, frozenset(VERDICT_FIGURES))

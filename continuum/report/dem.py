@@ -1,4 +1,10 @@
-"""PNG plots of a `superlub dem` results directory (matplotlib, off-screen)."""
+"""A `superlub dem` result: its PNG plots (matplotlib, off-screen) and its report section
+(load points, F_trans per variant, a 3D view of the largest load's P_max map)."""
+from __future__ import annotations
+
+import functools
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -8,7 +14,9 @@ from dem_ref.coating import switched
 from dem_ref.contact import contact_constants
 from dem_ref.hertz import peak_pressure
 
+from .doc import Doc, Renderer
 from .figure import friction_axes, save, subplots
+from .points import f_trans_table, points_table
 
 # swept keys as people name them: (symbol, name, scale, unit)
 KEYS = {"p_crit": ("P_crit", "critical pressure", 1e9, "GPa"),
@@ -199,3 +207,45 @@ def plot_trace(results, out):
            title="dynamic protocol: the spring force the slider is pulled with")
     ax.legend(fontsize=7)
     save(fig, Path(out) / "spring_force.png")
+
+
+PMAX_VIEW = "report_pmax_3d.png"
+
+
+def pmax_view(directory: Path, data: dict) -> Path | None:
+    """PMAX_VIEW of the largest load's contacts (continuum.report.views, own process: VTK
+    next to dolfinx aborts), None without per-contact arrays or when it fails."""
+    pts = [p for p in data.get("points", []) if p.get("arrays") and "error" not in p]
+    if not pts:
+        return None
+    p = max(pts, key=lambda r: r["normal_load"])
+    arrays = directory / p["arrays"]
+    if not arrays.exists():
+        return None
+    out = directory / PMAX_VIEW
+    proc = subprocess.run([sys.executable, "-m", "continuum.report.views", "pmax", str(arrays), str(out),
+                           f"F_N = {p['normal_load']:g} N"], capture_output=True, text=True)
+    return out if proc.returncode == 0 and out.exists() else None
+
+
+@functools.cache
+def pyvista_available() -> bool:
+    """True when pyvista imports (the 3D view is left out without it)."""
+    try:
+        import pyvista  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def tables(doc: Doc, path: Path, data: dict) -> None:
+    """The load points, F_trans per variant and, with pyvista, the 3D P_max view."""
+    points_table(doc, data)
+    f_trans_table(doc, data)
+    if pyvista_available():
+        view = pmax_view(path.parent, data)
+        if view is not None:
+            doc.image(view, "P_max of every contact at the largest load, 3D (pyvista)")
+
+
+RENDERER = Renderer("Reduction sweep (superlub dem)", tables, frozenset({PMAX_VIEW}))

@@ -1,4 +1,6 @@
-"""Contour maps of a design study's results.json (matplotlib; plots read the data only).
+"""A design study (`superlub design`) in the report: the contour maps of its results.json
+(matplotlib; plots read the data only) and its tables (the map's ranges and exponents, the
+inverse design, the continuum check).
 
 design_f_trans.png: F_trans [mN] over the two swept keys, log colour scale, the cells
 where the reduction was validated against the continuum hatched '//', those outside its
@@ -15,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .doc import Doc, Renderer, fmt
 from .figure import save, subplots
 
 # how people write each key: (label, unit, factor from SI)
@@ -186,3 +189,60 @@ def plot_inverse(res, out_dir):
     path = Path(out_dir) / "design_inverse.png"
     plot_f_trans(dict(res, keys=keys, values=values, maps=maps), path)
     return [path]
+
+
+def tables(doc: Doc, path: Path, data: dict) -> None:
+    """The map's ranges and exponents, the inverse design, the continuum check (a map's
+    cells are in its plots; the tables summarise)."""
+    if data.get("maps"):
+        f = [v for row in data["maps"]["f_trans"] for v in row if v is not None]
+        doc.heading("Map", 3)
+        doc.table(("key", "from", "to", "values", "paper's value"),
+                  [(k, fmt(v[0]), fmt(v[-1]), len(v), fmt(data["operating_point"].get(k)))
+                   for k, v in zip(data["keys"], data["values"])])
+        doc.para(f"{len(data['f_trans'])} cells with the {data['model']} reduction; F_trans "
+                 + (f"{fmt(min(f))} to {fmt(max(f))} N" if f else "none in range")
+                 + f" ({len(data['f_trans']) - len(f)} cells without one); "
+                 f"{sum(v for row in data['maps']['validated'] for v in row)} cells in the validated "
+                 f"region; {data.get('failed', 0)} failed solves.")
+        doc.heading("Exponents of F_trans", 3)
+        doc.table(("key", "fit", "local median", "at the operating point", "S limit", "O limit"),
+                  [(k, fmt(e.get("fit")), fmt(e["median"]), fmt(e["at_operating_point"]),
+                    fmt(e["spring_limit"]), fmt(e["overlap_limit"]))
+                   for k, e in data.get("exponents", {}).items()])
+    inv = data.get("inverse")
+    if inv:
+        doc.heading("Inverse design", 3)
+        doc.para(f"target {target_text(inv)}; free: "
+                 + ", ".join(f"{k} in [{fmt(b[0])}, {fmt(b[1])}]" for k, b in inv["bounds"].items())
+                 + f"; {len(inv['feasible'])} of {len(inv['grid'])} grid designs feasible.")
+        if inv.get("design") is None:
+            doc.para(inv.get("note", "no design"))
+        else:
+            doc.table(("key", "reference", "design", "change"),
+                      [(k, fmt(inv["reference"][k]), fmt(v), f"{inv['relative_change'][k]:+.1%}")
+                       for k, v in inv["design"].items()])
+            cof = (f"; COF at {fmt(inv['cof_load'])} N ({inv['friction_rule'].replace('_', ' ')} rule) "
+                   f"{fmt(inv.get('design_cof'))} (reference {fmt(inv.get('reference_cof'))})"
+                   if inv.get("cof_max") is not None else "")
+            doc.para(f"F_trans of the design {fmt(inv['design_f_trans'].get('value'))} N "
+                     f"(reference {fmt(inv.get('reference_f_trans'))} N){cof}; {inv['method']}; "
+                     f"{inv['evaluations']} solves (F_trans searches and load points).")
+    chk = data.get("check")
+    if chk:
+        doc.heading("Continuum check of the design", 3)
+        doc.table(("load [N]", "method", "continuum P_max [GPa]", "reduction P_max [GPa]",
+                   "continuum / P_crit", "continuum F_trans estimate [N]", "how"),
+                  [(fmt(chk["load"]), chk.get("method"), fmt(chk["continuum_pmax"] * 1e-9),
+                    fmt(chk["reduction_pmax"] * 1e-9), fmt(chk["continuum_over_p_crit"]),
+                    fmt(chk["continuum_f_trans_estimate"]), chk["estimate"])])
+
+
+def target_text(inv: dict) -> str:
+    """An inverse design's targets as text: 'F_trans >= 1 N and COF <= 0.05 at 0.03 N'."""
+    parts = ([f"F_trans >= {fmt(inv['f_trans_min'])} N"] if inv.get("f_trans_min") is not None else []) + (
+        [f"COF <= {fmt(inv['cof_max'])} at {fmt(inv['cof_load'])} N"] if inv.get("cof_max") is not None else [])
+    return " and ".join(parts)
+
+
+RENDERER = Renderer("Design map and inverse design (superlub design)", tables)

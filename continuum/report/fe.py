@@ -1,5 +1,6 @@
-"""Figures of a `superlub fe` result: the friction force against slide distance of every
-point that slid (its stored ``slide_curve``), Cattaneo-Mindlin beside it on a flat block."""
+"""A `superlub fe` result in the report: its load points and the friction force against slide
+distance of every point that slid (its stored ``slide_curve``), Cattaneo-Mindlin beside it
+on a flat block."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -8,7 +9,9 @@ import numpy as np
 
 from dem_ref.mindlin import full_slip_distance, shear_modulus
 
+from .doc import Doc, Renderer
 from .figure import save, subplots
+from .points import points_table
 
 
 def cattaneo_mindlin(x, point, nu, mu):
@@ -45,3 +48,13 @@ def plot_slide_curves(results, out):
     path = Path(out) / "slide_curve.png"
     save(fig, path)
     return path
+
+
+def tables(doc: Doc, path: Path, data: dict) -> None:
+    """The load points; slide_curve.png drawn into the study's directory (the page shows it
+    with the directory's other PNGs)."""
+    points_table(doc, data)
+    plot_slide_curves(data, path.parent)
+
+
+RENDERER = Renderer("Continuum model (superlub fe)", tables)

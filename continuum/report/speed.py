@@ -1,8 +1,11 @@
-"""Figure of a speed-against-error study (`superlub speed`, continuum.studies.speed)."""
+"""A speed-against-error study (`superlub speed`, continuum.studies.speed) in the report:
+its figure (largest error against wall time) and its table."""
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
+from .doc import Doc, Renderer, fmt
 from .figure import save, subplots
 
 
@@ -19,3 +22,17 @@ def plot(entries, path):
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7)
     save(fig, path)
+
+
+def tables(doc: Doc, path: Path, data: dict) -> None:
+    """Per family and setting: the wall time, the errors per quantity, the largest, the reference."""
+    if not data.get("entries"):
+        return
+    doc.heading(f"Work and precision at F_N = {fmt(data.get('normal_load'))} N", 3)
+    doc.table(("family", "setting", "time [s]", "errors", "largest", "reference"),
+              [(e["family"], e["setting"], fmt(e["wall_time"]),
+                fmt({k: v for k, v in e["errors"].items() if k != "worst"}),
+                fmt(e["errors"]["worst"]), e["reference"]) for e in data["entries"]])
+
+
+RENDERER = Renderer("Speed against error", tables)

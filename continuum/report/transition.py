@@ -1,5 +1,8 @@
-"""Figure of a `superlub transition` study: the largest P_max against F_N near P_crit."""
+"""A `superlub transition` study in the report: its figure (the largest P_max against F_N
+near P_crit) and its table (F_trans per slider position)."""
 from __future__ import annotations
+
+from pathlib import Path
 
 import numpy as np
 from matplotlib.ticker import FormatStrFormatter
@@ -8,6 +11,7 @@ from continuum.results import MODEL_NAMES
 from dem_ref.halfspace import HalfSpace
 from dem_ref.quasistatic import QuasiStatic
 
+from .doc import Doc, Renderer, fmt
 from .figure import save, subplots
 
 
@@ -42,3 +46,30 @@ def plot(scene, results, path):
            title=f"F_trans at P_crit = {pc / 1e9:g} GPa")
     ax.legend(fontsize=7)
     save(fig, path)
+
+
+def tables(doc: Doc, path: Path, data: dict) -> None:
+    """F_trans per slider position: both reductions' and the continuum's with its error bar."""
+    doc.heading(f"F_trans at P_crit = {data['p_crit'] / 1e9:g} GPa per slider position", 3)
+    rows = []
+    for r in data["positions"]:
+        red = r["reductions"]
+        cont = (f"{r['f_trans'] * 1e3:.3f} +- {r['f_trans_error'] * r['f_trans'] * 1e3:.3f}"
+                if "f_trans" in r else r.get("error", "-"))
+        rows.append((f"{r['slider_x'] * 1e6:.2f}", f"{red['tethered']['at_position'] * 1e3:.3f}",
+                     f"{red['halfspace']['at_position'] * 1e3:.3f}", cont,
+                     " - ".join(f"{f * 1e3:.3f}" for f in r.get("bracket", [])) or "-",
+                     fmt(r.get("slope")), fmt(r.get("pmax_error")),
+                     fmt(r["f_trans_moment"] * 1e3) if r.get("f_trans_moment") else "-",
+                     fmt(r["f_trans_cell"] * 1e3) if r.get("f_trans_cell") else "-",
+                     len(r.get("points", []))))
+    doc.table(("slider x [um]", "tethered [mN]", "half-space [mN]", "continuum [mN]",
+               "bracket [mN]", "slope dlnP/dlnF", "P_max error", "from moments [mN]",
+               "from largest cell [mN]", "solves"), rows)
+    gov = data.get("governing")
+    if gov:
+        doc.para(f"Governing position: x = {gov['slider_x'] * 1e6:.2f} um, F_trans = "
+                 f"{gov['f_trans'] * 1e3:.3f} mN +- {gov['f_trans_error']:.1%}.")
+
+
+RENDERER = Renderer("The continuum's transition load (superlub transition)", tables)

@@ -3,7 +3,7 @@
 For each reduction (tethered, half-space): the load range where every check passes, the
 first load where one fails and which, its checks by quantity with their tolerances, and
 F_trans of every model (the continuum's with its error bar, or where it lies when the loads
-do not bracket it), then the reading sentence (continuum.studies.compare.reading) and the
+do not bracket it), then the reading sentence (continuum.studies.verdicts.reading) and the
 two figures that show it: each model's error against load, COF and friction force
 against load with F_trans marked.
 """
@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from continuum.results import CHECK_NAMES, MODEL_NAMES
+from continuum.results import CHECK_NAMES, MODEL_NAMES, verdict_rows
 
 VERDICT_FIGURES = {"compare_errors.png": "each reduction's difference to the continuum against "
                                          "load, tolerances dashed: where each holds",
@@ -118,12 +118,14 @@ def _value(quantity, v):
 
 
 def verdict_table(verdicts):
-    """(header, rows) of every check: quantity, load, both values, difference, tolerance."""
-    return (("check", "F_N [mN]", "reduction", "continuum", "difference", "tolerance", "verdict"),
-            [(v["quantity"], _fmt(v["load"] * 1e3) if v.get("load") else "-",
+    """(header, rows) of every check: the reduction, the quantity, the load, both values, the
+    difference, the tolerance (rows of an older results.json read by results.verdict_rows)."""
+    return (("reduction", "check", "F_N [mN]", "reduction's value", "continuum", "difference", "tolerance",
+             "verdict"),
+            [(MODEL_NAMES[v["model"]], v["quantity"], _fmt(v["load"] * 1e3) if v.get("load") else "-",
               _value(v["quantity"], v.get("reduction")), _value(v["quantity"], v.get("continuum")),
               _share(v["quantity"], v.get("difference")), _share(v["quantity"], v.get("tolerance")),
-              "pass" if v.get("passed") else "FAIL") for v in verdicts])
+              "pass" if v.get("passed") else "FAIL") for v in verdict_rows(verdicts)])
 
 
 def step_records(root, found):

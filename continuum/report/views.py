@@ -3,7 +3,7 @@
     python -m continuum.report.views pmax ARRAYS.npz OUT.png TITLE
 
 VTK aborts inside a process that has loaded dolfinx and PETSc (continuum/report/surface.py),
-so callers (continuum.report.page) run these as subprocesses.
+so callers (continuum.report.dem.pmax_view) run these as subprocesses.
 """
 import sys
 

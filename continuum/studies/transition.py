@@ -27,6 +27,8 @@ The governing position is the one with the smallest F_trans. Beside each: the te
 half-space reductions' F_trans at the same position and over the whole period (the
 value ``superlub dem`` reports). Writes DIR/results.json (kind "transition") and
 transition.png; every solve is a cached point (DIR/points), so an interrupted study resumes.
+``reanalyse`` (``--reanalyse``) redoes steps 3-4 from the stored solves, solving nothing;
+``continuum_f_trans`` applies steps 3-4 to the solves of any load sweep (superlub compare).
 """
 from __future__ import annotations
 
@@ -34,8 +36,9 @@ import json
 import math
 import sys
 import time
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -99,6 +102,69 @@ def next_load(points, p_crit, slope):
     p = pts[0]
     f = p["normal_load"] * (p_crit / p["pmax_max"]) ** (1.0 / slope)
     return f * (1.0 - SEED_SPREAD if switched(p["pmax_max"], p_crit) else 1.0 + SEED_SPREAD)
+
+
+def bracketed_f_trans(points: Sequence[Mapping[str, Any]], p_crit: float
+                      ) -> tuple[float | None, str, tuple[Mapping, Mapping, float] | None]:
+    """F_N [N] where max P_max reaches p_crit, log-log interpolated between the solved loads
+    that bracket it (``bracket`` and ``interpolate``); failed points are left out.
+
+    Returns (value, "interpolated", (below, above, slope)), or (None, note, None) with the
+    note "above"/"below" the load range (or "no points").
+    """
+    pts = [p for p in points if "error" not in p]
+    if not pts:
+        return None, "no points", None
+    lo, hi = bracket(pts, p_crit)
+    if hi is None:
+        return None, f"above {max(p['normal_load'] for p in pts):g} N", None
+    if lo is None:
+        return None, f"below {min(p['normal_load'] for p in pts):g} N", None
+    value, s = interpolate(lo, hi, p_crit)
+    return value, "interpolated", (lo, hi, s)
+
+
+def continuum_f_trans(points: Sequence[Mapping[str, Any]], p_crit: float) -> dict:
+    """The continuum's F_trans [N] from the solves of a load sweep (superlub compare's
+    continuum points), with a relative error bar.
+
+    Between the two loads that bracket P_crit, log P_max is interpolated linearly in log
+    F_N (bracketed_f_trans). Error parts, in quadrature: the deciding bump's P_max error
+    dP/P (the shape check of the bracket solves, pmax_error) over the bracket's slope s;
+    and the interpolation's own error, the shift of the crossing when a quadratic in
+    log-log through the bracket and its nearest third solve replaces the line (without a
+    third solve the interpolation error is unknown: no error bar). Returns dict(value,
+    note, error, range, bracket, parts)."""
+    value, note, found = bracketed_f_trans(points, p_crit)
+    if value is None or found is None:
+        return dict(value=None, note=note)
+    lo, hi, s = found
+    pts = sorted((p for p in points if "error" not in p), key=lambda p: p["normal_load"])
+    d_p, _parts = pmax_error(lo, hi)
+    parts = dict(pmax=d_p, slope=s, from_pmax=d_p / s, interpolation=_quadratic_shift(pts, lo, hi, p_crit, value))
+    out = dict(value=value, note=note, bracket=[lo["normal_load"], hi["normal_load"]], parts=parts)
+    if parts["interpolation"] is not None:
+        err = math.hypot(parts["from_pmax"], parts["interpolation"])
+        out.update(error=err, range=[value * (1 - err), value * (1 + err)])
+    return out
+
+
+def _quadratic_shift(pts, lo, hi, p_crit, linear):
+    """|F_quadratic / F_linear - 1| of the P_crit crossing (continuum_f_trans), None without
+    a third solve next to the bracket."""
+    i = pts.index(lo)
+    third = [q for q in (pts[i - 1] if i > 0 else None, pts[i + 2] if i + 2 < len(pts) else None) if q]
+    if not third:
+        return None
+    near = min(third, key=lambda q: abs(math.log(q["normal_load"] / linear)))
+    x = np.log([p["normal_load"] for p in (lo, hi, near)])
+    y = np.log([p["pmax_max"] for p in (lo, hi, near)])
+    a, b, c0 = np.polyfit(x, y, 2)
+    roots = np.roots([a, b, c0 - math.log(p_crit)])
+    roots = [float(r.real) for r in roots if abs(r.imag) < 1e-12 and x[0] - 1e-12 <= r.real <= x[1] + 1e-12]
+    if not roots:
+        return None
+    return abs(math.exp(roots[0]) / linear - 1.0)
 
 
 def refine_errors(refine_dir):
@@ -201,6 +267,25 @@ def governing(results):
         return None
     gov = min(ok, key=lambda r: r["f_trans"])
     return dict(slider_x=gov["slider_x"], f_trans=gov["f_trans"], f_trans_error=gov["f_trans_error"])
+
+
+def reanalyse(scene: Scene, out_dir: str | Path, refine: dict | None = None) -> dict:
+    """Re-summarise a finished study's positions from DIR/results.json's stored solves
+    (``summarise`` with ``refine``, e.g. another refine study's errors), solving nothing:
+    rewrites results.json and transition.png and returns the results. ``superlub
+    transition --reanalyse`` runs it; no results.json is a one-line InputError."""
+    from dem_ref.errors import InputError
+    f = Path(out_dir) / "results.json"
+    if not f.exists():
+        raise InputError(f"--reanalyse: no {f}; run superlub transition without it first")
+    res = json.loads(f.read_text())
+    res["positions"] = [summarise(r, res["p_crit"], refine) for r in res["positions"]]
+    res["governing"] = governing(res)
+    res["refine"] = refine
+    write_json(f, res)
+    from continuum.report.transition import plot
+    plot(scene, res, Path(out_dir) / "transition.png")
+    return res
 
 
 class TransitionStudy:

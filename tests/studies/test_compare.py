@@ -12,8 +12,11 @@ import pytest
 
 from continuum.results import format_load
 from continuum.scene import from_dict
-from continuum.studies.compare import analyse, bracketed_f_trans, matched_forces, verdict
+from continuum.studies.compare import analyse
 from continuum.studies.dem import run_dem
+from continuum.studies.matching import matched_forces
+from continuum.studies.transition import bracketed_f_trans
+from continuum.studies.verdicts import holding_range, verdict
 
 LOADS = ("1 mN", "3 mN", "10 mN")
 
@@ -46,7 +49,7 @@ def runs(tmp_path_factory):
 
 
 def _checks(res):
-    return {(v["quantity"], v["load"]): v["passed"] for v in res["verdicts"]}
+    return {(v["model"], v["quantity"], v["load"]): v["passed"] for v in res["verdicts"]}
 
 
 def test_same_model_passes_every_check(runs):
@@ -62,12 +65,27 @@ def test_wrong_kz_fails_the_checks_it_should(runs):
     sc, r = runs
     res = analyse(sc, dict(tethered=r["tethered"], halfspace=r["halfspace"], fe=r["wrong"]))
     checks = _checks(res)
-    for load in (1e-3, 3e-3, 1e-2):
-        assert checks[("forces", load)] is False
-        assert checks[("n_contacts", load)] is False
+    for model in ("tethered", "halfspace"):
+        for load in (1e-3, 3e-3, 1e-2):
+            assert checks[(model, "forces", load)] is False
+            assert checks[(model, "n_contacts", load)] is False
     assert res["holds"]["range"] is None
     # the calibration finds the K_z the "continuum" was made with
     assert res["calibration"]["k_z_fit"] == pytest.approx(1.1e3, rel=0.05)
+
+
+def test_fitted_kz_is_a_minimum_of_its_cost(runs):
+    """fit_kz returns the cost at the K_z it returns, and that cost is below the cost 1 %
+    to either side (a minimum, not just a stopping point of the search)."""
+    from continuum.studies.calibration import fit_kz, kz_cost
+    from continuum.studies.matching import load_arrays
+    sc, r = runs
+    directory, fe = r["wrong"]
+    arrays = [load_arrays(directory, p) for p in fe["points"]]
+    k, cost = fit_kz(sc, fe["points"], arrays)
+    assert cost == kz_cost(sc, fe["points"], arrays, k)
+    assert cost < kz_cost(sc, fe["points"], arrays, 1.01 * k)
+    assert cost < kz_cost(sc, fe["points"], arrays, 0.99 * k)
 
 
 def test_verdict_rows_follow_the_numbers():
@@ -100,17 +118,41 @@ def test_a_compare_result_makes_a_report(runs, tmp_path):
     from continuum.results import write_json
     sc, r = runs
     res = analyse(sc, dict(tethered=r["tethered"], halfspace=r["halfspace"], fe=r["right"]))
-    assert {v["quantity"] for v in res["verdicts"]} >= {"forces", "forces (half-space)"}
+    assert {(v["model"], v["quantity"]) for v in res["verdicts"]} >= {("tethered", "forces"), ("halfspace", "forces")}
+    assert all("half-space" not in v["quantity"] for v in res["verdicts"])     # the model is a field
     write_json(tmp_path / "compare" / "results.json", dict(res, scene=sc.to_dict()))
     assert main(["report", str(tmp_path)]) == 0
     page = (tmp_path / "report.html").read_text()
-    assert "Transition load F_trans" in page and "Verdict: " in page and "(half-space)" in page
+    assert "Transition load F_trans" in page and "Verdict: " in page
+    md = (tmp_path / "report.md").read_text()
+    # every check: one row per reduction, load and quantity, the reduction in its own column
+    for model in ("tethered", "half-space"):
+        for load in ("1", "3", "10"):
+            assert f"| {model} | forces | {load} |" in md, (model, load)
+
+
+def test_a_results_json_of_the_older_verdict_format_still_reads(runs, tmp_path):
+    """A results.json written before verdict rows carried their model (the half-space's
+    quantity suffixed " (half-space)") makes the same report rows."""
+    from continuum.cli.main import main
+    from continuum.results import verdict_rows, write_json
+    sc, r = runs
+    res = analyse(sc, dict(tethered=r["tethered"], halfspace=r["halfspace"], fe=r["right"]))
+    old = [{k: v for k, v in dict(row, quantity=row["quantity"] + (" (half-space)" if row["model"] == "halfspace"
+                                                                    else "")).items() if k != "model"}
+           for row in res["verdicts"]]
+    assert verdict_rows(old) == res["verdicts"]
+    pages = {}
+    for name, verdicts in (("new", res["verdicts"]), ("old", old)):
+        write_json(tmp_path / "compare" / "results.json", dict(res, scene=sc.to_dict(), verdicts=verdicts))
+        assert main(["report", str(tmp_path)]) == 0
+        pages[name] = (tmp_path / "report.md").read_text()
+    assert pages["old"] == pages["new"]
 
 
 def test_holding_range_is_the_unbroken_run_of_passing_loads():
     """A reduction that passes at 1-5 mN, fails at 10 mN and passes again at 30 mN holds
     over 1-5 mN (the longest unbroken run), not 1-30 mN."""
-    from continuum.studies.compare import holding_range
     holds = [(0.03, True), (0.001, True), (0.002, True), (0.005, True), (0.01, False)]
     assert holding_range(holds) == [0.001, 0.005]
     assert holding_range([(0.001, False), (0.002, True), (0.005, True)]) == [0.002, 0.005]

@@ -86,3 +86,16 @@ def test_transition_and_refine_run_on_tiny_scenes(tmp_path):
     assert main(["refine", str(tmp_path / "r.toml"), "--levels", "0..1", "--quiet",
                  "--out", str(tmp_path / "r")]) in (0, None)
     assert (tmp_path / "r" / "results.json").stat().st_size > 0
+    # --reanalyse re-summarises the stored solves without solving: the same F_trans, no new point
+    solved = sorted((tmp_path / "t" / "points").iterdir())
+    assert main(["transition", str(tmp_path / "t.toml"), "--reanalyse", "--quiet",
+                 "--out", str(tmp_path / "t")]) == 0
+    again = json.loads((tmp_path / "t" / "results.json").read_text())
+    assert again["positions"][0]["f_trans"] == res["positions"][0]["f_trans"]
+    assert sorted((tmp_path / "t" / "points").iterdir()) == solved
+    # each kind's section in the report: the transition per position, the refine convergence
+    assert main(["report", str(tmp_path)]) == 0
+    md = (tmp_path / "report.md").read_text()
+    assert "## The continuum's transition load (superlub transition): t" in md
+    assert "F_trans at P_crit = 1.35 GPa per slider position" in md
+    assert "## Mesh refinement (superlub refine): r" in md and "### Convergence" in md

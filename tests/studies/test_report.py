@@ -121,11 +121,27 @@ def test_a_transition_result_makes_its_table(tmp_path):
 def test_calibration_section_only_with_what_was_computed(tmp_path):
     """A compare result without K_z or neighbours' shares draws no K_z section (it drew an
     empty one-row table); with a scene K_z the section holds just that column."""
-    from continuum.report.page import Doc, _calibration
+    from continuum.report.compare import calibration_table
+    from continuum.report.doc import Doc
     empty = Doc(tmp_path)
-    _calibration(empty, {"calibration": {}, "neighbour_share": []})
+    calibration_table(empty, {"calibration": {}, "neighbour_share": []})
     assert empty.md == [] and empty.html == []
     some = Doc(tmp_path)
-    _calibration(some, {"calibration": {"k_z_scene": 1.5e5}, "neighbour_share": []})
+    calibration_table(some, {"calibration": {"k_z_scene": 1.5e5}, "neighbour_share": []})
     text = "\n".join(some.md)
     assert "scene K_z [N/m]" in text and "fitted K_z" not in text and "neighbours' share of the substrate" not in text
+
+
+def test_every_kind_has_its_section_and_an_unknown_kind_its_points(tmp_path):
+    """The renderers are registered by kind; a results.json of a kind without one still shows
+    its load points and F_trans under a heading of its kind."""
+    from continuum.report.page import RENDERERS, renderer
+    from continuum.results import write_json
+    assert set(RENDERERS) == {"dem", "fe", "mesh", "compare", "refine", "work_precision", "transition", "design"}
+    assert renderer("dem") is RENDERERS["dem"] and renderer("paper").title == "paper"
+    write_json(tmp_path / "p" / "results.json", dict(
+        kind="paper", points=[dict(normal_load=1e-3, n_contacts=3.0, pmax_max=1.5e9)],
+        f_trans=[dict(value=0.0123, params={})]))
+    assert main(["report", str(tmp_path)]) == 0
+    md = (tmp_path / "report.md").read_text()
+    assert "## paper: p" in md and "| 1 | 3 | 1.5 |" in md and "| - | 12.3 | - |" in md
