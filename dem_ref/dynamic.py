@@ -33,7 +33,8 @@ from .errors import InputError
 from .hertz import contact_radius_jit, damping_coefficient_jit, normal_force_jit, peak_pressure_jit
 from .lattice import Bumps
 from .mindlin import tangential_stiffness, tangential_stiffness_jit, update_history
-from .quasistatic import PointResult, QuasiStatic
+from .period import PointResult
+from .quasistatic import QuasiStatic
 from .sizing import check_dynamic
 from .tethers import tether_force_jit, viscous_force_jit
 
@@ -211,7 +212,7 @@ class Particles:
 
 
 class Dynamic:
-    """The dynamic protocol for one scene; ``solve(f_n)`` returns a quasistatic.PointResult."""
+    """The dynamic protocol for one scene; ``solve(f_n)`` returns a period.PointResult."""
 
     def __init__(self, scene, progress=None):
         if scene.tethers.model != "tethered":

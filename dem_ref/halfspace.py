@@ -35,6 +35,10 @@ first position two more are made by translating its U with the slider (_translat
 every later position starts ~1e-4 of the approach from its solution and converges in two
 Newton steps. A new load starts from a smooth profile (_initial_overlaps). The candidate
 disc is checked by an elastic bound (_disc_short).
+
+This module holds one concept, the half-space reduction's solver (its friction states
+Switches and PointwiseShares, its candidate-disc frame Disc, the Newton iteration); its
+linear algebra is hs_linear.py, its compiled per-bump loops hs_loops.py.
 """
 from __future__ import annotations
 
@@ -65,7 +69,7 @@ from .hs_loops import (
 )
 from .influence import LatticeInfluence, body_compliance, cerruti_coefficient
 from .lattice import cap_height, id_index, neighbour_index, row_step
-from .quasistatic import ContactState, PeriodSolver, PointResult
+from .period import ContactState, PeriodSolver, PointResult
 
 H_TOL = 1e-10        # separation residual / rigid approach
 LOAD_TOL = 1e-10     # relative load residual

@@ -7,7 +7,9 @@ f (n + mu t): the Hertz force f = k_H delta^1.5 along the centre line n, plus th
 full-sliding Coulomb force mu(P_max) f along t, the tangent-plane direction of the
 slider's motion (+x). The contact's own geometry closes the loop: delta follows from
 the displaced particle centre. Friction and contact statistics are averaged over
-``dem.qs_positions`` slider positions along one lattice period.
+``dem.qs_positions`` slider positions along one lattice period (period.py's
+PeriodSolver, shared with the half-space reduction). This module holds the tethered
+solver: its compiled per-particle and load-balance kernels and QuasiStatic.
 
 Tolerances: each particle's overlap is solved to 1e-12 relative (safeguarded Newton
 on s = sqrt(delta), so delta to ~2e-12), the direction n to 1e-10 (its effect on f is
@@ -18,22 +20,13 @@ are 1e6 below the model's own scatter (a fraction of a per cent from the lattice
 from __future__ import annotations
 
 import math
-import time
-from collections.abc import Mapping
-from dataclasses import dataclass, field, fields
 
 import numpy as np
 from numba import njit, prange
 
-from .analytic import series_model
 from .coating import pointwise_mu, switched_jit
-from .contact import contact_constants
-from .errors import InputError
 from .hertz import peak_pressure
-from .lattice import Bumps
-from .params import hex_period
-from .sizing import REGION_GROWTH, check_bumps, check_point, load_limit, region_bumps
-from .transition import BELOW_ONE
+from .period import ContactState, PeriodSolver
 
 LOAD_TOL = 1e-10       # relative residual of sum f_z = F_N
 S_TOL = 1e-12          # relative step in s = sqrt(delta) that ends a particle's Newton
@@ -232,208 +225,6 @@ def solve_position(px, py, pz, X, Y, f_n, z_guess, kx, ky, kz, r_sum, k_h,
     return z, MAX_Z_ITER, False, r / f_n
 
 
-@dataclass
-class ContactState(Mapping):
-    """The equilibrium at one slider position (solve_at of both reductions): slider height
-    z [m], solver iterations and relative load residual, the candidate disc's radius [m];
-    per contact (n,): ids, rest site (x, y) [m], height offset dz [m], normal force [N],
-    force direction m = n + mu t, displacement [m] (3,), centre line n, mu, switched, P_max
-    [Pa]; the half-space solver adds the local Hertz overlap [m] and its separation
-    residual [m]. Read as attributes or, like the dict it replaces, by key."""
-    z: float
-    iterations: int
-    residual: float
-    ids: np.ndarray
-    site: np.ndarray
-    dz: np.ndarray
-    force: np.ndarray
-    direction: np.ndarray
-    displacement: np.ndarray
-    normal: np.ndarray
-    mu: np.ndarray
-    switched: np.ndarray
-    pmax: np.ndarray
-    radius: float | None = None
-    overlap: np.ndarray | None = None
-    separation_residual: float | None = None
-
-    def __getitem__(self, key):
-        if key not in self.__dataclass_fields__ or getattr(self, key) is None:
-            raise KeyError(key)
-        return getattr(self, key)
-
-    def __iter__(self):
-        return iter(self._keys())
-
-    def __len__(self):
-        return len(self._keys())
-
-    def _keys(self):
-        return [f.name for f in fields(self) if getattr(self, f.name) is not None]
-
-
-@dataclass
-class PointResult:
-    """One load point: statistics over the slider positions, per-contact arrays of position 0."""
-    normal_load: float
-    n_contacts: float
-    contact_radius: float
-    pmax_mean: float
-    pmax_std: float
-    pmax_max: float
-    friction_force: float
-    cof: float
-    friction_force_x: float
-    approach: float
-    switched: bool
-    wall_time: float
-    iterations: int
-    contacts: dict = field(default_factory=dict, repr=False)
-    extra: dict = field(default_factory=dict)
-
-    def summary(self):
-        """The per-point keys of results.json (docs/model.md section 2, "Outputs"), SI: every field but the arrays."""
-        scalars = {f.name: getattr(self, f.name) for f in fields(self) if f.name not in ("contacts", "extra")}
-        return dict(scalars, **self.extra)
-
-
-class PeriodSolver:
-    """What every quasi-static reduction of a scene shares: contact constants, the slider
-    positions along one lattice period, the bump region, and the period average.
-
-    A subclass provides ``solve_at(f_n, x, y, z_guess, radius)`` returning the dict of
-    per-contact arrays described in QuasiStatic.solve_at, ``_new_bumps(old)`` for its
-    per-bump warm-start state, and ``MODEL`` (its name: "tethered", "halfspace"). A load
-    beyond the model's range or the scene's [dem] max_bumps is refused before any bump is
-    generated (dem_ref.sizing, BeyondRange); ``load_limit()`` is the largest load it takes.
-    """
-
-    MODEL = "tethered"
-
-    def __init__(self, scene):
-        if scene.pattern.lattice != "hex":
-            raise InputError("pattern.lattice = 'flat' has no bumps; the bump reductions "
-                             "need lattice = 'hex'")
-        self.scene = scene
-        self.c = contact_constants(scene.pattern, scene.material, scene.slider, scene.coating)
-        self.pointwise = scene.coating.friction_rule == "pointwise"
-        self.series = series_model(scene.pattern, scene.tethers, scene.slider, self.c)
-        period = hex_period(scene.pattern)
-        self.period = period if period is not None else scene.pattern.pitch
-        m = scene.dem.qs_positions
-        self.positions = np.arange(m) * self.period / m
-        self._bumps = None
-        self._radius = 0.0
-
-    def bumps(self, radius):
-        """Bumps covering the slider's path over one period with a margin ``radius`` [m]
-        (refused beyond [dem] max_bumps before they are generated: sizing.check_bumps)."""
-        if self._bumps is None or radius > self._radius:
-            r = radius * REGION_GROWTH
-            check_bumps(self, region_bumps(self.scene.pattern.pitch, self.period + 2.0 * r, 2.0 * r),
-                        f"the candidate region of radius {r:.3g} m")
-            self._radius = r
-            old = self._bumps
-            self._bumps = Bumps(self.scene.pattern, -r, self.period + r, -r, r)
-            self._pz = self._bumps.dz.copy()
-            self._new_bumps(old)
-        return self._bumps
-
-    def _new_bumps(self, old):
-        """Allocate per-bump warm-start state for a new self._bumps (``old``: the previous Bumps or None)."""
-
-    def load_limit(self) -> float:
-        """The largest load [N] this solver takes (dem_ref.sizing.load_limit)."""
-        return load_limit(self)
-
-    def _in_disc(self, f_n, x, y, radius, solve):
-        """Run ``solve(bumps, sel) -> (Z, result)`` on the bumps ``sel`` of the candidate disc
-        around (x, y), enlarged until it provably holds every contact (``_disc_short``).
-        Returns (bumps, sel, radius, result)."""
-        if not f_n > 0:
-            raise InputError(f"load.normal_load = {f_n!r} N: must be > 0")
-        check_point(self, f_n)
-        radius = radius or self._candidate_radius(f_n)
-        for _attempt in range(20):
-            b = self.bumps(radius + abs(x))
-            sel = np.nonzero((b.xy[:, 0] - x) ** 2 + (b.xy[:, 1] - y) ** 2 < radius ** 2)[0]
-            z, res = solve(b, sel)
-            grow = self._disc_short(radius, z, res, x, y)
-            if grow is None:
-                break
-            radius = max(grow, 1.25 * radius)
-        return b, sel, radius, res
-
-    def _disc_short(self, radius, z, res, x, y):
-        """None when no bump outside the disc of ``radius`` [m] can touch at slider height z
-        [m]: none has a rigid overlap (outside, tethers only push bumps away); else a larger
-        radius to try."""
-        return None if self.c.r_sum ** 2 < radius ** 2 + (z - np.max(self._pz)) ** 2 else 1.5 * radius
-
-    def solve(self, f_n: float) -> PointResult:
-        """One load point: solve every slider position along the period and average."""
-        t0 = time.perf_counter()
-        z_guess, radius, states = None, None, []
-        for x in self.positions:
-            st = self.solve_at(f_n, x, 0.0, z_guess, radius)
-            z_guess, radius = st["z"], st["radius"]
-            states.append(st)
-        return period_average(f_n, states, self.positions, self.c.r_sum, t0,
-                              dict(friction_rule=self.scene.coating.friction_rule))
-
-    def peak_ratio(self, f_n: float) -> float:
-        """The largest P_max / P_crit at load f_n [N] over solve()'s slider positions, in its
-        order, stopping at the first position with a switched contact (the F_trans search's
-        test; the period average is not needed). At least 1 when a contact switched (then
-        a lower bound of the largest ratio), below 1 otherwise, so that
-        ``peak_ratio(f) < 1`` is exactly ``superlubric(f)``. A superlubric load also sets
-        ``last_superlubric`` = (f_n, the contacts averaged over the positions, the largest
-        P_max [Pa]): solve(f_n)'s n_contacts and pmax_max, without the second solve."""
-        z_guess = radius = None
-        worst, p_crit, counts = 0.0, self.scene.coating.p_crit, []
-        for x in self.positions:
-            st = self.solve_at(f_n, x, 0.0, z_guess, radius)
-            z_guess, radius = st["z"], st["radius"]
-            self._check_range(f_n, st)
-            counts.append(len(st["pmax"]))
-            if len(st["pmax"]):
-                worst = max(worst, float(np.max(st["pmax"])) / p_crit)
-            if st["switched"].any():
-                return max(worst, 1.0)
-        self.last_superlubric = (f_n, float(np.mean(counts)), worst * p_crit)
-        return min(worst, BELOW_ONE)
-
-    def superlubric(self, f_n: float) -> bool:
-        """True when no contact reaches P_crit at any slider position along the period."""
-        return self.peak_ratio(f_n) < 1.0
-
-    def _check_range(self, f_n, state):
-        """Raise a RuntimeError when the state at f_n [N] lies outside the model's range (none here)."""
-
-
-def period_average(f_n, states, positions, r_sum, t0, extra=None):
-    """The PointResult of the solve_at states at ``positions`` (started at time t0)."""
-    n = np.array([len(s["force"]) for s in states], dtype=float)
-    pm = np.concatenate([s["pmax"] for s in states])
-    sums = np.array([_position_sums(s["mu"], s["force"], s["normal"], s["direction"], s["site"],
-                                    s["displacement"], x) for s, x in zip(states, positions)])
-    diss, fx, rad = sums.T
-    s0 = states[0]
-    z_top = np.max(s0["dz"]) + r_sum if len(s0["dz"]) else np.nan
-    friction = float(np.mean(diss))
-    contacts = {k: s0[k] for k in ("ids", "site", "dz", "force", "direction", "displacement",
-                                   "normal", "mu", "pmax")}
-    contacts["slider"] = np.array([positions[0], 0.0, s0["z"]])
-    return PointResult(
-        normal_load=float(f_n), n_contacts=float(n.mean()), contact_radius=float(np.mean(rad)),
-        pmax_mean=float(pm.mean()), pmax_std=float(pm.std()), pmax_max=float(pm.max()),
-        friction_force=friction, cof=friction / f_n, friction_force_x=float(np.mean(fx)),
-        approach=float(z_top - s0["z"]), switched=bool(any(s["switched"].any() for s in states)),
-        wall_time=time.perf_counter() - t0, iterations=int(sum(s["iterations"] for s in states)),
-        contacts=contacts, extra=dict(load_residual=float(max(abs(s["residual"]) for s in states)),
-                                      **(extra or {})))
-
-
 class QuasiStatic(PeriodSolver):
     """The quasi-static tethered solver of one scene (its pattern, material, tethers, slider, coating, dem)."""
 
@@ -483,17 +274,3 @@ class QuasiStatic(PeriodSolver):
                     dz=b.dz[idx], force=o[:, 0], direction=o[:, 1:4], displacement=o[:, 4:7],
                     normal=o[:, 7:10], mu=mu[touch], switched=sw[touch],
                     pmax=peak_pressure(o[:, 0], self.c.e_eff, self.c.r_eff))
-
-
-@njit(cache=True)
-def _position_sums(mu, force, normal, direction, site, displacement, x):
-    """One position's sums for period_average: the friction force sum_i mu_i f_i t_x,i [N]
-    (t_x = sqrt(1 - n_x^2), the x component of the unit tangent along +x), the x force
-    sum_i f_i m_x,i [N], and the contact radius max_i |r_i + u_i - (x, 0)| [m] (0 without
-    contacts)."""
-    diss = fx = rad = 0.0
-    for k in range(force.size):
-        diss += mu[k] * force[k] * math.sqrt(max(1.0 - normal[k, 0] * normal[k, 0], 0.0))
-        fx += force[k] * direction[k, 0]
-        rad = max(rad, math.hypot(site[k, 0] + displacement[k, 0] - x, site[k, 1] + displacement[k, 1]))
-    return diss, fx, rad

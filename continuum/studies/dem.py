@@ -37,7 +37,8 @@ from dem_ref.dynamic import Dynamic
 from dem_ref.errors import BeyondRange
 from dem_ref.halfspace import HalfSpace
 from dem_ref.params import Tethers, choice_names
-from dem_ref.quasistatic import PeriodSolver, QuasiStatic
+from dem_ref.period import PeriodSolver
+from dem_ref.quasistatic import QuasiStatic
 from dem_ref.sizing import check_dynamic, check_point
 from dem_ref.transition import transition_load
 from meshes.build import stderr_progress

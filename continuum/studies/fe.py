@@ -4,7 +4,7 @@ For each variant the mesher (meshes.build.build_mesh, rank 0) builds or reuses t
 every load point is a fresh FeModel (normal loading, then sliding unless [continuum]
 sliding = "no"), cached on disk under a key of the resolved scene, load, level and code
 version; results.json is rewritten atomically after each point, with the per-point keys
-of ``superlub dem`` (dem_ref.quasistatic.PointResult.summary) plus the FE's own.
+of ``superlub dem`` (dem_ref.period.PointResult.summary) plus the FE's own.
 """
 from __future__ import annotations
 

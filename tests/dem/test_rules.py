@@ -123,7 +123,7 @@ def test_pointwise_cof_is_continuous_where_a_ring_switches(kind):
 
 
 def _cof_at(state, f_n):
-    """sum mu f t_x / F_N of one slider position (quasistatic._position_sums' friction)."""
+    """sum mu f t_x / F_N of one slider position (period._position_sums' friction)."""
     tx = np.sqrt(np.maximum(1.0 - state["normal"][:, 0] ** 2, 0.0))
     return float(np.sum(state["mu"] * state["force"] * tx) / f_n)
 
