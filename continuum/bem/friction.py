@@ -84,10 +84,19 @@ def _upsampled(a, sub, axis):
     return lo + w.reshape(shape) * (hi - lo)
 
 
-def pointwise_friction(p, h, coating):
-    """F_t [N] = mu_low F_N + (mu_high - mu_low) load_above(p): the pointwise rule's sharp step
-    on the cell field p [Pa] (cells of side h [m])."""
+def pointwise_friction(p, h, coating, smoothing=0.0):
+    """F_t [N] of the pointwise rule on the cell field p [Pa] (cells of side h [m]): the
+    sharp step (smoothing 0), mu_low F_N + (mu_high - mu_low) load_above(p); or the smoothed
+    step dem_ref.coating.mu_pointwise_values of width w = smoothing p_crit (the FE's model,
+    docs/model.md section 4) by the cell sum h^2 sum mu(p) p, the traction the coupled fixed
+    point applies (coupling.py): a smooth integrand, for which the midpoint rule converges
+    at O(h^2) with a smaller constant than the interpolant, which flattens the peak (flat
+    Hertz at 32 cells per radius, rigid slider: the coupled F_t 3.505 % below the smoothed
+    Hertz integral by the cell sum, converged -3.496 %; 3.67 % by the interpolant)."""
     total = float(p.sum()) * h * h
+    if smoothing > 0.0:
+        mu = mu_pointwise_values(p, coating.mu_low, coating.mu_high, coating.p_crit, smoothing)
+        return float((mu * p).sum()) * h * h
     return coating.mu_low * total + (coating.mu_high - coating.mu_low) * load_above(p, h, coating.p_crit)
 
 

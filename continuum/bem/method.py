@@ -1,7 +1,7 @@
 """Which continuum solver a load point gets under [continuum] method (docs/bem.md, "auto").
 
-'fe' and 'bem' are taken as given ('bem' with sliding is refused by the scene reader,
-refusal). 'auto' picks the BEM for frictionless normal loading (the FE would not slide:
+'fe' and 'bem' are taken as given (the BEM slides with the coupling of moduli.bem_coupling).
+'auto' picks the BEM for frictionless normal loading (the FE would not slide:
 moduli.fe_slides) of a patterned scene whose FE mesh at this load and level would be larger than
 [bem] fe_max_nodes (meshes.plan's node estimate; a mesh the mesher refuses counts as
 larger), and the FE otherwise: the FE where it is affordable (it has the elastic caps and
@@ -41,11 +41,3 @@ def split(scene, level):
         scene = scene.replace({"load.normal_load": fe_loads})
     return methods, scene
 
-
-def refusal(scene):
-    """The one-line reason the BEM cannot run ``scene`` (method 'bem' with sliding), or None."""
-    c = scene.continuum
-    if c.method == "bem" and c.sliding == "yes":
-        return ("[continuum] method = 'bem' with sliding = 'yes': the boundary-element solver is "
-                "frictionless normal contact only; allowed: sliding = 'no', or method = 'fe' / 'auto'")
-    return None

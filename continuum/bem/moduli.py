@@ -80,3 +80,20 @@ def fe_coupling(scene, slid):
     exact, text = normal_field_coupling(scene)
     return 0.0, text, exact
 
+
+
+def bem_coupling(scene):
+    """(beta [-] the BEM's coupled sliding solves or None, what is solved, whether it is the
+    scene's coupling) under [continuum] sliding: 'no', the frictionless field (its COF exact at
+    beta = 0 only); 'yes', a rigid slider on the block (fe_beta: the FE's sliding problem);
+    'auto', the scene's own bodies: beta = 0 needs no coupled solve (the frictionless field
+    is the sliding one), any other beta is solved (continuum/bem/coupling.py)."""
+    c, beta = scene.continuum.sliding, scene_beta(scene)
+    if c == "auto" and abs(beta) < BETA_ZERO or c == "no":
+        exact, text = normal_field_coupling(scene)
+        return None, text, exact
+    solved = fe_beta(scene) if c == "yes" else beta
+    match = abs(beta - solved) < BETA_MATCH
+    text = ("coupled sliding BEM: " + ("a rigid slider on the block" if c == "yes" else "the scene's bodies")
+            + f" (beta = {solved:.3g})" + ("" if match else f"; the scene's bodies have beta = {beta:.3g}"))
+    return solved, text, match

@@ -11,6 +11,13 @@ pmax_shape_ratio (moment estimate / Hertz of the most loaded bump) check it, the
 cell pressure is ``pmax_cell_max``; a flat scene's pmax_max is the moment estimate. The
 approach d is measured from the highest apex, as the FE's.
 
+Sliding ([continuum] sliding, moduli.bem_coupling): where the pair couples (beta != 0, or
+'yes': a rigid slider on the block, the FE's problem) the point then slides: the coupled
+fixed point (coupling.full_sliding) from the frictionless field on the same grid, its
+friction under the scene's rule with the [continuum] smoothing of mu (the fixed point
+needs a width) and, pointwise, the apexes near P_crit re-solved coupled (apex.py). The
+normal keys (forces, P_max, approach) stay the frictionless field's, as the FE's.
+
 Start: the half-space reduction's per-bump forces at the slider's position as Hertz
 pressure discs (dem_ref.halfspace; a flat scene: the Hertz pressure), scaled to F_N.
 Guard: the contact must stay inside the grid, no loaded cell within one pitch (flat:
@@ -28,18 +35,20 @@ from dem_ref import hertz
 from dem_ref.coating import switched
 from meshes.build import stderr_progress
 
-from .apex import refined_friction
+from .apex import Coupled, refined_friction
 from .bumps import per_bump, whole
-from .friction import field_cof
+from .coupling import full_sliding
+from .friction import field_cof, mu_rule, pointwise_friction
 from .grid import plan_grid
-from .influence import Influence, WithCapCompliance
-from .moduli import cap_compliance, moduli, normal_field_coupling, scene_beta
+from .influence import CerrutiInfluence, Influence, WithCapCompliance
+from .moduli import bem_coupling, cap_compliance, moduli, normal_field_coupling, scene_beta
 from .solver import solve
 from .start import start_pressure
 from .surface import build_surface
 
 GROW = 1.5           # domain factor per replan
 MAX_REPLANS = 3
+COUPLING_TOL = 1e-5  # coupled sliding: traction residual sum |mu(p) p - q| / sum |q| (10 x the CG's default)
 
 
 def operator(scene, grid, surf, e_star):
@@ -84,26 +93,58 @@ def solve_point(scene, f_n, level, progress=True):
         if say:
             say(f"bem: contact reaches the grid's edge band; domain x{GROW:g} -> {domain:.3g}")
     rec, arrays = record(scene, grid, surf, sol, op, e_star, f_n)
-    rec.update(_apex(scene, grid, surf, sol, e_star, rec, say))
+    coupled, slid = None, sol
+    beta = bem_coupling(scene)[0]
+    if beta is not None:
+        coupled, slid, extra = _slide(scene, grid, surf, sol, op, e_star, f_n, say)
+        rec.update(extra)
+    rec.update(_apex(scene, grid, surf, slid, e_star, rec, say, coupled))
     rec.update(domain_replans=replans, domain=domain,
                edge_contact=_touches_edge(sol.pressure, grid, _band(scene, grid)),
                wall_time=time.perf_counter() - t0)
     return rec, arrays
 
 
-def _apex(scene, grid, surf, sol, e_star, rec, say):
+def _slide(scene, grid, surf, sol, op, e_star, f_n, say):
+    """(Coupled state, its Solution, record keys) of full sliding with the normal-tangential
+    coupling of moduli.bem_coupling, from the frictionless solution ``sol`` (module docstring):
+    cof and friction_force (the rule on the coupled field; pointwise: the smoothed step on its
+    interpolant, friction.pointwise_friction), the coupling solved, its iterations and the
+    pressure centre x_c [m] from the slider's axis (negative: moved back, against the sliding)."""
+    beta, text, is_scene = bem_coupling(scene)
+    smoothing = scene.continuum.smoothing if scene.coating.friction_rule == "pointwise" else 0.0
+    cerruti = CerrutiInfluence(grid.n, grid.n, grid.h, e_star, beta)
+    if say:
+        say(f"bem: full sliding, coupled (beta = {beta:.3g})")
+    slid, q, history = full_sliding(op, cerruti, surf.gap0, f_n, grid.h ** 2, mu_rule(scene, grid, surf),
+                                    sol.pressure, scene.bem, max(COUPLING_TOL, scene.bem.tolerance),
+                                    progress=say)
+    area, p = grid.h ** 2, slid.pressure
+    f = float(p.sum() * area)
+    pointwise = scene.coating.friction_rule == "pointwise"
+    ft = pointwise_friction(p, grid.h, scene.coating, smoothing) if pointwise else float(q.sum() * area)
+    x = grid.axes()[0]
+    out = dict(cof=ft / f, friction_force=ft, coupling=text, coupling_is_scene=is_scene, beta_solved=beta,
+               coupling_iterations=len(history), smoothing=smoothing,
+               pressure_centre=float((p.sum(axis=1) * (x - grid.centre[0])).sum() * area / f))
+    return Coupled(q, cerruti, cerruti.apply(q), smoothing), slid, out
+
+
+def _apex(scene, grid, surf, sol, e_star, rec, say, coupled=None):
     """The pointwise COF with the apexes near P_crit resolved (apex.py) at [bem] apex_cells
     x 2^L cells per radius (level L: refined with the grid, so that ``superlub refine`` reads
     the COF's convergence in both) and half as many (``cof_apex``, ``cof_apex_half``, their
     change the error indicator ``apex_change``); it is the point's cof where the field's is
-    the scene's (beta = 0). Nothing for the per-bump rule (P_max from each force) or a flat block."""
+    the scene's (beta = 0) or where ``coupled`` (apex.Coupled) is the sliding state ``sol``
+    is in. Nothing for the per-bump rule (P_max from each force) or a flat block."""
     cells = scene.bem.apex_cells * 2 ** grid.level
     if scene.coating.friction_rule != "pointwise" or surf.caps is None or cells <= 0:
         return {}
     f = rec["normal_load"]
     if say:
         say(f"bem: resolving the apexes near P_crit at {cells // 2} and {cells} cells per radius")
-    half, full = (refined_friction(scene, grid, surf, sol, e_star, n) for n in (max(cells // 2, 1), cells))
+    half, full = (refined_friction(scene, grid, surf, sol, e_star, n, coupled=coupled)
+                  for n in (max(cells // 2, 1), cells))
     out = dict(cof_apex=full["friction_force"] / f, cof_apex_half=half["friction_force"] / f,
                apex_refined=len(full["refined"]), apex_cells=cells)
     out["apex_change"] = abs(out["cof_apex"] / out["cof_apex_half"] - 1.0)

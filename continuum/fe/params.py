@@ -33,9 +33,10 @@ class Continuum:
     load_tolerance: float = param(1e-4, lo=0, hi=0.1,
                                   doc="relative tolerance of F_N under control = 'force'")
     sliding: str = param("auto", choices=("auto", "yes", "no"), kind=str,
-                         doc="after the normal load, slide the slider along x: 'auto' where the FE's "
-                             "sliding is the scene's coupling (a rigid slider), else the COF from the "
-                             "normal field (exact for identical bodies, beta = 0); docs/continuum.md")
+                         doc="after the normal load, slide the slider along x: 'auto' the scene's own "
+                             "coupling (beta = 0: the COF from the normal field; the FE slides a rigid "
+                             "slider, the BEM any other beta), 'yes' a rigid slider on the block; "
+                             "docs/continuum.md, docs/bem.md")
     mu_pressure: str = param("projected", choices=("projected", "quadrature"), kind=str,
                              doc="pressure of the pointwise mu(p): L2 projection of kappa <g>_+ "
                                  "onto P1 surface nodes (lagged, fixed point per increment), or "

@@ -3,8 +3,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from continuum.bem.method import refusal as bem_refusal
-
 from .design import design_section
 from .schema import SECTIONS, Scene, SceneError, field_value, fields_of, key_meta, moved_from
 from .sweep import flatten, sweep_values
@@ -60,9 +58,6 @@ def _check_consistency(scene):
     if scene.slider.radius <= p.bump_radius:
         raise SceneError(f"[slider] radius = {scene.slider.radius:g} m: not larger than the "
                          f"bump radius {p.bump_radius:g} m; allowed: R_s > R")
-    why = bem_refusal(scene)
-    if why:
-        raise SceneError(why)
 
 
 def load(path: str | Path) -> Scene:

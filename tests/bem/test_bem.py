@@ -197,13 +197,6 @@ def test_cg_out_of_iterations_is_one_line():
     assert "[bem] max_iterations" in msg and "\n" not in msg
 
 
-def test_sliding_with_the_bem_is_one_line():
-    with pytest.raises(SceneError) as exc:
-        from_dict({"continuum": {"method": "bem", "sliding": "yes"}})
-    msg = str(exc.value)
-    assert "[continuum] method = 'bem' with sliding = 'yes'" in msg and "\n" not in msg
-
-
 @pytest.mark.parametrize("key,value,fragment", [
     ("cells_per_radius", 0, "[bem] cells_per_radius = 0"),
     ("domain", 0.5, "[bem] domain = 0.5"),

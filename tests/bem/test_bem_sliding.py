@@ -15,8 +15,9 @@ import pytest
 from fe_cases import hertz_friction_share, hertz_reference, hertz_scene
 from scipy.integrate import dblquad
 
+from continuum.bem.coupling import CouplingNotSettled
 from continuum.bem.influence import CerrutiInfluence, cerruti_kernel
-from continuum.bem.sliding import CouplingNotSettled, solve_sliding
+from continuum.bem.sliding import solve_sliding
 from dem_ref.coating import mu_pointwise_values
 from dem_ref.influence import dundurs_beta_rigid
 
@@ -233,3 +234,40 @@ def test_patterned_per_bump_rule_is_the_reductions_law_on_the_bem_forces():
     rec, _p, _q = solve_sliding(sc, F, 0, coupling=False)
     assert rec["cof"] == pytest.approx(expected, rel=1e-9)
     assert not rec["edge_contact"]
+
+
+def test_a_bem_point_slides_with_the_coupling():
+    """point.solve_point with [continuum] sliding = 'yes' (a rigid slider on the block, the
+    FE's sliding problem): the coupled fixed point from the frictionless field, its friction
+    the smoothed step on the field's interpolant. Against the uncoupled smoothed Hertz
+    integral it is the -3.50 % of test_coupling_lowers_the_pointwise_friction (the same
+    physics from another start, the frictionless field; measured -3.5046 %, solve_sliding's
+    -3.5047 %; +- 0.05 % as there), the pressure centre moves back
+    (x_c < 0), and the record says what it solved: not the scene's identical bodies."""
+    from continuum.bem.point import solve_point
+    sc, p0 = scene(cells=32.0)
+    rec, _arrays = solve_point(sc.replace({"continuum.sliding": "yes", "continuum.method": "bem"}), F, 0,
+                               progress=False)
+    assert rec["cof"] / smoothed_share(sc, p0) - 1.0 == pytest.approx(-0.0350, abs=5e-4)
+    assert rec["pressure_centre"] < 0.0 and rec["beta_solved"] == pytest.approx(dundurs_beta_rigid(0.3))
+    assert rec["coupling_is_scene"] is False and "rigid slider" in rec["coupling"]
+
+
+def test_the_scene_s_own_coupling_under_auto():
+    """sliding = 'auto' on a scene whose bodies differ (a slider 10 x stiffer, same nu: beta
+    = dundurs_beta = 0.234): the BEM point solves that coupling (coupling_is_scene, beta_solved =
+    the scene's) and its COF lies below the frictionless field's (the pressure moves back,
+    its peak drops: fewer cells above p_crit); 'no' keeps the frictionless field only, whose
+    COF is then not the scene's (NaN, cof_field kept)."""
+    from continuum.bem.moduli import scene_beta
+    from continuum.bem.point import solve_point
+    sc, _p0 = scene(cells=16.0)
+    stiff = sc.replace({"slider.youngs_modulus": 10 * sc.material.youngs_modulus, "continuum.method": "bem",
+                        "continuum.sliding": "auto"})
+    beta = scene_beta(stiff)
+    assert beta == pytest.approx(0.234, abs=1e-3)
+    rec, _a = solve_point(stiff, F, 0, progress=False)
+    assert rec["coupling_is_scene"] is True and rec["beta_solved"] == pytest.approx(beta)
+    assert math.isfinite(rec["cof"]) and rec["cof"] < rec["cof_field"]
+    off, _a = solve_point(stiff.replace({"continuum.sliding": "no"}), F, 0, progress=False)
+    assert math.isnan(off["cof"]) and off["cof_field"] == pytest.approx(rec["cof_field"], rel=1e-9)
