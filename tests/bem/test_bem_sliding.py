@@ -271,3 +271,26 @@ def test_the_scene_s_own_coupling_under_auto():
     assert math.isfinite(rec["cof"]) and rec["cof"] < rec["cof_field"]
     off, _a = solve_point(stiff.replace({"continuum.sliding": "no"}), F, 0, progress=False)
     assert math.isnan(off["cof"]) and off["cof_field"] == pytest.approx(rec["cof_field"], rel=1e-9)
+
+
+
+@pytest.mark.slow
+def test_the_coupled_pattern_converges_with_its_apex_patches():
+    """scenes/validation/reference-friction-rigid-1p1gpa.toml (a rigid slider over the
+    paper's pattern at 1 mN, P_crit 1.1 GPa, the FE's smoothing 0.02): levels 0 and 1 (4 and
+    8 cells per microcontact radius, coupled apex patches of 16 and 32 cells per Hertz
+    radius). Measured COF 0.05357 and 0.05337 (0.4 % apart; level 2 and the extrapolated
+    value: docs/validation.md); without the patches the grid's own coupled value moved -7 %
+    from 4 to 8 cells (docs/bem.md). Asserted: within 1 % (2.5 x the measured change), both
+    below the beta = 0 reference 0.0653 by more than 10 % (the coupling's lower peaks), and
+    the patches' own half-resolution check within 5 %. About 4 min."""
+    from pathlib import Path
+
+    from continuum.bem.point import solve_point
+    from continuum.scene.load import load
+    sc = load(Path(__file__).resolve().parents[2] / "scenes/validation/reference-friction-rigid-1p1gpa.toml")
+    recs = [solve_point(sc, F, level, progress=False)[0] for level in (0, 1)]
+    assert recs[1]["cof"] == pytest.approx(recs[0]["cof"], rel=0.01)
+    for r in recs:
+        assert r["cof"] < 0.9 * 0.0653 and r["apex_change"] < 0.05
+        assert r["beta_solved"] == pytest.approx(0.2857, abs=1e-4)
