@@ -29,12 +29,16 @@ from dem_ref.coating import mu_pointwise_values as friction_mu
 from dem_ref.mindlin import full_slip_distance, shear_modulus
 
 from . import compat
+from .assembly import BlockJacobian
 from .newton import ConvergenceError, Snes, Stepper, rigid_body_modes
 from .postprocess import PostProcess
 from .problem import ContactProblem
 from .progress import Progress
+from .start import hertz_discs, start_rhs
 
 MAX_LOAD_ITERATIONS = 25
+# the start's approach puts the penalty force on the start field within this of the target
+START_FORCE_TOL = 0.02
 # a lagged mu has settled when no bump's mu (per-bump rule) or the load-weighted mean of the
 # nodal mu (pointwise rule) moved by more than this share of mu_high - mu_low
 MU_TOL = 1e-3
@@ -73,7 +77,7 @@ class FeModel:
         self.post = PostProcess(self.pb, summary["symmetry"], bumps, mirror_x=self.cont.slider_x,
                                 hertz_constants=(self.e_star, r_eff))
         self.nullspace = rigid_body_modes(self.pb.V)
-        self._snes = {}
+        self._snes, self._block, self._discs_state = {}, None, False
         self.counters = dict(newton=0, linear=0, solves=0, failed_solves=0)
         self._saved = self.pb.u.x.array.copy()
 
@@ -81,12 +85,19 @@ class FeModel:
     def snes(self, phase):
         if phase not in self._snes:
             pb, c = self.pb, self.cont
-            res, jac = ((pb.residual_normal, pb.jacobian_normal) if phase == "normal"
+            normal = phase == "normal"
+            res, jac = ((pb.residual_normal, pb.jacobian_normal) if normal
                         else (pb.residual_slide, pb.jacobian_slide))
             problem = compat.nonlinear_problem(res, pb.u, pb.bcs, jac, {})
+            jacobian = None
+            if c.jacobian == "block":
+                contact = pb.contact_jacobian_normal if normal else pb.contact_jacobian_slide
+                jacobian = self.block(problem.a).phase(contact)
             self._snes[phase] = Snes(problem, pb.u, rtol=c.snes_rtol, atol=1.0, max_it=c.snes_max_it,
                                      linear_solver=c.linear_solver, ksp_rtol=c.ksp_rtol, nullspace=self.nullspace,
-                                     monitor=lambda it, r: self.progress.newton(self._stage, it, r * self.post.factor))
+                                     monitor=lambda it, r: self.progress.newton(self._stage, it, r * self.post.factor),
+                                     jacobian=jacobian, pc_reuse=c.pc_reuse, ksp_forcing=c.ksp_forcing,
+                                     line_search=c.normal_line_search if normal else "bt")
         return self._snes[phase]
 
     def _solve(self, phase):
@@ -166,12 +177,75 @@ class FeModel:
             self.progress.plan("sliding", c.slide_steps)
             if c.control == "force":
                 self.progress.plan("sliding: load balance", 1)
-        st.march(0.0, d, c.load_steps)
+        if not self._start_solve(d, target):
+            st.march(0.0, d, c.load_steps)
         self.load_iterations = 0
         if c.control == "force":
             self._stage = "load balance"
             self._balance(target, st, "normal")
         return self.post.evaluate()
+
+    def _start_solve(self, d, target):
+        """The first normal solve at approach d from the displacement of the reduction's
+        Hertz pressures (start.py) under [continuum] normal_start = "hertz" and force
+        control; False (u back to 0) if it is off, has no discs or Newton fails from there,
+        and the stepper ramps the approach instead."""
+        if self.cont.normal_start != "hertz" or self.cont.control != "force" or self._discs_state is False:
+            return False
+        discs = hertz_discs(self.scene, self._discs_state, self.e_star, self.cont.slider_x, target)
+        snes = self.snes("normal")
+        b = start_rhs(self.pb, discs)
+        w = snes.block_solve(self.block().K, b)
+        b.destroy()
+        if w is None:
+            return False
+        w.copy(compat.petsc_vec_of(self.pb.u))
+        self.pb.u.x.scatter_forward()
+        w.destroy()
+        d = self._touching_approach(d, target)
+        self._value = d
+        stats = self._solve("normal")
+        if not stats.converged:
+            self.pb.u.x.array[:] = 0.0
+            self.pb.slider.approach.value = 0.0
+            return False
+        self._save()
+        st = self.steppers["normal"]
+        st.steps.append(dict(value=d, newton=stats.newton, linear=stats.linear, cuts=0, start="hertz"))
+        self.progress.increment("normal loading", d, 0.0, d, stats.newton)
+        return True
+
+    def _touching_approach(self, d, target):
+        """The approach [m] near d at which the penalty force on the current (start) field is
+        the target within START_FORCE_TOL: the slider set onto the discs' deformed surface,
+        which the reduction's approach misses by a fraction of a per cent, and the penalty
+        resolves sub-angstrom (0.37 mN at the 1 mN estimate of the paper's pattern, 1.08 mN
+        0.5 % deeper). Bisection in d on [d / 1.05, 1.05 d]; u is kept; sets the approach."""
+        approach = self.pb.slider.approach
+        lo, hi = d / 1.05, 1.05 * d
+        for _ in range(40):
+            approach.value = d
+            f = self.post.normal_force()
+            if abs(f / target - 1.0) <= START_FORCE_TOL:
+                break
+            lo, hi = (d, hi) if f < target else (lo, d)
+            d = 0.5 * (lo + hi)
+        return d
+
+    def block(self, full_form=None):
+        """The block stiffness K of this mesh (assembly.BlockJacobian), assembled on first
+        use into the pattern of ``full_form`` (a compiled Jacobian; None: the normal one's)."""
+        if self._block is None:
+            pb = self.pb
+            if full_form is None:
+                full_form = compat.nonlinear_problem(pb.residual_normal, pb.u, pb.bcs, pb.jacobian_normal, {}).a
+            self._block = BlockJacobian(pb.block_stiffness, full_form, pb.bcs)
+        return self._block
+
+    @property
+    def pc_rebuilds(self):
+        """Multigrid (or LU) preconditioner builds over this point's solvers."""
+        return sum(s.rebuilds for s in self._snes.values())
 
     def _derivative(self, phase, constant):
         """w = du/dc at the current converged state for the slider constant c (approach or
@@ -221,6 +295,9 @@ class FeModel:
         1 mN estimate on the paper's lattice). The load balance corrects either."""
         flat = hertz.overlap(target, self.e_star, self.scene.slider.radius)
         bumps = self.summary.get("bumps") or []
+        # the reduction's state for the start's discs (start.py): None on a flat block,
+        # False where the reduction gave no contact
+        self._discs_state = None if not bumps else False
         if not bumps:
             return flat
         from dem_ref.halfspace import HalfSpace
@@ -230,6 +307,7 @@ class FeModel:
             return flat
         if not len(st["force"]):
             return flat
+        self._discs_state = st
         r_sum = self.scene.pattern.bump_radius + self.scene.slider.radius
         return float(max(b["dz"] for b in bumps) + r_sum - st["z"])
 
@@ -413,3 +491,5 @@ class FeModel:
     def destroy(self):
         for s in self._snes.values():
             s.destroy()
+        if self._block is not None:
+            self._block.destroy()

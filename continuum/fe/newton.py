@@ -64,24 +64,70 @@ def rigid_body_modes(V):
     return PETSc.NullSpace().create(vectors=vecs, comm=V.mesh.comm)
 
 
+def linear_options(linear_solver, ksp_rtol):
+    """PETSc options of the Newton step's linear solve ([continuum] linear_solver)."""
+    if linear_solver == "lu":
+        return dict(ksp_type="preonly", pc_type="lu", pc_factor_mat_solver_type="mumps")
+    # GMRES also for the symmetric normal problem: with a stiff penalty the
+    # Chebyshev-smoothed GAMG can turn indefinite (CG: DIVERGED_INDEFINITE_PC)
+    options = dict(ksp_type="gmres", ksp_gmres_restart=100, ksp_rtol=ksp_rtol, ksp_max_it=400)
+    if linear_solver == "hypre":
+        # BoomerAMG with HMIS coarsening and extended+i interpolation (the 3-D setting
+        # hypre recommends): its setup is ~10x cheaper than GAMG's on the P2 Jacobians
+        options.update(pc_type="hypre", pc_hypre_type="boomeramg", pc_hypre_boomeramg_coarsen_type="HMIS",
+                       pc_hypre_boomeramg_interp_type="ext+i", pc_hypre_boomeramg_strong_threshold=0.5,
+                       pc_hypre_boomeramg_agg_nl=1)
+        return options
+    options.update(pc_type="gamg", pc_gamg_type="agg", pc_gamg_agg_nsmooths=1,
+                   # threshold 0 (drop only zeros): GAMG setup 18 s against 35 s at 0.01 on a
+                   # 452k-DOF P2 patterned Jacobian, for 30 against 28 GMRES iterations
+                   pc_gamg_threshold=0.0, mg_levels_ksp_type="chebyshev", mg_levels_pc_type="jacobi",
+                   mg_levels_ksp_chebyshev_esteig_steps=20)
+    return options
+
+
+class FormJacobian:
+    """The Jacobian as the problem's whole form, assembled at every call."""
+
+    def __init__(self, problem, u):
+        self.problem, self.u = problem, u
+
+    def matrix(self):
+        return compat.create_matrix(self.problem.a)
+
+    def assemble(self, A):
+        self.problem.J(compat.petsc_vec_of(self.u), A)
+
+
 class Snes:
     """SNES on a compat.nonlinear_problem; ``solve()`` returns a SolveStats."""
 
-    # GAMG is rebuilt at each solve's first Newton iteration, and when a Krylov solve
-    # failed or took more than GROWTH x (the iterations right after the rebuild) + SLACK
+    # the multigrid hierarchy is rebuilt when a Krylov solve failed or took more than
+    # GROWTH x (the iterations right after the last rebuild) + SLACK, and (pc_reuse =
+    # "solve") at each solve's first Newton iteration
     REBUILD_GROWTH, REBUILD_SLACK = 1.5, 5
 
     def __init__(self, problem, u, *, rtol, atol, max_it, linear_solver, ksp_rtol, nullspace,
-                 monitor=None):
-        """``monitor(iteration, residual norm)``: called at every Newton iteration (progress)."""
+                 monitor=None, jacobian=None, pc_reuse="solve", ksp_forcing="fixed", line_search="bt"):
+        """``monitor(iteration, residual norm)``: called at every Newton iteration (progress);
+        ``jacobian``: matrix() and assemble(A) of the Jacobian at the current u (assembly.py's
+        block stiffness plus contact terms; None: FormJacobian, the problem's whole form);
+        ``pc_reuse``: "solve" (a new hierarchy at each solve's first iteration) or "adaptive"
+        (kept across solves while the Krylov iterations stay low); ``ksp_forcing``: "fixed"
+        (ksp_rtol) or "eisenstat_walker" (the Krylov tolerance tied to the Newton residual's
+        decrease, PETSc's -snes_ksp_ew, at most 0.9; the tangent solves keep ksp_rtol).
+        ``line_search``: "bt" (backtracking on the residual norm) or "cp" (PETSc's critical
+        point search: the step along the Newton direction where F . dx = 0, the minimum of
+        the energy along it where F is an energy's gradient, as in frictionless contact)."""
         self.problem, self.u = problem, u
-        self._fresh, self._fresh_its = False, 0
+        self.jacobian = jacobian or FormJacobian(problem, u)
+        self.rebuilds, self.pc_reuse, self.ksp_rtol = 0, pc_reuse, ksp_rtol
+        self._fresh, self._fresh_its = False, None
         self._jacobian = False          # A and P hold a Jacobian (linear_solve)
         self._adaptive = linear_solver != "lu"   # a stale LU factor would be a wrong Newton
         comm = u.function_space.mesh.comm
         self.b = compat.create_vector(problem.L)
-        self.A = compat.create_matrix(problem.a)
-        self.P = compat.create_matrix(problem.a)
+        self.A, self.P = self.jacobian.matrix(), self.jacobian.matrix()
         if nullspace is not None:
             self.A.setNearNullSpace(nullspace)
             self.P.setNearNullSpace(nullspace)
@@ -89,20 +135,12 @@ class Snes:
         p = f"fe{next(_PREFIX)}_"
         self.snes.setOptionsPrefix(p)
         opts = PETSc.Options()
-        options = dict(snes_type="newtonls", snes_linesearch_type="bt", snes_linesearch_order=3,
+        options = dict(snes_type="newtonls", snes_linesearch_type=line_search, snes_linesearch_order=3,
                        snes_max_it=max_it, snes_rtol=rtol, snes_atol=atol, snes_stol=0.0,
                        snes_max_linear_solve_fail=max_it)
-        if linear_solver == "lu":
-            options.update(ksp_type="preonly", pc_type="lu", pc_factor_mat_solver_type="mumps")
-        else:
-            # GMRES also for the symmetric normal problem: with a stiff penalty the
-            # Chebyshev-smoothed GAMG can turn indefinite (CG: DIVERGED_INDEFINITE_PC)
-            options.update(ksp_type="gmres", ksp_gmres_restart=100, ksp_rtol=ksp_rtol, ksp_max_it=400,
-                           pc_type="gamg", pc_gamg_type="agg", pc_gamg_agg_nsmooths=1,
-                           # threshold 0 (drop only zeros): GAMG setup 18 s against 35 s at 0.01 on a
-                           # 452k-DOF P2 patterned Jacobian, for 30 against 28 GMRES iterations
-                           pc_gamg_threshold=0.0, mg_levels_ksp_type="chebyshev", mg_levels_pc_type="jacobi",
-                           mg_levels_ksp_chebyshev_esteig_steps=20)
+        options.update(linear_options(linear_solver, ksp_rtol))
+        if ksp_forcing == "eisenstat_walker" and linear_solver != "lu":
+            options.update(snes_ksp_ew=True, snes_ksp_ew_rtolmax=0.9)
         for key, value in options.items():
             opts[p + key] = value
         user_options(opts, p)
@@ -127,21 +165,27 @@ class Snes:
         self.problem.F(x, b)
 
     def _J(self, snes, x, A, P):
-        """Assemble the Jacobian A, and into the preconditioning matrix P too (a GAMG
-        rebuild) as the comment above REBUILD_GROWTH says. Otherwise P and its GAMG hierarchy
-        stay (PETSc skips the setup while P is unchanged): within a solve the contact changes
-        few rows, and a rebuild (Galerkin products, 4.4 s on a 243k-DOF P2 patterned
-        Jacobian) costs about 15 Krylov iterations."""
+        """Assemble the Jacobian A, and copy it into the preconditioning matrix P (a
+        multigrid rebuild) as the comment above REBUILD_GROWTH says. Otherwise P and its
+        hierarchy stay (PETSc skips the setup while P is unchanged): within a solve the
+        contact changes few rows, and a GAMG rebuild (Galerkin products, 4.4 s on a 243k-DOF
+        P2 patterned Jacobian) costs about 15 Krylov iterations. ``rebuilds`` counts them."""
         self._sync(x)
-        self.problem.J(x, A)
+        self.jacobian.assemble(A)
         ksp = snes.getKSP()
         its = ksp.getIterationNumber()
         if self._fresh:
             self._fresh_its, self._fresh = its, False
-        if (not self._adaptive or snes.getIterationNumber() == 0 or ksp.getConvergedReason() < 0
+        first = snes.getIterationNumber() == 0
+        if (not self._adaptive or self._fresh_its is None or (first and self.pc_reuse == "solve")
+                or ksp.getConvergedReason() < 0
                 or its > self.REBUILD_GROWTH * self._fresh_its + self.REBUILD_SLACK):
-            self.problem.J(x, P)
+            if P.assembled:
+                A.copy(P, structure=PETSc.Mat.Structure.SAME_NONZERO_PATTERN)
+            else:                       # a new matrix without its pattern: MatCopy needs one
+                self.jacobian.assemble(P)
             self._fresh = True
+            self.rebuilds += 1
 
     def residual(self):
         """A copy of the residual vector at the current u (boundary rows zero)."""
@@ -159,7 +203,23 @@ class Snes:
             ksp.setOperators(self.A, self.P)
             self._jacobian = True
         w = rhs.duplicate()
+        if self._adaptive:     # the Newton solves' forcing may have left a looser tolerance
+            ksp.setTolerances(rtol=self.ksp_rtol)
         ksp.solve(rhs, w)
+        return w if ksp.getConvergedReason() > 0 else None
+
+    def block_solve(self, K, rhs):
+        """w with K w = rhs (K: the block stiffness, assembly.py) by this solver's Krylov
+        method, preconditioned on K itself (the next Newton iteration builds its own); None
+        if the Krylov solve fails."""
+        ksp = self.snes.getKSP()
+        ksp.setOperators(K, K)
+        ksp.setTolerances(rtol=self.ksp_rtol)
+        w = rhs.duplicate()
+        ksp.solve(rhs, w)
+        self.rebuilds += 1
+        self._jacobian = False      # the operators are no Jacobian now (linear_solve)
+        self._fresh_its = None      # the next Jacobian rebuilds the preconditioner on P
         return w if ksp.getConvergedReason() > 0 else None
 
     def solve(self):

@@ -45,6 +45,14 @@ class Continuum:
     slip_regularisation: float = param(1e-3, lo=0, hi=1,
                                        doc="eps of the regularised Coulomb law, relative to the "
                                            "normal approach")
+    normal_start: str = param("hertz", choices=("hertz", "zero"), kind=str,
+                              doc="first normal solve (force control): from the displacement of the "
+                                  "half-space reduction's Hertz pressures (or the slider's on a flat "
+                                  "block), or from u = 0 ramped in load_steps increments")
+    normal_line_search: str = param("cp", choices=("cp", "bt"), kind=str,
+                                    doc="line search of the frictionless normal solves: 'cp' (the "
+                                        "energy's minimum along the Newton step) or 'bt' "
+                                        "(backtracking on the residual norm); sliding keeps 'bt'")
     load_steps: int = param(1, lo=1, lo_open=False, kind=int,
                             doc="initial number of normal load increments")
     slide_steps: int = param(6, lo=1, lo_open=False, kind=int,
@@ -57,9 +65,18 @@ class Continuum:
     snes_atol: float = param(1e-10, lo=0, hi=1,
                              doc="Newton: absolute residual tolerance, relative to F_N")
     snes_max_it: int = param(40, lo=1, lo_open=False, kind=int, doc="Newton iterations per solve")
-    linear_solver: str = param("gamg", choices=("gamg", "lu"), kind=str,
-                               doc="CG/GMRES + GAMG with rigid-body near-nullspace, or direct LU")
-    ksp_rtol: float = param(1e-5, lo=0, hi=1, doc="relative tolerance of the Krylov solver "
+    jacobian: str = param("block", choices=("block", "full"), kind=str,
+                          doc="Newton Jacobian: the block's linear stiffness assembled once per mesh "
+                              "plus the contact terms per iteration, or the whole form each iteration")
+    linear_solver: str = param("gamg", choices=("gamg", "hypre", "lu"), kind=str,
+                               doc="GMRES + GAMG with rigid-body near-nullspace, GMRES + hypre "
+                                   "BoomerAMG, or direct LU")
+    pc_reuse: str = param("adaptive", choices=("solve", "adaptive"), kind=str,
+                          doc="multigrid hierarchy: rebuilt at each Newton solve's first iteration, or "
+                              "kept across solves until the Krylov iterations grow")
+    ksp_forcing: str = param("fixed", choices=("fixed", "eisenstat_walker"), kind=str,
+                             doc="Krylov tolerance: ksp_rtol, or tied to the Newton residual's decrease")
+    ksp_rtol: float = param(1e-4, lo=0, hi=1, doc="relative tolerance of the Krylov solver "
                                                    "(inexact Newton: the SNES tolerances set the answer)")
     per_bump_iterations: int = param(20, lo=1, lo_open=False, kind=int,
                                      doc="fixed-point iterations of a lagged mu (per-bump rule, "

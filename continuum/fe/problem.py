@@ -89,7 +89,9 @@ class ContactProblem:
         self.pressure = self.kappa * gp
         self.gap = g
         energy = 0.5 * self.kappa * gp * gp * self.ds_c
-        f_normal = ufl.inner(self.sigma(u), ufl.sym(ufl.grad(v))) * ufl.dx + ufl.derivative(energy, u, v)
+        elastic = ufl.inner(self.sigma(u), ufl.sym(ufl.grad(v))) * ufl.dx
+        contact_normal = ufl.derivative(energy, u, v)
+        f_normal = elastic + contact_normal
         n = self.slider.normal(y)
         s = u - self.u_ref - ufl.as_vector((self.slider.offset, 0.0, 0.0))
         self.slip = friction.tangential_slip(s, n)
@@ -104,10 +106,16 @@ class ContactProblem:
         else:
             self.mu = self.mu_cell
         self.traction_t = friction.coulomb_traction(self.mu, self.pressure, self.slip, self.eps_slip)
-        f_slide = f_normal - ufl.dot(self.traction_t, v) * self.ds_c
+        friction_part = ufl.dot(self.traction_t, v) * self.ds_c
+        f_slide = f_normal - friction_part
         # traction on the slider [Pa]: the pressure along N, minus the friction on the substrate
         self.slider_traction_normal = self.pressure * self.slider.gradient(y)
         self.slider_traction = self.slider_traction_normal - self.traction_t
         self.residual_normal, self.residual_slide = f_normal, f_slide
         self.jacobian_normal = ufl.derivative(f_normal, u, du)
         self.jacobian_slide = ufl.derivative(f_slide, u, du)
+        # the same Jacobians split (assembly.py): the block's stiffness K, linear in u, and
+        # the contact (and friction) terms on the contact surface
+        self.block_stiffness = ufl.derivative(elastic, u, du)
+        self.contact_jacobian_normal = ufl.derivative(contact_normal, u, du)
+        self.contact_jacobian_slide = ufl.derivative(contact_normal - friction_part, u, du)
