@@ -70,7 +70,7 @@ def linear_options(linear_solver, ksp_rtol):
         return dict(ksp_type="preonly", pc_type="lu", pc_factor_mat_solver_type="mumps")
     # GMRES also for the symmetric normal problem: with a stiff penalty the
     # Chebyshev-smoothed GAMG can turn indefinite (CG: DIVERGED_INDEFINITE_PC)
-    options = dict(ksp_type="gmres", ksp_gmres_restart=100, ksp_rtol=ksp_rtol, ksp_max_it=400)
+    options = dict(ksp_type="gmres", ksp_gmres_restart=100, ksp_rtol=ksp_rtol, ksp_max_it=Snes.KSP_MAX_IT)
     if linear_solver == "hypre":
         # BoomerAMG with HMIS coarsening and extended+i interpolation (the 3-D setting
         # hypre recommends): its setup is ~10x cheaper than GAMG's on the P2 Jacobians
@@ -106,6 +106,7 @@ class Snes:
     # GROWTH x (the iterations right after the last rebuild) + SLACK, and (pc_reuse =
     # "solve") at each solve's first Newton iteration
     REBUILD_GROWTH, REBUILD_SLACK = 1.5, 5
+    KSP_MAX_IT = 400
 
     def __init__(self, problem, u, *, rtol, atol, max_it, linear_solver, ksp_rtol, nullspace,
                  monitor=None, jacobian=None, pc_reuse="solve", ksp_forcing="fixed", line_search="bt"):
@@ -145,8 +146,14 @@ class Snes:
             opts[p + key] = value
         user_options(opts, p)
         self.snes.setFunction(self._F, self.b)
-        self.snes.setJacobian(self._J, self.A, self.P)
-        self.snes.setFromOptions()
+        self._retry = None
+        if pc_reuse == "adaptive" and self._adaptive:
+            self.snes.setJacobian(self._J, self.A, self.A)
+            self.snes.setFromOptions()
+            self._retry = RetryingKsp(self, comm, p)
+        else:
+            self.snes.setJacobian(self._J, self.A, self.P)
+            self.snes.setFromOptions()
         if monitor is not None:
             self.snes.setMonitor(lambda _snes, it, rnorm: monitor(it, rnorm))
         self.x = compat.petsc_vec_of(u).copy()
@@ -172,13 +179,14 @@ class Snes:
         P2 patterned Jacobian) costs about 15 Krylov iterations. ``rebuilds`` counts them."""
         self._sync(x)
         self.jacobian.assemble(A)
+        if self._retry is not None:     # the preconditioner is the linear solve's (RetryingKsp)
+            return
         ksp = snes.getKSP()
         its = ksp.getIterationNumber()
         if self._fresh:
             self._fresh_its, self._fresh = its, False
         first = snes.getIterationNumber() == 0
-        if (not self._adaptive or self._fresh_its is None or (first and self.pc_reuse == "solve")
-                or ksp.getConvergedReason() < 0
+        if (not self._adaptive or self._fresh_its is None or first or ksp.getConvergedReason() < 0
                 or its > self.REBUILD_GROWTH * self._fresh_its + self.REBUILD_SLACK):
             if P.assembled:
                 A.copy(P, structure=PETSc.Mat.Structure.SAME_NONZERO_PATTERN)
@@ -200,11 +208,11 @@ class Snes:
         ksp = self.snes.getKSP()
         if not self._jacobian:
             self._J(self.snes, compat.petsc_vec_of(self.u), self.A, self.P)
-            ksp.setOperators(self.A, self.P)
+            ksp.setOperators(self.A, self.A if self._retry is not None else self.P)
             self._jacobian = True
         w = rhs.duplicate()
-        if self._adaptive:     # the Newton solves' forcing may have left a looser tolerance
-            ksp.setTolerances(rtol=self.ksp_rtol)
+        if self._adaptive:     # the Newton solves' forcing or cap may have left other tolerances
+            ksp.setTolerances(rtol=self.ksp_rtol, max_it=self.KSP_MAX_IT)
         ksp.solve(rhs, w)
         return w if ksp.getConvergedReason() > 0 else None
 
@@ -214,12 +222,15 @@ class Snes:
         if the Krylov solve fails."""
         ksp = self.snes.getKSP()
         ksp.setOperators(K, K)
-        ksp.setTolerances(rtol=self.ksp_rtol)
+        ksp.setTolerances(rtol=self.ksp_rtol, max_it=self.KSP_MAX_IT)
         w = rhs.duplicate()
+        if self._retry is None:
+            self.rebuilds += 1
+            self._fresh_its = None      # the next Jacobian rebuilds the preconditioner on P
+        else:
+            self._retry.invalidate()    # a new hierarchy on K, kept while it serves
         ksp.solve(rhs, w)
-        self.rebuilds += 1
         self._jacobian = False      # the operators are no Jacobian now (linear_solve)
-        self._fresh_its = None      # the next Jacobian rebuilds the preconditioner on P
         return w if ksp.getConvergedReason() > 0 else None
 
     def solve(self):
@@ -235,6 +246,64 @@ class Snes:
     def destroy(self):
         for obj in (self.snes, self.A, self.P, self.b, self.x):
             obj.destroy()
+        if self._retry is not None:
+            self._retry.inner.destroy()
+
+
+class RetryingKsp:
+    """The linear solve of a Newton step under pc_reuse = "adaptive": a PETSc KSP of type
+    python around the Krylov method and its multigrid (``inner``, the solver's options).
+    The hierarchy built on an earlier matrix is tried first, its GMRES stopped at GROWTH x
+    (the iterations right after that rebuild) + SLACK; if that does not converge, the
+    hierarchy is rebuilt on the current matrix (copied into the solver's P) and the solve
+    repeated from zero. So a kept hierarchy costs at most that many wasted iterations and
+    Newton always gets the converged step: stopping the kept solve and letting Newton take
+    its partial step instead cost the 242k-DOF 1 mN point 4 Newton iterations (11 against
+    7); never stopping it, one Krylov solve of 390 iterations. ``owner.rebuilds`` counts
+    the hierarchies built."""
+
+    def __init__(self, owner, comm, prefix):
+        self.owner, self.fresh_its = owner, None
+        self.inner = PETSc.KSP().create(comm)
+        self.inner.setOptionsPrefix(prefix)
+        self.inner.setFromOptions()
+        outer = owner.snes.getKSP()
+        outer.setType("python")
+        outer.setPythonContext(self)
+        outer.getPC().setType("none")
+
+    def invalidate(self):
+        """Build a new hierarchy at the next solve."""
+        self.fresh_its = None
+
+    def _rebuild(self, op):
+        o = self.owner
+        if o.P.assembled:
+            op.copy(o.P, structure=PETSc.Mat.Structure.SAME_NONZERO_PATTERN)
+        else:                           # a new matrix without its pattern: MatCopy needs one
+            o.jacobian.assemble(o.P)
+        o.rebuilds += 1
+
+    def solve(self, ksp, b, x):
+        op = ksp.getOperators()[0]
+        rtol = ksp.getTolerances()[0]
+        inner, its = self.inner, 0
+        inner.setOperators(op, self.owner.P)
+        if self.fresh_its is not None:
+            limit = int(self.owner.REBUILD_GROWTH * self.fresh_its + self.owner.REBUILD_SLACK)
+            inner.setTolerances(rtol=rtol, max_it=max(limit, 1))
+            inner.solve(b, x)
+            its = inner.getIterationNumber()
+            if inner.getConvergedReason() > 0:
+                ksp.setIterationNumber(its)
+                ksp.setConvergedReason(inner.getConvergedReason())
+                return
+        self._rebuild(op)
+        inner.setTolerances(rtol=rtol, max_it=self.owner.KSP_MAX_IT)
+        inner.solve(b, x)
+        self.fresh_its = inner.getIterationNumber()
+        ksp.setIterationNumber(its + self.fresh_its)
+        ksp.setConvergedReason(inner.getConvergedReason())
 
 
 class SolveStats:
