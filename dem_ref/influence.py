@@ -1,6 +1,6 @@
 """Elastic coupling of the bumps through the two bodies, and its product as a lattice FFT.
 
-docs/halfspace.md states every choice; MODEL.md section 4 is the physics (elastic bodies
+docs/halfspace.md states every choice; docs/model.md section 6 is the physics (elastic bodies
 instead of independent springs). Both bodies are elastic half-spaces (small slopes:
 the slider's tilt over the contact, a/R_s < 0.02, is neglected here), so a point load on
 one bump moves the two surfaces apart at another bump, a distance r away:
@@ -37,6 +37,7 @@ import numpy as np
 import scipy.fft as sfft
 from numba import njit
 
+from .hertz import effective_modulus
 from .lattice import cap_height, lattice_offsets, offset_xy
 
 try:        # scipy's own pocketfft kernels: the public functions spend as long again on argument handling per call
@@ -65,6 +66,17 @@ def cerruti_coefficient(e_b, nu_b, e_s, nu_s):
     return ((1 - 2 * nu_b) * (1 + nu_b) / e_b - (1 - 2 * nu_s) * (1 + nu_s) / e_s) / (2 * math.pi)
 
 
+def dundurs_beta(e_b, nu_b, e_s, nu_s):
+    """Dundurs' beta [-] of a substrate (b) under a slider (s), the normal-tangential
+    coupling of the two bodies: beta = pi E_eff beta_c (cerruti_coefficient), E_eff the
+    composite modulus (hertz.effective_modulus), so that a tangential traction q on the
+    substrate opens the gap by beta / (pi E_eff) int q (x - x') / |x - x'|^2 dA'. 0 for
+    identical bodies (full sliding leaves the frictionless pressure unchanged),
+    dundurs_beta_rigid(nu_b) for a rigid slider."""
+    e_eff = effective_modulus(e_b, nu_b, e_s, nu_s)
+    return math.pi * e_eff * cerruti_coefficient(e_b, nu_b, e_s, nu_s)
+
+
 def dundurs_beta_rigid(nu):
     """Dundurs' beta [-] of a rigid body on an elastic one of Poisson's ratio nu,
     beta = (1 - 2 nu) / (2 (1 - nu)) (0.29 at nu = 0.3, 0 at 0.5): the continuum BEM's
@@ -74,7 +86,8 @@ def dundurs_beta_rigid(nu):
 
 
 def cap_compliance(pattern, material):
-    """Closed-form self compliance of a bump's cap [m/N]: h / (pi b^2 E_b), b = p/2 (MODEL.md 4).
+    """Closed-form self compliance of a bump's cap [m/N]: h / (pi b^2 E_b), b = p/2
+    (docs/model.md section 6).
 
     The cap as a column of its base area carrying the bump's load: the order of the
     compliance the cap adds to the half-space Hertz contact at its apex. It holds while

@@ -1,6 +1,6 @@
 """The undeformed gap between the slider and the patterned surface on the BEM grid.
 
-Surface heights (MODEL.md section 4; the caps exactly as meshes.plan._caps builds them for
+Surface heights (docs/model.md section 4; the caps exactly as meshes.plan._caps builds them for
 the mesher): bump k is the sphere of apex radius R with its apex at z = h0 + dz_k over
 its site, inside its base radius b_k (meshes/plan.py: the sphere cut at z = 0, or a cap of
 base b0 on a pedestal / in a well at z = dz_k); z = 0 elsewhere. Slider (as
@@ -19,16 +19,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dem_ref.lattice import Bumps
+from dem_ref.lattice import Bumps, sag
 from meshes.plan import _caps
 from meshes.zone import Zone
-
-
-def sag(rho, radius):
-    """rho^2 / (R + sqrt(R^2 - rho^2)) [m]: depth of a sphere of radius R [m] below its
-    lowest point at horizontal distance rho [m] (cancellation-free R - sqrt(R^2 - rho^2))."""
-    rho2 = np.asarray(rho, float) ** 2
-    return rho2 / (radius + np.sqrt(np.maximum(radius * radius - rho2, 0.0)))
 
 
 @dataclass

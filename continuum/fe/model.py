@@ -1,4 +1,4 @@
-"""One FE load point: frictionless normal loading, then sliding (MODEL.md section 4).
+"""One FE load point: frictionless normal loading, then sliding (docs/model.md section 4).
 
 Normal phase: the slider approach d is ramped (Stepper) to an estimate (``approach_estimate``:
 the half-space reduction's for a patterned mesh, Hertz's for a flat block), then, under
@@ -64,13 +64,13 @@ class FeModel:
         self.progress, self.on_state, self._stage = progress or Progress(rank=-1), on_state, "normal loading"
         self.e_sub, self.modulus = substrate_modulus(scene)
         nu = scene.material.poisson_ratio
-        self.e_star = self.e_sub / (1.0 - nu * nu)
+        self.e_star = hertz.plane_strain_modulus(self.e_sub, nu)
         bumps = summary.get("bumps") or []
         z_top = max([b["apex_z"] for b in bumps], default=0.0)
         self.pb = ContactProblem(mesh, facet_tags, youngs=self.e_sub, poisson=nu,
                                  order=self.cont.element_order, penalty=self.cont.penalty,
                                  slider_radius=scene.slider.radius, z_top=z_top,
-                                 coating=scene.coating, friction_rule=self.cont.friction_rule,
+                                 coating=scene.coating, friction_rule=scene.coating.friction_rule,
                                  smoothing=self.cont.smoothing, mu_pressure=self.cont.mu_pressure,
                                  slider_x=self.cont.slider_x)
         r_eff = hertz.effective_radius(scene.pattern.bump_radius, scene.slider.radius)
@@ -289,7 +289,7 @@ class FeModel:
 
     def approach_estimate(self, target):
         """The slider's approach [m] from z_top at F_N = target [N]: the half-space
-        reduction's (dem_ref.halfspace, MODEL.md's bumps on the same E_eff, coupled through
+        reduction's (dem_ref.halfspace, docs/model.md section 6: the bumps on the same E_eff, coupled through
         the substrate) for patterned meshes, Hertz's d = a^2 / R_s on E* for a flat block;
         the Hertz estimate of a patterned contact is far too stiff (F_N = 0.13 mN at the
         1 mN estimate on the paper's lattice). The load balance corrects either."""
@@ -482,7 +482,7 @@ class FeModel:
         raise ConvergenceError(f"{phase}: the lagged mu did not settle in "
                                f"{self.cont.per_bump_iterations} fixed-point iterations (mu "
                                "cycles across p_crit); allowed fixes: [continuum] "
-                               "per_bump_iterations, smoothing, friction_rule, mu_pressure")
+                               "per_bump_iterations, smoothing, mu_pressure, [coating] friction_rule")
 
     def dofs(self):
         V = self.pb.V

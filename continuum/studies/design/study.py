@@ -29,7 +29,9 @@ import numpy as np
 from continuum.results import DEM_SOURCES, PointCache, code_version, key_of, machine, versions, write_json
 from continuum.studies.dem import _quasistatic, run_variant
 from continuum.studies.distributed import Engine, numba_threads, study_threads
+from dem_ref import hertz
 from dem_ref.analytic import SeriesReduction
+from dem_ref.coating import RULES
 from dem_ref.contact import contact_constants
 from dem_ref.errors import InputError
 from dem_ref.halfspace import MAX_MICROCONTACT
@@ -206,7 +208,7 @@ def at_f_trans(scene, model, ft):
 
 
 def operating_point(keys):
-    """The paper's value of each map key (the dataclass defaults, MODEL.md section 1)."""
+    """The paper's value of each map key (the dataclass defaults, docs/model.md section 1)."""
     from continuum.scene import SECTIONS
     out = {}
     for k in keys:
@@ -238,11 +240,18 @@ def maps(results, region):
                                                                c["in_range"] and "note" not in ft)),
         "cof": {f"{f:g}": _grid(results, lambda ft, c, i, k=k: results["points"][i * per_load + k].get("cof"))
                 for k, f in enumerate(results["loads"])},
+        "cof_by_rule": {rule: {f"{f:g}": _grid(results, lambda ft, c, i, k=k, r=rule: _rule_cof(
+            results["points"][i * per_load + k], r)) for k, f in enumerate(results["loads"])} for rule in RULES},
     }
 
 
+def _rule_cof(point, rule):
+    """A map point's COF under ``rule`` (None where it failed)."""
+    return (point.get("cof_by_rule") or {}).get(rule)
+
+
 def closed_form_exponents(key, scene):
-    """(S, O) exponents of F_trans in ``key`` from MODEL.md section 3, at the scene's values,
+    """(S, O) exponents of F_trans in ``key`` from docs/model.md section 3, at the scene's values,
     or None: F_S = pi n_A R_s f_c^2 / K_z, F_O = (4 pi/5) n_A R_s f_c^(5/3) k_H^(-2/3),
     f_c = pi^3 R_eff^2 P_crit^3 / (6 E_eff^2), k_H = (4/3) E_eff sqrt(R_eff), n_A ∝ p^-2."""
     c = contact_constants(scene.pattern, scene.material, scene.slider, scene.coating)
@@ -262,7 +271,7 @@ def closed_form_exponents(key, scene):
     if key in ("material.youngs_modulus", "slider.youngs_modulus"):
         body = scene.material if key.startswith("material") else scene.slider
         e, nu = body.youngs_modulus, body.poisson_ratio
-        g = c.e_eff * (1.0 - nu * nu) / e         # d ln E_eff / d ln E
+        g = c.e_eff / hertz.plane_strain_modulus(e, nu)      # d ln E_eff / d ln E
         return -4.0 * g, -4.0 * g
     return None
 
