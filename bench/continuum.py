@@ -19,7 +19,14 @@ friction-2gpa-per-bump.toml and friction-2gpa-pointwise.toml (2 GPa, 17 mN), eac
 `superlub fe` process of its own, all selected scenes at once (one core each on this 2-core machine; ``--only`` picks
 scenes by a part of their name, ``--ranks N`` runs each under mpirun -n N): per point its
 DOFs, Newton and linear iterations, wall time and COF from the scene's results.json, and
-the peak memory of the scene's process (its ranks' largest under mpirun). It prints a
+the peak memory of the scene's process (its ranks' largest under mpirun). ``--solver``
+adds the FE solver's levers (docs/continuum.md, "Solver"): the 1 mN normal point of
+scenes/validation/patterned.toml (quarter model) on the former path and with each lever
+added in turn up to the defaults, and the former path against the defaults on the 1 mN
+normal and per-bump sliding points of friction-1p1gpa-1mn-pointwise.toml (half model),
+each run in a process of its own, a case's configurations interleaved over ``--repeats``
+rounds: DOFs, Newton and GMRES iterations, multigrid builds, wall and CPU time, peak
+memory, and per configuration the median times and their ratio to the former path's. It prints a
 table and writes JSON, each new row with its date, version and machine; sections not
 rerun keep their last values.
 """
@@ -53,6 +60,9 @@ def main():
     ap.add_argument("--bem", action="store_true", help="the boundary-element rows")
     ap.add_argument("--friction", action="store_true", help="issue 11's sliding points (long: ~30 min)")
     ap.add_argument("--ranks", type=int, default=1, help="MPI ranks per --friction scene (default 1)")
+    ap.add_argument("--solver", action="store_true",
+                    help="the FE solver's levers on the 1 mN points, interleaved (long: ~1 h)")
+    ap.add_argument("--repeats", type=int, default=2, help="interleaved rounds of --solver")
     ap.add_argument("--bem-cells", type=float, default=None,
                     help="[bem] cells_per_radius of the patterned BEM rows (default: the scene's)")
     args = ap.parse_args()
@@ -76,6 +86,12 @@ def main():
         old = {(r["scene"], r["case"], r["ranks"]): r for r in out.get("friction", [])}
         old.update({(r["scene"], r["case"], r["ranks"]): r for r in friction_rows(args.only, args.ranks)})
         out["friction"] = list(old.values())
+    if args.solver:
+        runs = solver_rows(args.only, args.repeats)
+        old = {(r["case"], r["config"], r["round"]): r for r in out.get("solver", [])}
+        old.update({(r["case"], r["config"], r["round"]): r for r in runs})
+        out["solver"] = list(old.values())
+        out["solver_summary"] = solver_summary(out["solver"])
     stamp_new_rows(out, previous)
     args.out.write_text(json.dumps(out, indent=1) + "\n")
 
@@ -241,6 +257,107 @@ def friction_rows(only="", ranks=1):
                   f"{row['linear_iterations'] or 0:7d} {(row['wall_time'] or 0) / 60:8.1f} "
                   f"{row['cof'] or float('nan'):9.6f} {row['peak_mib']:9.0f}")
     return rows
+
+
+# the former solver path, and the levers added one after the other up to the defaults
+# (docs/continuum.md, "Solver"): [continuum] overrides of each configuration
+FORMER = dict(jacobian="full", pc_reuse="solve", normal_start="zero", normal_line_search="bt", ksp_rtol=1e-5)
+LEVERS = (("former", {}), ("+ block", dict(jacobian="block")), ("+ reuse", dict(pc_reuse="adaptive")),
+          ("+ start", dict(normal_start="hertz")), ("+ cp", dict(normal_line_search="cp")),
+          ("+ rtol 1e-4 (defaults)", dict(ksp_rtol=1e-4)))
+# (case, scene file, normal only on the scene's own mesh, overrides, configurations)
+SOLVER_CASES = (
+    ("1 mN normal, quarter", "patterned.toml", False, {}, [name for name, _ in LEVERS]),
+    ("1 mN normal, half", "friction-1p1gpa-1mn-pointwise.toml", True, {},
+     ["former", "+ rtol 1e-4 (defaults)"]),
+    ("1 mN per-bump sliding, half", "friction-1p1gpa-1mn-pointwise.toml", False,
+     {"coating.friction_rule": "per_bump"}, ["former", "+ rtol 1e-4 (defaults)"]),
+)
+
+
+def lever_overrides(config):
+    """The [continuum] overrides of a configuration of LEVERS (cumulative)."""
+    ov = dict(FORMER)
+    for name, change in LEVERS:
+        ov.update(change)
+        if name == config:
+            return {f"continuum.{k}": v for k, v in ov.items()}
+    raise KeyError(config)
+
+
+def solver_rows(only="", repeats=2):
+    """Each SOLVER_CASES configuration in a process of its own, the configurations of a case
+    interleaved and repeated ``repeats`` times (the machine is shared: ratios, not times);
+    returns a row per run."""
+    import multiprocessing
+    ctx = multiprocessing.get_context("spawn")
+    rows = []
+    print(f"{'case':>28} {'config':>24} {'DOFs':>7} {'Newton':>6} {'linear':>6} {'rebuilds':>8} "
+          f"{'wall s':>7} {'cpu s':>7} {'peak MiB':>8}")
+    for case, scene, normal_only, extra, configs in SOLVER_CASES:
+        if only not in case:
+            continue
+        for k in range(repeats):
+            for config in configs:
+                with ctx.Pool(1) as pool:
+                    row = pool.apply(solver_case, (case, scene, normal_only, dict(extra, **lever_overrides(config))))
+                row.update(config=config, round=k)
+                rows.append(row)
+                print(f"{case:>28} {config:>24} {row['dofs']:7d} {row['newton']:6d} {row['linear']:6d} "
+                      f"{row['pc_rebuilds']:8d} {row['solve_time']:7.1f} {row['cpu_time']:7.1f} "
+                      f"{row['peak_mib']:8.0f}", flush=True)
+    return rows
+
+
+def solver_case(case, scene_file, normal_only, overrides):
+    """One point (run in a child process): counts, wall and CPU time of the solve, result."""
+    import os
+
+    from fe_cases import load_mesh
+
+    from continuum.fe.model import FeModel
+    from continuum.scene import load
+    from continuum.studies.fe import resolve_slide
+    from meshes.build import mesh_key
+    sc = load(_HERE.parent / "scenes" / "validation" / scene_file).replace(overrides)
+    sc = resolve_slide(sc)
+    f = sc.load.normal_load[0]
+    mesh = load_mesh(sc, Path("/tmp") / f"bench_fe_solver_{mesh_key(sc, 0)[:16]}")
+    cpu0, t0 = os.times(), time.perf_counter()
+    model = FeModel(sc, *mesh)
+    state = model.normal(f)
+    if sc.continuum.sliding == "yes" and not normal_only:
+        state, _curve, _d = model.slide(f, state)
+    wall, cpu1 = time.perf_counter() - t0, os.times()
+    row = dict(case=case, dofs=model.dofs(), newton=model.counters["newton"], linear=model.counters["linear"],
+               pc_rebuilds=model.pc_rebuilds, solve_time=wall,
+               cpu_time=(cpu1.user - cpu0.user) + (cpu1.system - cpu0.system), peak_mib=peak_mib(),
+               normal_force=state["normal_force"], pmax_max=state["pmax_max"],
+               load_average=os.getloadavg()[0], overrides=overrides)
+    if sc.continuum.sliding == "yes" and not normal_only:
+        row.update(cof=(state["friction_force"] - state["friction_force_normal_part"]) / state["normal_force"],
+                   slip_fraction=state["slip_fraction"])
+    model.destroy()
+    return row
+
+
+def solver_summary(rows):
+    """Per case and configuration: the median wall and CPU time over the rounds and their
+    ratio to the former path's (the levers' shares: each row's drop from the one before)."""
+    import statistics
+    out = []
+    for case in dict.fromkeys(r["case"] for r in rows):
+        runs = [r for r in rows if r["case"] == case]
+        med = {c: {k: statistics.median(r[k] for r in runs if r["config"] == c) for k in ("solve_time", "cpu_time")}
+               for c in dict.fromkeys(r["config"] for r in runs)}
+        base = med.get("former")
+        for config, m in med.items():
+            one = next(r for r in runs if r["config"] == config)
+            out.append(dict(case=case, config=config, dofs=one["dofs"], newton=one["newton"], linear=one["linear"],
+                            pc_rebuilds=one["pc_rebuilds"], rounds=sum(r["config"] == config for r in runs), **m,
+                            speedup_wall=base["solve_time"] / m["solve_time"] if base else None,
+                            speedup_cpu=base["cpu_time"] / m["cpu_time"] if base else None))
+    return out
 
 
 def timed_point(scene, out_dir, force):

@@ -213,6 +213,23 @@ CONTINUUM = (
      lambda r: [r["case"], number(r["cells_per_radius"], "{:g}"), number(r["cells"], "{:d}"),
                 number(r["n_contacts"], "{:.0f}"), r["iterations"], seconds(r["wall_time"]),
                 number(r.get("peak_mib"), "{:.0f} MiB")]),
+    ("solver_summary", "FE: the solver's levers (`bench/continuum.py --solver`)",
+     f"`{CONTINUUM_CMD} --no-hertz --solver` (`solver_summary`): the 1 mN points of the pattern (P2 level 0) "
+     "on the former solver path and with each lever added in turn (docs/continuum.md, \"Solver\"), each run "
+     "a process of its own, a case's configurations interleaved; median times over the rounds, speed-ups "
+     "against the former path in the same rounds.",
+     ["case", "configuration", "DOFs", "Newton", "GMRES", "multigrid builds", "rounds", "wall", "CPU",
+      "speed-up (wall)", "speed-up (CPU)"],
+     lambda r: [r["case"], r["config"], number(r["dofs"], "{:d}"), r["newton"], r["linear"], r["pc_rebuilds"],
+                r["rounds"], seconds(r["solve_time"]), seconds(r["cpu_time"]), number(r.get("speedup_wall"), "{:.2f}x"),
+                number(r.get("speedup_cpu"), "{:.2f}x")]),
+    ("solver", "FE: the solver's levers, every run (`bench/continuum.py --solver`)",
+     f"`{CONTINUUM_CMD} --no-hertz --solver` (`solver`): each run of the table above.",
+     ["case", "configuration", "round", "Newton", "GMRES", "multigrid builds", "wall", "CPU", "peak memory",
+      "load average"],
+     lambda r: [r["case"], r["config"], r["round"], r["newton"], r["linear"], r["pc_rebuilds"],
+                seconds(r["solve_time"]), seconds(r["cpu_time"]), number(r.get("peak_mib"), "{:.0f} MiB"),
+                number(r.get("load_average"), "{:.1f}")]),
     ("friction", "FE: sliding points (`bench/continuum.py --friction`)",
      f"`{CONTINUUM_CMD} --no-hertz --friction` (`friction`): the validation's sliding points, each scene a "
      "`superlub fe` process of its own (`--ranks N`: under mpirun -n N); the point's own wall time.",

@@ -1,6 +1,6 @@
 """The Newton Jacobian as the block's stiffness, assembled once per mesh, plus the contact terms.
 
-MODEL.md section 4: the block is linear elastic, so its share of the Jacobian,
+docs/model.md section 4: the block is linear elastic, so its share of the Jacobian,
     K = int sigma(du) : eps(v) dx,
 does not depend on u; only the penalty and friction terms on the contact surface do,
     C(u) = d/du [int kappa <g>_+ N . v ds - int t_T . v ds]   (problem.py).

@@ -74,7 +74,8 @@ class Continuum:
                                    "BoomerAMG, or direct LU")
     pc_reuse: str = param("adaptive", choices=("solve", "adaptive"), kind=str,
                           doc="multigrid hierarchy: rebuilt at each Newton solve's first iteration, or "
-                              "kept across solves until the Krylov iterations grow")
+                              "kept across solves and rebuilt when a Krylov solve on it does not "
+                              "converge in 1.5x its iterations after the last build + 5")
     ksp_forcing: str = param("fixed", choices=("fixed", "eisenstat_walker"), kind=str,
                              doc="Krylov tolerance: ksp_rtol, or tied to the Newton residual's decrease")
     ksp_rtol: float = param(1e-4, lo=0, hi=1, doc="relative tolerance of the Krylov solver "

@@ -1,12 +1,13 @@
 """The normal loading's start: the displacement of Hertz pressures where a reduction puts the load.
 
-MODEL.md section 4. Penalty Newton from u = 0 at the full approach begins with every point of
+docs/model.md section 4. Penalty Newton from u = 0 at the full approach begins with every point of
 the rigid overlap in contact; each iteration then releases about one rim of quadrature
 points (a residual ratio of ~0.6 per iteration on the paper's pattern at 1 mN: 13 Newton
 iterations for the first solve at 126k DOFs). The start instead puts the load where the
 half-space reduction puts it (``hertz_discs``: its per-bump forces f_k at the slider's
 position, dem_ref.halfspace.HalfSpace.solve_at, each as Hertz's pressure
     p_k(r) = 3 f_k / (2 pi a_k^2) sqrt(1 - r^2 / a_k^2),  a_k = (3 f_k R_eff / (4 E*))^(1/3)
+(Hertz, docs/model.md section 2; dem_ref.hertz.profile_peak, radius_at_force)
 about the cap's point nearest the slider's axis; a flat block: the slider's Hertz pressure
 about its axis) and solves the linear block for it,
     K u0 = -int p e_z . v ds   (the block stiffness alone, one Krylov solve):
@@ -40,7 +41,7 @@ class Discs:
         p = np.zeros(np.shape(x))
         for (cx, cy), f, a in zip(self.centres, self.forces, self.radii):
             r2 = ((x - cx) ** 2 + (y - cy) ** 2) / (a * a)
-            p += 3.0 * f / (2.0 * np.pi * a * a) * np.sqrt(np.maximum(1.0 - r2, 0.0))
+            p += hertz.profile_peak(f, a) * np.sqrt(np.maximum(1.0 - r2, 0.0))
         return p
 
 

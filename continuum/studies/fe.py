@@ -129,7 +129,7 @@ def point_record(model, state, curve, distance, target, wall, cof_field=None):
         element_order=c.element_order, dofs=model.dofs(), cells=model.summary.get("cells"),
         mesh_size_min=model.summary.get("size_min"), level=model.summary.get("level"),
         symmetry=model.summary["symmetry"], newton_iterations=model.counters["newton"],
-        linear_iterations=model.counters["linear"], solves=model.counters["solves"],
+        linear_iterations=model.counters["linear"], pc_rebuilds=model.pc_rebuilds, solves=model.counters["solves"],
         failed_solves=model.counters["failed_solves"],
         mu_iterations=model.counters.get("mu_iterations", 0),
         mu_change=model.counters.get("mu_change"),

@@ -25,6 +25,7 @@ def _cof(state):
 
 
 def _compare(new, old, rel, keys=("normal_force", "pmax_max", "contact_area")):
+    print({k: new[k] / old[k] - 1 for k in keys})
     for key in keys:
         assert new[key] == pytest.approx(old[key], rel=rel), key
 
@@ -41,6 +42,7 @@ def test_flat_hertz_same_state_on_both_paths(tmp_path, sliding):
     rel = 1e-6 if sliding == "no" else 1e-5
     _compare(states["new"], states["old"], rel)
     if sliding == "yes":
+        print("cof", _cof(states["new"]) / _cof(states["old"]) - 1)
         assert _cof(states["new"]) == pytest.approx(_cof(states["old"]), rel=1e-5)
 
 
