@@ -218,18 +218,36 @@ class FeModel:
     def _touching_approach(self, d, target):
         """The approach [m] near d at which the penalty force on the current (start) field is
         the target within START_FORCE_TOL: the slider set onto the discs' deformed surface,
-        which the reduction's approach misses by a fraction of a per cent, and the penalty
-        resolves sub-angstrom (0.37 mN at the 1 mN estimate of the paper's pattern, 1.08 mN
-        0.5 % deeper). Bisection in d on [d / 1.05, 1.05 d]; u is kept; sets the approach."""
+        which the reduction's approach misses by a fraction of a per cent on the P2 pattern
+        (0.37 mN at its 1 mN estimate, 1.08 mN 0.5 % deeper; a coarse P1 flat block: 20 %),
+        and the penalty resolves sub-angstrom. The bracket [d, d s] (or [d / s, d] when d is
+        too deep) is moved outward, s = 1.05 squared each time, at most 6 times, until it holds
+        the target, then bisected; u is kept; sets the approach (d itself when none holds it)."""
         approach = self.pb.slider.approach
-        lo, hi = d / 1.05, 1.05 * d
+
+        def force(value):
+            approach.value = value
+            return self.post.normal_force()
+
+        f, s = force(d), 1.05
+        if abs(f / target - 1.0) <= START_FORCE_TOL:
+            return d
+        d0 = d
+        lo, hi = (d, d * s) if f < target else (d / s, d)
+        for _ in range(6):
+            if (force(hi) >= target) and (force(lo) <= target):
+                break
+            s *= s
+            lo, hi = (hi, hi * s) if f < target else (lo / s, lo)
+        else:                           # none within a factor 1.05^63 ~ 22 of d0: Newton from d0
+            approach.value = d0
+            return d0
         for _ in range(40):
-            approach.value = d
-            f = self.post.normal_force()
+            d = 0.5 * (lo + hi)
+            f = force(d)
             if abs(f / target - 1.0) <= START_FORCE_TOL:
                 break
             lo, hi = (d, hi) if f < target else (lo, d)
-            d = 0.5 * (lo + hi)
         return d
 
     def block(self, full_form=None):

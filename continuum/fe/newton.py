@@ -8,8 +8,6 @@ residual norm, small first increments and warm starts end the cycling. A solve t
 still fails after ``max_cuts`` halvings raises ConvergenceError naming the stage and the
 scene keys to change: never a silent wrong answer.
 """
-import itertools
-
 import numpy as np
 
 from petsc4py import PETSc
@@ -18,15 +16,24 @@ from dem_ref.errors import InputError
 
 from . import compat
 
-_PREFIX = itertools.count()
-
-
 USER_PREFIX = "superlub_"
+# one options prefix per distinct set of solver options: PETSc 3.18's options database
+# holds at most 512 entries for the whole process, which a prefix per solver filled after
+# ~25 solvers (a test session; a study of many points)
+_PREFIXES = {}
+
+
+def options_prefix(options):
+    """The options prefix of the solver options ``options`` and the user's USER_PREFIX
+    options of the moment (shared by equal sets of both)."""
+    user = {k: v for k, v in PETSc.Options().getAll().items() if k.startswith(USER_PREFIX)}
+    key = tuple(sorted((k, str(v)) for k, v in list(options.items()) + list(user.items())))
+    return _PREFIXES.setdefault(key, f"fe{len(_PREFIXES)}_")
 
 
 def user_options(opts, prefix):
     """Copy the user's PETSc options of the fixed prefix USER_PREFIX onto this solver's own
-    ``prefix`` (each solver has a unique one), after the defaults, so that they win: e.g.
+    ``prefix`` (options_prefix: one per distinct option set), after the defaults, so that they win: e.g.
     ``PETSC_OPTIONS="-superlub_snes_monitor -superlub_ksp_monitor" superlub fe SCENE``
     (docs/continuum.md). Returns the keys copied."""
     copied = []
@@ -70,7 +77,12 @@ def linear_options(linear_solver, ksp_rtol):
         return dict(ksp_type="preonly", pc_type="lu", pc_factor_mat_solver_type="mumps")
     # GMRES also for the symmetric normal problem: with a stiff penalty the
     # Chebyshev-smoothed GAMG can turn indefinite (CG: DIVERGED_INDEFINITE_PC)
-    options = dict(ksp_type="gmres", ksp_gmres_restart=100, ksp_rtol=ksp_rtol, ksp_max_it=Snes.KSP_MAX_IT)
+    # right preconditioning: GMRES then stops on the true residual |b - A x|, not the
+    # preconditioned one, which a hierarchy kept from another matrix (pc_reuse) can make
+    # small while |b - A x| is not (a flat 1 mN point's tangent: 1e-4 preconditioned,
+    # 0.17 true on the block's hierarchy, a load balance 22x too stiff)
+    options = dict(ksp_type="gmres", ksp_gmres_restart=100, ksp_rtol=ksp_rtol, ksp_max_it=Snes.KSP_MAX_IT,
+                   ksp_pc_side="right")
     if linear_solver == "hypre":
         # BoomerAMG with HMIS coarsening and extended+i interpolation (the 3-D setting
         # hypre recommends): its setup is ~10x cheaper than GAMG's on the P2 Jacobians
@@ -133,15 +145,20 @@ class Snes:
             self.A.setNearNullSpace(nullspace)
             self.P.setNearNullSpace(nullspace)
         self.snes = PETSc.SNES().create(comm)
-        p = f"fe{next(_PREFIX)}_"
-        self.snes.setOptionsPrefix(p)
         opts = PETSc.Options()
         options = dict(snes_type="newtonls", snes_linesearch_type=line_search, snes_linesearch_order=3,
                        snes_max_it=max_it, snes_rtol=rtol, snes_atol=atol, snes_stol=0.0,
                        snes_max_linear_solve_fail=max_it)
+        if line_search == "cp":
+            # its stop at |F . dx| < atol |dx| (default 1e-15) is in SI: here forces of uN
+            # times displacements of nm are below it, and it ended a solve at iteration 0
+            # as converged (a 10 uN flat point)
+            options.update(snes_linesearch_atol=0.0)
         options.update(linear_options(linear_solver, ksp_rtol))
         if ksp_forcing == "eisenstat_walker" and linear_solver != "lu":
             options.update(snes_ksp_ew=True, snes_ksp_ew_rtolmax=0.9)
+        p = options_prefix(options)
+        self.snes.setOptionsPrefix(p)
         for key, value in options.items():
             opts[p + key] = value
         user_options(opts, p)

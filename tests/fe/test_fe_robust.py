@@ -36,8 +36,9 @@ def test_a_point_that_cannot_converge_is_recorded_and_the_next_load_runs(tmp_pat
     from continuum.cli.main import main
     from continuum.fe import progress
     monkeypatch.setattr(progress, "NEWTON_EVERY", 0.0)     # every Newton iteration printed
-    scene = _scene_file(tmp_path, dict(element_order=1, sliding="no", snes_max_it=4, max_step_cuts=0),
-                        ["1 mN", "10 uN"])
+    # the ramp from u = 0: the start from the reduction's Hertz pressures converges in 4
+    scene = _scene_file(tmp_path, dict(element_order=1, sliding="no", snes_max_it=4, max_step_cuts=0,
+                                       normal_start="zero"), ["1 mN", "10 uN"])
     out = tmp_path / "out"
     code = main(["fe", str(scene), "--out", str(out), "--no-fields"])
     err = capsys.readouterr().err
