@@ -3,8 +3,12 @@
 A study writes each finished solve under DIR/points/<key>.json (+ .npz arrays), the key
 hashing the resolved scene variant, the load and the code version, so an interrupted
 or repeated run reuses what it finished. results.json is rewritten atomically after
-every point: a reader never sees half a file.
+every point: a reader never sees half a file. Ctrl-C (KeyboardInterrupt) inside a study's
+keep_finished block writes its results.json once more with the points finished so far
+(``interrupted``: true) and raises Interrupted, whose message `superlub` prints as its one
+line before exiting with 130.
 """
+import contextlib
 import json
 import os
 import platform
@@ -26,6 +30,24 @@ MODEL_NAMES = {"tethered": "tethered", "halfspace": "half-space", "fe": "continu
 CHECK_NAMES = {"n_contacts": "bumps in contact", "pmax_max": "largest P_max", "forces": "per-bump forces",
                "cof": "COF", "F_trans": "F_trans", "exponent of n_contacts": "exponent of N",
                "exponent of pmax_max": "exponent of P_max"}
+# what compare's verdict rows of the half-space reduction were suffixed with before each row
+# carried its ``model`` (read by verdict_rows only)
+_OLD_HALFSPACE_SUFFIX = " (half-space)"
+
+
+def verdict_rows(verdicts: list[dict]) -> list[dict]:
+    """A compare result's verdict rows, each with its ``model`` ("tethered", "halfspace")
+    and its bare ``quantity``. A results.json written before rows carried ``model`` named
+    the half-space's checks "forces (half-space)"; such rows are read as the same row with
+    the field."""
+    out = []
+    for v in verdicts:
+        if "model" not in v:
+            half = v["quantity"].endswith(_OLD_HALFSPACE_SUFFIX)
+            v = dict(v, quantity=v["quantity"].removesuffix(_OLD_HALFSPACE_SUFFIX),
+                     model="halfspace" if half else "tethered")
+        out.append(v)
+    return out
 
 
 def format_params(params):
@@ -114,6 +136,31 @@ def _memory_gib():
         return round(kib / 2 ** 20, 1)
     except (OSError, IndexError, ValueError):
         return None
+
+
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C during a study, raised once its finished points are written: the message says
+    how many and where (continuum.cli.main prints it as one line, exit 130)."""
+
+
+@contextlib.contextmanager
+def keep_finished(results, path, save=None):
+    """Run a study's block; on Ctrl-C write ``results`` with ``interrupted`` = True (``save()``,
+    default: to ``path``) and raise Interrupted naming its finished points. An Interrupted of
+    a study inside the block (compare's reductions) passes through: it has written its own."""
+    try:
+        yield
+    except Interrupted:
+        raise
+    except KeyboardInterrupt:
+        results["interrupted"] = True
+        if save is not None:
+            save()
+        else:
+            write_json(path, results)
+        n = len(results.get("points", []))
+        raise Interrupted(f"{n} finished point{'s' * (n != 1)} written to {path}; "
+                          "the next run resumes from them") from None
 
 
 class PointCache:

@@ -35,6 +35,10 @@ first position two more are made by translating its U with the slider (_translat
 every later position starts ~1e-4 of the approach from its solution and converges in two
 Newton steps. A new load starts from a smooth profile (_initial_overlaps). The candidate
 disc is checked by an elastic bound (_disc_short).
+
+This module holds one concept, the half-space reduction's solver (its friction states
+Switches and PointwiseShares, its candidate-disc frame Disc, the Newton iteration); its
+linear algebra is hs_linear.py, its compiled per-bump loops hs_loops.py.
 """
 from __future__ import annotations
 
@@ -44,7 +48,8 @@ from typing import NamedTuple
 import numpy as np
 
 from .coating import pointwise_mu, switched
-from .hertz import contact_radius, overlap, plane_strain_modulus, profile_peak, radius_at_force
+from .errors import OutOfRange
+from .hertz import contact_radius, curved_peak_ratio, overlap, plane_strain_modulus, profile_peak, radius_at_force
 from .hs_linear import newton_step
 from .hs_loops import (
     active_system,
@@ -64,7 +69,7 @@ from .hs_loops import (
 )
 from .influence import LatticeInfluence, body_compliance, cerruti_coefficient
 from .lattice import cap_height, id_index, neighbour_index, row_step
-from .quasistatic import ContactState, PeriodSolver, PointResult
+from .period import ContactState, PeriodSolver, PointResult
 
 H_TOL = 1e-10        # separation residual / rigid approach
 LOAD_TOL = 1e-10     # relative load residual
@@ -72,10 +77,6 @@ MAX_NEWTON = 100
 MAX_FLIPS = 3        # mu flips of one contact before it is fixed at mu_high
 MU_TOL = 1e-15       # pointwise rule: change of a contact's mu counted as a change (round-off)
 MAX_MICROCONTACT = 1 / 1.2   # largest Hertz radius / (p/2) of the coupling's range (a < p/2.4)
-
-
-class OutOfRange(RuntimeError):
-    """A load whose microcontacts are too large for the point-load coupling."""
 
 
 class Trial(NamedTuple):
@@ -191,21 +192,24 @@ class Switches:
 
 class PointwiseShares:
     """The friction state of the candidate bumps of one solve under the pointwise rule:
-    each contact's mu = coating.pointwise_mu of its own force (P_max / P_crit =
-    (f / f_crit)^(1/3)), continuous in f, lagged by one Newton iteration (a fixed point
+    each contact's mu = coating.pointwise_mu of its own pressure peak, P_max' / P_crit =
+    (f / f_crit)^(1/3) curved(f) (``curved``: the peak's ratio to Hertz's of the force, from
+    the curvature the neighbours' loads give the substrate under it, hertz.curved_peak_ratio;
+    1 without the coupling), continuous in f, lagged by one Newton iteration (a fixed point
     that converges with the Newton iteration: mu moves with f only through the load tilt
-    and the Cerruti term); ``hi`` where P_max >= P_crit. The interface of Switches; not
+    and the Cerruti term); ``hi`` where the Hertz P_max >= P_crit (the switch and F_trans
+    keep the Hertz P_max of each force, as the continuum's). The interface of Switches; not
     ``discrete``: an iterate whose residuals, taken with the mu of its own forces, meet
     the tolerances is converged, however much mu moved."""
     discrete = False
 
-    def __init__(self, hi, mu, coating, f_crit):
-        self.hi, self.mu, self.f_crit = hi, mu, f_crit
+    def __init__(self, hi, mu, coating, f_crit, curved):
+        self.hi, self.mu, self.f_crit, self.curved = hi, mu, f_crit, curved
         self._levels = (coating.mu_low, coating.mu_high)
 
     def update(self, f):
         """Each contact's mu from its force f [N]; returns how many moved by more than MU_TOL."""
-        mu = pointwise_mu(np.cbrt(f / self.f_crit), *self._levels)
+        mu = pointwise_mu(np.cbrt(f / self.f_crit) * self.curved(f), *self._levels)
         changed = int(np.count_nonzero(np.abs(mu - self.mu) > MU_TOL))
         self.mu, self.hi = mu, (f > 0.0) & switched(f, self.f_crit)
         return changed
@@ -222,6 +226,8 @@ class HalfSpace(PeriodSolver):
     (with isotropic tethers and mu = 0 this is the tethered model with K = 1/c_b; tests).
     ``cerruti=False`` drops the tangential-load term (to measure it; docs/halfspace.md).
     """
+
+    MODEL = "halfspace"
 
     def __init__(self, scene, coupling=True, cerruti=True):
         super().__init__(scene)
@@ -373,8 +379,11 @@ class HalfSpace(PeriodSolver):
         """Semismooth Newton on min(delta, h) = 0 with the bordered load equation (module doc)."""
         grid = self.influence.grid(b.ij[sel])
         disc = Disc(self.c.r_sum, self._pz[sel], b.xy[sel, 0] - x, b.xy[sel, 1] - y)
-        rule = PointwiseShares if self.scene.coating.friction_rule == "pointwise" else Switches
-        sw = rule(self._hi[sel].copy(), self._mu[sel].copy(), self.scene.coating, self.c.f_crit)
+        state = (self._hi[sel].copy(), self._mu[sel].copy(), self.scene.coating, self.c.f_crit)
+        if self.scene.coating.friction_rule == "pointwise":
+            sw = PointwiseShares(*state, lambda f: curved_peak_ratio(grid.apply_curvature(f), self.c.r_eff))
+        else:
+            sw = Switches(*state)
         estimate = self.approach_estimate(f_n)
         cur = self._trial(grid, disc, self._start_overlaps(f_n, x, y, b, sel, disc, disc.z_ref - z),
                           disc.z_ref - z, sw.mu)

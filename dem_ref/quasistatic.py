@@ -7,7 +7,9 @@ f (n + mu t): the Hertz force f = k_H delta^1.5 along the centre line n, plus th
 full-sliding Coulomb force mu(P_max) f along t, the tangent-plane direction of the
 slider's motion (+x). The contact's own geometry closes the loop: delta follows from
 the displaced particle centre. Friction and contact statistics are averaged over
-``dem.qs_positions`` slider positions along one lattice period.
+``dem.qs_positions`` slider positions along one lattice period (period.py's
+PeriodSolver, shared with the half-space reduction). This module holds the tethered
+solver: its compiled per-particle and load-balance kernels and QuasiStatic.
 
 Tolerances: each particle's overlap is solved to 1e-12 relative (safeguarded Newton
 on s = sqrt(delta), so delta to ~2e-12), the direction n to 1e-10 (its effect on f is
@@ -18,21 +20,13 @@ are 1e6 below the model's own scatter (a fraction of a per cent from the lattice
 from __future__ import annotations
 
 import math
-import time
-from collections.abc import Mapping
-from dataclasses import dataclass, field, fields
 
 import numpy as np
 from numba import njit, prange
 
-from .analytic import series_model
 from .coating import pointwise_mu, switched_jit
-from .contact import contact_constants
-from .errors import InputError
 from .hertz import peak_pressure
-from .lattice import Bumps
-from .params import hex_period
-from .transition import BELOW_ONE
+from .period import ContactState, PeriodSolver
 
 LOAD_TOL = 1e-10       # relative residual of sum f_z = F_N
 S_TOL = 1e-12          # relative step in s = sqrt(delta) that ends a particle's Newton
@@ -40,9 +34,9 @@ N_TOL = 1e-10          # change of the contact normal that ends the direction it
 NOISE_TOL = 1e-8       # relative residual accepted once Z is bracketed to 1e-15: the
                        # particle tolerances above leave ~1e-10 of noise in sum f_z
 MAX_Z_ITER = 200
-MU_TOL = 1e-12         # pointwise rule: change of a contact's mu that ends its fixed point
-                       # (its force then moves by ~1e-14 relative through the tilt)
-MAX_MU_ITER = 50
+MU_TOL = 1e-9          # pointwise rule: change of a contact's mu that ends its fixed point (its
+                       # vertical force then moves by ~f t_z 1e-9 < 1e-11 f, t_z < 0.01 the tilt)
+MAX_OUTER = 40         # direction (and pointwise mu) iterations of one particle
 
 
 @njit(cache=True)
@@ -75,14 +69,20 @@ def _overlap_root(s, d0x, d0y, d0z, qx, qy, qz, l0, delta0, dq, qq, k_h):
 
 
 @njit(cache=True)
-def _particle(d0x, d0y, d0z, kx, ky, kz, r_sum, k_h, mu, res, warm):
+def _particle(d0x, d0y, d0z, kx, ky, kz, r_sum, k_h, mu, res, warm, pointwise=False, mu_low=0.0,
+              mu_high=0.0, f_crit=1.0):
     """Equilibrium of one particle whose rest centre sits at d0 from the slider centre.
 
-    Writes res = [f, mx, my, mz, ux, uy, uz, nx, ny, nz, df/dZ]: Hertz force f [N],
+    Writes res = [f, mx, my, mz, ux, uy, uz, nx, ny, nz, df/dZ, mu]: Hertz force f [N],
     force direction m = n + mu t (force on the particle is f m), displacement u [m],
-    contact normal n (slider -> particle) and the derivative of f with respect to the
-    slider height Z. ``warm`` = [s, nx, ny, nz] of an earlier solve (s <= 0: none) is
-    the starting point and receives the new one. Returns False when it does not touch.
+    contact normal n (slider -> particle), the derivative of f with respect to the
+    slider height Z and the coefficient mu it carries. ``warm`` = [s, nx, ny, nz] of an
+    earlier solve (s <= 0: none) is the starting point and receives the new one.
+    ``pointwise``: mu is the pointwise rule's of its own force, coating.pointwise_mu of
+    P_max / P_crit = (f / f_crit)^(1/3), updated with the direction in the same loop
+    (from the warm start's force; mu moves f only through the tilt of its direction, so
+    each pass gains about two digits) until it moves by at most MU_TOL. Returns False
+    when it does not touch.
     """
     l0 = math.sqrt(d0x * d0x + d0y * d0y + d0z * d0z)
     delta0 = r_sum - l0
@@ -94,10 +94,13 @@ def _particle(d0x, d0y, d0z, kx, ky, kz, r_sum, k_h, mu, res, warm):
         nx, ny, nz = warm[1], warm[2], warm[3]
     else:
         nx, ny, nz = d0x / l0, d0y / l0, d0z / l0
+    if pointwise:
+        mu = pointwise_mu(s * (k_h / f_crit) ** (1.0 / 3.0), mu_low, mu_high) if s > 0.0 else mu_low
+    mu_last = g_last = 0.0          # the previous mu and its fixed-point residual (secant)
     f = 0.0
     dphi = 1.0
     mx = my = mz = qx = qy = qz = 0.0
-    for _outer in range(8):
+    for _outer in range(MAX_OUTER):
         tx, ty, tz = 1.0 - nx * nx, -nx * ny, -nx * nz
         tn = math.sqrt(tx * tx + ty * ty + tz * tz)
         tx, ty, tz = tx / tn, ty / tn, tz / tn
@@ -111,34 +114,26 @@ def _particle(d0x, d0y, d0z, kx, ky, kz, r_sum, k_h, mu, res, warm):
         lc = math.sqrt(cx * cx + cy * cy + cz * cz)
         ex, ey, ez = cx / lc - nx, cy / lc - ny, cz / lc - nz
         nx, ny, nz = cx / lc, cy / lc, cz / lc
-        if ex * ex + ey * ey + ez * ez < N_TOL * N_TOL:
+        settled = ex * ex + ey * ey + ez * ez < N_TOL * N_TOL
+        if pointwise:
+            g = pointwise_mu((f / f_crit) ** (1.0 / 3.0), mu_low, mu_high) - mu
+            settled = settled and abs(g) <= MU_TOL
+        if settled:
             break
+        if pointwise:           # secant on g(mu) = mu(f(mu)) - mu, the fixed point where it stalls
+            step = g
+            if _outer > 0 and g != g_last:
+                step = -g * (mu - mu_last) / (g - g_last)
+            mu_last, g_last = mu, g
+            mu = min(max(mu + step, mu_low), mu_high)
     res[0] = f
     res[1], res[2], res[3] = mx, my, mz
     res[4], res[5], res[6] = f * qx, f * qy, f * qz
     res[7], res[8], res[9] = nx, ny, nz
     res[10] = 3.0 * k_h * s * s / dphi * (d0z / l0)
+    res[11] = mu
     warm[0], warm[1], warm[2], warm[3] = s, nx, ny, nz
     return True
-
-
-@njit(cache=True)
-def _pointwise_particle(d0x, d0y, d0z, kx, ky, kz, r_sum, k_h, mu_low, mu_high, f_crit, res, warm):
-    """_particle under the pointwise rule: mu = mu_low + (mu_high - mu_low) [1 - f_crit/f]_+
-    (coating.pointwise_mu of P_max / P_crit = (f / f_crit)^(1/3)) of the
-    contact's own force f, by fixed point from the warm start's force (|d mu / d ln f| <=
-    mu_high - mu_low, and f moves with mu only through the tilt of its direction, so each
-    pass gains about two digits) until mu moves by at most MU_TOL. Returns (touches, mu)."""
-    s = warm[0]
-    mu = pointwise_mu(s * (k_h / f_crit) ** (1.0 / 3.0), mu_low, mu_high) if s > 0.0 else mu_low
-    for _it in range(MAX_MU_ITER):
-        if not _particle(d0x, d0y, d0z, kx, ky, kz, r_sum, k_h, mu, res, warm):
-            return False, mu
-        mu_new = pointwise_mu((res[0] / f_crit) ** (1.0 / 3.0), mu_low, mu_high)
-        if abs(mu_new - mu) <= MU_TOL:
-            break
-        mu = mu_new
-    return True, mu
 
 
 @njit(cache=True, parallel=True)
@@ -149,23 +144,22 @@ def _load(px, py, pz, X, Y, Z, kx, ky, kz, r_sum, k_h, mu_low, mu_high, f_crit, 
     Per-bump rule: a contact's coefficient is mu_high when its own force reaches f_crit:
     solved with the coefficient of its previous state, then once more with the other one
     if that contradicts; a contact that contradicts both ways sits at P_crit and counts as
-    switched (mu_high). Pointwise rule (``pointwise``): _pointwise_particle, switched where
-    f >= f_crit.
+    switched (mu_high). Pointwise rule (``pointwise``): each particle's mu settled on its
+    own force inside _particle, switched where f >= f_crit.
     """
     g = 0.0
     dg = 0.0
     for i in prange(px.shape[0]):
         res = out[i]
         if pointwise:
-            touches, mu = _pointwise_particle(px[i] - X, py[i] - Y, pz[i] - Z, kx, ky, kz, r_sum, k_h,
-                                              mu_low, mu_high, f_crit, res, warm[i])
-            if not touches:
+            if not _particle(px[i] - X, py[i] - Y, pz[i] - Z, kx, ky, kz, r_sum, k_h, mu_low, res, warm[i],
+                             True, mu_low, mu_high, f_crit):
                 res[:] = 0.0
                 mu_out[i] = 0.0
                 sw[i] = False
                 continue
             sw[i] = switched_jit(res[0], f_crit)
-            mu_out[i] = mu
+            mu_out[i] = res[11]
             g -= res[0] * res[3]
             dg -= res[10] * res[3]
             continue
@@ -195,6 +189,7 @@ def _load(px, py, pz, X, Y, Z, kx, ky, kz, r_sum, k_h, mu_low, mu_high, f_crit, 
 def solve_position(px, py, pz, X, Y, f_n, z_guess, kx, ky, kz, r_sum, k_h,
                    mu_low, mu_high, f_crit, pointwise, out, mu_out, sw, warm):
     """Slider height Z [m] at which the contacts carry f_n [N]: safeguarded Newton on Z.
+    (``out`` has _particle's 12 columns.)
 
     Converged: residual below LOAD_TOL f_n, or Z bracketed to 1e-15 with a residual
     below NOISE_TOL f_n plus the largest jump a mu switch can cause.
@@ -235,195 +230,6 @@ def solve_position(px, py, pz, X, Y, f_n, z_guess, kx, ky, kz, r_sum, k_h,
     return z, MAX_Z_ITER, False, r / f_n
 
 
-@dataclass
-class ContactState(Mapping):
-    """The equilibrium at one slider position (solve_at of both reductions): slider height
-    z [m], solver iterations and relative load residual, the candidate disc's radius [m];
-    per contact (n,): ids, rest site (x, y) [m], height offset dz [m], normal force [N],
-    force direction m = n + mu t, displacement [m] (3,), centre line n, mu, switched, P_max
-    [Pa]; the half-space solver adds the local Hertz overlap [m] and its separation
-    residual [m]. Read as attributes or, like the dict it replaces, by key."""
-    z: float
-    iterations: int
-    residual: float
-    ids: np.ndarray
-    site: np.ndarray
-    dz: np.ndarray
-    force: np.ndarray
-    direction: np.ndarray
-    displacement: np.ndarray
-    normal: np.ndarray
-    mu: np.ndarray
-    switched: np.ndarray
-    pmax: np.ndarray
-    radius: float | None = None
-    overlap: np.ndarray | None = None
-    separation_residual: float | None = None
-
-    def __getitem__(self, key):
-        if key not in self.__dataclass_fields__ or getattr(self, key) is None:
-            raise KeyError(key)
-        return getattr(self, key)
-
-    def __iter__(self):
-        return iter(self._keys())
-
-    def __len__(self):
-        return len(self._keys())
-
-    def _keys(self):
-        return [f.name for f in fields(self) if getattr(self, f.name) is not None]
-
-
-@dataclass
-class PointResult:
-    """One load point: statistics over the slider positions, per-contact arrays of position 0."""
-    normal_load: float
-    n_contacts: float
-    contact_radius: float
-    pmax_mean: float
-    pmax_std: float
-    pmax_max: float
-    friction_force: float
-    cof: float
-    friction_force_x: float
-    approach: float
-    switched: bool
-    wall_time: float
-    iterations: int
-    contacts: dict = field(default_factory=dict, repr=False)
-    extra: dict = field(default_factory=dict)
-
-    def summary(self):
-        """The per-point keys of results.json (docs/model.md section 2, "Outputs"), SI: every field but the arrays."""
-        scalars = {f.name: getattr(self, f.name) for f in fields(self) if f.name not in ("contacts", "extra")}
-        return dict(scalars, **self.extra)
-
-
-class PeriodSolver:
-    """What every quasi-static reduction of a scene shares: contact constants, the slider
-    positions along one lattice period, the bump region, and the period average.
-
-    A subclass provides ``solve_at(f_n, x, y, z_guess, radius)`` returning the dict of
-    per-contact arrays described in QuasiStatic.solve_at, and ``_new_bumps(old)`` for its
-    per-bump warm-start state.
-    """
-
-    def __init__(self, scene):
-        if scene.pattern.lattice != "hex":
-            raise InputError("pattern.lattice = 'flat' has no bumps; the bump reductions "
-                             "need lattice = 'hex'")
-        self.scene = scene
-        self.c = contact_constants(scene.pattern, scene.material, scene.slider, scene.coating)
-        self.pointwise = scene.coating.friction_rule == "pointwise"
-        self.series = series_model(scene.pattern, scene.tethers, scene.slider, self.c)
-        period = hex_period(scene.pattern)
-        self.period = period if period is not None else scene.pattern.pitch
-        m = scene.dem.qs_positions
-        self.positions = np.arange(m) * self.period / m
-        self._bumps = None
-        self._radius = 0.0
-
-    def bumps(self, radius):
-        """Bumps covering the slider's path over one period with a margin ``radius`` [m]."""
-        if self._bumps is None or radius > self._radius:
-            r = self._radius = radius * 1.25
-            old = self._bumps
-            self._bumps = Bumps(self.scene.pattern, -r, self.period + r, -r, r)
-            self._pz = self._bumps.dz.copy()
-            self._new_bumps(old)
-        return self._bumps
-
-    def _new_bumps(self, old):
-        """Allocate per-bump warm-start state for a new self._bumps (``old``: the previous Bumps or None)."""
-
-    def _in_disc(self, f_n, x, y, radius, solve):
-        """Run ``solve(bumps, sel) -> (Z, result)`` on the bumps ``sel`` of the candidate disc
-        around (x, y), enlarged until it provably holds every contact (``_disc_short``).
-        Returns (bumps, sel, radius, result)."""
-        if not f_n > 0:
-            raise InputError(f"load.normal_load = {f_n!r} N: must be > 0")
-        radius = radius or self._candidate_radius(f_n)
-        for _attempt in range(20):
-            b = self.bumps(radius + abs(x))
-            sel = np.nonzero((b.xy[:, 0] - x) ** 2 + (b.xy[:, 1] - y) ** 2 < radius ** 2)[0]
-            z, res = solve(b, sel)
-            grow = self._disc_short(radius, z, res, x, y)
-            if grow is None:
-                break
-            radius = max(grow, 1.25 * radius)
-        return b, sel, radius, res
-
-    def _disc_short(self, radius, z, res, x, y):
-        """None when no bump outside the disc of ``radius`` [m] can touch at slider height z
-        [m]: none has a rigid overlap (outside, tethers only push bumps away); else a larger
-        radius to try."""
-        return None if self.c.r_sum ** 2 < radius ** 2 + (z - np.max(self._pz)) ** 2 else 1.5 * radius
-
-    def solve(self, f_n: float) -> PointResult:
-        """One load point: solve every slider position along the period and average."""
-        t0 = time.perf_counter()
-        z_guess, radius, states = None, None, []
-        for x in self.positions:
-            st = self.solve_at(f_n, x, 0.0, z_guess, radius)
-            z_guess, radius = st["z"], st["radius"]
-            states.append(st)
-        return period_average(f_n, states, self.positions, self.c.r_sum, t0,
-                              dict(friction_rule=self.scene.coating.friction_rule))
-
-    def peak_ratio(self, f_n: float) -> float:
-        """The largest P_max / P_crit at load f_n [N] over solve()'s slider positions, in its
-        order, stopping at the first position with a switched contact (the F_trans search's
-        test; the period average is not needed). At least 1 when a contact switched (then
-        a lower bound of the largest ratio), below 1 otherwise, so that
-        ``peak_ratio(f) < 1`` is exactly ``superlubric(f)``. A superlubric load also sets
-        ``last_superlubric`` = (f_n, the contacts averaged over the positions, the largest
-        P_max [Pa]): solve(f_n)'s n_contacts and pmax_max, without the second solve."""
-        z_guess = radius = None
-        worst, p_crit, counts = 0.0, self.scene.coating.p_crit, []
-        for x in self.positions:
-            st = self.solve_at(f_n, x, 0.0, z_guess, radius)
-            z_guess, radius = st["z"], st["radius"]
-            self._check_range(f_n, st)
-            counts.append(len(st["pmax"]))
-            if len(st["pmax"]):
-                worst = max(worst, float(np.max(st["pmax"])) / p_crit)
-            if st["switched"].any():
-                return max(worst, 1.0)
-        self.last_superlubric = (f_n, float(np.mean(counts)), worst * p_crit)
-        return min(worst, BELOW_ONE)
-
-    def superlubric(self, f_n: float) -> bool:
-        """True when no contact reaches P_crit at any slider position along the period."""
-        return self.peak_ratio(f_n) < 1.0
-
-    def _check_range(self, f_n, state):
-        """Raise a RuntimeError when the state at f_n [N] lies outside the model's range (none here)."""
-
-
-def period_average(f_n, states, positions, r_sum, t0, extra=None):
-    """The PointResult of the solve_at states at ``positions`` (started at time t0)."""
-    n = np.array([len(s["force"]) for s in states], dtype=float)
-    pm = np.concatenate([s["pmax"] for s in states])
-    sums = np.array([_position_sums(s["mu"], s["force"], s["normal"], s["direction"], s["site"],
-                                    s["displacement"], x) for s, x in zip(states, positions)])
-    diss, fx, rad = sums.T
-    s0 = states[0]
-    z_top = np.max(s0["dz"]) + r_sum if len(s0["dz"]) else np.nan
-    friction = float(np.mean(diss))
-    contacts = {k: s0[k] for k in ("ids", "site", "dz", "force", "direction", "displacement",
-                                   "normal", "mu", "pmax")}
-    contacts["slider"] = np.array([positions[0], 0.0, s0["z"]])
-    return PointResult(
-        normal_load=float(f_n), n_contacts=float(n.mean()), contact_radius=float(np.mean(rad)),
-        pmax_mean=float(pm.mean()), pmax_std=float(pm.std()), pmax_max=float(pm.max()),
-        friction_force=friction, cof=friction / f_n, friction_force_x=float(np.mean(fx)),
-        approach=float(z_top - s0["z"]), switched=bool(any(s["switched"].any() for s in states)),
-        wall_time=time.perf_counter() - t0, iterations=int(sum(s["iterations"] for s in states)),
-        contacts=contacts, extra=dict(load_residual=float(max(abs(s["residual"]) for s in states)),
-                                      **(extra or {})))
-
-
 class QuasiStatic(PeriodSolver):
     """The quasi-static tethered solver of one scene (its pattern, material, tethers, slider, coating, dem)."""
 
@@ -452,7 +258,7 @@ class QuasiStatic(PeriodSolver):
             px, py, pz = b.xy[sel, 0], b.xy[sel, 1], self._pz[sel]
             if guess[0] is None:
                 guess[0] = np.max(pz) + self.c.r_sum - self.series.approach(self.series.central_force(f_n))
-            out = np.zeros((len(sel), 11))
+            out = np.zeros((len(sel), 12))
             mu = np.zeros(len(sel))
             sw = self._sw[sel]
             warm = self._warm[sel]
@@ -473,17 +279,3 @@ class QuasiStatic(PeriodSolver):
                     dz=b.dz[idx], force=o[:, 0], direction=o[:, 1:4], displacement=o[:, 4:7],
                     normal=o[:, 7:10], mu=mu[touch], switched=sw[touch],
                     pmax=peak_pressure(o[:, 0], self.c.e_eff, self.c.r_eff))
-
-
-@njit(cache=True)
-def _position_sums(mu, force, normal, direction, site, displacement, x):
-    """One position's sums for period_average: the friction force sum_i mu_i f_i t_x,i [N]
-    (t_x = sqrt(1 - n_x^2), the x component of the unit tangent along +x), the x force
-    sum_i f_i m_x,i [N], and the contact radius max_i |r_i + u_i - (x, 0)| [m] (0 without
-    contacts)."""
-    diss = fx = rad = 0.0
-    for k in range(force.size):
-        diss += mu[k] * force[k] * math.sqrt(max(1.0 - normal[k, 0] * normal[k, 0], 0.0))
-        fx += force[k] * direction[k, 0]
-        rad = max(rad, math.hypot(site[k, 0] + displacement[k, 0] - x, site[k, 1] + displacement[k, 1]))
-    return diss, fx, rad

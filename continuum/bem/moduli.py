@@ -16,8 +16,9 @@ from dem_ref.influence import cap_compliance as column_compliance
 from dem_ref.influence import dundurs_beta, dundurs_beta_rigid
 
 BETA_ZERO = 1e-9      # |beta| below this: the bodies do not couple (identical E and nu)
-BETA_MATCH = 0.005    # |beta_scene - beta_FE| below this: the FE's rigid slider is the scene's
-                      # (the pointwise COF moves ~0.6 % per 0.01 of beta on the pattern at 1 mN)
+BETA_MATCH = 0.01     # |beta_scene - beta_FE| below this: the FE's rigid slider is the scene's
+                      # (the pointwise COF moves ~0.6 % per 0.01 of beta on the pattern at 1 mN;
+                      # a slider 100 x the block's modulus, the scene's largest ratio, is 0.0057 off)
 
 
 def moduli(scene):

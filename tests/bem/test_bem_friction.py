@@ -35,11 +35,13 @@ def test_dundurs_beta_is_the_textbook_one(e_s, nu_s, e_b, nu_b):
 
 def test_the_fe_slides_where_its_coupling_is_the_scene_s():
     """'auto': identical bodies (beta 0) do not slide (their COF is the normal field's); a
-    slider 10^4 times stiffer than the block (beta within 1e-4 of the rigid 0.286) does."""
+    slider 100 times stiffer than the block (10 TPa, the scene's largest modulus: beta
+    0.0057 below the rigid 0.286) slides with the FE's coupling called the scene's within
+    BETA_MATCH = 0.01."""
     same = from_dict({})
     assert scene_beta(same) == 0.0 and not fe_slides(same)
     assert fe_coupling(same, slid=True)[2] is False          # a slide there is not the scene's coupling
-    rigid = from_dict({"slider": {"youngs_modulus": "1e6 GPa"}})
+    rigid = from_dict({"slider": {"youngs_modulus": "1e4 GPa"}})
     assert fe_slides(rigid) and fe_coupling(rigid, slid=True)[2] is True
     assert fe_slides(from_dict({"continuum": {"sliding": "yes"}}))
     assert not fe_slides(rigid.replace({"continuum.sliding": "no"}))
@@ -128,3 +130,34 @@ def test_apex_patches_converge_and_keep_each_bump_force(patterned_point):
         assert hertz.peak_pressure(patch["force"], e_star, r_eff) > 0.9 * sc.coating.p_crit
     assert len(runs[64]["refined"]) >= 7                       # the centre and its ring switch at 1 mN
     assert np.all([pt["grown"] == 0 for pt in runs[64]["patches"]])
+
+
+def test_the_patterned_point_reports_its_resolved_apexes_as_the_continuum_cof():
+    """A BEM point of the pattern at 1 mN (P_crit 1.1 GPa, 4 cells per radius): its cof is the
+    apex-refined value at [bem] apex_cells (16) beside the half-resolution one, not the grid's
+    own field (9 % low here, the apexes spanned by two cells), and it is the COF compare's
+    friction check takes for the scene's bodies."""
+    from continuum.studies.friction_check import continuum_cof
+    sc = from_dict({"coating": {"p_crit": "1.1 GPa"}, "continuum": {"method": "bem", "sliding": "no"},
+                    "bem": {"cells_per_radius": 4.0, "apex_cells": 16}})
+    rec, _arrays = solve_point(sc, F, 0, progress=False)
+    assert rec["cof"] == rec["cof_apex"] and rec["apex_refined"] >= 7 and rec["coupling_is_scene"]
+    assert abs(rec["cof_field"] / rec["cof"] - 1.0) > 0.05
+    assert rec["apex_change"] == pytest.approx(abs(rec["cof_apex"] / rec["cof_apex_half"] - 1.0))
+    assert continuum_cof(rec) == rec["cof"]
+
+
+@pytest.mark.slow      # ~5 min: a 0.5 N boundary-element point with 257 apexes re-solved twice
+def test_the_half_space_pointwise_cof_is_the_continuum_s_at_half_a_newton():
+    """0.5 N, P_crit 3 GPa, slider over a bump: the half-space reduction's pointwise COF (its
+    peaks curved by the neighbours' loads, dem_ref.hertz.curved_peak_ratio) against the
+    continuum's for the paper's identical bodies (boundary elements, 4 cells per radius,
+    apexes at 32: within 0.1 % of the converged 0.05940, docs/validation.md). Within 3 %,
+    the design target; measured -0.1 % (without the curvature -5.6 %)."""
+    from dem_ref.halfspace import HalfSpace
+    sc = from_dict({"coating": {"p_crit": "3 GPa"}, "continuum": {"method": "bem", "sliding": "no"},
+                    "bem": {"cells_per_radius": 4.0, "apex_cells": 32}})
+    rec, _arrays = solve_point(sc, 0.5, 0, progress=False)
+    st = HalfSpace(sc).solve_at(0.5, 0.0)
+    cof = float(np.sum(st["mu"] * st["force"]) / np.sum(st["force"]))
+    assert cof == pytest.approx(rec["cof"], rel=0.03)
