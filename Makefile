@@ -10,19 +10,22 @@ $(STAMP): pyproject.toml tools/bootstrap.sh
 	touch $(STAMP)
 
 # The main job (docs/report.md): does the tethered reduction hold on the paper's pattern, up to
-# which load, and what F_trans does each model give? The cross-check of both reductions against
-# the boundary-element continuum at 1-17 mN, the reductions' sweep of the default scene, the
-# dynamic protocol at 10 mN, the continuum sliding on a Hertz contact (its convergence studies:
-# docs/validation.md); one HTML report that opens with the verdict. Each step is its own process
-# (VTK cannot render next to dolfinx), cached, logged in out/demo/logs/ and recorded in
-# out/demo/steps.json: a failed step does not stop the others or the report, which shows it
-# as FAILED, and `steps check` then makes `make demo` exit non-zero.
+# which load, and what F_trans does each model give? The dolfinx FE on the pattern at 1 and
+# 2 mN, the cross-check of both reductions against the boundary-element continuum at 1-17 mN
+# (which first says how the boundary elements agree per bump with that FE), the reductions'
+# sweep of the default scene, the dynamic protocol at 10 mN, the continuum sliding on a Hertz
+# contact (its convergence studies: docs/validation.md); one HTML report that opens with the
+# verdict. Each step is its own process (VTK cannot render next to dolfinx), cached, logged in
+# out/demo/logs/ and recorded in out/demo/steps.json: a failed step does not stop the others
+# or the report, which shows it as FAILED, and `steps check` then makes `make demo` exit
+# non-zero.
 DEMO := out/demo
 STEP := $(VENV)/bin/python -m continuum.report.steps
 
 demo: $(STAMP)
 	@rm -f $(DEMO)/steps.json
-	-$(STEP) run $(DEMO) compare -- $(VENV)/bin/superlub compare scenes/demo/compare.toml --friction --out $(DEMO)/compare
+	-$(STEP) run $(DEMO) patterned -- $(VENV)/bin/superlub fe scenes/demo/patterned.toml --out $(DEMO)/patterned
+	-$(STEP) run $(DEMO) compare -- $(VENV)/bin/superlub compare scenes/demo/compare.toml --friction --cross-check $(DEMO)/patterned --out $(DEMO)/compare
 	-$(STEP) run $(DEMO) dem -- $(VENV)/bin/superlub dem scenes/default.toml --out $(DEMO)/dem
 	-$(STEP) run $(DEMO) dynamic -- $(VENV)/bin/superlub dem scenes/demo/dynamic.toml --out $(DEMO)/dynamic
 	-$(STEP) run $(DEMO) sliding -- $(VENV)/bin/superlub fe scenes/demo/sliding.toml --out $(DEMO)/sliding

@@ -6,7 +6,8 @@ tables, per-bump forces, exponents against the S and O limits, F_trans, the cali
 K_z, the neighbours' share of each bump's deflection, and a verdict table. Writes
 DIR/results.json, compare_forces.png, compare_scaling.png; the runs in DIR/tethered,
 DIR/halfspace, DIR/fe, DIR/fe_single are cached. Default DIR: out/<scene>/compare/.
---workers N / --scheduler ADDRESS run those four studies as Dask tasks.
+--workers N / --scheduler ADDRESS run those four studies as Dask tasks. --cross-check DIR
+compares the continuum per bump with a finished `superlub fe` run of the other method.
 """
 from pathlib import Path
 
@@ -20,6 +21,11 @@ def add_arguments(p):
     p.add_argument("--continuum", type=Path, metavar="DIR",
                    help="use the continuum points of this finished `superlub fe` run (its "
                         "results.json and points/) instead of solving them")
+    p.add_argument("--cross-check", type=Path, metavar="DIR", dest="cross_check",
+                   help="a finished `superlub fe` run of the same bodies by the other continuum "
+                        "method (as a rule the dolfinx FE beside [continuum] method = 'bem'): the two "
+                        "methods compared per bump at the loads both solved; a run that left no "
+                        "results is recorded as such")
     p.add_argument("--friction", action="store_true",
                    help="friction rows (COF of both switch rules on the continuum's contacts, "
                         "with their sensitivity) also when the continuum did not slide")
@@ -39,11 +45,14 @@ def run(args):
     from continuum.studies.distributed import from_args
     with from_args(args, progress=not args.quiet) as engine:
         res = run_compare(scene, out, level=args.level, progress=not args.quiet,
-                          continuum_dir=args.continuum, friction=args.friction, engine=engine)
+                          continuum_dir=args.continuum, friction=args.friction, engine=engine,
+                          cross_check_dir=args.cross_check)
     passed = sum(v["passed"] for v in res["verdicts"])
     print(f"superlub compare: {passed}/{len(res['verdicts'])} checks pass; the tethered reduction holds "
           f"{_range(res['holds']['range'])}, the half-space one {_range(res['holds_halfspace']['range'])}; "
           f"{out / 'results.json'}")
+    if "cross_check" in res:
+        print(f"  {res['cross_check']['sentence']}")
     for row in res.get("friction", []):
         rules, rule = row["rules"], row["rule"]
         own = (f"continuum COF ({rule}) {row['cof']:.4f}; " if row["cof"] is not None

@@ -1,6 +1,9 @@
 """The opening of a report: the verdict of each `superlub compare` result and the job's steps.
 
-For each reduction (tethered, half-space): the load range where every check passes, the
+Where the compare ran --cross-check, first how its continuum agrees per bump with the other
+continuum method (continuum.studies.cross_check: the dolfinx FE beside the boundary
+elements), the sentence and its table, before the checks that use the continuum at every
+load. For each reduction (tethered, half-space): the load range where every check passes, the
 first load where one fails and which, its checks by quantity with their tolerances, and
 F_trans of every model (the continuum's with its error bar, or where it lies when the loads
 do not bracket it), then the reading sentence (continuum.studies.verdicts.reading) and the
@@ -43,6 +46,8 @@ def verdict_section(doc, path, data, failed_steps=()):
         doc.para(f"FAILED: step {st['name']} exited with {st['returncode']}"
                  + (": this verdict is from an earlier run." if st["stale"] else "."))
     doc.para(s["reading"][0].upper() + s["reading"][1:])
+    if data.get("cross_check"):
+        cross_check_section(doc, data["cross_check"])
     doc.heading("Where each reduction holds", 3)
     doc.table(("reduction", "holds", "loads passing", "first failing load (what fails)"),
               [(MODEL_NAMES[m], _range(r["range"]), f"{r['loads_passed']} of {len(s['loads'])}",
@@ -57,6 +62,26 @@ def verdict_section(doc, path, data, failed_steps=()):
     for name, caption in VERDICT_FIGURES.items():
         if (Path(path).parent / name).exists():
             doc.image(Path(path).parent / name, caption)
+
+
+def _pct(v):
+    return "-" if v is None else f"{v * 100:.3g} %"
+
+
+def cross_check_section(doc, cross):
+    """The continuum by two methods: the sentence, then per load the bumps in contact of
+    each, the per-bump force and P_max differences (RMS and largest, of the largest), the
+    largest P_max's difference, the wall times and the check."""
+    doc.heading("The continuum by two methods, per bump", 3)
+    doc.para(cross["sentence"])
+    names = " / ".join((cross.get(k) or "-").split(" (")[0] for k in ("other_method", "method"))
+    doc.table(("F_N", f"bumps in contact ({names})", "bumps compared", "force per bump: RMS",
+               "force per bump: largest", "P_max per bump: RMS", "P_max per bump: largest", "largest P_max",
+               f"time [s] ({names})", "check (force RMS)"),
+              [(_mn(a["load"]), f"{a['n_contacts_other']:.0f} / {a['n_contacts']:.0f}", a["bumps_compared"],
+                _pct(a["force_rms"]), _pct(a["force_max"]), _pct(a["pmax_rms"]), _pct(a["pmax_max"]),
+                _pct(a["pmax_max_difference"]), f"{_fmt(a['wall_time_other'], 3)} / {_fmt(a['wall_time'], 3)}",
+                f"{'pass' if a['passed'] else 'FAIL'} ({a['tolerance']:.0%})") for a in cross["loads"]])
 
 
 def _share(quantity, v):

@@ -18,7 +18,10 @@ continuum.studies.calibration.single_bump_plan), and writes DIR/results.json (ki
   (continuum.studies.calibration);
 - verdicts: each check with its reduction, both values, the difference, the tolerance,
   pass or fail, the load range in which each reduction holds, and their summary
-  (continuum.studies.verdicts).
+  (continuum.studies.verdicts);
+- with ``--cross-check DIR`` (a finished `superlub fe` run of the same bodies by the other
+  method, as a rule the dolfinx FE beside the boundary elements), how the two continuum
+  methods agree per bump at the loads both solved (continuum.studies.cross_check).
 
 This module runs the study and assembles those pieces; the checks' rules live in
 verdicts.py, the calibration in calibration.py.
@@ -35,6 +38,7 @@ from continuum.bem.moduli import fe_slides
 from dem_ref.quasistatic import QuasiStatic
 
 from .calibration import fit_kz, neighbour_share, single_bump_kz, single_bump_plan
+from .cross_check import cross_check
 from .friction_check import continuum_cof
 from .matching import by_id, dz_of, force_mismatch, load_arrays, matched_forces
 from .transition import continuum_f_trans
@@ -57,9 +61,11 @@ def fitted_exponent(loads, values) -> float:
     return float(np.polyfit(np.log(x[keep]), np.log(y[keep]), 1)[0])
 
 
-def analyse(scene: Scene, runs: dict, single: list[dict] | None = None) -> dict:
+def analyse(scene: Scene, runs: dict, single: list[dict] | None = None,
+            cross_dir: str | Path | None = None) -> dict:
     """The compare results from finished runs {model: (directory, results dict)}; ``single``
-    the single-bump continuum points (None: no calibration from them)."""
+    the single-bump continuum points (None: no calibration from them); ``cross_dir`` the
+    other continuum method's finished run (continuum.studies.cross_check; None: none)."""
     from dem_ref.contact import contact_constants
     c = contact_constants(scene.pattern, scene.material, scene.slider, scene.coating)
     fe_pts, fe_arr = _continuum_points(scene, *runs["fe"])
@@ -80,6 +86,8 @@ def analyse(scene: Scene, runs: dict, single: list[dict] | None = None) -> dict:
                neighbour_share=[dict(load=f, median=s[0], max=s[1]) for f, s in zip(loads, share)],
                verdicts=verdicts, holds=dict(loads=loads, **held["tethered"]), holds_halfspace=held["halfspace"],
                continuum_slid=any(slid(p) for p in fe_pts))
+    if cross_dir is not None:
+        res["cross_check"] = cross_check(scene.to_dict(), runs["fe"][0], fe_pts, cross_dir)
     res["summary"] = verdict_summary(res)
     return res
 
@@ -210,7 +218,7 @@ def _row_table(row):
 
 def run_compare(scene: Scene, out_dir: str | Path, level: int | None = None, progress: bool = True,
                 continuum_dir: str | Path | None = None, friction: bool = False,
-                engine: Engine | None = None) -> dict:
+                engine: Engine | None = None, cross_check_dir: str | Path | None = None) -> dict:
     """Run every model on ``scene`` (cached), analyse, write DIR/results.json and plots.
 
     ``continuum_dir``: take the continuum's points from that finished ``superlub fe`` run
@@ -218,7 +226,8 @@ def run_compare(scene: Scene, out_dir: str | Path, level: int | None = None, pro
     rows (continuum/studies/friction_check.py) also for a scene without sliding. ``engine``
     (continuum.studies.distributed.Engine) runs the four studies (two reductions, the continuum,
     the single-bump continuum, by the scene's own [continuum] method) as tasks, serially by
-    default."""
+    default. ``cross_check_dir``: a finished `superlub fe` run of the same bodies by the other
+    continuum method, compared per bump (continuum.studies.cross_check)."""
     import json
 
     from continuum.results import machine, versions, write_json
@@ -241,7 +250,7 @@ def run_compare(scene: Scene, out_dir: str | Path, level: int | None = None, pro
     runs["fe"] = ((out_dir / "fe", done[2]) if continuum_dir is None else
                   (Path(continuum_dir), json.loads((Path(continuum_dir) / "results.json").read_text())))
     single_pts = [p for p in done[-1]["points"] if "error" not in p] if single is not None else None
-    res = analyse(scene, runs, single_pts)
+    res = analyse(scene, runs, single_pts, cross_check_dir)
     res["calibration"].update(single_bump_method=scene.continuum.method, single_bump_note=single_note)
     if fe_slides(scene) or friction:
         res["friction"] = _friction(scene, *runs["fe"])
@@ -249,7 +258,8 @@ def run_compare(scene: Scene, out_dir: str | Path, level: int | None = None, pro
                command=f"superlub compare {scene.source or scene.name}"
                        + (f" --level {level}" if level is not None else "")
                        + (f" --continuum {continuum_dir}" if continuum_dir is not None else "")
-                       + (" --friction" if friction else ""),
+                       + (" --friction" if friction else "")
+                       + (f" --cross-check {cross_check_dir}" if cross_check_dir is not None else ""),
                single_bump_loads=list(single.load.normal_load) if single is not None else [])
     write_json(out_dir / "results.json", res)
     from continuum.report.compare import plot

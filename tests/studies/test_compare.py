@@ -163,3 +163,39 @@ def test_holding_range_is_the_unbroken_run_of_passing_loads():
                                         (2.5e-6, "2.5 uN"), (1e-3, "1 mN")])
 def test_loads_print_in_the_unit_people_write(f_n, text):
     assert format_load(f_n) == text
+
+
+def test_cross_check_matches_bumps_by_id_and_refuses_other_bodies(tmp_path):
+    """--cross-check: the other method's bumps matched by id to the compare's continuum,
+    over the bumps touching in either, as shares of the compare continuum's largest force
+    and P_max (numbers worked by hand below); a run of other bodies is refused naming the
+    section; a run that left no results is recorded as a note, not an error."""
+    from continuum.results import write_json
+    from continuum.studies.cross_check import cross_check
+    from dem_ref.errors import InputError
+    sc = from_dict({"load": {"normal_load": ["1 mN", "2 mN"]}}).to_dict()
+    ref_dir, fe_dir = tmp_path / "bem", tmp_path / "fe"
+    for d, ids, force, pmax in ((ref_dir, [7, 3, 5, 9], [4.0, 2.0, 1.0, 0.0], [2.0, 1.6, 1.2, 0.0]),
+                                (fe_dir, [3, 7, 5, 9], [2.0, 4.04, 0.0, 0.1], [1.6, 2.02, 0.0, 0.5])):
+        d.mkdir()
+        np.savez(d / "a.npz", ids=np.array(ids), force=np.array(force), pmax=np.array(pmax))
+    point = dict(normal_load=1e-3, n_contacts=3.0, pmax_max=2.0, arrays="a.npz", wall_time=2.0, method="bem", level=0)
+    ref = [point, dict(point, normal_load=2e-3, arrays="none.npz")]
+    write_json(fe_dir / "results.json", dict(kind="fe", scene=sc, points=[dict(
+        point, n_contacts=3.0, pmax_max=2.02, wall_time=60.0, method="fe", element_order=2, dofs=1000)]))
+    out = cross_check(sc, ref_dir, ref, fe_dir)
+    (a,) = out["loads"]
+    d = np.array([0.04, 0.0, -1.0, 0.1]) / 4.0           # bumps 7, 3, 5, 9: FE minus BEM over 4 N
+    assert a["bumps_compared"] == 4 and not a["same_contacts"] and a["worst_bump"] == 5
+    assert a["force_rms"] == pytest.approx(np.sqrt(np.mean(d ** 2)), rel=1e-12)
+    assert a["force_max"] == pytest.approx(0.25, rel=1e-12)
+    assert a["pmax_max"] == pytest.approx(1.2 / 2.0, rel=1e-12)      # bump 5 opens: its 1.2 of 2.0
+    assert a["pmax_max_difference"] == pytest.approx(0.01, rel=1e-9) and not a["passed"]
+    assert out["reference_only"] == [2e-3] and "At 2 mN the continuum is the boundary elements alone" in out["sentence"]
+    assert "dolfinx FE (P2, level 0, 1000 DOFs)" in out["sentence"]
+    other = from_dict({"pattern": {"pitch": "4 um"}}).to_dict()
+    write_json(fe_dir / "results.json", dict(kind="fe", scene=other, points=[point]))
+    with pytest.raises(InputError, match=r"\[pattern\] differs"):
+        cross_check(sc, ref_dir, ref, fe_dir)
+    missing = cross_check(sc, ref_dir, ref, tmp_path / "never-ran")
+    assert missing["loads"] == [] and "no finished continuum points" in missing["sentence"]

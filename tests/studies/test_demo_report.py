@@ -4,9 +4,11 @@ non-blank, no column of a quantity a run did not compute, a failed step shown as
 The job: `superlub compare --friction` of the paper's pattern against the boundary elements
 (coarse: 3 cells per microcontact radius) at 0.5, 1 and 2 mN with P_crit = 1.35 GPa, between
 the continuum's P_max at 1 and 2 mN (1.26 and 1.43 GPa, docs/validation.md), so its F_trans
-is bracketed; the dynamic protocol over 3 us; a coarse P1 FE point sliding on a flat block;
-and a step that fails (a scene file that does not exist), each run through the demo's step
-runner (continuum.report.steps), as the Makefile does.
+is bracketed; the dolfinx FE on the same pattern at 1 mN (frictionless normal, coarse P1:
+2 elements per microcontact radius, a block of 20 contact radii), run first and handed to
+compare as its --cross-check; the dynamic protocol over 3 us; a coarse P1 FE point sliding
+on a flat block; and a step that fails (a scene file that does not exist), each run through
+the demo's step runner (continuum.report.steps), as the Makefile does.
 """
 import base64
 import io
@@ -31,6 +33,21 @@ method = "bem"
 sliding = "no"
 [bem]
 cells_per_radius = 3
+'''
+PATTERNED = '''[load]
+normal_load = ["1 mN"]
+[coating]
+p_crit = "1.35 GPa"
+[continuum]
+method = "fe"
+element_order = 1
+sliding = "no"
+[mesh]
+apex_size = 0.5
+growth = 0.5
+block_width = 20
+block_depth = 20
+far_size = 0.3
 '''
 DYNAMIC = '''[load]
 normal_load = ["1 mN"]
@@ -76,10 +93,12 @@ def demo(tmp_path_factory):
 
 
 def _job(root):
-    for name, text in (("compare", COMPARE), ("dynamic", DYNAMIC), ("sliding", SLIDING)):
+    for name, text in (("compare", COMPARE), ("patterned", PATTERNED), ("dynamic", DYNAMIC), ("sliding", SLIDING)):
         (root / f"{name}.toml").write_text(text)
-    codes = {"compare": _step(root, "compare", "compare", str(root / "compare.toml"), "--friction",
-                              "--quiet", "--out", str(root / "compare")),
+    codes = {"patterned": _step(root, "patterned", "fe", str(root / "patterned.toml"), "--quiet",
+                                "--out", str(root / "patterned")),
+             "compare": _step(root, "compare", "compare", str(root / "compare.toml"), "--friction",
+                              "--cross-check", str(root / "patterned"), "--quiet", "--out", str(root / "compare")),
              "dynamic": _step(root, "dynamic", "dem", str(root / "dynamic.toml"), "--quiet",
                               "--out", str(root / "dynamic")),
              "sliding": _step(root, "sliding", "fe", str(root / "sliding.toml"), "--quiet",
@@ -123,8 +142,8 @@ def test_every_figure_is_non_blank(demo):
     root, _ = demo
     md = (root / "report.md").read_text()
     shown = {rel.split("/")[-1] for rel in re.findall(r"!\[[^]]*\]\(([^)]+)\)", md)}
-    assert {"compare_maps.png", "compare_friction.png", "compare_errors.png", "spring_force.png",
-            "slide_curve.png"} <= shown
+    assert {"compare_maps.png", "compare_friction.png", "compare_errors.png",
+            "spring_force.png", "slide_curve.png", "surface.png"} <= shown
     for src in _html(root).images:
         img = imread(io.BytesIO(base64.b64decode(src.split(",", 1)[1])), format="png")
         assert np.asarray(img)[..., :3].std() > 0.03
@@ -173,3 +192,36 @@ def test_scene_changes_and_the_appendix(demo):
     assert "youngs_modulus" not in section       # unchanged from the paper's value
     appendix = md[md.index("## Appendix: the resolved scenes"):]
     assert "youngs_modulus" in appendix and "1.35e+09" in appendix
+
+
+def test_the_fe_runs_on_the_pattern_and_the_verdict_says_how_it_agrees(demo):
+    """The demo's FE step solves the hex pattern with dolfinx (method "fe", its bumps in
+    contact), and the verdict says, before the reductions' checks, how that FE agrees per
+    bump with the boundary elements compare used. Two independent discretisations of the
+    same contact: the same bumps touch, and the per-bump forces agree within 5 % of the
+    largest force in RMS, 10 % at most (coarse on both sides: P1 with 2 elements per
+    microcontact radius and a block of 20 contact radii against 3 cells per radius; the
+    defaults, P2 and 8 cells, agree to 0.40 % RMS and 0.77 % at most, docs/bem.md; measured
+    here 3.1 % and 6.0 %)."""
+    root, codes = demo
+    assert codes["patterned"] == 0
+    fe = json.loads((root / "patterned" / "results.json").read_text())
+    assert fe["scene"]["pattern"]["lattice"] == "hex"
+    point = fe["points"][0]
+    assert point["method"] == "fe" and point["normal_load"] == pytest.approx(1e-3, rel=1e-3)
+    assert point["n_contacts"] > 1                       # microcontacts, not one Hertz contact
+    cross = json.loads((root / "compare" / "results.json").read_text())["cross_check"]
+    (a,) = cross["loads"]
+    assert a["load"] == pytest.approx(1e-3) and a["same_contacts"] and a["n_contacts"] == point["n_contacts"]
+    assert a["force_rms"] < 0.05 and a["force_max"] < 0.10
+    # P_max is Hertz of each bump's force in both, so the most loaded bump's P_max moves by a
+    # third of its force's relative change, at most force_max / 3 (x 1.05: (1 - x)^(1/3) for x <= 0.1)
+    assert a["pmax_max_difference"] <= a["force_max"] / 3 * 1.05
+    md = (root / "report.md").read_text()
+    verdict = md[: md.index("Where each reduction holds")]
+    assert "The continuum by two methods" in verdict and "dolfinx FE (P1" in verdict
+    assert "boundary elements (3 cells per radius" in verdict
+    assert f"{a['force_rms']:.2%} RMS" in verdict
+    assert "At 2 mN the continuum is the boundary elements alone" in verdict
+    # the FE step's own section shows its surface picture (rendered in its own process)
+    assert "patterned/fields/F=1mN/surface.png" in md
