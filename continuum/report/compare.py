@@ -1,8 +1,9 @@
 """A `superlub compare` result (continuum.studies.compare) in the report: its figures (per-bump
 forces against distance and as maps over the lattice, each reduction's error against load,
 COF and friction force against load with F_trans, the scaling exponents; axes in mN, um,
-GPa) and its section's tables (side by side, friction above F_trans, every check, K_z). Its
-verdict opens the report (continuum.report.verdict)."""
+GPa) and its section's tables (side by side, friction above F_trans, every check, K_z, speed
+against error: continuum.report.compare_speed). Its verdict opens the report
+(continuum.report.verdict)."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -11,6 +12,7 @@ import numpy as np
 
 from continuum.results import MODEL_NAMES, verdict_rows
 
+from . import compare_speed
 from .doc import Doc, Renderer, computed, fmt
 from .figure import friction_axes, save, subplots
 from .verdict import VERDICT_FIGURES, compare_rows, verdict_table
@@ -187,7 +189,8 @@ def plot_friction(res, path):
 
 
 def tables(doc: Doc, path: Path, data: dict) -> None:
-    """Side by side, the friction rows (when compare ran them), every check, K_z."""
+    """Side by side, the friction rows (when compare ran them), every check, K_z, speed
+    against error (its figure drawn into the result's directory)."""
     doc.heading("Side by side", 3)
     doc.table(*compare_rows(data))
     doc.para("The reductions' N and P_max: slider over the bump at the origin, where the "
@@ -198,6 +201,7 @@ def tables(doc: Doc, path: Path, data: dict) -> None:
     doc.heading("Every check", 3)
     doc.table(*verdict_table(data["verdicts"]))
     calibration_table(doc, data)
+    compare_speed.section(doc, path, data)
 
 
 def calibration_table(doc: Doc, data: dict) -> None:
@@ -255,4 +259,5 @@ def friction_table(doc: Doc, rows: list[dict]) -> None:
         doc.para("Continuum coupling: " + "; ".join(couplings) + ".")
 
 
-RENDERER = Renderer("Reduction against continuum (superlub compare)", tables, frozenset(VERDICT_FIGURES))
+RENDERER = Renderer("Reduction against continuum (superlub compare)", tables,
+                    frozenset(VERDICT_FIGURES) | {compare_speed.FIGURE})

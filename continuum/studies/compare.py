@@ -21,7 +21,9 @@ continuum.studies.calibration.single_bump_plan), and writes DIR/results.json (ki
   (continuum.studies.verdicts);
 - with ``--cross-check DIR`` (a finished `superlub fe` run of the same bodies by the other
   method, as a rule the dolfinx FE beside the boundary elements), how the two continuum
-  methods agree per bump at the loads both solved (continuum.studies.cross_check).
+  methods agree per bump at the loads both solved (continuum.studies.cross_check);
+- speed against error: per load, each model's wall time per load point against its error
+  relative to the continuum (continuum.studies.speed_error).
 
 This module runs the study and assembles those pieces; the checks' rules live in
 verdicts.py, the calibration in calibration.py.
@@ -41,6 +43,7 @@ from .calibration import fit_kz, neighbour_share, single_bump_kz, single_bump_pl
 from .cross_check import cross_check
 from .friction_check import continuum_cof
 from .matching import by_id, dz_of, force_mismatch, load_arrays, matched_forces
+from .speed_error import speed_error
 from .transition import continuum_f_trans
 from .verdicts import f_trans_verdict, holding_range, verdict, verdict_summary
 
@@ -88,6 +91,7 @@ def analyse(scene: Scene, runs: dict, single: list[dict] | None = None,
                continuum_slid=any(slid(p) for p in fe_pts))
     if cross_dir is not None:
         res["cross_check"] = cross_check(scene.to_dict(), runs["fe"][0], fe_pts, cross_dir)
+    res["speed_error"] = speed_error(rows, verdicts, scene.to_dict(), res.get("cross_check"))
     res["summary"] = verdict_summary(res)
     return res
 
@@ -205,7 +209,7 @@ def _row_table(row):
     out = dict(normal_load=row["normal_load"])
     for m in MODELS:
         d = row.get(m)
-        for q in ("n_contacts", "pmax_max", "cof", "contact_radius"):
+        for q in ("n_contacts", "pmax_max", "cof", "contact_radius", "wall_time"):
             if not d:
                 out[f"{q}_{m}"] = None
             else:

@@ -199,3 +199,31 @@ def test_cross_check_matches_bumps_by_id_and_refuses_other_bodies(tmp_path):
         cross_check(sc, ref_dir, ref, fe_dir)
     missing = cross_check(sc, ref_dir, ref, tmp_path / "never-ran")
     assert missing["loads"] == [] and "no finished continuum points" in missing["sentence"]
+
+
+def test_speed_error_has_each_models_wall_time_and_its_checked_errors(runs):
+    """One speed_error entry per model and load: the wall time of the load point as its run
+    recorded it, and the difference compare checks (largest P_max, per-bump forces: the same
+    numbers as the verdict rows; the force error recomputed here from the matched arrays);
+    the continuum is the reference (no error of its own: these points carry none)."""
+    from continuum.studies.matching import force_mismatch, load_arrays
+    sc, r = runs
+    res = analyse(sc, dict(tethered=r["tethered"], halfspace=r["halfspace"], fe=r["wrong"]))
+    entries = res["speed_error"]
+    assert sorted((e["model"], e["load"]) for e in entries) == sorted(
+        (m, f) for m in ("tethered", "halfspace", "continuum") for f in (1e-3, 3e-3, 1e-2))
+    recorded = {(m, p["normal_load"]): p["wall_time"] for m, key in
+                (("tethered", "tethered"), ("halfspace", "halfspace"), ("continuum", "wrong"))
+                for p in r[key][1]["points"]}
+    for e in entries:
+        assert e["wall_time"] == recorded[(e["model"], e["load"])] > 0
+        if e["model"] == "continuum":
+            assert e["pmax_error"] is None and e["force_error"] is None and e["own_error"] is None
+            continue
+        red = next(p for p in r["tethered"][1]["points"] if p["normal_load"] == e["load"])
+        con = next(p for p in r["wrong"][1]["points"] if p["normal_load"] == e["load"])
+        _, _, f_red, f_con = matched_forces(load_arrays(r["tethered"][0], red), load_arrays(r["wrong"][0], con))
+        assert e["force_error"] == pytest.approx(force_mismatch(f_red, f_con), rel=1e-12)
+        assert e["force_error"] > 0.02           # K_z / 100: the forces check fails (test above)
+    assert {e["model"] for e in entries if e["force_error"]} == {"tethered", "halfspace"}
+    assert all(row["wall_time_tethered"] > 0 and row["wall_time_fe"] > 0 for row in res["rows"])

@@ -142,7 +142,7 @@ def test_every_figure_is_non_blank(demo):
     root, _ = demo
     md = (root / "report.md").read_text()
     shown = {rel.split("/")[-1] for rel in re.findall(r"!\[[^]]*\]\(([^)]+)\)", md)}
-    assert {"compare_maps.png", "compare_friction.png", "compare_errors.png",
+    assert {"compare_maps.png", "compare_friction.png", "compare_errors.png", "compare_speed.png",
             "spring_force.png", "slide_curve.png", "surface.png"} <= shown
     for src in _html(root).images:
         img = imread(io.BytesIO(base64.b64decode(src.split(",", 1)[1])), format="png")

@@ -145,3 +145,40 @@ def test_every_kind_has_its_section_and_an_unknown_kind_its_points(tmp_path):
     assert main(["report", str(tmp_path)]) == 0
     md = (tmp_path / "report.md").read_text()
     assert "## paper: p" in md and "| 1 | 3 | 1.5 |" in md and "| - | 12.3 | - |" in md
+
+
+def test_a_compare_result_shows_speed_against_error(tmp_path):
+    """compare's speed_error entries (continuum.studies.speed_error) become one figure and
+    one table row per model and load: the reductions with both errors, the continuum as the
+    reference with the refinement error its point carries, the FE cross-check."""
+    from matplotlib.image import imread
+
+    from continuum.results import write_json
+
+    def entry(load, model, label, t, pmax=None, force=None, own=None):
+        return dict(load=load, model=model, label=label, wall_time=t, pmax_error=pmax, force_error=force,
+                    own_error=own)
+    apex = dict(quantity="cof", value=0.0123, how="COF change with the apex cells halved (apex_change)")
+    entries = [entry(f, m, lab, t, p, fe) for f in (1e-3, 2e-3)
+               for m, lab, t, p, fe in (("tethered", "tethered", 0.8, 0.021, 0.05),
+                                        ("halfspace", "half-space", 1.7, 0.004, 0.011))]
+    entries += [entry(1e-3, "continuum", "continuum: boundary elements (8 cells per radius, level 0)", 21.0, own=apex),
+                entry(2e-3, "continuum", "continuum: boundary elements (8 cells per radius, level 0)", 25.0),
+                entry(1e-3, "cross_check", "continuum: dolfinx FE (P2, level 0, 126228 DOFs)", 67.0, 0.0012, 0.004)]
+    write_json(tmp_path / "c" / "results.json", dict(kind="compare", rows=[], verdicts=[], speed_error=entries))
+    assert main(["report", str(tmp_path)]) == 0
+    png = tmp_path / "c" / "compare_speed.png"
+    assert np.asarray(imread(png))[..., :3].std() > 0.03
+    md = (tmp_path / "report.md").read_text()
+    section = md[md.index("### Speed against error"):]
+    assert f"]({png.relative_to(tmp_path).as_posix()})" in section       # the figure, once, in its section
+    assert md.count("compare_speed.png") == 1
+    rows = [line for line in section.splitlines() if line.startswith("| 1 |") or line.startswith("| 2 |")]
+    assert len(rows) == len(entries) == 7
+    assert "| 1 | tethered | 0.8 | 2.1 % | 5 % | - |" in rows
+    assert "| 2 | half-space | 1.7 | 0.4 % | 1.1 % | - |" in rows
+    assert ("| 1 | continuum: boundary elements (8 cells per radius, level 0) | 21 | - | - | reference; "
+            "COF change with the apex cells halved (apex_change): 1.23 % |") in rows
+    assert "| 2 | continuum: boundary elements (8 cells per radius, level 0) | 25 | - | - | reference |" in rows
+    assert "| 1 | continuum: dolfinx FE (P2, level 0, 126228 DOFs) | 67 | 0.12 % | 0.4 % | - |" in rows
+    Checker().feed((tmp_path / "report.html").read_text())
