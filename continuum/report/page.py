@@ -149,8 +149,8 @@ def _images(doc, path, data, skip):
     for p in data.get("points", []):
         for f in p.get("fields", []):
             if f.endswith(".png") and (path.parent / f).exists():
-                doc.image(path.parent / f, f"deformed surface coloured by pressure, "
-                                           f"F_N = {fmt(p.get('normal_load'))} N")
+                doc.image(path.parent / f, f"the continuum's contact surface coloured by pressure [GPa], "
+                                           f"F_N = {fmt(p.get('normal_load') * 1e3)} mN")
 
 
 CAPTIONS = {
