@@ -149,7 +149,7 @@ def _images(doc, path, data, skip):
     for p in data.get("points", []):
         for f in p.get("fields", []):
             if f.endswith(".png") and (path.parent / f).exists():
-                doc.image(path.parent / f, f"the continuum's contact surface coloured by pressure [GPa], "
+                doc.image(path.parent / f, f"the continuum's contact surface coloured by pressure in GPa, "
                                            f"F_N = {fmt(p.get('normal_load') * 1e3)} mN")
 
 
