@@ -17,41 +17,57 @@ rules ([coating] friction_rule, docs/dem.md "Friction rules").
 Below P_crit (every contact superlubric) both rules give mu_low, so F_trans does not
 depend on the rule.
 """
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, overload
+
 import numpy as np
 from numba import njit
 from numba.extending import register_jitable
+from numpy.typing import ArrayLike
+
+from .arrays import Floats
+
+if TYPE_CHECKING:
+    from .params import Coating
 
 RULES = ("pointwise", "per_bump")
 DEFAULT_RULE = "pointwise"
 
 
-def switched(p_max, p_crit):
+@overload
+def switched(p_max: np.ndarray, p_crit: float | np.ndarray) -> np.ndarray: ...
+@overload
+def switched(p_max: float, p_crit: float) -> np.bool_: ...
+@overload
+def switched(p_max: ArrayLike, p_crit: ArrayLike) -> np.ndarray | np.bool_: ...
+def switched(p_max: ArrayLike, p_crit: ArrayLike) -> np.ndarray | np.bool_:
     """The coating's switch (docs/model.md section 2): True where P_max >= P_crit [Pa], so the
-    contact carries mu_high; reversible (no memory). Arrays or scalars. Any quantity that
-    grows monotonically with P_max may stand for it with its own threshold (a bump force
-    against f_crit, the force at which the Hertz P_max reaches P_crit)."""
+    contact carries mu_high; reversible (no memory). Arrays or scalars (a numpy bool for
+    scalars). Any quantity that grows monotonically with P_max may stand for it with its own
+    threshold (a bump force against f_crit, the force at which the Hertz P_max reaches P_crit)."""
     return np.asarray(p_max) >= p_crit
 
 
 @njit(cache=True)
-def switched_jit(p_max, p_crit):
+def switched_jit(p_max: float, p_crit: float) -> bool:
     """Scalar twin of switched for the numba kernels."""
     return p_max >= p_crit
 
 
-def friction_coefficient(p_max, mu_low, mu_high, p_crit):
-    """mu(P_max) = mu_high where switched(P_max, P_crit), else mu_low."""
+def friction_coefficient(p_max: ArrayLike, mu_low: float, mu_high: float, p_crit: float) -> np.ndarray:
+    """mu(P_max) = mu_high where switched(P_max, P_crit), else mu_low (an array, 0-d for a scalar)."""
     return np.where(switched(p_max, p_crit), mu_high, mu_low)
 
 
 @njit(cache=True)
-def friction_coefficient_jit(p_max, mu_low, mu_high, p_crit):
+def friction_coefficient_jit(p_max: float, mu_low: float, mu_high: float, p_crit: float) -> float:
     """Scalar twin of friction_coefficient for the numba kernels."""
     return mu_high if switched_jit(p_max, p_crit) else mu_low
 
 
 @register_jitable
-def load_share_above(ratio):
+def load_share_above(ratio: Floats) -> Floats:
     """The share [-] of a Hertz microcontact's load carried where its pressure exceeds
     P_crit, from ratio = P_max / P_crit: the pressure p = P_max sqrt(1 - r^2/a^2) exceeds
     P_crit inside r_c^2 = a^2 (1 - (P_crit/P_max)^2), which carries 1 - (P_crit/P_max)^3
@@ -62,13 +78,13 @@ def load_share_above(ratio):
 
 
 @register_jitable
-def pointwise_mu(ratio, mu_low, mu_high):
+def pointwise_mu(ratio: Floats, mu_low: float, mu_high: float) -> Floats:
     """A Hertz microcontact's coefficient [-] in full sliding under the pointwise rule, from
     ratio = P_max / P_crit: mu = mu_low + (mu_high - mu_low) load_share_above(ratio)."""
     return mu_low + (mu_high - mu_low) * load_share_above(ratio)
 
 
-def contact_mu(p_max, coating, rule=None):
+def contact_mu(p_max: ArrayLike, coating: Coating, rule: str | None = None) -> np.ndarray:
     """Each contact's friction coefficient [-] in full sliding under ``rule`` (default:
     coating.friction_rule) from its peak pressure P_max [Pa]: per_bump, mu_high where
     P_max >= P_crit, else mu_low; pointwise, mu_low + (mu_high - mu_low) load_share_above."""
@@ -80,14 +96,16 @@ def contact_mu(p_max, coating, rule=None):
 
 
 @njit(cache=True)
-def contact_mu_jit(p_max, mu_low, mu_high, p_crit, pointwise):
+def contact_mu_jit(p_max: float, mu_low: float, mu_high: float, p_crit: float,
+                   pointwise: bool) -> float:
     """Scalar twin of contact_mu for the numba kernels (``pointwise``: the rule is pointwise)."""
     if pointwise:
         return pointwise_mu(p_max / p_crit, mu_low, mu_high)
     return friction_coefficient_jit(p_max, mu_low, mu_high, p_crit)
 
 
-def mu_pointwise_values(p, mu_low, mu_high, p_crit, smoothing):
+def mu_pointwise_values(p: ArrayLike, mu_low: float, mu_high: float, p_crit: float,
+                        smoothing: float) -> np.ndarray:
     """mu(p) of the continuum's pointwise rule (docs/model.md section 4) on an array of local
     pressures p [Pa]: the smoothed step
         mu(p) = mu_low + (mu_high - mu_low) (1 + tanh((p - p_crit) / w)) / 2,  w = smoothing p_crit,
@@ -100,14 +118,16 @@ def mu_pointwise_values(p, mu_low, mu_high, p_crit, smoothing):
     return mu_low + (mu_high - mu_low) * 0.5 * (1.0 + np.tanh((p - p_crit) / w))
 
 
-def cof_per_bump(force, p_max, mu_low, mu_high, p_crit):
+def cof_per_bump(force: ArrayLike, p_max: ArrayLike, mu_low: float, mu_high: float,
+                 p_crit: float) -> float:
     """Macroscopic COF in full sliding under the per-bump rule (docs/model.md section 2):
     sum_i mu(P_max,i) f_i / sum_i f_i, each microcontact switched whole on its peak pressure."""
     f = np.asarray(force, dtype=float)
     return float(np.sum(friction_coefficient(np.asarray(p_max), mu_low, mu_high, p_crit) * f) / np.sum(f))
 
 
-def cof_pointwise_hertz(force, p_max, mu_low, mu_high, p_crit):
+def cof_pointwise_hertz(force: ArrayLike, p_max: ArrayLike, mu_low: float, mu_high: float,
+                        p_crit: float) -> float:
     """Macroscopic COF in full sliding when mu switches on the local pressure of Hertz
     microcontacts (the pointwise rule):
         COF = mu_low + (mu_high - mu_low) sum_i f_i load_share_above(P_max,i) / sum_i f_i."""

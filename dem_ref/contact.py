@@ -2,10 +2,16 @@
 
 One place that turns the scene's sections into the numbers every solver uses.
 """
+from __future__ import annotations
+
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from . import hertz, mindlin
+
+if TYPE_CHECKING:
+    from .params import Coating, Material, Pattern, Slider
 
 
 @dataclass(frozen=True)
@@ -20,7 +26,7 @@ class ContactConstants:
     m_eff: float      # kg, reduced mass particle-slider
 
 
-def contact_constants(pattern, material, slider, coating):
+def contact_constants(pattern: Pattern, material: Material, slider: Slider, coating: Coating) -> ContactConstants:
     """Combine bump and slider properties into the constants of one microcontact."""
     e_eff = hertz.effective_modulus(material.youngs_modulus, material.poisson_ratio,
                                     slider.youngs_modulus, slider.poisson_ratio)

@@ -22,7 +22,9 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numba import njit
@@ -37,6 +39,9 @@ from .period import PointResult
 from .quasistatic import QuasiStatic
 from .sizing import check_dynamic
 from .tethers import tether_force_jit, viscous_force_jit
+
+if TYPE_CHECKING:
+    from .params import DemScene
 
 # accumulator slots
 A_SPRING, A_NSTEP, A_SAMPLES, A_NC, A_PSUM, A_PSQ, A_PMAX, A_RAD, A_LEAK = range(9)
@@ -132,9 +137,11 @@ def _slider_force(fsx, fsz, t, t_eq, v_pull, k_pull, f_load, m_s, tau, slider, v
 
 
 @njit(cache=True)
-def run_steps(n_steps, t, dt, t_eq, v_pull, k_pull, f_load, m_s, sample_steps, step0,
-              sx, sy, sz, u, v, xi, touching, fp, slider, vslider, y_s, prm, near, acc, trace,
-              window):
+def run_steps(n_steps: int, t: float, dt: float, t_eq: float, v_pull: float, k_pull: float, f_load: float,
+              m_s: float, sample_steps: int, step0: int, sx: np.ndarray, sy: np.ndarray, sz: np.ndarray,
+              u: np.ndarray, v: np.ndarray, xi: np.ndarray, touching: np.ndarray, fp: np.ndarray,
+              slider: np.ndarray, vslider: np.ndarray, y_s: float, prm: np.ndarray, near: bool,
+              acc: np.ndarray, trace: np.ndarray, window: np.ndarray) -> float:
     """Advance the system n_steps of velocity Verlet from time t; returns the new time.
 
     slider = [X, Z], vslider = [VX, VZ]; acc accumulates the sliding phase (see A_*),
@@ -214,7 +221,7 @@ class Particles:
 class Dynamic:
     """The dynamic protocol for one scene; ``solve(f_n)`` returns a period.PointResult."""
 
-    def __init__(self, scene, progress=None):
+    def __init__(self, scene: DemScene, progress: Callable[[str], object] | None = None) -> None:
         if scene.tethers.model != "tethered":
             raise InputError(f"tethers.model = {scene.tethers.model!r} with dem.mode = 'dynamic': the "
                              "dynamic protocol has independent tethers only; use mode = 'quasistatic' "
@@ -224,12 +231,12 @@ class Dynamic:
         self.c = self.qs.c
         self.progress = progress
 
-    def timestep(self, qs_state):
+    def timestep(self, qs_state: Mapping[str, Any]) -> float:
         """The scene's dt, or stability_fraction * 2 / omega_max from the quasi-static state."""
         d = self.scene.dem
         return d.timestep if d.timestep_rule == "fixed" else d.stability_fraction * 2.0 / self.omega_max(qs_state)
 
-    def omega_max(self, st):
+    def omega_max(self, st: Mapping[str, Any]) -> float:
         """Fastest mode [rad/s]: slider on all contacts (normal, tangential) or one particle."""
         c, sc = self.c, self.scene
         delta = hertz.overlap(st["force"], c.e_eff, c.r_eff)

@@ -43,7 +43,8 @@ linear algebra is hs_linear.py, its compiled per-bump loops hs_loops.py.
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
@@ -70,6 +71,9 @@ from .hs_loops import (
 from .influence import LatticeInfluence, body_compliance, cerruti_coefficient
 from .lattice import cap_height, id_index, neighbour_index, row_step
 from .period import ContactState, PeriodSolver, PointResult
+
+if TYPE_CHECKING:
+    from .params import Coating, DemScene
 
 H_TOL = 1e-10        # separation residual / rigid approach
 LOAD_TOL = 1e-10     # relative load residual
@@ -119,16 +123,16 @@ class Disc:
     bump just touching), so that the rigid interference delta0 = R + R_s - |d| keeps its
     digits (|d| ~ 5 mm, delta0 ~ 10 nm)."""
 
-    def __init__(self, r_sum, pz, dx, dy):
+    def __init__(self, r_sum: float, pz: np.ndarray, dx: np.ndarray, dy: np.ndarray) -> None:
         self.r_sum = r_sum
         top = float(pz.max())
         self.z_ref = top + r_sum
         self.pz_rel = pz - top
         self.dx, self.dy = dx, dy
         self.rho2 = dx ** 2 + dy ** 2
-        self._last = (None, None)          # (zeta, frame) of the last call
+        self._last: tuple[float | None, Any] = (None, None)     # (zeta, frame) of the last call
 
-    def frame(self, zeta):
+    def frame(self, zeta: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
         """(n_z, t_z, delta0 [m], max delta0 [m]) at approach zeta [m]: the z components of the contact frame's
         n and t (vectors), t_z = -n_x n_z / sqrt(1 - n_x^2), and the rigid interference (hs_loops.frame;
         the last zeta's kept: the warm start and the first trial ask for the same)."""
@@ -136,7 +140,8 @@ class Disc:
             self._last = (zeta, frame(self.pz_rel, self.rho2, self.dx, self.r_sum, zeta))
         return self._last[1]
 
-    def vectors(self, zeta, idx, mu):
+    def vectors(self, zeta: float, idx: np.ndarray,
+                mu: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The contact frames (n, t) (m, 3) of the bumps ``idx`` at approach zeta [m], and their
         force directions n + mu t (hs_loops.contact_vectors): the unit centre line n = d/|d|
         (slider -> bump) and the tangent t of +x in its plane, t = (e_x - n_x n) / sqrt(1 - n_x^2)."""
@@ -157,7 +162,7 @@ class Switches:
     """
     discrete = True
 
-    def __init__(self, hi, mu, coating, f_crit):
+    def __init__(self, hi: np.ndarray, mu: np.ndarray | None, coating: Coating, f_crit: float) -> None:
         self.hi, self.f_crit = hi, f_crit
         self._levels = (coating.mu_low, coating.mu_high)
         self.mu = self._mu()
@@ -168,7 +173,7 @@ class Switches:
     def _mu(self):
         return np.where(self.hi, self._levels[1], self._levels[0])
 
-    def update(self, f):
+    def update(self, f: np.ndarray) -> int:
         """Set each contact's state from its force f [N] (in place, hs_loops.update_switches);
         returns how many states changed."""
         changed = update_switches(f, self.f_crit, self.hi, self.flips, self.pinned, MAX_FLIPS)
@@ -176,7 +181,7 @@ class Switches:
             self.mu = self._mu()
         return changed
 
-    def release_unconfirmed(self, f):
+    def release_unconfirmed(self, f: np.ndarray) -> bool:
         """Release the pinned contacts below f_crit that were never released; True if any."""
         if not self.pinned.any():
             return False
@@ -203,18 +208,19 @@ class PointwiseShares:
     the tolerances is converged, however much mu moved."""
     discrete = False
 
-    def __init__(self, hi, mu, coating, f_crit, curved):
+    def __init__(self, hi: np.ndarray, mu: np.ndarray, coating: Coating, f_crit: float,
+                 curved: Callable[[np.ndarray], np.ndarray]) -> None:
         self.hi, self.mu, self.f_crit, self.curved = hi, mu, f_crit, curved
         self._levels = (coating.mu_low, coating.mu_high)
 
-    def update(self, f):
+    def update(self, f: np.ndarray) -> int:
         """Each contact's mu from its force f [N]; returns how many moved by more than MU_TOL."""
         mu = pointwise_mu(np.cbrt(f / self.f_crit) * self.curved(f), *self._levels)
         changed = int(np.count_nonzero(np.abs(mu - self.mu) > MU_TOL))
         self.mu, self.hi = mu, (f > 0.0) & switched(f, self.f_crit)
         return changed
 
-    def release_unconfirmed(self, f):
+    def release_unconfirmed(self, f: np.ndarray) -> bool:
         """Nothing is pinned under the pointwise rule: False."""
         return False
 
@@ -229,7 +235,7 @@ class HalfSpace(PeriodSolver):
 
     MODEL = "halfspace"
 
-    def __init__(self, scene, coupling=True, cerruti=True):
+    def __init__(self, scene: DemScene, coupling: bool = True, cerruti: bool = True) -> None:
         super().__init__(scene)
         m, s = scene.material, scene.slider
         self.c_body = body_compliance(scene)
@@ -240,11 +246,11 @@ class HalfSpace(PeriodSolver):
         p = scene.pattern
         self.cap_height = cap_height(p.bump_radius, 0.5 * p.pitch)
         self._row_step = row_step(p.pitch, p.orientation, self.period)
-        self._estimate = (None, None)
+        self._estimate: tuple[float | None, Any] = (None, None)     # (f_n, approach) of the last call
         self._sub = (None, None)            # ((candidate grid, active set), its LatticeGrid) of the last step
 
     # --- geometry ------------------------------------------------------------------
-    def approach_estimate(self, f_n):
+    def approach_estimate(self, f_n: float) -> float:
         """Rigid approach [m] at load f_n: the larger of the uncoupled overlap limit and the
         smooth Hertz approach a^2/R_s plus the central bump's own overlap (an estimate; the
         last load's kept)."""
@@ -364,7 +370,8 @@ class HalfSpace(PeriodSolver):
                 self._disp[:] = np.nan
         elif self._past:
             zs = [z_guess] + [z for _v, z in self._past[::-1]]       # newest first
-            guess[0] = extrapolate(*(zs + zs[:2])[:3], len(zs))
+            newest, before, oldest = (zs + zs[:2])[:3]
+            guess[0] = extrapolate(newest, before, oldest, len(zs))
         bumps = self._bumps
         prev = (self._disp.copy(), z_guess) if z_guess is not None else None
         _b, _sel, radius, st = self._in_disc(f_n, x, y, radius, solve)

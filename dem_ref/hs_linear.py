@@ -16,9 +16,16 @@ the load row (Polonsky & Keer). Products with K and C are lattice FFT convolutio
 (influence.LatticeGrid), cost ~ M log M per product; the vector work of each CG
 iteration is one compiled pass (hs_loops.py).
 """
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from .hs_loops import cg_start, cg_update, load_row_start, newton_x, residual, scatter_scaled
+
+if TYPE_CHECKING:
+    from .influence import LatticeGrid
 
 MAX_CG = 500
 MAX_DEFECT = 40       # Cerruti defect-correction passes of one Newton step
@@ -28,7 +35,9 @@ class NotPositiveDefinite(RuntimeError):
     """The Newton matrix lost positive definiteness: the point-load coupling is out of range."""
 
 
-def grid_cg(grid, s, b, tol, c=None, e=0.0, y0=None, res0=None, maxit=MAX_CG):
+def grid_cg(grid: LatticeGrid, s: np.ndarray, b: np.ndarray, tol: float, c: np.ndarray | None = None,
+            e: float = 0.0, y0: np.ndarray | None = None, res0: np.ndarray | None = None,
+            maxit: int = MAX_CG) -> tuple[np.ndarray, float, int, np.ndarray]:
     """min 1/2 y.op(y) - b.y subject to c.y = e (c None: unconstrained), op(y) = y + s K(s y)
     with K the lattice convolution of ``grid`` (influence.LatticeGrid), SPD.
 
@@ -41,7 +50,8 @@ def grid_cg(grid, s, b, tol, c=None, e=0.0, y0=None, res0=None, maxit=MAX_CG):
     """
     flat, sites = grid.flat, grid.sites
     cc = float(c.dot(c)) if c is not None else 0.0
-    c = c if cc > 0.0 else np.zeros_like(b)
+    if c is None or not cc > 0.0:
+        c = np.zeros_like(b)
     if y0 is None:
         y = c * (e / cc) if cc > 0.0 else np.zeros_like(b)
     elif res0 is not None:
@@ -71,21 +81,24 @@ def grid_cg(grid, s, b, tol, c=None, e=0.0, y0=None, res0=None, maxit=MAX_CG):
     return y, lam, it, ru
 
 
-def newton_step(grid, s, r0, w, err, tol, mu=None, f=None, kf=None):
+def newton_step(grid: LatticeGrid, s: np.ndarray, r0: np.ndarray, w: np.ndarray | None, err: float, tol: float,
+                mu: np.ndarray | None = None, f: np.ndarray | None = None,
+                kf: np.ndarray | None = None) -> tuple[float, np.ndarray, int]:
     """The bordered Newton step of the module doc on one active set.
 
     grid: influence.LatticeGrid of the active bumps; s [sqrt(N/m)] = sqrt(F'); r0 [m];
     w [-] (None: dZ = 0, no load row); err [N]; tol: relative CG tolerance, also the
     relative change of y that ends the Cerruti defect correction; mu: friction
     coefficients for the Cerruti term (None or a grid without Cerruti: none); f [N], kf
-    [m]: the active bumps' forces and their product K f on ``grid``, if known: the CG
+    [m]: the active bumps' forces and their product K f on ``grid``, if both known: the CG
     then starts on the load row from y = beta f / S (S y = beta f, so op(y) needs no
     product) instead of the minimum-norm point (hs_loops.load_row_start). Returns (dZ [m],
     x [m], CG iterations). Raises NotPositiveDefinite, or RuntimeError when the defect
     correction does not contract (Cerruti term too large).
     """
     y0 = res0 = None
-    if w is not None and f is not None:
+    c: np.ndarray | None
+    if w is not None and f is not None and kf is not None:
         c, b0, y0, res0, started = load_row_start(s, r0, w, f, kf, err)
         if not started:
             y0 = res0 = None

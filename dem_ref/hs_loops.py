@@ -7,6 +7,8 @@ the lines of halfspace.py and hs_linear.py named in their docstrings, with the l
 hertz.py and coating.py called inside, and write the FFT input rows of a LatticeGrid
 (``sites`` at ``flat``) where the next product needs them. Units as in halfspace.py.
 """
+from __future__ import annotations
+
 import math
 
 import numpy as np
@@ -18,7 +20,8 @@ from .hertz import normal_force, normal_stiffness, peak_pressure
 
 
 @njit(cache=True)
-def frame(pz_rel, rho2, dx, r_sum, zeta):
+def frame(pz_rel: np.ndarray, rho2: np.ndarray, dx: np.ndarray, r_sum: float,
+          zeta: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
     """(n_z, t_z, delta0 [m], max delta0 [m]) of the candidate bumps at approach zeta [m] (halfspace.Disc.frame):
     e = pz - max pz + zeta, d_z = e - R_sum, r = sqrt(rho^2 + d_z^2), n_z = d_z / r,
     t_z = -n_x n_z / sqrt(1 - n_x^2), delta0 = (e (2 R_sum - e) - rho^2) / (R_sum + r)."""
@@ -38,7 +41,7 @@ def frame(pz_rel, rho2, dx, r_sum, zeta):
 
 
 @register_jitable
-def extrapolate(newest, before, oldest, samples):
+def extrapolate(newest: float, before: float, oldest: float, samples: int) -> float:
     """The next of ``samples`` (1-3) equally spaced samples, newest first, by the polynomial
     through them: newest, 2 newest - before, 3 newest - 3 before + oldest (the unused
     arguments ignored)."""
@@ -50,7 +53,8 @@ def extrapolate(newest, before, oldest, samples):
 
 
 @njit(cache=True)
-def start_overlaps(delta0, sel, u1, u2, u3, n_past):
+def start_overlaps(delta0: np.ndarray, sel: np.ndarray, u1: np.ndarray, u2: np.ndarray, u3: np.ndarray,
+                   n_past: int) -> tuple[np.ndarray, bool]:
     """A solve's starting overlaps max(delta0 - U, 0) [m] at the candidates ``sel``
     (halfspace._start_overlaps): U [m] extrapolated from the last position's u1 and the
     ``n_past`` (0-2) before it, u2 then u3 (newest first; arrays over all bumps, read at
@@ -76,7 +80,7 @@ def start_overlaps(delta0, sel, u1, u2, u3, n_past):
 
 
 @njit(cache=True)
-def load_moments(site, f, x, y):
+def load_moments(site: np.ndarray, f: np.ndarray, x: float, y: float) -> tuple[float, float, float]:
     """The contact load sum f [N], its force-weighted mean distance and the largest distance
     [m] of a contact from the slider axis at (x, y) (halfspace._disc_short)."""
     fs = fr = rc = 0.0
@@ -89,7 +93,8 @@ def load_moments(site, f, x, y):
 
 
 @njit(cache=True)
-def farthest_touch(radius, rho_end, dz_top, r_sum, load, rho_f, rho_c, pi_e_eff, cerruti, n):
+def farthest_touch(radius: float, rho_end: float, dz_top: float, r_sum: float, load: float, rho_f: float,
+                   rho_c: float, pi_e_eff: float, cerruti: float, n: int) -> float:
     """The largest of n radii rho from ``radius`` to ``rho_end`` [m] at which halfspace._disc_short's
     bound lets a bump touch, -1 if none: the highest bump's rigid interference there,
     (R_sum^2 - rho^2 - dz^2) / (R_sum + sqrt(rho^2 + dz^2)), reaching the least separation
@@ -106,7 +111,7 @@ def farthest_touch(radius, rho_end, dz_top, r_sum, load, rho_f, rho_c, pi_e_eff,
 
 
 @njit(cache=True)
-def stepped(delta, step, alpha):
+def stepped(delta: np.ndarray, step: np.ndarray, alpha: float) -> np.ndarray:
     """max(delta + alpha step, 0) [m]: a line-search trial's overlaps."""
     out = np.empty(delta.size)
     for k in range(delta.size):
@@ -115,7 +120,7 @@ def stepped(delta, step, alpha):
 
 
 @njit(cache=True)
-def forces(delta, e_eff, r_eff, flat, sites):
+def forces(delta: np.ndarray, e_eff: float, r_eff: float, flat: np.ndarray, sites: np.ndarray) -> np.ndarray:
     """Hertz forces f [N] of overlaps delta [m] (hertz.normal_force), also written at ``flat`` of ``sites``."""
     f = np.empty(delta.size)
     for k in range(delta.size):
@@ -125,7 +130,8 @@ def forces(delta, e_eff, r_eff, flat, sites):
 
 
 @njit(cache=True)
-def gaps(full, flat, delta, delta0):
+def gaps(full: np.ndarray, flat: np.ndarray, delta: np.ndarray,
+         delta0: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
     """The displacements u = full[flat] [m] of a product, the separations h = delta + u - delta0
     [m] (halfspace._separation) and the natural residual max |min(delta, h)| [m]."""
     n = delta.size
@@ -139,7 +145,7 @@ def gaps(full, flat, delta, delta0):
 
 
 @njit(cache=True)
-def lift(nz, tz, f, mu):
+def lift(nz: np.ndarray, tz: np.ndarray, f: np.ndarray, mu: np.ndarray) -> float:
     """Vertical force [N] on the slider, sum_i f_i (-m_z,i), m = n + mu t."""
     acc = 0.0
     for k in range(f.size):
@@ -148,7 +154,8 @@ def lift(nz, tz, f, mu):
 
 
 @njit(cache=True)
-def update_switches(f, f_crit, hi, flips, pinned, max_flips):
+def update_switches(f: np.ndarray, f_crit: float, hi: np.ndarray, flips: np.ndarray, pinned: np.ndarray,
+                    max_flips: int) -> int:
     """halfspace.Switches.update in place: each contact's state from its force f [N] (mu_high
     when coating.switched at f_crit and loaded), a flip counted unless pinned, pinned at
     ``max_flips`` flips (then mu_high while loaded). Returns how many states changed."""
@@ -168,14 +175,14 @@ def update_switches(f, f_crit, hi, flips, pinned, max_flips):
 
 
 @njit(cache=True)
-def scatter_scaled(s, y, flat, sites):
+def scatter_scaled(s: np.ndarray, y: np.ndarray, flat: np.ndarray, sites: np.ndarray) -> None:
     """Write s y at ``flat`` of ``sites``: the input of the product K (s y)."""
     for k in range(y.size):
         sites[flat[k]] = s[k] * y[k]
 
 
 @njit(cache=True)
-def residual(full, flat, s, y, b):
+def residual(full: np.ndarray, flat: np.ndarray, s: np.ndarray, y: np.ndarray, b: np.ndarray) -> np.ndarray:
     """b - op(y), op(y) = y + s K(s y) with K(s y) = full[flat] (hs_linear.newton_step's operator)."""
     out = np.empty(y.size)
     for k in range(y.size):
@@ -184,7 +191,8 @@ def residual(full, flat, s, y, b):
 
 
 @njit(cache=True)
-def cg_update(full, flat, s, p, y, ru, r, c, cc, rr, sites):
+def cg_update(full: np.ndarray, flat: np.ndarray, s: np.ndarray, p: np.ndarray, y: np.ndarray, ru: np.ndarray,
+              r: np.ndarray, c: np.ndarray, cc: float, rr: float, sites: np.ndarray) -> tuple[float, float]:
     """One projected CG iteration (hs_linear.grid_cg) given K(s p) = full[flat]:
     ap = p + s K(s p), alpha = rr / p.ap, y += alpha p, ru -= alpha ap, r = ru - c (c.ru)/cc
     (r = ru when cc = 0), p = r + (r.r / rr) p, and s p of the new p written at ``flat`` of
@@ -217,7 +225,9 @@ def cg_update(full, flat, s, p, y, ru, r, c, cc, rr, sites):
 
 
 @njit(cache=True)
-def active_system(delta, h, u, f, nz, e_eff, r_eff):
+def active_system(delta: np.ndarray, h: np.ndarray, u: np.ndarray, f: np.ndarray, nz: np.ndarray, e_eff: float,
+                  r_eff: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray,
+                                         bool, bool]:
     """The active set A = {h < delta} of a Newton iteration and the data of its bordered step
     (halfspace._newton_direction): the indices of A, and on A S = sqrt(df/ddelta)
     [sqrt(N/m)] (hertz.normal_stiffness), the separations h [m], the load shares w = -n_z,
@@ -244,7 +254,7 @@ def active_system(delta, h, u, f, nz, e_eff, r_eff):
 
 
 @njit(cache=True)
-def full_step(delta, idx, x):
+def full_step(delta: np.ndarray, idx: np.ndarray, x: np.ndarray) -> np.ndarray:
     """The step of every candidate's overlap [m]: x on the active set ``idx``, -delta off it."""
     step = -delta
     for j in range(idx.size):
@@ -253,7 +263,8 @@ def full_step(delta, idx, x):
 
 
 @njit(cache=True)
-def load_row_start(s, r0, w, f, kf, err):
+def load_row_start(s: np.ndarray, r0: np.ndarray, w: np.ndarray, f: np.ndarray, kf: np.ndarray,
+                   err: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, bool]:
     """The bordered CG's right-hand side and start (hs_linear.newton_step): c = S w, b = S r0,
     and on the load row c.y = err the start y = beta f / S, beta = err / (w.f), with its
     residual b - op(y), op(y) = y + S beta K f from the known K f = kf; w.f <= 0: no start
@@ -274,7 +285,8 @@ def load_row_start(s, r0, w, f, kf, err):
 
 
 @njit(cache=True)
-def cg_start(s, ru, c, cc, b, flat, sites):
+def cg_start(s: np.ndarray, ru: np.ndarray, c: np.ndarray, cc: float, b: np.ndarray, flat: np.ndarray,
+             sites: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, float]:
     """The CG's projected residual r = ru - c (c.ru)/cc (ru when cc = 0), first direction
     p = r with S p written at ``flat`` of ``sites``, r.r and b.b (hs_linear.grid_cg)."""
     m = ru.size
@@ -295,7 +307,8 @@ def cg_start(s, ru, c, cc, b, flat, sites):
 
 
 @njit(cache=True)
-def newton_x(r0, w, dz, b, ru, y, s):
+def newton_x(r0: np.ndarray, w: np.ndarray, dz: float, b: np.ndarray, ru: np.ndarray, y: np.ndarray,
+             s: np.ndarray) -> tuple[np.ndarray, bool]:
     """The Newton step x = r0 + w dz - K(S y) [m] with K(S y) = (b - ru - y) / S from the CG's
     recurrence (op(y) = b - ru, no product); False where some S = 0 (then it needs one)."""
     x = np.empty(r0.size)
@@ -307,7 +320,8 @@ def newton_x(r0, w, dz, b, ru, y, s):
 
 
 @njit(cache=True)
-def contact_vectors(dx, dy, pz_rel, r_sum, zeta, idx, mu):
+def contact_vectors(dx: np.ndarray, dy: np.ndarray, pz_rel: np.ndarray, r_sum: float, zeta: float, idx: np.ndarray,
+                    mu: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The unit centre lines n = d/|d| (slider -> bump), the tangents t = (e_x - n_x n) /
     sqrt(1 - n_x^2) of +x in their planes (m, 3), and the force directions n + mu t of the
     bumps ``idx`` at approach zeta [m], d = (dx, dy, pz - max pz + zeta - R_sum) (halfspace.Disc.vectors)."""
@@ -327,8 +341,10 @@ def contact_vectors(dx, dy, pz_rel, r_sum, zeta, idx, mu):
 
 
 @njit(cache=True)
-def converged_state(sel, delta, delta0, h, u, f, hi, mu, c_body, sub, e_eff, r_eff, store_delta, store_hi,
-                    store_mu, store_disp):
+def converged_state(sel: np.ndarray, delta: np.ndarray, delta0: np.ndarray, h: np.ndarray, u: np.ndarray,
+                    f: np.ndarray, hi: np.ndarray, mu: np.ndarray, c_body: float, sub: float, e_eff: float,
+                    r_eff: float, store_delta: np.ndarray, store_hi: np.ndarray, store_mu: np.ndarray,
+                    store_disp: np.ndarray) -> tuple[np.ndarray, ...]:
     """halfspace._state's arrays: the converged overlaps delta, switches hi, coefficients mu and elastic
     displacements U = delta0 - delta + h [m] of the candidates stored at ``sel`` of the
     ``store_*`` arrays; per touching bump (f > 0) its index among the candidates, force

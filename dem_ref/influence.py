@@ -29,16 +29,25 @@ grid: zero-padded (to 2n - 1 per axis of the sites' index box, or for a disc of 
 periods just over four times its radius, LatticeInfluence._grid) and done by real FFTs,
 cost ~ M log M on the M padded cells (LatticeGrid.transform).
 """
+from __future__ import annotations
+
 import math
 import threading
 from collections import OrderedDict
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import scipy.fft as sfft
 from numba import njit
 
+from .arrays import Floats
 from .hertz import effective_modulus
 from .lattice import cap_height, lattice_offsets, offset_xy
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
+    from .params import DemScene, Material, Pattern
 
 try:        # scipy's own pocketfft kernels: the public functions spend as long again on argument handling per call
     from scipy.fft._pocketfft import pypocketfft as _pocketfft
@@ -46,17 +55,17 @@ except ImportError:         # a scipy without that module: its public functions,
     _pocketfft = None
 
 
-def rfft2(x):
+def rfft2(x: np.ndarray) -> np.ndarray:
     """Real FFT over the last two axes (scipy.fft.rfft2)."""
     return sfft.rfft2(x) if _pocketfft is None else _pocketfft.r2c(x, (-2, -1), True, 0, None, 1)
 
 
-def boussinesq(r, e_eff):
+def boussinesq(r: Floats, e_eff: float) -> Floats:
     """Relative normal displacement [m/N] of two half-spaces a distance r [m] from a unit normal point load."""
     return 1.0 / (math.pi * e_eff * r)
 
 
-def curvature_kernel(r, e_eff):
+def curvature_kernel(r: Floats, e_eff: float) -> Floats:
     """The curvature [1/(m N)] a unit normal point load a distance r [m] away gives the gap
     between the two bodies: half the surface Laplacian of boussinesq, (1/2) lap(1 / (pi
     E_eff r)) = 1 / (2 pi E_eff r^3). Summed over the neighbours' loads it is the kappa of
@@ -64,7 +73,7 @@ def curvature_kernel(r, e_eff):
     return 1.0 / (2.0 * math.pi * e_eff * r ** 3)
 
 
-def cerruti_coefficient(e_b, nu_b, e_s, nu_s):
+def cerruti_coefficient(e_b: float, nu_b: float, e_s: float, nu_s: float) -> float:
     """beta_c [1/Pa]: relative normal displacement per tangential load q [N] is beta_c q dx / r^2.
 
     beta_c = [(1 - 2 nu_b)(1 + nu_b)/E_b - (1 - 2 nu_s)(1 + nu_s)/E_s] / (2 pi) [1/Pa];
@@ -74,7 +83,7 @@ def cerruti_coefficient(e_b, nu_b, e_s, nu_s):
     return ((1 - 2 * nu_b) * (1 + nu_b) / e_b - (1 - 2 * nu_s) * (1 + nu_s) / e_s) / (2 * math.pi)
 
 
-def dundurs_beta(e_b, nu_b, e_s, nu_s):
+def dundurs_beta(e_b: float, nu_b: float, e_s: float, nu_s: float) -> float:
     """Dundurs' beta [-] of a substrate (b) under a slider (s), the normal-tangential
     coupling of the two bodies: beta = pi E_eff beta_c (cerruti_coefficient), E_eff the
     composite modulus (hertz.effective_modulus), so that a tangential traction q on the
@@ -85,7 +94,7 @@ def dundurs_beta(e_b, nu_b, e_s, nu_s):
     return math.pi * e_eff * cerruti_coefficient(e_b, nu_b, e_s, nu_s)
 
 
-def dundurs_beta_rigid(nu):
+def dundurs_beta_rigid(nu: float) -> float:
     """Dundurs' beta [-] of a rigid body on an elastic one of Poisson's ratio nu,
     beta = (1 - 2 nu) / (2 (1 - nu)) (0.29 at nu = 0.3, 0 at 0.5): the continuum BEM's
     normal-tangential coupling (continuum/bem/sliding.py), u = beta / (pi E*) int q (x - x') / |x - x'|^2 dA',
@@ -93,7 +102,7 @@ def dundurs_beta_rigid(nu):
     return (1.0 - 2.0 * nu) / (2.0 * (1.0 - nu))
 
 
-def cap_compliance(pattern, material):
+def cap_compliance(pattern: Pattern, material: Material) -> float:
     """Closed-form self compliance of a bump's cap [m/N]: h / (pi b^2 E_b), b = p/2
     (docs/model.md section 6).
 
@@ -108,7 +117,7 @@ def cap_compliance(pattern, material):
     return cap_height(pattern.bump_radius, b) / (math.pi * b * b * material.youngs_modulus)
 
 
-def body_compliance(scene):
+def body_compliance(scene: DemScene) -> float:
     """The scene's tethers.body_compliance [m/N], with 'auto' resolved to cap_compliance."""
     c = scene.tethers.body_compliance
     return cap_compliance(scene.pattern, scene.material) if c == "auto" else float(c)
@@ -118,7 +127,7 @@ def body_compliance(scene):
 # that share pitch, orientation, moduli and self compliance share them. The last few parameter
 # sets are kept (a design map over a modulus makes a new set per cell). A study's tasks may run
 # on threads: the lookup, the move to the end and the eviction happen under one lock.
-_SPECTRA = OrderedDict()
+_SPECTRA: OrderedDict[tuple, dict[tuple, Any]] = OrderedDict()
 _SPECTRA_KEEP = 8
 _SPECTRA_LOCK = threading.Lock()
 
@@ -126,7 +135,8 @@ _SPECTRA_LOCK = threading.Lock()
 class LatticeInfluence:
     """The influence kernels of one scene on lattice offsets, and grids that apply them."""
 
-    def __init__(self, pitch, orientation, e_eff, self_compliance, beta_c=0.0, coupling=True):
+    def __init__(self, pitch: float, orientation: float, e_eff: float, self_compliance: float,
+                 beta_c: float = 0.0, coupling: bool = True) -> None:
         self.pitch, self.orientation = pitch, orientation
         self.e_eff, self.c_self, self.beta_c = e_eff, self_compliance, beta_c
         self.coupling = coupling      # False: only the self term (independent bumps)
@@ -137,7 +147,7 @@ class LatticeInfluence:
             while len(_SPECTRA) > _SPECTRA_KEEP:
                 _SPECTRA.popitem(last=False)
 
-    def kernel(self, di, dj):
+    def kernel(self, di: ArrayLike, dj: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """(K, C): normal kernel [m/N] and Cerruti kernel [m/N per unit tangential load] at offsets."""
         ij = np.stack(np.broadcast_arrays(di, dj), axis=-1)
         xy = lattice_offsets(ij, self.pitch, self.orientation)
@@ -148,7 +158,7 @@ class LatticeInfluence:
         c = np.where(zero, 0.0, self.beta_c * xy[..., 0] / (rr * rr) if self.coupling else 0.0)
         return k, c
 
-    def curvature(self, di, dj):
+    def curvature(self, di: ArrayLike, dj: ArrayLike) -> np.ndarray:
         """The curvature kernel [1/(m N)] at offsets (curvature_kernel; 0 at the site itself
         and without the coupling)."""
         ij = np.stack(np.broadcast_arrays(di, dj), axis=-1)
@@ -182,11 +192,11 @@ class LatticeInfluence:
                                 rfft2(pq) * norm)
         return self._cache[key]
 
-    def grid(self, ij):
+    def grid(self, ij: np.ndarray) -> LatticeGrid:
         """A LatticeGrid for the sites with lattice indices ``ij`` (n, 2)."""
         return self._grid(ij[:, 0], ij[:, 1])
 
-    def subgrid(self, grid, idx):
+    def subgrid(self, grid: LatticeGrid, idx: np.ndarray) -> LatticeGrid:
         """The LatticeGrid of the sites ``idx`` of ``grid`` (on their own, smaller index box)."""
         return self._grid(grid.i[idx], grid.j[idx])
 
@@ -206,7 +216,7 @@ class LatticeInfluence:
 
 
 @njit(cache=True)
-def index_box(i, j):
+def index_box(i: np.ndarray, j: np.ndarray) -> tuple[int, int, int, int, float]:
     """(i0, j0, n_i, n_j) of the index box of the sites (i, j), and their largest distance from
     their centroid in pitches (lattice.offset_xy at p = 1, unrotated: distances do not turn)."""
     n = i.size
@@ -235,7 +245,8 @@ class LatticeGrid:
     product on those rows, raveled, to be read at ``flat`` again (``apply``; the half-space
     solver's compiled loops read and write them directly, hs_loops.py)."""
 
-    def __init__(self, i, j, shape, k_hat, c_hat, q_hat=None):
+    def __init__(self, i: np.ndarray, j: np.ndarray, shape: tuple[int, int], k_hat: np.ndarray,
+                 c_hat: np.ndarray | None, q_hat: np.ndarray | None = None) -> None:
         self.i, self.j, self.shape, self.k_hat, self.c_hat, self.q_hat = i, j, shape, k_hat, c_hat, q_hat
         self.flat = i * shape[1] + j
         n = int(i.max()) + 1
@@ -246,7 +257,7 @@ class LatticeGrid:
         self._out = np.empty((n, shape[1]))
         self.product = self._out.reshape(-1)
 
-    def transform(self, spec):
+    def transform(self, spec: np.ndarray) -> np.ndarray:
         """The convolution of the values in ``buf`` with the kernel of spectrum ``spec`` (over
         m_i m_j), raveled like ``sites``: this grid's ``product`` array, overwritten by the
         next transform. As rfft2/irfft2 of the padded grid, but the row transforms of the
@@ -269,15 +280,15 @@ class LatticeGrid:
         self.sites[self.flat] = vals
         return self.transform(spec)[self.flat]
 
-    def apply(self, f):
+    def apply(self, f: np.ndarray) -> np.ndarray:
         """Normal-load displacements [m] at the sites (n,) of loads f (n,) [N] there."""
         return self._conv(f, self.k_hat)
 
-    def apply_curvature(self, f):
+    def apply_curvature(self, f: np.ndarray) -> np.ndarray:
         """The curvature [1/m] (n,) the loads f (n,) [N] of the other sites give the substrate
         under each site (curvature_kernel)."""
         return self._conv(f, self.q_hat)
 
-    def apply_cerruti(self, q):
+    def apply_cerruti(self, q: np.ndarray) -> np.ndarray:
         """Normal displacements [m] (n,) from tangential loads q (n,) [N] along +x on the substrate."""
         return np.zeros(len(self.flat)) if self.c_hat is None else self._conv(q, self.c_hat)

@@ -5,11 +5,22 @@ pattern's orientation. A site's id and its height offset dz depend only on (i, j
 the seed, never on which region was generated, so the DEM and the mesher (meshes/)
 agree bump by bump.
 """
+from __future__ import annotations
+
 import math
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numba import njit
 from numba.extending import register_jitable
+
+from .arrays import Floats
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
+    from .params import Pattern
 
 _M64 = np.uint64(0xFFFFFFFFFFFFFFFF)
 
@@ -20,20 +31,20 @@ def _zigzag(k):
     return np.where(k >= 0, 2 * k, -2 * k - 1).astype(np.uint64)
 
 
-def site_ids(ij):
+def site_ids(ij: np.ndarray) -> np.ndarray:
     """Integer id of each site (i, j): Szudzik pairing of the zigzagged indices."""
     a, b = _zigzag(ij[:, 0]).astype(np.int64), _zigzag(ij[:, 1]).astype(np.int64)
     return np.where(a >= b, a * a + a + b, a + b * b)
 
 
-def id_index(ids, query):
+def id_index(ids: np.ndarray, query: ArrayLike) -> np.ndarray:
     """Index in ``ids`` of each id in ``query``, -1 where it is not there."""
     order = np.argsort(ids)
     k = np.clip(np.searchsorted(ids, query, sorter=order), 0, len(order) - 1)
     return np.where(ids[order[k]] == query, order[k], -1)
 
 
-def neighbour_index(ij, step):
+def neighbour_index(ij: np.ndarray, step: Sequence[int] | np.ndarray) -> np.ndarray:
     """Index in ``ij`` (n, 2) of each site's neighbour at ij + step, -1 where it is not there:
     id_index(site_ids(ij), site_ids(ij + step)) through sorted integer keys i span + j
     (no sort when the sites come i-major, as hex_sites gives them)."""
@@ -56,7 +67,7 @@ def _splitmix64(x):
         return x ^ (x >> np.uint64(31))
 
 
-def height_offsets(ij, height_scatter, seed):
+def height_offsets(ij: np.ndarray, height_scatter: float, seed: int) -> np.ndarray:
     """dz [m] of each site: uniform in [-Dz, Dz], a pure function of (seed, i, j)."""
     if height_scatter == 0.0:
         return np.zeros(len(ij))
@@ -69,7 +80,7 @@ def height_offsets(ij, height_scatter, seed):
 
 
 @register_jitable
-def offset_xy(i, j, pitch, c, s):
+def offset_xy(i: Floats, j: Floats, pitch: float, c: float, s: float) -> tuple[Floats, Floats]:
     """(x, y) [m] of the lattice offset i a1 + j a2, a1 = p (1, 0), a2 = p (1/2, sqrt(3)/2),
     rotated by the angle of cosine c and sine s; numbers or arrays, and inside numba passes."""
     lx = pitch * (i + 0.5 * j)
@@ -77,12 +88,12 @@ def offset_xy(i, j, pitch, c, s):
     return c * lx - s * ly, s * lx + c * ly
 
 
-def lattice_offsets(ij, pitch, orientation):
+def lattice_offsets(ij: np.ndarray, pitch: float, orientation: float) -> np.ndarray:
     """Positions (n, 2) [m] of lattice offsets (i, j): i a1 + j a2, rotated by the orientation."""
     return np.stack(offset_xy(ij[..., 0], ij[..., 1], pitch, math.cos(orientation), math.sin(orientation)), axis=-1)
 
 
-def row_step(pitch, orientation, length):
+def row_step(pitch: float, orientation: float, length: float) -> np.ndarray | None:
     """Lattice offset (i, j) of the vector (length, 0) [m], or None when it is no lattice vector."""
     c, s = math.cos(orientation), math.sin(orientation)
     j = -s * length / (pitch * math.sqrt(3.0) / 2.0)
@@ -92,7 +103,8 @@ def row_step(pitch, orientation, length):
     return ij if math.isclose(xy[0], length, rel_tol=1e-9) and abs(xy[1]) <= 1e-9 * length else None
 
 
-def hex_sites(pitch, orientation, xmin, xmax, ymin, ymax):
+def hex_sites(pitch: float, orientation: float, xmin: float, xmax: float, ymin: float,
+              ymax: float) -> tuple[np.ndarray, np.ndarray]:
     """Lattice indices (n, 2) and positions (n, 2) [m] of all sites in the rectangle."""
     c, s = math.cos(orientation), math.sin(orientation)
     corners = np.array([[xmin, ymin], [xmax, ymin], [xmin, ymax], [xmax, ymax]])
@@ -122,7 +134,7 @@ def _box_sites(pitch, c, s, i0, i1, j0, j1, xmin, xmax, ymin, ymax):
     return ij[:k].copy(), xy[:k].copy()
 
 
-def areal_density(pitch):
+def areal_density(pitch: float) -> float:
     """n_A [1/m^2] = 2 / (sqrt(3) p^2), bumps per unit area of the hexagonal lattice."""
     return 2.0 / (math.sqrt(3.0) * pitch * pitch)
 
@@ -130,16 +142,16 @@ def areal_density(pitch):
 class Bumps:
     """The bumps of a region: lattice indices, ids, site positions and rest heights dz."""
 
-    def __init__(self, pattern, xmin, xmax, ymin, ymax):
+    def __init__(self, pattern: Pattern, xmin: float, xmax: float, ymin: float, ymax: float) -> None:
         self.ij, self.xy = hex_sites(pattern.pitch, pattern.orientation, xmin, xmax, ymin, ymax)
         self.ids = site_ids(self.ij)
         self.dz = height_offsets(self.ij, pattern.height_scatter, pattern.seed)
 
-    def __len__(self):
+    def __len__(self) -> int:
         return len(self.ids)
 
 
-def sag(rho, radius):
+def sag(rho: Floats, radius: float) -> Floats:
     """R - sqrt(R^2 - rho^2) [m]: how far a sphere of radius R [m] has left its tangent plane
     at horizontal distance rho [m] from the point of contact, in the cancellation-free form
     rho^2 / (R + sqrt(R^2 - rho^2)) (rho > R counts as on the equator's plane: rho^2 / R).
@@ -148,7 +160,7 @@ def sag(rho, radius):
     return rho2 / (radius + np.sqrt(np.maximum(radius * radius - rho2, 0.0)))
 
 
-def cap_height(bump_radius, base_radius):
+def cap_height(bump_radius: float, base_radius: float) -> float:
     """h [m] = R - sqrt(R^2 - b^2) of a spherical cap of apex radius R and base radius b
     (b is capped at R: a hemisphere when the caps are sparser than 2 R): sag(b, R)."""
     return float(sag(min(base_radius, bump_radius), bump_radius))

@@ -8,14 +8,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, fields
+from typing import Any, Protocol
 
 MAX_BUMPS = 250_000       # [dem] max_bumps' default (dem_ref.sizing, docs/scenes.md)
 MAX_STEPS = 20_000_000     # [dem] max_steps' default
 
 
-def param(default, unit=None, lo=None, hi=None, lo_open=True, hi_open=True,
-          choices=None, kind=float, doc="", auto=False, aliases=None, budget=False):
-    """A dataclass field with its SI unit (None: dimensionless) and allowed range.
+def param(default: Any, unit: str | None = None, lo: float | None = None, hi: float | None = None,
+          lo_open: bool = True, hi_open: bool = True, choices: tuple | None = None, kind: type = float,
+          doc: str = "", auto: bool = False, aliases: dict[str, str] | None = None, budget: bool = False) -> Any:
+    """A dataclass field with its SI unit (None: dimensionless) and allowed range (typed
+    Any, as dataclasses.field is: it stands for the field's default in the class body).
 
     ``auto``: the field also takes the string "auto", a value the solver derives from
     other fields (its doc says how). ``aliases``: {old name: choice} of a choice field,
@@ -27,7 +30,7 @@ def param(default, unit=None, lo=None, hi=None, lo_open=True, hi_open=True,
     return field(default=tuple(default) if isinstance(default, (list, tuple)) else default, metadata=meta)
 
 
-def closed(lo, hi):
+def closed(lo: float, hi: float) -> dict[str, Any]:
     """The range keywords of param() for lo <= value <= hi."""
     return dict(lo=lo, hi=hi, lo_open=False, hi_open=False)
 
@@ -63,7 +66,7 @@ class Tethers:
                        aliases={"independent": "tethered"},
                        doc="quasi-static reduction: bumps on independent tethers, or coupled "
                            "through the elastic half-space (dem_ref.halfspace; K_x, K_z unused)")
-    body_compliance: float = param("auto", "m/N", **closed(0.0, 1e3), auto=True,
+    body_compliance: float | str = param("auto", "m/N", **closed(0.0, 1e3), auto=True,
                                    doc="halfspace: extra normal compliance of a bump's cap beyond "
                                        "the half-space Hertz contact; 'auto' = h / (pi b^2 E), "
                                        "b = p/2 (dem_ref.influence.cap_compliance)")
@@ -135,7 +138,27 @@ DEM_SECTIONS = {"pattern": Pattern, "material": Material, "tethers": Tethers,
                 "slider": Slider, "coating": Coating, "load": Load, "dem": Dem}
 
 
-def spec(cls, name):
+class DemScene(Protocol):
+    """The sections of a scene that dem_ref reads, each by its section name (DEM_SECTIONS):
+    continuum.scene.Scene provides them; so does any object with these attributes."""
+
+    @property
+    def pattern(self) -> Pattern: ...
+    @property
+    def material(self) -> Material: ...
+    @property
+    def tethers(self) -> Tethers: ...
+    @property
+    def slider(self) -> Slider: ...
+    @property
+    def coating(self) -> Coating: ...
+    @property
+    def load(self) -> Load: ...
+    @property
+    def dem(self) -> Dem: ...
+
+
+def spec(cls: type, name: str) -> Any:
     """The metadata (unit, range, ...) of field ``name`` of dataclass ``cls``."""
     for f in fields(cls):
         if f.name == name:
@@ -143,15 +166,16 @@ def spec(cls, name):
     raise KeyError(name)
 
 
-def choice_names(cls, name) -> dict:
+def choice_names(cls: type, name: str) -> dict:
     """{every name a scene may give the choice field ``name`` of ``cls``: the choice it stands
     for}: each choice by itself, each old name (``aliases``) by its new one."""
     meta = spec(cls, name)
     return {**{c: c for c in meta["choices"]}, **meta["aliases"]}
 
 
-def hex_period(pattern: Pattern) -> float:
-    """Lattice period along x [m]: p when a lattice vector lies along x, sqrt(3) p at 30 deg."""
+def hex_period(pattern: Pattern) -> float | None:
+    """Lattice period along x [m]: p when a lattice vector lies along x, sqrt(3) p at 30 deg;
+    None at any other orientation (no period along x)."""
     ang = math.degrees(pattern.orientation) % 60.0
     if math.isclose(ang, 0.0, abs_tol=1e-9) or math.isclose(ang, 60.0, abs_tol=1e-9):
         return pattern.pitch

@@ -9,8 +9,9 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Mapping
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, fields
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numba import njit
@@ -23,9 +24,12 @@ from .params import hex_period
 from .sizing import REGION_GROWTH, check_bumps, check_point, load_limit, region_bumps
 from .transition import BELOW_ONE
 
+if TYPE_CHECKING:
+    from .params import DemScene
+
 
 @dataclass
-class ContactState(Mapping):
+class ContactState(Mapping[str, Any]):
     """The equilibrium at one slider position (solve_at of both reductions): slider height
     z [m], solver iterations and relative load residual, the candidate disc's radius [m];
     per contact (n,): ids, rest site (x, y) [m], height offset dz [m], normal force [N],
@@ -49,18 +53,18 @@ class ContactState(Mapping):
     overlap: np.ndarray | None = None
     separation_residual: float | None = None
 
-    def __getitem__(self, key):
+    def __getitem__(self, key: str) -> Any:
         if key not in self.__dataclass_fields__ or getattr(self, key) is None:
             raise KeyError(key)
         return getattr(self, key)
 
-    def __iter__(self):
+    def __iter__(self) -> Iterator[str]:
         return iter(self._keys())
 
-    def __len__(self):
+    def __len__(self) -> int:
         return len(self._keys())
 
-    def _keys(self):
+    def _keys(self) -> list[str]:
         return [f.name for f in fields(self) if getattr(self, f.name) is not None]
 
 
@@ -83,7 +87,7 @@ class PointResult:
     contacts: dict = field(default_factory=dict, repr=False)
     extra: dict = field(default_factory=dict)
 
-    def summary(self):
+    def summary(self) -> dict[str, Any]:
         """The per-point keys of results.json (docs/model.md section 2, "Outputs"), SI: every field but the arrays."""
         scalars = {f.name: getattr(self, f.name) for f in fields(self) if f.name not in ("contacts", "extra")}
         return dict(scalars, **self.extra)
@@ -101,8 +105,10 @@ class PeriodSolver:
     """
 
     MODEL = "tethered"
+    _load_limit: float                     # set by sizing.load_limit, its first call
+    last_superlubric: tuple[float, float, float]    # set by peak_ratio
 
-    def __init__(self, scene):
+    def __init__(self, scene: DemScene) -> None:
         if scene.pattern.lattice != "hex":
             raise InputError("pattern.lattice = 'flat' has no bumps; the bump reductions "
                              "need lattice = 'hex'")
@@ -114,10 +120,10 @@ class PeriodSolver:
         self.period = period if period is not None else scene.pattern.pitch
         m = scene.dem.qs_positions
         self.positions = np.arange(m) * self.period / m
-        self._bumps = None
+        self._bumps: Bumps | None = None
         self._radius = 0.0
 
-    def bumps(self, radius):
+    def bumps(self, radius: float) -> Bumps:
         """Bumps covering the slider's path over one period with a margin ``radius`` [m]
         (refused beyond [dem] max_bumps before they are generated: sizing.check_bumps)."""
         if self._bumps is None or radius > self._radius:
@@ -131,14 +137,24 @@ class PeriodSolver:
             self._new_bumps(old)
         return self._bumps
 
-    def _new_bumps(self, old):
+    def _new_bumps(self, old: Bumps | None) -> None:
         """Allocate per-bump warm-start state for a new self._bumps (``old``: the previous Bumps or None)."""
+
+    def solve_at(self, f_n: float, x: float, y: float = 0.0, z_guess: float | None = None,
+                 radius: float | None = None) -> ContactState:
+        """The equilibrium at slider position (x, y) [m] under load f_n [N] (each subclass's)."""
+        raise NotImplementedError
+
+    def _candidate_radius(self, f_n: float) -> float:
+        """The radius [m] of the first candidate disc at load f_n [N] (each subclass's)."""
+        raise NotImplementedError
 
     def load_limit(self) -> float:
         """The largest load [N] this solver takes (dem_ref.sizing.load_limit)."""
         return load_limit(self)
 
-    def _in_disc(self, f_n, x, y, radius, solve):
+    def _in_disc(self, f_n: float, x: float, y: float, radius: float | None,
+                 solve: Callable[[Bumps, np.ndarray], tuple[float, Any]]) -> tuple[Bumps, np.ndarray, float, Any]:
         """Run ``solve(bumps, sel) -> (Z, result)`` on the bumps ``sel`` of the candidate disc
         around (x, y), enlarged until it provably holds every contact (``_disc_short``).
         Returns (bumps, sel, radius, result)."""
@@ -203,8 +219,9 @@ class PeriodSolver:
         """Raise a RuntimeError when the state at f_n [N] lies outside the model's range (none here)."""
 
 
-def period_average(f_n, states, positions, r_sum, t0, extra=None):
-    """The PointResult of the solve_at states at ``positions`` (started at time t0)."""
+def period_average(f_n: float, states: Sequence[Mapping[str, Any]], positions: Sequence[float] | np.ndarray,
+                   r_sum: float, t0: float, extra: dict[str, Any] | None = None) -> PointResult:
+    """The PointResult of the solve_at states at ``positions`` (started at time t0; perf_counter [s])."""
     n = np.array([len(s["force"]) for s in states], dtype=float)
     pm = np.concatenate([s["pmax"] for s in states])
     sums = np.array([_position_sums(s["mu"], s["force"], s["normal"], s["direction"], s["site"],

@@ -186,8 +186,10 @@ def _load(px, py, pz, X, Y, Z, kx, ky, kz, r_sum, k_h, mu_low, mu_high, f_crit, 
 
 
 @njit(cache=True)
-def solve_position(px, py, pz, X, Y, f_n, z_guess, kx, ky, kz, r_sum, k_h,
-                   mu_low, mu_high, f_crit, pointwise, out, mu_out, sw, warm):
+def solve_position(px: np.ndarray, py: np.ndarray, pz: np.ndarray, X: float, Y: float, f_n: float,
+                   z_guess: float, kx: float, ky: float, kz: float, r_sum: float, k_h: float,
+                   mu_low: float, mu_high: float, f_crit: float, pointwise: bool, out: np.ndarray,
+                   mu_out: np.ndarray, sw: np.ndarray, warm: np.ndarray) -> tuple[float, int, bool, float]:
     """Slider height Z [m] at which the contacts carry f_n [N]: safeguarded Newton on Z.
     (``out`` has _particle's 12 columns.)
 

@@ -33,10 +33,16 @@ allowed); load_limit is the largest load that passes, where the F_trans search s
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 from .errors import BeyondRange
 from .hertz import normal_force, radius_at_force
 from .lattice import areal_density
+
+if TYPE_CHECKING:
+    from .dynamic import Dynamic
+    from .params import DemScene
+    from .period import PeriodSolver
 
 MAX_CONTACT_FRACTION = 0.1          # largest a_c / R_s (module doc)
 NAMES = {"tethered": "tethered", "halfspace": "half-space"}
@@ -47,7 +53,7 @@ LOAD_RANGE = (1e-12, 1e6)           # N: [load] normal_load's range (dem_ref.par
 REGION_GROWTH = 1.25                # PeriodSolver.bumps' margin on the disc radius
 
 
-def contact_radius(solver, f_n: float) -> float:
+def contact_radius(solver: PeriodSolver, f_n: float) -> float:
     """The predicted macroscopic contact radius a_c [m] of ``solver`` (a PeriodSolver) at load
     f_n [N] (module doc): the tethered model's from its series approach, the half-space
     model's the larger of the overlap limit's and the smooth Hertz radius (it tends to Hertz's
@@ -61,7 +67,7 @@ def contact_radius(solver, f_n: float) -> float:
     return max(a_hertz, math.sqrt(2.0 * r_s * (w0 + sc.pattern.height_scatter)))
 
 
-def candidate_bumps(solver, f_n: float) -> float:
+def candidate_bumps(solver: PeriodSolver, f_n: float) -> float:
     """Bumps [-] of the region the solver generates for its candidate disc at f_n [N] over its
     slider positions (module doc; PeriodSolver.bumps' rule, the disc not grown)."""
     r_c = solver._candidate_radius(f_n)
@@ -72,7 +78,7 @@ def candidate_bumps(solver, f_n: float) -> float:
     return region_bumps(solver.scene.pattern.pitch, solver.period + 2.0 * r, 2.0 * r)
 
 
-def point_bytes(solver, f_n: float) -> float:
+def point_bytes(solver: PeriodSolver, f_n: float) -> float:
     """The memory [B] a load point f_n [N] adds (module doc): its region's bumps and the
     contact states of its slider positions."""
     contacts = areal_density(solver.scene.pattern.pitch) * math.pi * contact_radius(solver, f_n) ** 2
@@ -86,7 +92,7 @@ def region_bumps(pitch: float, width: float, height: float) -> float:
     return areal_density(pitch) * (width + pitch) * (height + pitch)
 
 
-def check_point(solver, f_n: float) -> None:
+def check_point(solver: PeriodSolver, f_n: float) -> None:
     """Raise BeyondRange when load f_n [N] lies beyond ``solver``'s range: the slider buried
     (a_c > MAX_CONTACT_FRACTION R_s) or more candidate bumps than [dem] max_bumps."""
     why = _beyond(solver, f_n)
@@ -95,7 +101,7 @@ def check_point(solver, f_n: float) -> None:
         raise BeyondRange(f"{clause}; allowed: F_N <= {load_limit(solver):.3g} N for this scene, {remedy}")
 
 
-def check_bumps(solver, n: float, what: str) -> None:
+def check_bumps(solver: PeriodSolver, n: float, what: str) -> None:
     """Raise BeyondRange when ``n`` bumps (the region about to be generated, ``what``) exceed
     [dem] max_bumps: the guard of the allocation itself, behind check_point's estimate."""
     limit = solver.scene.dem.max_bumps
@@ -104,7 +110,7 @@ def check_bumps(solver, n: float, what: str) -> None:
                           f"{NAMES[solver.MODEL]} reduction); raise max_bumps or lower the load")
 
 
-def _buried(solver, f_n):
+def _buried(solver: PeriodSolver, f_n):
     """(why load f_n [N] buries the slider, what else would admit it), or None."""
     a_c = contact_radius(solver, f_n)
     reach = MAX_CONTACT_FRACTION * solver.scene.slider.radius
@@ -115,7 +121,7 @@ def _buried(solver, f_n):
     return None
 
 
-def _beyond(solver, f_n):
+def _beyond(solver: PeriodSolver, f_n):
     """(why load f_n [N] lies beyond the solver's range, what else would admit it), or None."""
     sc = solver.scene
     why = _buried(solver, f_n)
@@ -129,7 +135,7 @@ def _beyond(solver, f_n):
     return None
 
 
-def load_limit(solver) -> float:
+def load_limit(solver: PeriodSolver) -> float:
     """The largest load [N] in [load] normal_load's range that check_point lets ``solver``
     solve (bisection in ln F to 1e-6: both criteria grow with the load); kept on the solver.
     LOAD_RANGE[0] when even that is beyond."""
@@ -153,7 +159,7 @@ def _largest_load(ok):
     return lo
 
 
-def check_continuum(scene, f_n: float) -> None:
+def check_continuum(scene: DemScene, f_n: float) -> None:
     """Raise BeyondRange when load f_n [N] buries the slider in the continuum models: the
     half-space reduction's estimate (contact_radius; the continuum's contact is the coupled
     one), on a flat block the Hertz radius alone. Their own budgets are the mesh's and the
@@ -177,7 +183,7 @@ def check_continuum(scene, f_n: float) -> None:
                           f"of the Hertz laws; allowed: F_N <= {f_max:.3g} N for this scene")
 
 
-def check_dynamic(dynamic, f_n: float, dt: float | None = None, reach: float | None = None) -> None:
+def check_dynamic(dynamic: Dynamic, f_n: float, dt: float | None = None, reach: float | None = None) -> None:
     """Raise BeyondRange when the dynamic protocol at f_n [N] with time step dt [s] (None: the
     scene's fixed one; unknown under timestep_rule = 'stability' until the start state) and
     particle reach [m] (None: 1.3 a_c + 3 p from the estimate a_c) needs more particles than

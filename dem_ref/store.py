@@ -4,21 +4,25 @@ Results and meshes are cached on disk under a key that hashes what determines th
 (scene, options, code version); files are written through a temporary file and an
 atomic rename, so a reader never sees half a file and a crash leaves no torn output.
 """
+from __future__ import annotations
+
 import hashlib
 import json
 import os
 import tempfile
+from collections.abc import Callable, Mapping, Sequence
 from importlib import metadata
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 
-def _atomic(path, write, **names):
-    """Write ``path`` by ``write(tmp)`` on a temporary file beside it (mkstemp's ``names``:
-    prefix, suffix), then an atomic rename; the temporary file is removed on any failure."""
+def _atomic(path: Path, write: Callable[[str], object], prefix: str, suffix: str = "") -> None:
+    """Write ``path`` by ``write(tmp)`` on a temporary file beside it (mkstemp's ``prefix``
+    and ``suffix``), then an atomic rename; the temporary file is removed on any failure."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, **names)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=prefix, suffix=suffix)
     os.close(fd)
     try:
         write(tmp)
@@ -30,29 +34,30 @@ def _atomic(path, write, **names):
         raise
 
 
-def atomic_write_text(path, text):
+def atomic_write_text(path: str | Path, text: str) -> None:
     """Write ``text`` to ``path`` through a temporary file and an atomic rename."""
     path = Path(path)
     _atomic(path, lambda tmp: Path(tmp).write_text(text), prefix=f".{path.name}.")
 
 
-def _umask():
+def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)
     return mask
 
 
-def write_json(path, data):
+def write_json(path: str | Path, data: Any) -> None:
+    """Atomically write ``data`` (anything json takes, numpy scalars and arrays too: Any) as JSON."""
     atomic_write_text(path, json.dumps(data, indent=1, default=_jsonable) + "\n")
 
 
-def write_npz(path, arrays):
+def write_npz(path: str | Path, arrays: Mapping[str, Any]) -> None:
     """Atomically write a dict of arrays as .npz."""
     path = Path(path)
     _atomic(path, lambda tmp: np.savez_compressed(tmp, **arrays), prefix=f".{path.stem}.", suffix=".npz")
 
 
-def _jsonable(o):
+def _jsonable(o: object) -> object:
     if isinstance(o, (np.floating, np.integer)):
         return o.item()
     if isinstance(o, np.bool_):
@@ -62,7 +67,7 @@ def _jsonable(o):
     raise TypeError(f"not JSON serialisable: {type(o).__name__}")
 
 
-def code_version(packages=("dem_ref", "meshes", "continuum"), root=None):
+def code_version(packages: Sequence[str] = ("dem_ref", "meshes", "continuum"), root: str | Path | None = None) -> str:
     """The package version plus a hash of the sources of ``packages`` (a cache key part):
     each entry a package or folder (every .py below it) or one .py file, relative to the
     project root (``root``, default this checkout)."""
@@ -75,7 +80,7 @@ def code_version(packages=("dem_ref", "meshes", "continuum"), root=None):
     return f"{metadata.version('superlub')}+{h.hexdigest()[:12]}"
 
 
-def key_of(*parts):
-    """A short stable hash of JSON-serialisable parts."""
+def key_of(*parts: Any) -> str:
+    """A short stable hash of JSON-serialisable parts (anything json takes: Any)."""
     blob = json.dumps(parts, sort_keys=True, default=_jsonable).encode()
     return hashlib.sha256(blob).hexdigest()[:16]

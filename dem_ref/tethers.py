@@ -2,15 +2,19 @@
 
 Both work on floats or arrays, component by component, and compile under numba.
 """
+from __future__ import annotations
+
 from numba import njit
 
+from .arrays import Floats
 
-def tether_force(u, k):
+
+def tether_force(u: Floats, k: Floats | float) -> Floats:
     """F [N] = -K u: a tether of stiffness k [N/m] displaced by u [m] from its site."""
     return -k * u
 
 
-def viscous_force(mass, velocity, tau):
+def viscous_force(mass: Floats | float, velocity: Floats, tau: Floats | float) -> Floats:
     """Global viscous damping F [N] = -(m / tau) v, tau [s]."""
     return -(mass / tau) * velocity
 

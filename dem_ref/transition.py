@@ -14,8 +14,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from typing import TYPE_CHECKING, Protocol
 
 from .errors import BeyondRange, OutOfRange
+
+if TYPE_CHECKING:
+    from .analytic import SeriesModel
+    from .params import DemScene
 
 RTOL = 1e-4
 BELOW_ONE = math.nextafter(1.0, 0.0)   # the largest peak ratio of a superlubric state
@@ -110,7 +115,17 @@ def _extrapolate(lo, hi, r_lo, r_hi):
     return hi * min(max(math.exp((math.log(OVERSHOOT) - g_hi) / slope), 2.0), 100.0)
 
 
-def transition_load(solver, f_min: float, rtol: float = RTOL, f_cap: float = 1e6) -> dict:
+class Reduction(Protocol):
+    """What transition_load reads of a reduction (PeriodSolver's, analytic.SeriesReduction's):
+    its scene, its series model (the seed) and the peak ratio at a load; ``load_limit()``
+    and ``last_superlubric`` where it has them."""
+    scene: DemScene
+    series: SeriesModel
+
+    def peak_ratio(self, f_n: float) -> float: ...
+
+
+def transition_load(solver: Reduction, f_min: float, rtol: float = RTOL, f_cap: float = 1e6) -> dict:
     """F_trans [N] of a quasi-static reduction (a ``peak_ratio(f)`` method), searched from
     the smallest load f_min upward.
 
