@@ -15,8 +15,10 @@ import json
 import sys
 import threading
 import time
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -26,6 +28,9 @@ from . import tags
 from .plan import MeshError
 from .plan import plan as make_plan
 from .quality import edge_lengths, mean_ratio, signed_volumes
+
+if TYPE_CHECKING:
+    from .params import MeshScene
 
 SCENE_KEYS = ("pattern", "material", "tethers", "slider", "coating", "load", "dem", "mesh")
 DEFAULT_ROOT = Path("out") / "meshes"
@@ -39,14 +44,14 @@ OPTIMIZE_THRESHOLD, OPTIMIZE_SWEEPS = 0.5, 10
 @dataclass
 class MeshResult:
     directory: Path
-    summary: dict
+    summary: dict[str, Any]
 
     @property
-    def msh_path(self):
+    def msh_path(self) -> Path:
         return self.directory / "mesh.msh"
 
 
-def mesh_key(scene, level):
+def mesh_key(scene: MeshScene, level: int) -> str:
     """The cache key of the mesh of ``scene`` at ``level``."""
     d = scene.to_dict()
     parts = {k: d[k] for k in SCENE_KEYS if k in d}
@@ -56,7 +61,8 @@ def mesh_key(scene, level):
     return key_of("mesh", parts, int(level), code_version(("dem_ref", "meshes")))
 
 
-def build_mesh(scene, level=None, out_dir=None, progress=None, render=True):
+def build_mesh(scene: MeshScene, level: int | None = None, out_dir: str | Path | None = None,
+               progress: Callable[[str], object] | None = None, render: bool = True) -> MeshResult:
     """The mesh of ``scene`` at ``level`` in ``out_dir`` (default out/meshes/<key>); cached."""
     level = scene.mesh.refinement if level is None else int(level)
     key = mesh_key(scene, level)
@@ -197,7 +203,7 @@ def _arrays(unit):
                 tri_tags=np.concatenate(tri_tags))
 
 
-def content_hash(arrays):
+def content_hash(arrays: Mapping[str, np.ndarray]) -> str:
     """sha256 of nodes, tetrahedra and tagged triangles: equal for identical meshes."""
     h = hashlib.sha256()
     for k in ("x", "tets", "tris", "tri_tags"):
@@ -250,5 +256,5 @@ def _write_xdmf(out, arrays):
         cell_data={"facet_tags": [arrays["tri_tags"].astype(np.int32)]}))
 
 
-def stderr_progress(msg):
+def stderr_progress(msg: str) -> None:
     print("      " + msg, file=sys.stderr, flush=True)

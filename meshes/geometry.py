@@ -14,6 +14,8 @@ boundary in SI; the written .msh is scaled back to metres (Mesh.ScalingFactor).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -22,10 +24,14 @@ import gmsh
 
 from . import tags
 
+if TYPE_CHECKING:
+    from .plan import Plan
+    from .sizes import SizeField
+
 UNIT = 1e-6      # m per Gmsh model unit
 
 
-def build(plan):
+def build(plan: Plan) -> None:
     """Create the OCC geometry of ``plan`` in the current Gmsh model and tag it."""
     occ = gmsh.model.occ
     lo, hi = np.array(plan.box_lo) / UNIT, np.array(plan.box_hi) / UNIT
@@ -55,7 +61,7 @@ def build(plan):
     _tag(plan, volumes, lo, hi)
 
 
-def size_callback(sizes):
+def size_callback(sizes: SizeField) -> Callable[[int, int, float, float, float], float]:
     """Gmsh's size callback (model units) for the SI size field ``sizes``."""
     return lambda dim, tag, x, y, z: sizes.at(x * UNIT, y * UNIT, z * UNIT) / UNIT
 

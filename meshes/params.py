@@ -6,8 +6,9 @@ states it and the JSON summary of each mesh reports it.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any, Protocol
 
-from dem_ref.params import closed, param
+from dem_ref.params import DemScene, closed, param
 
 
 @dataclass(frozen=True)
@@ -39,3 +40,15 @@ class Mesh:
     max_nodes: int = param(50_000, lo=0, hi=10 ** 10, hi_open=False, kind=int, budget=True,
                            doc="budget: refuse a mesh estimated above this many nodes (the FE at P2 needs "
                                "~0.12 MB per node: 5e4 nodes ~ 6 GB)")
+
+
+class MeshScene(DemScene, Protocol):
+    """A scene as the mesher reads it: dem_ref's sections, [mesh], its name and its resolved
+    dict (continuum.scene.Scene; its [continuum] section, where it has one, is read with
+    getattr: slide_distance, slider_x)."""
+
+    @property
+    def name(self) -> str: ...
+    @property
+    def mesh(self) -> Mesh: ...
+    def to_dict(self) -> dict[str, Any]: ...

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
@@ -19,6 +20,9 @@ from dem_ref.params import hex_period
 
 from .sizes import SizeField, estimate_nodes
 from .zone import predict
+
+if TYPE_CHECKING:
+    from .params import MeshScene
 
 PLATEAU = 1.2        # the finest size is held over 1.2 x the predicted contact radius
 WALL_GAP = 0.1       # with height scatter, pedestals and wells keep 10% of p/2 apart
@@ -47,7 +51,7 @@ class Caps:
     force: np.ndarray        # predicted contact force [N]
     a_micro: np.ndarray      # predicted microcontact radius used for the size [m]
 
-    def __len__(self):
+    def __len__(self) -> int:
         return len(self.ids)
 
 
@@ -57,13 +61,13 @@ class Plan:
     symmetry: str            # "quarter" | "half" | "none"
     box_lo: tuple            # block corners [m]
     box_hi: tuple
-    caps: Caps
+    caps: Caps | None        # None on a flat block
     sizes: SizeField
     estimated_nodes: float
     rules: dict
 
 
-def symmetry(scene, slide, start=0.0):
+def symmetry(scene: MeshScene, slide: float, start: float = 0.0) -> tuple[str, str]:
     """('quarter'|'half'|'none', reason): the cut the scene allows (docs/meshes.md).
 
     The plane x = start (the slider's axis) is a mirror of the hexagonal lattice when start
@@ -79,7 +83,7 @@ def symmetry(scene, slide, start=0.0):
         ang = math.degrees(p.orientation) % 30.0
         if not (math.isclose(ang, 0.0, abs_tol=1e-9) or math.isclose(ang, 30.0, abs_tol=1e-9)):
             return "none", "the lattice orientation is not a multiple of 30 deg"
-        k = start / (0.5 * hex_period(p))
+        k = start / (0.5 * cast(float, hex_period(p)))      # a multiple of 30 deg has its period
         mirror_x = math.isclose(k, round(k), abs_tol=1e-9)
     if slide > 0.0:
         return "half", "sliding along x: mirror y -> -y"
@@ -127,7 +131,7 @@ def _caps(scene, zone, sym):
                 base_z, frac[sel], zone.force[sel], zone.a_micro[sel])
 
 
-def plan(scene, level=None):
+def plan(scene: MeshScene, level: int | None = None) -> Plan:
     """The Plan of ``scene``'s mesh at refinement ``level`` (default: [mesh] refinement)."""
     m = scene.mesh
     level = m.refinement if level is None else int(level)
@@ -153,7 +157,7 @@ def plan(scene, level=None):
     lo = (x0 if sym == "quarter" else x0 - half_w, 0.0 if sym != "none" else -half_w, -depth)
     hi = (x0 + half_w, half_w, 0.0)
     h_far = m.far_size * depth
-    if flat:
+    if caps is None:                 # flat
         sizes = SizeField([[x0, 0.0, 0.0]], [m.flat_size * a_c], [PLATEAU * a_c], m.growth,
                           h_far, level, length=zone.slide)
     else:

@@ -7,14 +7,21 @@ process (``python -m meshes.render DIR``, render_isolated): VTK aborts inside a 
 that has loaded dolfinx and PETSc (continuum/report/surface.py), and a mesh may be built from
 one.
 """
+from __future__ import annotations
+
 import json
 import subprocess
 import sys
+from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from . import tags
+
+if TYPE_CHECKING:
+    import pyvista as pv
 
 
 def _surface(arrays):
@@ -27,16 +34,17 @@ def _surface(arrays):
     return surf.clean()
 
 
-def offscreen_plotter(window, shape=(1, 1)):
+def offscreen_plotter(window: tuple[int, int], shape: tuple[int, int] = (1, 1)) -> pv.Plotter:
     """A pyvista Plotter that renders off-screen (OSMesa when there is no display)."""
     import pyvista as pv
     from vtkmodules.vtkCommonCore import vtkObject
     vtkObject.GlobalWarningDisplayOff()      # no "bad X server" noise when falling back to OSMesa
     pv.OFF_SCREEN = True
-    return pv.Plotter(off_screen=True, shape=shape, window_size=window)
+    return pv.Plotter(off_screen=True, shape=shape, window_size=list(window))
 
 
-def render_png(path, arrays, summary, window=(1600, 800)):
+def render_png(path: str | Path, arrays: Mapping[str, np.ndarray], summary: Mapping[str, Any],
+               window: tuple[int, int] = (1600, 800)) -> None:
     """Write the two-panel PNG to ``path``: the zone in 3D (relief x20), the centre from above."""
     surf = _surface(arrays)
     rules = summary["rules"]
@@ -49,7 +57,7 @@ def render_png(path, arrays, summary, window=(1600, 800)):
     c = 1.2 * (rules.get("cap_base_radius", 0.0) * 2 or rules["contact_radius"])
     centre = surf.clip_box([-c, c, -c, c, b[4] - 1, b[5] + 1], invert=False)
     pl = offscreen_plotter(window, shape=(1, 2))
-    args = dict(scalars="log10 edge [m]", cmap="viridis", show_scalar_bar=True)
+    args: dict[str, Any] = dict(scalars="log10 edge [m]", cmap="viridis", show_scalar_bar=True)
     pl.subplot(0, 0)
     pl.add_mesh(relief, **args)
     pl.add_text(f"{summary['scene']} level {summary['level']}: {summary['nodes']} nodes, "
@@ -65,7 +73,7 @@ def render_png(path, arrays, summary, window=(1600, 800)):
     pl.close()
 
 
-def render_isolated(directory):
+def render_isolated(directory: str | Path) -> None:
     """Render DIR/mesh.png from DIR/mesh.msh and DIR/summary.json in a fresh process."""
     p = subprocess.run([sys.executable, "-m", "meshes.render", str(directory)],
                        capture_output=True, text=True)
@@ -74,7 +82,7 @@ def render_isolated(directory):
         raise RuntimeError(f"rendering {directory}/mesh.png failed: {last}")
 
 
-def main(argv=None):
+def main(argv: Sequence[str] | None = None) -> None:
     import meshio
     directory = Path((argv or sys.argv[1:])[0])
     m = meshio.read(directory / "mesh.msh")

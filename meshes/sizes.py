@@ -14,8 +14,10 @@ int dA / h^2 over the top face (estimate_nodes) before any meshing: the budget c
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.spatial import cKDTree
 
 NEAREST = 8          # sources looked at per point (the nearest ones set the minimum)
@@ -31,7 +33,8 @@ class SizeField:
     so that elements next to a wall are no larger than the wall is high.
     """
 
-    def __init__(self, points, h, rho, growth, h_far, level, length=0.0, rings=None):
+    def __init__(self, points: ArrayLike, h: ArrayLike, rho: ArrayLike, growth: float, h_far: float, level: int,
+                 length: float = 0.0, rings: Mapping[str, ArrayLike] | None = None) -> None:
         self.p = np.atleast_2d(np.asarray(points, dtype=float))
         self.h = np.asarray(h, dtype=float)
         self.rho = np.asarray(rho, dtype=float)
@@ -74,7 +77,7 @@ class SizeField:
         ring = np.sqrt((np.hypot(dx, dy) - self.rb[src]) ** 2 + (x[:, None, 2] - zc) ** 2)
         return np.minimum(h, self.rh[src] + self.g * ring).min(axis=1)
 
-    def __call__(self, x):
+    def __call__(self, x: ArrayLike) -> np.ndarray:
         x = np.atleast_2d(np.asarray(x, dtype=float))
         if self.tree is None:
             best = self._one(np.broadcast_to(np.arange(len(self.p)), (len(x), len(self.p))), x)
@@ -105,7 +108,7 @@ class SizeField:
                     block.setdefault((i + di, j + dj), []).extend(items)
         return {k: tuple(v) for k, v in block.items()}, cell
 
-    def at(self, x, y, z):
+    def at(self, x: float, y: float, z: float) -> float:
         """Scalar h at one point (for Gmsh's size callback), equal to self([[x, y, z]])."""
         c = self._centre
         far = math.sqrt((x - c[0]) ** 2 + (y - c[1]) ** 2 + (z - c[2]) ** 2) - self._span
@@ -131,11 +134,12 @@ class SizeField:
         return float(self(np.array([[x, y, z]]))[0])
 
     @property
-    def finest(self):
+    def finest(self) -> float:
         return self.scale * float(min(self.h.min(), self.h_far))
 
 
-def size_integral(field, lo, hi, max_cells=4_000_000):
+def size_integral(field: Callable[[np.ndarray], np.ndarray], lo: ArrayLike, hi: ArrayLike,
+                  max_cells: int = 4_000_000) -> float:
     """int dV / h^d over the box lo..hi [m], d its number of non-flat axes (3: volume,
     2: a face such as the top z = 0), by adaptive quadtree/octree quadrature.
 
@@ -169,7 +173,8 @@ def size_integral(field, lo, hi, max_cells=4_000_000):
     return total
 
 
-def estimate_nodes(field, lo, hi):
+def estimate_nodes(field: Callable[[np.ndarray], np.ndarray], lo: Sequence[float] | np.ndarray,
+                   hi: Sequence[float] | np.ndarray) -> float:
     """Nodes of a Gmsh mesh of the block lo..hi following ``field``, before meshing:
 
         N ~ NODES_PER_H3 int_V dV / h^3 + NODES_PER_H2 int_top dA / h^2,

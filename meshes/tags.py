@@ -14,6 +14,10 @@ Facet tags (dimension 2):
     BUMP0 + k  the cap surface of the bump with DEM particle id k (dem_ref.lattice.site_ids)
 Cell tag (dimension 3): VOLUME.
 """
+from __future__ import annotations
+
+from collections.abc import Iterable
+
 BOTTOM = 1
 SYM_X = 2
 SYM_Y = 3
@@ -26,16 +30,16 @@ NAMES = {BOTTOM: "bottom", SYM_X: "symmetry_x", SYM_Y: "symmetry_y", SIDES: "sid
          TOP_FLAT: "top_flat"}
 
 
-def bump_tag(bump_id):
+def bump_tag(bump_id: int) -> int:
     """Facet tag of the cap surface of the bump with DEM id ``bump_id``."""
     return BUMP0 + int(bump_id)
 
 
-def bump_id(tag):
+def bump_id(tag: int) -> int | None:
     """Inverse of bump_tag: the DEM id of a cap facet tag, None for other tags."""
     return int(tag) - BUMP0 if tag >= BUMP0 else None
 
 
-def contact_tags(tags):
+def contact_tags(tags: Iterable[int]) -> list[int]:
     """The facet tags that can touch the slider: the flat top and every cap."""
     return [t for t in tags if t == TOP_FLAT or t >= BUMP0]

@@ -17,6 +17,7 @@ block, a = (3 F R_s / (4 E_eff))^(1/3) (docs/model.md section 4).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -25,6 +26,9 @@ from dem_ref.contact import contact_constants
 from dem_ref.errors import InputError
 from dem_ref.lattice import Bumps
 from dem_ref.quasistatic import QuasiStatic
+
+if TYPE_CHECKING:
+    from .params import MeshScene
 
 A_FLOOR = 0.25      # open bumps in the zone: microcontact radius floor over the largest a_k
 
@@ -43,26 +47,26 @@ class Zone:
     dz: np.ndarray          # (n,) m, height offsets (the DEM's)
     force: np.ndarray       # (n,) N, predicted contact force (0: open)
     a_micro: np.ndarray     # (n,) m, microcontact radius used for the mesh size
-    models: dict = None     # each reduction's a_c [m] (or its failure)
+    models: dict[str, Any] | None = None     # each reduction's a_c [m] (or its failure)
 
 
-def slide_distance(scene):
+def slide_distance(scene: MeshScene) -> float:
     """Sliding distance [m] of the scene's continuum run (0 when it has none)."""
     return float(getattr(getattr(scene, "continuum", None), "slide_distance", 0.0) or 0.0)
 
 
-def slider_start(scene):
+def slider_start(scene: MeshScene) -> float:
     """x [m] of the slider's axis at the start ([continuum] slider_x; 0: over the origin)."""
     return float(getattr(getattr(scene, "continuum", None), "slider_x", 0.0) or 0.0)
 
 
-def distance_to_path(xy, slide, start=0.0):
+def distance_to_path(xy: np.ndarray, slide: float, start: float = 0.0) -> np.ndarray:
     """Distance [m] of points (n, 2) to the slider's path, the segment (start, 0)-(start + slide, 0)."""
     x = np.clip(xy[:, 0], start, start + slide)
     return np.hypot(xy[:, 0] - x, xy[:, 1])
 
 
-def predict(scene):
+def predict(scene: MeshScene) -> Zone:
     """The Zone of ``scene`` at its largest load."""
     f_max = max(scene.load.normal_load)
     safety = scene.mesh.safety_factor
@@ -133,7 +137,7 @@ def _along_path(a_k, xy, st, c, slide, x0):
     return np.maximum(a_k, out)
 
 
-def hertz_radius(scene, load):
+def hertz_radius(scene: MeshScene, load: float) -> float:
     """Hertz contact radius [m] of the slider on a flat block at ``load`` [N]."""
     c = contact_constants(scene.pattern, scene.material, scene.slider, scene.coating)
     return float(hertz.radius_at_force(load, c.e_eff, scene.slider.radius))
