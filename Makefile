@@ -32,9 +32,11 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(VENV)/bin/python -m pytest
 
-# ruff (pyproject.toml [tool.ruff]): pyflakes, pycodestyle, import order, numpy rules
+# ruff (pyproject.toml [tool.ruff]): pyflakes, pycodestyle, import order, numpy rules;
+# mypy (pyproject.toml [tool.mypy]): the type hints of dem_ref, meshes and continuum but fe/
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .
+	$(VENV)/bin/mypy
 
 test-slow: $(STAMP)
 	$(VENV)/bin/python -m pytest -m slow

@@ -30,10 +30,13 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from continuum.scene import Scene, SceneError, from_dict, load
 from dem_ref.params import Tethers, choice_names
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 # the reductions by every name a scene gives them: [tethers] model's choices and old names
 MODELS = choice_names(Tethers, "model")
@@ -217,8 +220,13 @@ def compare(source: SceneSource, out: str | Path | None = None, level: int | Non
     sc = scene(source)
     directory = _out(out, sc, "compare")
     res = run_compare(sc, directory, level=level, progress=progress)
-    ranges = [None if res[k]["range"] is None else tuple(res[k]["range"]) for k in ("holds", "holds_halfspace")]
-    return Comparison(*ranges, dict(res["f_trans"]), list(res["verdicts"]), directory, res)
+    holds, holds_halfspace = (_range(res[k]["range"]) for k in ("holds", "holds_halfspace"))
+    return Comparison(holds, holds_halfspace, dict(res["f_trans"]), list(res["verdicts"]), directory, res)
+
+
+def _range(r: Sequence[float] | None) -> tuple[float, float] | None:
+    """A holding range [lo, hi] [N] of results.json as a pair (None: nowhere)."""
+    return None if r is None else (r[0], r[1])
 
 
 def report(directory: str | Path, title: str | None = None) -> Path:
@@ -228,13 +236,13 @@ def report(directory: str | Path, title: str | None = None) -> Path:
     return build_report(Path(directory), title=title)[0]
 
 
-def _study(model, res, directory):
+def _study(model: str, res: dict, directory: str | Path) -> Study:
     fts = [FTrans(f.get("value"), dict(f.get("params") or {}), f.get("error")) for f in res.get("f_trans", [])]
     return Study(model, [Point.of(p) for p in res["points"]], fts, Path(directory), res)
 
 
 # --- figures ----------------------------------------------------------------------------
-def cof_figure(*studies: Study):
+def cof_figure(*studies: Study) -> Figure:
     """COF and friction force [mN] against F_N [mN] of every study given (one line per model
     and variant, failed points left out; a reduction's COF under the other friction rule
     dashed), each reduction's F_trans dotted: a Figure."""
@@ -262,7 +270,7 @@ def cof_figure(*studies: Study):
     return fig
 
 
-def pmax_figure(*studies: Study, p_crit: float | None = None):
+def pmax_figure(*studies: Study, p_crit: float | None = None) -> Figure:
     """The largest peak pressure [GPa] against F_N [mN] of every study, P_crit [Pa] dashed."""
     from continuum.report.figure import subplots
     fig, ax = subplots(figsize=(5.5, 4))
@@ -280,7 +288,7 @@ def pmax_figure(*studies: Study, p_crit: float | None = None):
     return fig
 
 
-def slide_figure(study: Study):
+def slide_figure(study: Study) -> Figure:
     """The continuum's friction force [mN] against the slide distance [nm] of each sliding point."""
     from continuum.report.figure import subplots
     fig, ax = subplots(figsize=(5.5, 4))
@@ -295,16 +303,16 @@ def slide_figure(study: Study):
     return fig
 
 
-def _series(st):
+def _series(st: Study) -> list[tuple[str, list[Point]]]:
     """[(label, points)] of a study: one per variant, solved points only, by load."""
-    groups = {}
+    groups: dict[str, list[Point]] = {}
     for p in st.points:
         if not p.error:
             groups.setdefault(_label(st.model, p.params), []).append(p)
     return [(k, sorted(v, key=lambda p: p.normal_load)) for k, v in groups.items()]
 
 
-def _label(model, params):
+def _label(model: str, params: Mapping[str, Any]) -> str:
     from continuum.results import format_params
     extra = format_params({k: v for k, v in params.items() if isinstance(v, (int, float))})
     return f"{model} {extra}".strip()

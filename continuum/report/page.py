@@ -83,7 +83,7 @@ def scene_changes(scene: dict) -> list[tuple]:
     (the paper's, docs/model.md section 1), formatted; a sweep as its own rows."""
     from continuum.scene import from_dict
     defaults = from_dict({}).to_dict()
-    rows = []
+    rows: list[tuple] = []
     for sec, values in scene.items():
         if sec == "sweep":
             rows.extend(("[sweep]", k, ", ".join(fmt(x) for x in v), "-") for k, v in values.items())
@@ -187,7 +187,7 @@ def build_report(root: str | Path, title: str | None = None) -> tuple[Path, Path
         doc.heading("Verdict")
         doc.para("No cross-check result: " + ", ".join(f"step {st['name']} FAILED" for st in failed) + ".")
     steps_section(doc, steps)
-    seen = {}
+    seen: dict = {}
     for path, data in found:
         _study_section(doc, path, data, seen, _steps_of(failed, path))
     _software(doc, found, root)

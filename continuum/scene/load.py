@@ -1,6 +1,7 @@
 """Reading a scene: TOML text -> validated Scene (every section, the sweep, [design])."""
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 from continuum.bem.method import refusal as bem_refusal
@@ -9,9 +10,9 @@ from .design import design_section
 from .schema import SECTIONS, Scene, SceneError, field_value, fields_of, key_meta, moved_from
 from .sweep import flatten, sweep_values
 
-try:
+if sys.version_info >= (3, 11):
     import tomllib
-except ModuleNotFoundError:  # Python < 3.11
+else:  # Python < 3.11
     import tomli as tomllib
 
 

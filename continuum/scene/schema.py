@@ -6,11 +6,12 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import math
+from typing import Any
 
 from continuum.bem.params import Bem
 from continuum.fe.params import Continuum
 from dem_ref.errors import InputError
-from dem_ref.params import DEM_SECTIONS
+from dem_ref.params import DEM_SECTIONS, Coating, Dem, Load, Material, Pattern, Slider, Tethers
 from meshes.params import Mesh
 
 from .units import describe, to_si
@@ -27,20 +28,33 @@ class SceneError(InputError):
 class Scene:
     """A validated scene: one dataclass instance per section, values in SI."""
 
-    def __init__(self, name, sections, sweep, source=None, design=None):
+    # the sections, read through __getattr__ (declared here for the type checker)
+    pattern: Pattern
+    material: Material
+    tethers: Tethers
+    slider: Slider
+    coating: Coating
+    load: Load
+    dem: Dem
+    mesh: Mesh
+    continuum: Continuum
+    bem: Bem
+
+    def __init__(self, name: str, sections: dict[str, Any], sweep: dict[str, tuple],
+                 source: str | None = None, design: dict[str, Any] | None = None) -> None:
         self.name = name
         self.sections = sections
         self.sweep = sweep          # {dotted key: tuple of SI values}
         self.source = source
         self.design = design or {}  # the [design] section (design_section), SI
 
-    def __getattr__(self, item):
+    def __getattr__(self, item: str) -> Any:
         try:
             return self.__dict__["sections"][item]
         except KeyError:
             raise AttributeError(item) from None
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         """The resolved scene (SI), as written into results.json."""
         d = {k: _plain(dataclasses.asdict(v)) for k, v in self.sections.items()}
         d["sweep"] = {k: list(v) for k, v in self.sweep.items()}
@@ -50,7 +64,7 @@ class Scene:
         d["name"] = self.name
         return d
 
-    def replace(self, params):
+    def replace(self, params: dict[str, Any]) -> Scene:
         """A copy with dotted keys set to SI values, e.g. {"coating.p_crit": 2e9}: one point
         of the scene, so without its [sweep] (variants() builds every point this way)."""
         sections = dict(self.sections)
@@ -59,7 +73,7 @@ class Scene:
             sections[sec] = dataclasses.replace(sections[sec], **{name: value})
         return Scene(self.name, sections, {}, self.source, self.design)
 
-    def variants(self):
+    def variants(self) -> list[tuple[dict[str, Any], Scene]]:
         """[(params, scene)] for every combination of the sweep (one, unswept, without);
         a variant carries no [design] section (its points do not depend on it)."""
         keys = list(self.sweep)

@@ -26,6 +26,7 @@ verdicts.py, the calibration in calibration.py.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -230,8 +231,9 @@ def run_compare(scene: Scene, out_dir: str | Path, level: int | None = None, pro
     engine = engine or Engine()
     say = progress and not engine.distributed
     single, single_note = single_bump_plan(scene)
-    jobs = [(run_dem, (scene.replace({"tethers.model": m}), out_dir / name, None, say))
-            for name, m in (("tethered", "tethered"), ("halfspace", "halfspace"))]
+    jobs: list[tuple[Callable[..., dict], tuple]] = [
+        (run_dem, (scene.replace({"tethers.model": m}), out_dir / name, None, say))
+        for name, m in (("tethered", "tethered"), ("halfspace", "halfspace"))]
     if continuum_dir is None:
         jobs.append((run_fe, (scene, out_dir / "fe", level, say, False)))
     if single is not None:

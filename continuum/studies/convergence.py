@@ -15,9 +15,11 @@ as the uncertainty instead). fit_slope fits log|e| against log h by least square
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 SAFETY = 1.25        # F_s for three-grid studies (Roache)
 
@@ -32,7 +34,7 @@ class Convergence:
     kind: str               # "monotone" | "oscillatory" | "converged" | "too few levels"
 
 
-def observed_order(f_coarse, f_mid, f_fine, ratio=2.0):
+def observed_order(f_coarse: float, f_mid: float, f_fine: float, ratio: float = 2.0) -> float:
     """p from three values on meshes refined by ``ratio`` (nan unless monotone)."""
     e32, e21 = f_coarse - f_mid, f_mid - f_fine
     if e21 == 0.0 or e32 == 0.0 or (e32 > 0) != (e21 > 0):
@@ -40,17 +42,17 @@ def observed_order(f_coarse, f_mid, f_fine, ratio=2.0):
     return math.log(e32 / e21) / math.log(ratio)
 
 
-def richardson(f_mid, f_fine, order, ratio=2.0):
+def richardson(f_mid: float, f_fine: float, order: float, ratio: float = 2.0) -> float:
     """f_ext = f_1 + (f_1 - f_2) / (r^p - 1)."""
     return f_fine + (f_fine - f_mid) / (ratio ** order - 1.0)
 
 
-def gci(f_mid, f_fine, order, ratio=2.0, safety=SAFETY):
+def gci(f_mid: float, f_fine: float, order: float, ratio: float = 2.0, safety: float = SAFETY) -> float:
     """Fine-grid convergence index (relative): F_s |(f_2 - f_1)/f_1| / (r^p - 1)."""
     return safety * abs((f_mid - f_fine) / f_fine) / (ratio ** order - 1.0)
 
 
-def analyse(values, ratio=2.0, rtol=1e-12):
+def analyse(values: Iterable[float], ratio: float = 2.0, rtol: float = 1e-12) -> Convergence:
     """Convergence of ``values`` (coarse to fine) from its three finest levels."""
     v = [float(x) for x in values]
     if len(v) < 3:
@@ -66,7 +68,7 @@ def analyse(values, ratio=2.0, rtol=1e-12):
     return Convergence(v, p, richardson(f2, f1, p, ratio), gci(f2, f1, p, ratio), "monotone")
 
 
-def fit_slope(h, err):
+def fit_slope(h: ArrayLike, err: ArrayLike) -> float:
     """Least-squares slope of log|err| against log h (the convergence order)."""
     h, err = np.asarray(h, float), np.abs(np.asarray(err, float))
     keep = err > 0

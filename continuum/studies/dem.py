@@ -18,8 +18,9 @@ from __future__ import annotations
 import dataclasses
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from continuum.results import (
     DEM_SOURCES,
@@ -84,7 +85,7 @@ def run_dem(scene: Scene, out_dir: str | Path, mode: str | None = None, progress
     loads = scene.load.normal_load
     total = len(variants) * len(loads)
     t_start = time.perf_counter()
-    slots = [None] * len(variants)
+    slots: list[tuple[list[dict], dict | None] | None] = [None] * len(variants)
 
     def write(i, res):
         slots[i] = res
@@ -130,8 +131,10 @@ def check_study(variants, mode, model):
                 raise BeyondRange(f"{format_params(params) + ': ' if params else ''}{exc}") from None
 
 
-def run_variant(params, variant, out_dir, mode, model, version, progress=False, counter=(0, 0),
-                on_record=None, clock=None, f_trans=True):
+def run_variant(params: dict[str, Any], variant: Scene, out_dir: str | Path, mode: str, model: str, version: str,
+                progress: bool = False, counter: tuple[int, int] = (0, 0),
+                on_record: Callable[..., object] | None = None,
+                clock: StudyClock | None = None, f_trans: bool = True) -> tuple[list[dict], dict | None]:
     """One variant's load points and F_trans search with one solver, cached in out_dir.
 
     Returns (point records, F_trans record; None with ``f_trans=False``); ``on_record(points,

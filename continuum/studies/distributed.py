@@ -24,6 +24,7 @@ filesystem they share with it.
 """
 from __future__ import annotations
 
+import argparse
 import contextlib
 import os
 import pickle
@@ -33,15 +34,21 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from dem_ref.errors import InputError
+
+if TYPE_CHECKING:
+    from distributed import Client, LocalCluster
 
 
 class Engine:
     """Runs a study's tasks serially or on Dask (module doc)."""
 
-    def __init__(self, workers=None, scheduler=None, processes=True, ranks=1, progress=True):
+    def __init__(self, workers: int | None = None, scheduler: str | None = None, processes: bool = True,
+                 ranks: int = 1, progress: bool = True) -> None:
         if workers is not None and workers < 1:
             raise InputError(f"--workers {workers}: must be >= 1")
         if workers is not None and scheduler is not None:
@@ -51,13 +58,14 @@ class Engine:
             raise InputError(f"--ranks {ranks}: must be >= 1")
         self.workers, self.scheduler, self.processes = workers, scheduler, processes
         self.ranks, self.progress = ranks, progress
-        self._client = self._cluster = None
+        self._client: Client | None = None
+        self._cluster: LocalCluster | None = None
 
     @property
-    def distributed(self):
+    def distributed(self) -> bool:
         return self.workers is not None or self.scheduler is not None
 
-    def describe(self):
+    def describe(self) -> dict[str, Any]:
         """The ``engine`` entry of results.json (not part of any point's record): for a
         running scheduler, ``processes`` says what its workers are (asked of them)."""
         if not self.distributed:
@@ -67,15 +75,18 @@ class Engine:
                 "processes": processes, "ranks": self.ranks}
 
     # --- running tasks ---------------------------------------------------------------
-    def map(self, fn, tasks, on_result=None, label="task", points=None):
-        """Run ``fn(*task)`` for every task; returns the results in the tasks' order.
+    def map(self, fn: Callable[..., Any], tasks: Iterable[Sequence[Any]],
+            on_result: Callable[[int, Any], object] | None = None, label: str = "task",
+            points: Sequence[int] | None = None) -> list[Any]:
+        """Run ``fn(*task)`` for every task; returns the results in the tasks' order (each
+        task's arguments and result are fn's own: Any).
 
         ``on_result(index, result)`` is called in this process as each task finishes (in
         order when serial, as they complete on Dask). ``points[i]``: the points task i
         holds, for the progress lines (default 1 each).
         """
         tasks = list(tasks)
-        out = [None] * len(tasks)
+        out: list[Any] = [None] * len(tasks)
         one = study_threads(len(tasks))
         if not self.distributed or not tasks:
             for i, task in enumerate(tasks):
@@ -106,7 +117,7 @@ class Engine:
         return out
 
     # --- the Dask client ---------------------------------------------------------------
-    def client(self):
+    def client(self) -> Client:
         """The dask.distributed Client: a LocalCluster started on first use, or the scheduler."""
         if self._client is not None:
             return self._client
@@ -127,27 +138,27 @@ class Engine:
             self._client = Client(self._cluster)
         return self._client
 
-    def close(self):
+    def close(self) -> None:
         if self._client is not None:
             self._client.close()
         if self._cluster is not None:
             self._cluster.close()
         self._client = self._cluster = None
 
-    def __enter__(self):
+    def __enter__(self) -> Engine:
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc: object) -> None:
         self.close()
 
 
-def from_args(args, progress=True):
+def from_args(args: argparse.Namespace, progress: bool = True) -> Engine:
     """The Engine of a command line's --workers / --scheduler / --ranks."""
     return Engine(workers=getattr(args, "workers", None), scheduler=getattr(args, "scheduler", None),
                   ranks=getattr(args, "ranks", 1) or 1, progress=progress)
 
 
-def add_arguments(p, ranks=False):
+def add_arguments(p: argparse.ArgumentParser, ranks: bool = False) -> None:
     """The options of a study command that runs on an engine: --quiet, then the engine's."""
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.add_argument("--workers", type=int, metavar="N",
@@ -197,7 +208,7 @@ def _numba_threads(client):
 
 
 @contextlib.contextmanager
-def numba_threads(n):
+def numba_threads(n: int | None) -> Iterator[None]:
     """Run the block with ``n`` threads for the numba kernels (None: as they are), restored after.
 
     A study of several tasks runs each on one thread (``study_threads``): its tasks are
@@ -210,14 +221,15 @@ def numba_threads(n):
         return
     import numba
     before = numba.get_num_threads()
-    numba.set_num_threads(min(n, numba.config.NUMBA_NUM_THREADS))
+    limit = numba.config.NUMBA_NUM_THREADS      # type: ignore[attr-defined]  # set by numba.config at import
+    numba.set_num_threads(min(n, limit))
     try:
         yield
     finally:
         numba.set_num_threads(before)
 
 
-def study_threads(n_tasks):
+def study_threads(n_tasks: int) -> int | None:
     """numba threads per task of a study of n_tasks tasks: 1 for several, None for one."""
     return 1 if n_tasks > 1 else None
 
@@ -229,8 +241,9 @@ def _run_task(fn, task, ranks, threads):
         return run_under_mpi(fn, task, ranks) if ranks > 1 else fn(*task)
 
 
-def run_under_mpi(fn, task, ranks):
-    """fn(*task) on ``ranks`` MPI ranks in a child ``mpirun``; returns rank 0's result."""
+def run_under_mpi(fn: Callable[..., Any], task: Sequence[Any], ranks: int) -> Any:
+    """fn(*task) on ``ranks`` MPI ranks in a child ``mpirun``; returns rank 0's result
+    (fn's own: Any)."""
     mpirun = shutil.which("mpirun")
     if mpirun is None:
         raise InputError("--ranks: no mpirun on PATH (install mpi-default-bin)")

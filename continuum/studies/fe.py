@@ -11,8 +11,9 @@ from __future__ import annotations
 import math
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -277,7 +278,7 @@ def run_fe(scene: Scene, out_dir: str | Path, level: int | None = None, progress
     on_root(comm, lambda: check_fe_study(variants, level))
     loads = scene.load.normal_load
     t_start = time.perf_counter()
-    slots = [[] for _ in variants]
+    slots: list[list[dict]] = [[] for _ in variants]
 
     def write(i, recs):
         slots[i] = recs
@@ -327,8 +328,9 @@ def check_fe_study(variants, level):
             raise type(exc)(f"{format_params(params) + ': ' if params else ''}{exc}") from None
 
 
-def fe_variant(params, variant, out_dir, level, progress, fields, counter=(0, 0), on_record=None,
-               clock=None):
+def fe_variant(params: dict[str, Any], variant: Scene, out_dir: str | Path, level: int | None, progress: bool,
+               fields: bool, counter: tuple[int, int] = (0, 0), on_record: Callable[..., object] | None = None,
+               clock: StudyClock | None = None) -> list[dict]:
     """The load points of one variant, in order, on MPI.COMM_WORLD (cached in out_dir);
     returns their records. ``on_record(records)`` after each (the serial study's write).
     A point whose solve fails (ConvergenceError, a PETSc error) is recorded with ``error``

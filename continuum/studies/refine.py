@@ -11,6 +11,7 @@ fitted slopes) and work_precision.json / .png (error against wall time over the 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import asdict
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -65,7 +66,7 @@ def _by_load(results):
     return {p.get("target_load", p["normal_load"]): p for p in results["points"] if "error" not in p}
 
 
-def analyse_levels(levels, per_level, flat):
+def analyse_levels(levels: Sequence[int], per_level: Mapping[int, dict], flat: bool) -> tuple[list[float], dict]:
     """Convergence per load and quantity from {level: results dict}."""
     loads = sorted(set.intersection(*(set(_by_load(per_level[lv])) for lv in levels)))
     table = {}

@@ -11,9 +11,14 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from continuum.results import machine, versions, write_json
+
+if TYPE_CHECKING:
+    from continuum.scene import Scene
 
 QUANTITIES = ("cof", "n_contacts", "pmax_mean", "pmax_max", "approach", "contact_radius")
 QS_POSITIONS = (1, 2, 4, 8, 16)
@@ -43,7 +48,8 @@ def _timed(solver, f_n):
     return time.perf_counter() - t, res.summary()
 
 
-def reduction_entries(scene, f_n, dynamic=False, progress=None):
+def reduction_entries(scene: Scene, f_n: float, dynamic: bool = False,
+                      progress: Callable[[str], object] | None = None) -> list[dict]:
     """The reductions' families at load f_n: slider positions (both models), dynamic dt."""
     from dem_ref.halfspace import HalfSpace
     from dem_ref.quasistatic import QuasiStatic
@@ -73,7 +79,7 @@ def reduction_entries(scene, f_n, dynamic=False, progress=None):
     return out
 
 
-def write(entries, out_dir, scene, f_n, command):
+def write(entries: list[dict], out_dir: str | Path, scene: Scene, f_n: float | None, command: str) -> dict:
     """work_precision.json + work_precision.png in ``out_dir``; returns the results dict."""
     out_dir = Path(out_dir)
     res = dict(kind="work_precision", scene=scene.to_dict(), normal_load=f_n, entries=entries,

@@ -300,7 +300,7 @@ class TransitionStudy:
         self.p_crit = scene.coating.p_crit
         self.positions = list(positions) if positions is not None else [0.0, 0.5 * scene.pattern.pitch]
         self.refine = refine        # refine_errors of a refine study of the pattern, or None
-        self._mesh_load = {}        # slider x -> the load its mesh is planned for
+        self._mesh_load: dict[float, float] = {}        # slider x -> the load its mesh is planned for
         self.base = scene.replace({"continuum.sliding": "no"})
 
     def solve(self, x, f):

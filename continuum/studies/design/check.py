@@ -13,14 +13,21 @@ record). The run is a ``superlub fe`` study in DIR/check (cached).
 from __future__ import annotations
 
 import math
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from dem_ref.coating import switched
+
+if TYPE_CHECKING:
+    from continuum.scene import Scene
+    from continuum.studies.distributed import Engine
 
 DEFAULT_CHECK_LOAD = 1.0      # N: the BEM's affordable load here (docs/bem.md)
 SLOPE_STEP = 1.05             # the reduction's P_max at F and 1.05 F for the local slope
 
 
-def check_design(scene, design, f_trans, model, out_dir, engine=None, progress=True):
+def check_design(scene: Scene, design: dict[str, Any], f_trans: float | None, model: str, out_dir: str | Path,
+                 engine: Engine | None = None, progress: bool = True) -> dict:
     """The BEM against the reduction at the design (dict of SI key values); returns a dict."""
     from continuum.studies.dem import _quasistatic
     from continuum.studies.fe import run_fe

@@ -32,6 +32,8 @@ from __future__ import annotations
 import itertools
 import math
 import time
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -42,6 +44,9 @@ from dem_ref.errors import InputError
 from dem_ref.transition import RTOL
 
 from .study import CELL_SOURCES, design_cell, model_name
+
+if TYPE_CHECKING:
+    from continuum.scene import Scene
 
 FD_STEP = 0.02        # forward-difference step in u = ln(x / x_ref)
 MAX_NUDGES = 6
@@ -120,7 +125,8 @@ def targets(spec, ev, params_of):
     return out
 
 
-def inverse_design(scene, out_dir, model="tethered", engine=None, progress=True):
+def inverse_design(scene: Scene, out_dir: str | Path, model: str = "tethered", engine: Engine | None = None,
+                   progress: bool = True) -> dict:
     """Run the inverse design of ``scene``'s [design] section; returns its dict (module doc)."""
     spec = scene.design
     if not spec.get("free"):

@@ -23,6 +23,7 @@ import math
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -51,6 +52,9 @@ from dem_ref.transition import transition_load
 
 from .region import load_region, validated
 
+if TYPE_CHECKING:
+    from continuum.scene import Scene
+
 MODELS = dict(choice_names(Tethers, "model"), series="series")
 CELL_SOURCES = DEM_SOURCES + ("continuum/studies/design/study.py",)
 WRITE_EVERY = 5.0     # s between the progress rewrites of results.json
@@ -74,7 +78,8 @@ def grid_keys(scene):
     return keys
 
 
-def run_design(scene, out_dir, model="tethered", engine=None, progress=True):
+def run_design(scene: Scene, out_dir: str | Path, model: str = "tethered", engine: Engine | None = None,
+               progress: bool = True) -> dict:
     """The design map of ``scene``; writes out_dir/results.json and returns it (module doc)."""
     out_dir = Path(out_dir)
     model = model_name(model)
@@ -92,7 +97,7 @@ def run_design(scene, out_dir, model="tethered", engine=None, progress=True):
                "operating_point": operating_point(keys), "versions": versions(),
                "machine": machine(), "engine": engine.describe(),
                "command": f"superlub design {scene.source or scene.name} --model {model}"}
-    slots = [None] * len(variants)
+    slots: list[tuple[list[dict], dict, dict] | None] = [None] * len(variants)     # design_cell's
     t0 = time.perf_counter()
     last = [-math.inf]
 
@@ -125,9 +130,10 @@ def run_design(scene, out_dir, model="tethered", engine=None, progress=True):
         else:
             with numba_threads(study_threads(len(tasks))):
                 for i, task in enumerate(tasks):
-                    write(i, design_cell(*task))
+                    cell = design_cell(*task)
+                    write(i, cell)
                     if progress:
-                        _say(i, len(tasks), slots[i][1])
+                        _say(i, len(tasks), cell[1])
     assemble()
     results["maps"] = maps(results, region)
     results["exponents"] = exponents(results, scene)
