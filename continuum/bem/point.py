@@ -48,7 +48,9 @@ from .surface import build_surface
 
 GROW = 1.5           # domain factor per replan
 MAX_REPLANS = 3
-COUPLING_TOL = 1e-5  # coupled sliding: traction residual sum |mu(p) p - q| / sum |q| (10 x the CG's default)
+COUPLING_TOL = 1e-4  # coupled sliding: traction residual sum |mu(p) p - q| / sum |q|, about the COF's relative
+                     # error; the CG's error amplified by the steep smoothed step floors it near 1e-4 at
+                     # 16 cells per radius (the pattern at 1 mN, P_crit 1.1 GPa)
 
 
 def operator(scene, grid, surf, e_star):
