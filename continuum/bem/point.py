@@ -126,6 +126,8 @@ def _slide(scene, grid, surf, sol, op, e_star, f_n, say):
     pointwise = scene.coating.friction_rule == "pointwise"
     ft = pointwise_friction(p, grid.h, scene.coating, smoothing) if pointwise else float(q.sum() * area)
     x = grid.axes()[0]
+    if pointwise:
+        text += f"; pointwise step {smoothing:g} p_crit wide (the coupled COF depends on it: docs/bem.md)"
     out = dict(cof=ft / f, friction_force=ft, coupling=text, coupling_is_scene=is_scene, beta_solved=beta,
                coupling_iterations=len(history), smoothing=smoothing,
                pressure_centre=float((p.sum(axis=1) * (x - grid.centre[0])).sum() * area / f))
