@@ -95,6 +95,15 @@ def contact_mu(p_max: ArrayLike, coating: Coating, rule: str | None = None) -> n
     return friction_coefficient(p, coating.mu_low, coating.mu_high, coating.p_crit)
 
 
+@register_jitable
+def pointwise_mu_of_force(f: float, f_crit: float, mu_low: float, mu_high: float) -> float:
+    """pointwise_mu of a Hertz microcontact from its force f [N] and the force f_crit [N] at
+    which its P_max reaches P_crit, without the cube roots: load_share_above = 1 - f_crit / f
+    (f ~ P_max^3). For the numba kernels' inner loops."""
+    share = 1.0 - f_crit / f if f > f_crit else 0.0
+    return mu_low + (mu_high - mu_low) * share
+
+
 @njit(cache=True)
 def contact_mu_jit(p_max: float, mu_low: float, mu_high: float, p_crit: float,
                    pointwise: bool) -> float:

@@ -24,7 +24,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .coating import pointwise_mu, switched_jit
+from .coating import pointwise_mu_of_force, switched_jit
 from .hertz import peak_pressure
 from .period import ContactState, PeriodSolver
 
@@ -78,8 +78,8 @@ def _particle(d0x, d0y, d0z, kx, ky, kz, r_sum, k_h, mu, res, warm, pointwise=Fa
     contact normal n (slider -> particle), the derivative of f with respect to the
     slider height Z and the coefficient mu it carries. ``warm`` = [s, nx, ny, nz] of an
     earlier solve (s <= 0: none) is the starting point and receives the new one.
-    ``pointwise``: mu is the pointwise rule's of its own force, coating.pointwise_mu of
-    P_max / P_crit = (f / f_crit)^(1/3), updated with the direction in the same loop
+    ``pointwise``: mu is the pointwise rule's of its own force, coating.pointwise_mu_of_force
+    (P_max / P_crit = (f / f_crit)^(1/3)), updated with the direction in the same loop
     (from the warm start's force; mu moves f only through the tilt of its direction, so
     each pass gains about two digits) until it moves by at most MU_TOL. Returns False
     when it does not touch.
@@ -95,7 +95,7 @@ def _particle(d0x, d0y, d0z, kx, ky, kz, r_sum, k_h, mu, res, warm, pointwise=Fa
     else:
         nx, ny, nz = d0x / l0, d0y / l0, d0z / l0
     if pointwise:
-        mu = pointwise_mu(s * (k_h / f_crit) ** (1.0 / 3.0), mu_low, mu_high) if s > 0.0 else mu_low
+        mu = pointwise_mu_of_force(k_h * s * s * s, f_crit, mu_low, mu_high) if s > 0.0 else mu_low
     mu_last = g_last = 0.0          # the previous mu and its fixed-point residual (secant)
     f = 0.0
     dphi = 1.0
@@ -116,7 +116,7 @@ def _particle(d0x, d0y, d0z, kx, ky, kz, r_sum, k_h, mu, res, warm, pointwise=Fa
         nx, ny, nz = cx / lc, cy / lc, cz / lc
         settled = ex * ex + ey * ey + ez * ez < N_TOL * N_TOL
         if pointwise:
-            g = pointwise_mu((f / f_crit) ** (1.0 / 3.0), mu_low, mu_high) - mu
+            g = pointwise_mu_of_force(f, f_crit, mu_low, mu_high) - mu
             settled = settled and abs(g) <= MU_TOL
         if settled:
             break
