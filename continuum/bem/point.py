@@ -48,7 +48,9 @@ from .surface import build_surface
 
 GROW = 1.5           # domain factor per replan
 MAX_REPLANS = 3
-COUPLING_TOL = 1e-5  # coupled sliding: traction residual sum |mu(p) p - q| / sum |q| (10 x the CG's default)
+COUPLING_TOL = 1e-4  # coupled sliding: traction residual sum |mu(p) p - q| / sum |q|, about the COF's relative
+                     # error; the CG's error amplified by the steep smoothed step floors it near 1e-4 at
+                     # 16 cells per radius (the pattern at 1 mN, P_crit 1.1 GPa)
 
 
 def operator(scene, grid, surf, e_star):
@@ -124,6 +126,8 @@ def _slide(scene, grid, surf, sol, op, e_star, f_n, say):
     pointwise = scene.coating.friction_rule == "pointwise"
     ft = pointwise_friction(p, grid.h, scene.coating, smoothing) if pointwise else float(q.sum() * area)
     x = grid.axes()[0]
+    if pointwise:
+        text += f"; pointwise step {smoothing:g} p_crit wide (the coupled COF depends on it: docs/bem.md)"
     out = dict(cof=ft / f, friction_force=ft, coupling=text, coupling_is_scene=is_scene, beta_solved=beta,
                coupling_iterations=len(history), smoothing=smoothing,
                pressure_centre=float((p.sum(axis=1) * (x - grid.centre[0])).sum() * area / f))

@@ -43,7 +43,8 @@ def speed_error(rows: Sequence[Mapping[str, Any]], verdicts: Sequence[Mapping[st
     """The entries [{load, model, label, wall_time, pmax_error, force_error, own_error}] of
     the per-load ``rows`` of compare (each {normal_load, tethered, halfspace, fe}: the point
     records) and its ``verdicts``; ``cross`` the cross-check entry (continuum.studies.cross_check)."""
-    by_load = {a["load"]: a for a in (cross or {}).get("loads", [])}
+    cross = cross or {}
+    by_load = {a["load"]: a for a in cross.get("loads", [])}
     out = []
     for r in rows:
         load, cont = r["normal_load"], r["fe"]
