@@ -163,3 +163,67 @@ def test_holding_range_is_the_unbroken_run_of_passing_loads():
                                         (2.5e-6, "2.5 uN"), (1e-3, "1 mN")])
 def test_loads_print_in_the_unit_people_write(f_n, text):
     assert format_load(f_n) == text
+
+
+def test_cross_check_matches_bumps_by_id_and_refuses_other_bodies(tmp_path):
+    """--cross-check: the other method's bumps matched by id to the compare's continuum,
+    over the bumps touching in either, as shares of the compare continuum's largest force
+    and P_max (numbers worked by hand below); a run of other bodies is refused naming the
+    section; a run that left no results is recorded as a note, not an error."""
+    from continuum.results import write_json
+    from continuum.studies.cross_check import cross_check
+    from dem_ref.errors import InputError
+    sc = from_dict({"load": {"normal_load": ["1 mN", "2 mN"]}}).to_dict()
+    ref_dir, fe_dir = tmp_path / "bem", tmp_path / "fe"
+    for d, ids, force, pmax in ((ref_dir, [7, 3, 5, 9], [4.0, 2.0, 1.0, 0.0], [2.0, 1.6, 1.2, 0.0]),
+                                (fe_dir, [3, 7, 5, 9], [2.0, 4.04, 0.0, 0.1], [1.6, 2.02, 0.0, 0.5])):
+        d.mkdir()
+        np.savez(d / "a.npz", ids=np.array(ids), force=np.array(force), pmax=np.array(pmax))
+    point = dict(normal_load=1e-3, n_contacts=3.0, pmax_max=2.0, arrays="a.npz", wall_time=2.0, method="bem", level=0)
+    ref = [point, dict(point, normal_load=2e-3, arrays="none.npz")]
+    write_json(fe_dir / "results.json", dict(kind="fe", scene=sc, points=[dict(
+        point, n_contacts=3.0, pmax_max=2.02, wall_time=60.0, method="fe", element_order=2, dofs=1000)]))
+    out = cross_check(sc, ref_dir, ref, fe_dir)
+    (a,) = out["loads"]
+    d = np.array([0.04, 0.0, -1.0, 0.1]) / 4.0           # bumps 7, 3, 5, 9: FE minus BEM over 4 N
+    assert a["bumps_compared"] == 4 and not a["same_contacts"] and a["worst_bump"] == 5
+    assert a["force_rms"] == pytest.approx(np.sqrt(np.mean(d ** 2)), rel=1e-12)
+    assert a["force_max"] == pytest.approx(0.25, rel=1e-12)
+    assert a["pmax_max"] == pytest.approx(1.2 / 2.0, rel=1e-12)      # bump 5 opens: its 1.2 of 2.0
+    assert a["pmax_max_difference"] == pytest.approx(0.01, rel=1e-9) and not a["passed"]
+    assert out["reference_only"] == [2e-3] and "At 2 mN the continuum is the boundary elements alone" in out["sentence"]
+    assert "dolfinx FE (P2, level 0, 1000 DOFs)" in out["sentence"]
+    other = from_dict({"pattern": {"pitch": "4 um"}}).to_dict()
+    write_json(fe_dir / "results.json", dict(kind="fe", scene=other, points=[point]))
+    with pytest.raises(InputError, match=r"\[pattern\] differs"):
+        cross_check(sc, ref_dir, ref, fe_dir)
+    missing = cross_check(sc, ref_dir, ref, tmp_path / "never-ran")
+    assert missing["loads"] == [] and "no finished continuum points" in missing["sentence"]
+
+
+def test_speed_error_has_each_models_wall_time_and_its_checked_errors(runs):
+    """One speed_error entry per model and load: the wall time of the load point as its run
+    recorded it, and the difference compare checks (largest P_max, per-bump forces: the same
+    numbers as the verdict rows; the force error recomputed here from the matched arrays);
+    the continuum is the reference (no error of its own: these points carry none)."""
+    from continuum.studies.matching import force_mismatch, load_arrays
+    sc, r = runs
+    res = analyse(sc, dict(tethered=r["tethered"], halfspace=r["halfspace"], fe=r["wrong"]))
+    entries = res["speed_error"]
+    assert sorted((e["model"], e["load"]) for e in entries) == sorted(
+        (m, f) for m in ("tethered", "halfspace", "continuum") for f in (1e-3, 3e-3, 1e-2))
+    recorded = {(m, p["normal_load"]): p["wall_time"] for m, key in
+                (("tethered", "tethered"), ("halfspace", "halfspace"), ("continuum", "wrong"))
+                for p in r[key][1]["points"]}
+    for e in entries:
+        assert e["wall_time"] == recorded[(e["model"], e["load"])] > 0
+        if e["model"] == "continuum":
+            assert e["pmax_error"] is None and e["force_error"] is None and e["own_error"] is None
+            continue
+        red = next(p for p in r["tethered"][1]["points"] if p["normal_load"] == e["load"])
+        con = next(p for p in r["wrong"][1]["points"] if p["normal_load"] == e["load"])
+        _, _, f_red, f_con = matched_forces(load_arrays(r["tethered"][0], red), load_arrays(r["wrong"][0], con))
+        assert e["force_error"] == pytest.approx(force_mismatch(f_red, f_con), rel=1e-12)
+        assert e["force_error"] > 0.02           # K_z / 100: the forces check fails (test above)
+    assert {e["model"] for e in entries if e["force_error"]} == {"tethered", "halfspace"}
+    assert all(row["wall_time_tethered"] > 0 and row["wall_time_fe"] > 0 for row in res["rows"])
