@@ -128,7 +128,7 @@ class SeriesModel:
 
 def series_model(pattern: Pattern, tethers: Tethers, slider: Slider, constants: ContactConstants) -> SeriesModel:
     """The SeriesModel of a scene (constants: contact.ContactConstants)."""
-    return SeriesModel(areal_density(pattern.pitch), slider.radius, tethers.k_z,
+    return SeriesModel(areal_density(pattern.pitch, pattern.lattice), slider.radius, tethers.k_z,
                        constants.k_h, constants.e_eff, constants.r_eff)
 
 

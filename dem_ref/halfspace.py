@@ -69,7 +69,7 @@ from .hs_loops import (
     update_switches,
 )
 from .influence import LatticeInfluence, body_compliance, cerruti_coefficient
-from .lattice import cap_height, id_index, neighbour_index, row_step
+from .lattice import cap_height, id_index, lattice_of, neighbour_index, row_step
 from .period import ContactState, PeriodSolver, PointResult
 
 if TYPE_CHECKING:
@@ -241,11 +241,11 @@ class HalfSpace(PeriodSolver):
         self.c_body = body_compliance(scene)
         self.beta_c = cerruti_coefficient(m.youngs_modulus, m.poisson_ratio,
                                           s.youngs_modulus, s.poisson_ratio) if cerruti else 0.0
-        self.influence = LatticeInfluence(scene.pattern.pitch, scene.pattern.orientation,
+        self.influence = LatticeInfluence(scene.pattern.pitch, scene.pattern.orientation, scene.pattern.lattice,
                                           self.c.e_eff, self.c_body, self.beta_c, coupling)
         p = scene.pattern
         self.cap_height = cap_height(p.bump_radius, 0.5 * p.pitch)
-        self._row_step = row_step(p.pitch, p.orientation, self.period)
+        self._row_step = row_step(p.pitch, p.orientation, self.period, p.lattice)
         self._estimate: tuple[float | None, Any] = (None, None)     # (f_n, approach) of the last call
         self._sub = (None, None)            # ((candidate grid, active set), its LatticeGrid) of the last step
 
@@ -261,7 +261,8 @@ class HalfSpace(PeriodSolver):
     def _approach_estimate(self, f_n):
         c, rs = self.c, self.scene.slider.radius
         a = float(radius_at_force(f_n, c.e_eff, rs))
-        f_c = profile_peak(f_n, a) * math.sqrt(3.0) / 2.0 * self.scene.pattern.pitch ** 2
+        p = self.scene.pattern          # the central bump's share: the smooth peak over one unit cell, a2y p^2
+        f_c = profile_peak(f_n, a) * lattice_of(p.lattice).a2y * p.pitch ** 2
         smooth = a * a / rs + overlap(f_c, c.e_eff, c.r_eff) + self.c_body * f_c
         return max(float(self.series.overlap_w0(f_n)), smooth)
 

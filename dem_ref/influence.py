@@ -42,7 +42,7 @@ from numba import njit
 
 from .arrays import Floats
 from .hertz import effective_modulus
-from .lattice import cap_height, lattice_offsets, offset_xy
+from .lattice import cap_height, lattice_of, lattice_offsets, offset_xy
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
@@ -135,12 +135,13 @@ _SPECTRA_LOCK = threading.Lock()
 class LatticeInfluence:
     """The influence kernels of one scene on lattice offsets, and grids that apply them."""
 
-    def __init__(self, pitch: float, orientation: float, e_eff: float, self_compliance: float,
+    def __init__(self, pitch: float, orientation: float, lattice: str, e_eff: float, self_compliance: float,
                  beta_c: float = 0.0, coupling: bool = True) -> None:
-        self.pitch, self.orientation = pitch, orientation
+        self.pitch, self.orientation, self.lattice = pitch, orientation, lattice
+        self._lat = lattice_of(lattice)
         self.e_eff, self.c_self, self.beta_c = e_eff, self_compliance, beta_c
         self.coupling = coupling      # False: only the self term (independent bumps)
-        key = (pitch, orientation, e_eff, self_compliance, beta_c, coupling)
+        key = (pitch, orientation, lattice, e_eff, self_compliance, beta_c, coupling)
         with _SPECTRA_LOCK:
             self._cache = _SPECTRA.setdefault(key, {})
             _SPECTRA.move_to_end(key)
@@ -150,7 +151,7 @@ class LatticeInfluence:
     def kernel(self, di: ArrayLike, dj: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """(K, C): normal kernel [m/N] and Cerruti kernel [m/N per unit tangential load] at offsets."""
         ij = np.stack(np.broadcast_arrays(di, dj), axis=-1)
-        xy = lattice_offsets(ij, self.pitch, self.orientation)
+        xy = lattice_offsets(ij, self.pitch, self.orientation, self.lattice)
         r = np.hypot(xy[..., 0], xy[..., 1])
         zero = r == 0.0
         rr = np.where(zero, 1.0, r)
@@ -162,7 +163,7 @@ class LatticeInfluence:
         """The curvature kernel [1/(m N)] at offsets (curvature_kernel; 0 at the site itself
         and without the coupling)."""
         ij = np.stack(np.broadcast_arrays(di, dj), axis=-1)
-        r = np.hypot(*np.moveaxis(lattice_offsets(ij, self.pitch, self.orientation), -1, 0))
+        r = np.hypot(*np.moveaxis(lattice_offsets(ij, self.pitch, self.orientation, self.lattice), -1, 0))
         zero = r == 0.0
         return np.where(zero, 0.0, curvature_kernel(np.where(zero, 1.0, r), self.e_eff) if self.coupling else 0.0)
 
@@ -175,12 +176,13 @@ class LatticeInfluence:
         if key not in self._cache:
             a, b = np.arange(mi), np.arange(mj)
             a, b = np.meshgrid(np.where(a <= mi // 2, a, a - mi), np.where(b <= mj // 2, b, b - mj), indexing="ij")
-            if shortest:            # |i a1 + j a2|^2 / p^2 = i^2 + i j + j^2, exact in integers
-                best, length = (a, b), a * a + a * b + b * b
+            if shortest:            # |i a1 + j a2|^2 / p^2 = n0 i^2 + n1 i j + n2 j^2, exact in integers
+                n0, n1, n2 = self._lat.norm
+                best, length = (a, b), n0 * a * a + n1 * a * b + n2 * b * b
                 for k in (-1, 0, 1):
                     for m in (-1, 0, 1):
                         ak, bm = a + k * mi, b + m * mj
-                        lk = ak * ak + ak * bm + bm * bm
+                        lk = n0 * ak * ak + n1 * ak * bm + n2 * bm * bm
                         shorter = lk < length
                         best = (np.where(shorter, ak, best[0]), np.where(shorter, bm, best[1]))
                         length = np.minimum(lk, length)
@@ -205,9 +207,9 @@ class LatticeInfluence:
         index box (the box rule), or, when smaller, to an (m, m) grid whose periods m p all
         exceed 4 rho, rho the sites' largest distance from their centroid (the disc rule: every
         offset between two sites is then the shortest of its class, so the circular
-        convolution is the linear one; a disc's index box is 2.31 rho wide, its padded box
-        4.62 rho)."""
-        i0, j0, ni, nj, rho = index_box(i, j)
+        convolution is the linear one; a disc's index box is 2.31 rho wide on hex, 2 rho on
+        square, its padded box 4.62 rho or 4 rho)."""
+        i0, j0, ni, nj, rho = index_box(i, j, self._lat.a2x, self._lat.a2y)
         i, j = i - i0, j - j0
         mi, mj = sfft.next_fast_len(2 * ni - 1, True), sfft.next_fast_len(2 * nj - 1, True)
         m = sfft.next_fast_len(max(ni, nj, int(4.0 * rho) + 1), True)
@@ -216,21 +218,22 @@ class LatticeInfluence:
 
 
 @njit(cache=True)
-def index_box(i: np.ndarray, j: np.ndarray) -> tuple[int, int, int, int, float]:
+def index_box(i: np.ndarray, j: np.ndarray, a2x: float, a2y: float) -> tuple[int, int, int, int, float]:
     """(i0, j0, n_i, n_j) of the index box of the sites (i, j), and their largest distance from
-    their centroid in pitches (lattice.offset_xy at p = 1, unrotated: distances do not turn)."""
+    their centroid in pitches (lattice.offset_xy at p = 1, unrotated: distances do not turn;
+    a2 = (a2x, a2y) the lattice's second vector, lattice.Lattice)."""
     n = i.size
     i0, j0, i1, j1 = i[0], j[0], i[0], j[0]
     cx = cy = 0.0
     for k in range(n):
         i0, i1, j0, j1 = min(i0, i[k]), max(i1, i[k]), min(j0, j[k]), max(j1, j[k])
-        x, y = offset_xy(i[k], j[k], 1.0, 1.0, 0.0)
+        x, y = offset_xy(i[k], j[k], 1.0, 1.0, 0.0, a2x, a2y)
         cx += x
         cy += y
     cx, cy = cx / n, cy / n
     r2 = 0.0
     for k in range(n):
-        x, y = offset_xy(i[k], j[k], 1.0, 1.0, 0.0)
+        x, y = offset_xy(i[k], j[k], 1.0, 1.0, 0.0, a2x, a2y)
         r2 = max(r2, (x - cx) ** 2 + (y - cy) ** 2)
     return i0, j0, i1 - i0 + 1, j1 - j0 + 1, np.sqrt(r2)
 

@@ -1,14 +1,16 @@
-"""Hexagonal bump lattice: sites, ids, and the seeded height scatter (docs/model.md section 1).
+"""The bump lattices: sites, ids, and the seeded height scatter (docs/model.md section 1).
 
-Sites are r = i a1 + j a2 with a1 = p (1, 0), a2 = p (1/2, sqrt(3)/2), rotated by the
-pattern's orientation. A site's id and its height offset dz depend only on (i, j) and
-the seed, never on which region was generated, so the DEM and the mesher (meshes/)
-agree bump by bump.
+Sites are r = i a1 + j a2 with a1 = p (1, 0) and, by [pattern] lattice, a2 = p (1/2, sqrt(3)/2)
+("hex", the triangular lattice: six neighbours at p) or a2 = p (0, 1) ("square": four at p),
+rotated by the pattern's orientation (LATTICES). A site's id and its height offset dz depend
+only on (i, j) and the seed, never on which region was generated, so the DEM and the mesher
+(meshes/) agree bump by bump.
 """
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -16,6 +18,7 @@ from numba import njit
 from numba.extending import register_jitable
 
 from .arrays import Floats
+from .errors import InputError
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
@@ -23,6 +26,57 @@ if TYPE_CHECKING:
     from .params import Pattern
 
 _M64 = np.uint64(0xFFFFFFFFFFFFFFFF)
+
+
+@dataclass(frozen=True)
+class Lattice:
+    """One Bravais lattice of pitch 1: a2 = (a2x, a2y) (a1 = (1, 0)); ``norm`` the integer
+    quadratic form of |i a1 + j a2|^2 = n0 i^2 + n1 i j + n2 j^2; ``mirror`` [deg] the angle
+    between its mirror lines (an orientation that is a multiple of it puts one along x);
+    ``periods`` {orientation modulo 2 x mirror [deg]: the shortest lattice vector along x,
+    in pitches}, the orientations that have a period along x; ``neighbours`` how many nearest
+    neighbours a site has (at distance p, every 360 / neighbours deg from a1)."""
+    name: str
+    a2x: float
+    a2y: float
+    norm: tuple[int, int, int]
+    mirror: float
+    periods: dict[float, float]
+    neighbours: int
+
+
+LATTICES = {
+    "hex": Lattice("hex", 0.5, math.sqrt(3.0) / 2.0, (1, 1, 1), 30.0, {0.0: 1.0, 30.0: math.sqrt(3.0)}, 6),
+    "square": Lattice("square", 0.0, 1.0, (1, 0, 1), 45.0, {0.0: 1.0, 45.0: math.sqrt(2.0)}, 4),
+}
+
+
+def lattice_of(name: str) -> Lattice:
+    """The Lattice of [pattern] lattice = ``name``; InputError for a surface without sites."""
+    if name not in LATTICES:
+        raise InputError(f"[pattern] lattice = {name!r} has no lattice of bumps; this model needs "
+                         f"one of {', '.join(repr(k) for k in LATTICES)}")
+    return LATTICES[name]
+
+
+def period_x(pattern: Pattern) -> float | None:
+    """The lattice period along x [m]: the shortest lattice vector along x (hex: p at 0 deg,
+    sqrt(3) p at 30 deg, modulo 60; square: p at 0, sqrt(2) p at 45 deg, modulo 90); None at
+    any other orientation (no period along x)."""
+    lat = lattice_of(pattern.lattice)
+    ang = math.degrees(pattern.orientation) % (2.0 * lat.mirror)
+    for at, length in lat.periods.items():
+        if math.isclose(ang, at, abs_tol=1e-9) or math.isclose(ang, at + 2.0 * lat.mirror, abs_tol=1e-9):
+            return pattern.pitch if length == 1.0 else length * pattern.pitch
+    return None
+
+
+def neighbour_vectors(pattern: Pattern) -> np.ndarray:
+    """(k, 2) [m]: the nearest-neighbour vectors of the pattern's lattice (six on hex, four on
+    square), rotated by its orientation."""
+    k = lattice_of(pattern.lattice).neighbours
+    ang = pattern.orientation + np.arange(k) * math.pi / (k / 2)
+    return pattern.pitch * np.column_stack([np.cos(ang), np.sin(ang)])
 
 
 def _zigzag(k):
@@ -47,7 +101,7 @@ def id_index(ids: np.ndarray, query: ArrayLike) -> np.ndarray:
 def neighbour_index(ij: np.ndarray, step: Sequence[int] | np.ndarray) -> np.ndarray:
     """Index in ``ij`` (n, 2) of each site's neighbour at ij + step, -1 where it is not there:
     id_index(site_ids(ij), site_ids(ij + step)) through sorted integer keys i span + j
-    (no sort when the sites come i-major, as hex_sites gives them)."""
+    (no sort when the sites come i-major, as lattice_sites gives them)."""
     di, dj = int(step[0]), int(step[1])
     j_lo = int(ij[:, 1].min()) - abs(dj)
     span = int(ij[:, 1].max()) + abs(dj) - j_lo + 1
@@ -80,70 +134,78 @@ def height_offsets(ij: np.ndarray, height_scatter: float, seed: int) -> np.ndarr
 
 
 @register_jitable
-def offset_xy(i: Floats, j: Floats, pitch: float, c: float, s: float) -> tuple[Floats, Floats]:
-    """(x, y) [m] of the lattice offset i a1 + j a2, a1 = p (1, 0), a2 = p (1/2, sqrt(3)/2),
+def offset_xy(i: Floats, j: Floats, pitch: float, c: float, s: float, a2x: float,
+              a2y: float) -> tuple[Floats, Floats]:
+    """(x, y) [m] of the lattice offset i a1 + j a2, a1 = p (1, 0), a2 = p (a2x, a2y) (Lattice),
     rotated by the angle of cosine c and sine s; numbers or arrays, and inside numba passes."""
-    lx = pitch * (i + 0.5 * j)
-    ly = pitch * (math.sqrt(3.0) / 2.0) * j
+    lx = pitch * (i + a2x * j)
+    ly = pitch * a2y * j
     return c * lx - s * ly, s * lx + c * ly
 
 
-def lattice_offsets(ij: np.ndarray, pitch: float, orientation: float) -> np.ndarray:
-    """Positions (n, 2) [m] of lattice offsets (i, j): i a1 + j a2, rotated by the orientation."""
-    return np.stack(offset_xy(ij[..., 0], ij[..., 1], pitch, math.cos(orientation), math.sin(orientation)), axis=-1)
+def lattice_offsets(ij: np.ndarray, pitch: float, orientation: float, lattice: str) -> np.ndarray:
+    """Positions (n, 2) [m] of lattice offsets (i, j): i a1 + j a2 of ``lattice``, rotated by the
+    orientation."""
+    lat = lattice_of(lattice)
+    return np.stack(offset_xy(ij[..., 0], ij[..., 1], pitch, math.cos(orientation), math.sin(orientation),
+                              lat.a2x, lat.a2y), axis=-1)
 
 
-def row_step(pitch: float, orientation: float, length: float) -> np.ndarray | None:
+def row_step(pitch: float, orientation: float, length: float, lattice: str) -> np.ndarray | None:
     """Lattice offset (i, j) of the vector (length, 0) [m], or None when it is no lattice vector."""
+    lat = lattice_of(lattice)
     c, s = math.cos(orientation), math.sin(orientation)
-    j = -s * length / (pitch * math.sqrt(3.0) / 2.0)
-    i = c * length / pitch - 0.5 * j
+    j = -s * length / (pitch * lat.a2y)
+    i = c * length / pitch - lat.a2x * j
     ij = np.array([round(i), round(j)])
-    xy = lattice_offsets(ij, pitch, orientation)
+    xy = lattice_offsets(ij, pitch, orientation, lattice)
     return ij if math.isclose(xy[0], length, rel_tol=1e-9) and abs(xy[1]) <= 1e-9 * length else None
 
 
-def hex_sites(pitch: float, orientation: float, xmin: float, xmax: float, ymin: float,
-              ymax: float) -> tuple[np.ndarray, np.ndarray]:
-    """Lattice indices (n, 2) and positions (n, 2) [m] of all sites in the rectangle."""
+def lattice_sites(pitch: float, orientation: float, lattice: str, xmin: float, xmax: float, ymin: float,
+                  ymax: float) -> tuple[np.ndarray, np.ndarray]:
+    """Lattice indices (n, 2) and positions (n, 2) [m] of all sites of ``lattice`` (LATTICES) in
+    the rectangle, i-major."""
+    lat = lattice_of(lattice)
     c, s = math.cos(orientation), math.sin(orientation)
     corners = np.array([[xmin, ymin], [xmax, ymin], [xmin, ymax], [xmax, ymax]])
-    # lattice coordinates of the corners bound the (i, j) range
+    # lattice coordinates of the corners bound the (i, j) range: j = y' / a2y, i = x' - a2x j
     rot = corners @ np.array([[c, -s], [s, c]])  # rotate back by -orientation
-    jf = rot[:, 1] / (pitch * math.sqrt(3.0) / 2.0)
+    jf = rot[:, 1] / (pitch * lat.a2y)
     j0, j1 = int(math.floor(jf.min())) - 1, int(math.ceil(jf.max())) + 1
     i_all = rot[:, 0] / pitch
-    i0 = int(math.floor(i_all.min() - 0.5 * j1 - 0.5 * abs(j0))) - 1
-    i1 = int(math.ceil(i_all.max() + 0.5 * abs(j0) + 0.5 * abs(j1))) + 1
-    return _box_sites(pitch, c, s, i0, i1, j0, j1, xmin, xmax, ymin, ymax)
+    i0 = int(math.floor(i_all.min() - lat.a2x * j1 - lat.a2x * abs(j0))) - 1
+    i1 = int(math.ceil(i_all.max() + lat.a2x * abs(j0) + lat.a2x * abs(j1))) + 1
+    return _box_sites(pitch, c, s, lat.a2x, lat.a2y, i0, i1, j0, j1, xmin, xmax, ymin, ymax)
 
 
 @njit(cache=True)
-def _box_sites(pitch, c, s, i0, i1, j0, j1, xmin, xmax, ymin, ymax):
-    """hex_sites over the index box [i0, i1] x [j0, j1], i-major: offset_xy site by site, in one
-    compiled pass."""
+def _box_sites(pitch, c, s, a2x, a2y, i0, i1, j0, j1, xmin, xmax, ymin, ymax):
+    """lattice_sites over the index box [i0, i1] x [j0, j1], i-major: offset_xy site by site, in
+    one compiled pass."""
     n = (i1 - i0 + 1) * (j1 - j0 + 1)
     ij, xy = np.empty((n, 2), np.int64), np.empty((n, 2))
     k = 0
     for i in range(i0, i1 + 1):
         for j in range(j0, j1 + 1):
-            x, y = offset_xy(i, j, pitch, c, s)
+            x, y = offset_xy(i, j, pitch, c, s, a2x, a2y)
             if x >= xmin and x <= xmax and y >= ymin and y <= ymax:
                 ij[k, 0], ij[k, 1], xy[k, 0], xy[k, 1] = i, j, x, y
                 k += 1
     return ij[:k].copy(), xy[:k].copy()
 
 
-def areal_density(pitch: float) -> float:
-    """n_A [1/m^2] = 2 / (sqrt(3) p^2), bumps per unit area of the hexagonal lattice."""
-    return 2.0 / (math.sqrt(3.0) * pitch * pitch)
+def areal_density(pitch: float, lattice: str) -> float:
+    """n_A [1/m^2] = 1 / (a2y p^2), bumps per unit area (hex 2 / (sqrt(3) p^2), square 1 / p^2)."""
+    return 1.0 / (lattice_of(lattice).a2y * pitch * pitch)
 
 
 class Bumps:
     """The bumps of a region: lattice indices, ids, site positions and rest heights dz."""
 
     def __init__(self, pattern: Pattern, xmin: float, xmax: float, ymin: float, ymax: float) -> None:
-        self.ij, self.xy = hex_sites(pattern.pitch, pattern.orientation, xmin, xmax, ymin, ymax)
+        self.ij, self.xy = lattice_sites(pattern.pitch, pattern.orientation, pattern.lattice,
+                                           xmin, xmax, ymin, ymax)
         self.ids = site_ids(self.ij)
         self.dz = height_offsets(self.ij, pattern.height_scatter, pattern.seed)
 

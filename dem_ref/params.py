@@ -40,8 +40,9 @@ def closed(lo: float, hi: float) -> dict[str, Any]:
 # 1 MPa to 10 TPa, loads from 1 pN to 1 MN; a value beyond one is refused by the scene reader.
 @dataclass(frozen=True)
 class Pattern:
-    lattice: str = param("hex", choices=("hex", "flat"), kind=str,
-                         doc="hexagonal lattice of bumps, or a flat surface")
+    lattice: str = param("hex", choices=("hex", "square", "flat"), kind=str,
+                         doc="hexagonal (triangular) or square lattice of bumps at nearest-neighbour "
+                             "distance p, or a flat surface")
     pitch: float = param(3e-6, "m", **closed(1e-8, 1e-2), doc="nearest-neighbour distance p")
     bump_radius: float = param(5e-6, "m", **closed(1e-8, 1e-2), doc="bump (particle) radius R")
     height_scatter: float = param(0.0, "m", **closed(0.0, 1e-2),
@@ -171,14 +172,3 @@ def choice_names(cls: type, name: str) -> dict:
     for}: each choice by itself, each old name (``aliases``) by its new one."""
     meta = spec(cls, name)
     return {**{c: c for c in meta["choices"]}, **meta["aliases"]}
-
-
-def hex_period(pattern: Pattern) -> float | None:
-    """Lattice period along x [m]: p when a lattice vector lies along x, sqrt(3) p at 30 deg;
-    None at any other orientation (no period along x)."""
-    ang = math.degrees(pattern.orientation) % 60.0
-    if math.isclose(ang, 0.0, abs_tol=1e-9) or math.isclose(ang, 60.0, abs_tol=1e-9):
-        return pattern.pitch
-    if math.isclose(ang, 30.0, abs_tol=1e-9):
-        return math.sqrt(3.0) * pattern.pitch
-    return None

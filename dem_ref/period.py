@@ -19,8 +19,7 @@ from numba import njit
 from .analytic import series_model
 from .contact import contact_constants
 from .errors import InputError
-from .lattice import Bumps
-from .params import hex_period
+from .lattice import Bumps, lattice_of, period_x
 from .sizing import REGION_GROWTH, check_bumps, check_point, load_limit, region_bumps
 from .transition import BELOW_ONE
 
@@ -109,14 +108,12 @@ class PeriodSolver:
     last_superlubric: tuple[float, float, float]    # set by peak_ratio
 
     def __init__(self, scene: DemScene) -> None:
-        if scene.pattern.lattice != "hex":
-            raise InputError("pattern.lattice = 'flat' has no bumps; the bump reductions "
-                             "need lattice = 'hex'")
+        lattice_of(scene.pattern.lattice)      # InputError on a flat surface: no bumps to reduce
         self.scene = scene
         self.c = contact_constants(scene.pattern, scene.material, scene.slider, scene.coating)
         self.pointwise = scene.coating.friction_rule == "pointwise"
         self.series = series_model(scene.pattern, scene.tethers, scene.slider, self.c)
-        period = hex_period(scene.pattern)
+        period = period_x(scene.pattern)
         self.period = period if period is not None else scene.pattern.pitch
         m = scene.dem.qs_positions
         self.positions = np.arange(m) * self.period / m
@@ -128,7 +125,7 @@ class PeriodSolver:
         (refused beyond [dem] max_bumps before they are generated: sizing.check_bumps)."""
         if self._bumps is None or radius > self._radius:
             r = radius * REGION_GROWTH
-            check_bumps(self, region_bumps(self.scene.pattern.pitch, self.period + 2.0 * r, 2.0 * r),
+            check_bumps(self, region_bumps(self.scene.pattern, self.period + 2.0 * r, 2.0 * r),
                         f"the candidate region of radius {r:.3g} m")
             self._radius = r
             old = self._bumps

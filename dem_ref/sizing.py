@@ -13,8 +13,8 @@ of the slider on a flat, (3 F_N R_s / (4 E_eff))^(1/3), which its contact tends 
 Budget: the bumps one slider position solves for, the rectangle PeriodSolver.bumps generates
 for the slider's path over a period, x in [-r, P + r], y in [-r, r], r = 1.25 (r_c + x) at the
 first position x that needs it (r_c the candidate radius): n = n_A (P + 2 r + p)(2 r + p),
-n_A = 2 / (sqrt(3) p^2), a row of sites along each edge included (an upper bound, 1-8 % above
-the bumps generated). A point above [dem] max_bumps is refused.
+n_A the lattice's areal density (hex 2 / (sqrt(3) p^2), square 1 / p^2), a row of sites along
+each edge included (an upper bound, 1-8 % above the bumps generated). A point above [dem] max_bumps is refused.
 
 Memory (point_bytes): BYTES_PER_BUMP per bump of the region (170 B tethered, 450 B half-space:
 sites, warm starts, lattice FFT grids) plus BYTES_PER_STATE = 160 B per contact and slider
@@ -41,7 +41,7 @@ from .lattice import areal_density
 
 if TYPE_CHECKING:
     from .dynamic import Dynamic
-    from .params import DemScene
+    from .params import DemScene, Pattern
     from .period import PeriodSolver
 
 MAX_CONTACT_FRACTION = 0.1          # largest a_c / R_s (module doc)
@@ -75,21 +75,23 @@ def candidate_bumps(solver: PeriodSolver, f_n: float) -> float:
     for x in solver.positions:
         if r_c + x > r:
             r = REGION_GROWTH * (r_c + x)
-    return region_bumps(solver.scene.pattern.pitch, solver.period + 2.0 * r, 2.0 * r)
+    return region_bumps(solver.scene.pattern, solver.period + 2.0 * r, 2.0 * r)
 
 
 def point_bytes(solver: PeriodSolver, f_n: float) -> float:
     """The memory [B] a load point f_n [N] adds (module doc): its region's bumps and the
     contact states of its slider positions."""
-    contacts = areal_density(solver.scene.pattern.pitch) * math.pi * contact_radius(solver, f_n) ** 2
+    p = solver.scene.pattern
+    contacts = areal_density(p.pitch, p.lattice) * math.pi * contact_radius(solver, f_n) ** 2
     return (BYTES_PER_BUMP[solver.MODEL] * candidate_bumps(solver, f_n)
             + BYTES_PER_STATE * len(solver.positions) * contacts)
 
 
-def region_bumps(pitch: float, width: float, height: float) -> float:
-    """Lattice sites [-] in a width x height [m] rectangle, a row along each edge included:
-    n_A (width + p)(height + p)."""
-    return areal_density(pitch) * (width + pitch) * (height + pitch)
+def region_bumps(pattern: Pattern, width: float, height: float) -> float:
+    """Lattice sites [-] of the pattern in a width x height [m] rectangle, a row along each edge
+    included: n_A (width + p)(height + p)."""
+    p = pattern.pitch
+    return areal_density(p, pattern.lattice) * (width + p) * (height + p)
 
 
 def check_point(solver: PeriodSolver, f_n: float) -> None:
@@ -164,7 +166,7 @@ def check_continuum(scene: DemScene, f_n: float) -> None:
     half-space reduction's estimate (contact_radius; the continuum's contact is the coupled
     one), on a flat block the Hertz radius alone. Their own budgets are the mesh's and the
     grid's ([mesh] max_nodes, [bem] max_cells)."""
-    if scene.pattern.lattice == "hex":
+    if scene.pattern.lattice != "flat":
         from .halfspace import HalfSpace
         solver = HalfSpace(scene)
         why = _buried(solver, f_n)
@@ -194,7 +196,7 @@ def check_dynamic(dynamic: Dynamic, f_n: float, dt: float | None = None, reach: 
     if reach is None:
         reach = 1.3 * contact_radius(dynamic.qs, f_n) + 3.0 * p
     slide = d.sliding_velocity * d.sliding_time
-    n = region_bumps(p, slide + 2.0 * reach + 4.0 * p, 2.0 * reach)
+    n = region_bumps(sc.pattern, slide + 2.0 * reach + 4.0 * p, 2.0 * reach)
     if not n <= d.max_bumps:
         raise BeyondRange(f"[dem] max_bumps = {d.max_bumps}: the dynamic run at F_N = {f_n:g} N sweeps about "
                           f"{n:.3g} particles ({slide:.3g} m of sliding, ~{_gb(n * BYTES_PER_PARTICLE)}); "

@@ -15,8 +15,7 @@ from typing import TYPE_CHECKING, cast
 import numpy as np
 
 from dem_ref.errors import InputError
-from dem_ref.lattice import cap_height
-from dem_ref.params import hex_period
+from dem_ref.lattice import cap_height, lattice_of, period_x
 
 from .sizes import SizeField, estimate_nodes
 from .zone import predict
@@ -70,20 +69,23 @@ class Plan:
 def symmetry(scene: MeshScene, slide: float, start: float = 0.0) -> tuple[str, str]:
     """('quarter'|'half'|'none', reason): the cut the scene allows (docs/meshes.md).
 
-    The plane x = start (the slider's axis) is a mirror of the hexagonal lattice when start
-    is a multiple of half its period along x (hex_period: p at 0 deg, sqrt(3) p at 30 deg):
-    over a site (0) or midway between two (p/2)."""
+    The lines y = 0 and x = start (the slider's axis) are mirrors of the lattice when its
+    orientation is a multiple of the angle between its mirror lines (Lattice.mirror: 30 deg on
+    hex, 45 deg on square) and start a multiple of half its period along x (period_x: hex p at
+    0 deg, sqrt(3) p at 30 deg; square p at 0, sqrt(2) p at 45 deg): over a site (0) or midway
+    between two (p/2)."""
     if scene.mesh.symmetry == "none":
         return "none", "[mesh] symmetry = 'none'"
     p = scene.pattern
     mirror_x = True
-    if p.lattice == "hex":
+    if p.lattice != "flat":
         if p.height_scatter > 0.0:
             return "none", "height scatter breaks the mirror symmetries"
-        ang = math.degrees(p.orientation) % 30.0
-        if not (math.isclose(ang, 0.0, abs_tol=1e-9) or math.isclose(ang, 30.0, abs_tol=1e-9)):
-            return "none", "the lattice orientation is not a multiple of 30 deg"
-        k = start / (0.5 * cast(float, hex_period(p)))      # a multiple of 30 deg has its period
+        mirror = lattice_of(p.lattice).mirror
+        ang = math.degrees(p.orientation) % mirror
+        if not (math.isclose(ang, 0.0, abs_tol=1e-9) or math.isclose(ang, mirror, abs_tol=1e-9)):
+            return "none", f"the lattice orientation is not a multiple of {mirror:g} deg"
+        k = start / (0.5 * cast(float, period_x(p)))      # a multiple of the mirror angle has its period
         mirror_x = math.isclose(k, round(k), abs_tol=1e-9)
     if slide > 0.0:
         return "half", "sliding along x: mirror y -> -y"

@@ -52,8 +52,8 @@ def run(args):
     from dem_ref.errors import InputError
 
     scene = scene_mod.load(args.scene)
-    if scene.pattern.lattice != "hex":
-        raise InputError("pattern.lattice = 'flat': F_trans needs bumps (lattice = 'hex')")
+    if scene.pattern.lattice == "flat":
+        raise InputError("pattern.lattice = 'flat': F_trans needs bumps (lattice = 'hex' or 'square')")
     refine = None
     if args.refine is not None:
         if not (args.refine / "results.json").exists():

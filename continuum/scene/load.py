@@ -49,7 +49,7 @@ def _check_consistency(scene):
     """Rules across fields: the cap model's geometry (docs/model.md section 4), the slider larger
     than a bump, a continuum method that can run the scene."""
     p = scene.pattern
-    if p.lattice == "hex" and p.pitch > 2.0 * p.bump_radius:
+    if p.lattice != "flat" and p.pitch > 2.0 * p.bump_radius:
         raise SceneError(f"[pattern] pitch = {p.pitch:g} m: more than twice bump_radius = {p.bump_radius:g} m, "
                          "outside the cap model (caps of base radius p/2 on spheres of radius R); "
                          "allowed: p <= 2 R")

@@ -5,7 +5,7 @@ The mesher carries only the bumps within r_zone = safety_factor * a_c of the sli
 so a solve whose contact reaches the zone's edge may be missing contacts, and a comparison
 of counts would agree by construction. After each solve (issue 11, item 1):
 
-- edge bumps: meshed bumps with a lattice neighbour outside the zone (its site farther than
+- edge bumps: meshed bumps with a nearest lattice neighbour outside the zone (its site farther than
   r_zone from the path). None of them may carry a contact force above EDGE_SHARE F_N;
 - the flat top (meshes.tags.TOP_FLAT) may carry contact only farther than one pitch inside
   the zone's edge (flat_contact_reach < r_zone - p).
@@ -16,21 +16,14 @@ MAX_REPLANS times; the point records ``zone_replans`` and the guard's numbers.
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
+from dem_ref.lattice import neighbour_vectors
 from meshes.zone import distance_to_path
 
 EDGE_SHARE = 1e-8     # a bump carrying less than this share of F_N counts as open
 REPLAN_GROWTH = 1.25  # a re-planned safety factor grows at least by this factor
 MAX_REPLANS = 3
-
-
-def neighbour_offsets(pattern):
-    """(6, 2) [m]: the six nearest-neighbour vectors of the hexagonal lattice (docs/model.md section 1)."""
-    ang = pattern.orientation + np.arange(6) * math.pi / 3.0
-    return pattern.pitch * np.column_stack([np.cos(ang), np.sin(ang)])
 
 
 def edge_mask(summary, pattern):
@@ -39,9 +32,9 @@ def edge_mask(summary, pattern):
     if not bumps:
         return np.zeros(0, dtype=bool)
     xy = np.array([[b["x"], b["y"]] for b in bumps])
-    nb = (xy[:, None, :] + neighbour_offsets(pattern)[None]).reshape(-1, 2)
+    nb = (xy[:, None, :] + neighbour_vectors(pattern)[None]).reshape(-1, 2)   # 6 on hex, 4 on square
     d = distance_to_path(nb, rules["slide_distance"], rules.get("slider_x", 0.0))
-    return (d > rules["zone_radius"] * (1.0 + 1e-9)).reshape(len(bumps), 6).any(axis=1)
+    return (d > rules["zone_radius"] * (1.0 + 1e-9)).reshape(len(bumps), -1).any(axis=1)
 
 
 def check(summary, state, pattern):

@@ -165,6 +165,65 @@ def test_against_the_half_space_reduction(over_bump):
     assert np.abs(diff).max() < 5e-3 * max(theirs.values())
 
 
+def test_square_lattice_surface_caps_tags_and_heights():
+    """The BEM surface of a square lattice (p = 3 um, 20 deg): every cell within p/2 of a
+    site i p (cos t, sin t) + j p (-sin t, cos t) (its nearest: the cell's coordinates along
+    the lattice vectors, rounded) belongs to that site's cap
+    and sits at h0 - sag(r, R), h0 = R - sqrt(R^2 - p^2/4); every other cell is the flat z = 0
+    (owner -1); the gap adds the slider's sag from the highest apex. Rounding only (1e-18 m)."""
+    from continuum.bem.grid import plan_grid
+    from continuum.bem.surface import build_surface
+    from dem_ref.lattice import site_ids
+    sc = from_dict({"pattern": {"lattice": "square", "orientation": "20 deg"}, "load": {"normal_load": [F]},
+                    "continuum": {"method": "bem", "sliding": "no"}, "bem": {"cells_per_radius": 2.0}})
+    grid = plan_grid(sc, F, 0)
+    surf = build_surface(sc, grid)
+    x, y = grid.axes()
+    xx, yy = np.meshgrid(x, y, indexing="ij")
+    t, r_b, r_s = math.radians(20.0), 5e-6, 5e-3
+    i = np.rint((xx * math.cos(t) + yy * math.sin(t)) / PITCH)
+    j = np.rint((-xx * math.sin(t) + yy * math.cos(t)) / PITCH)
+    r = np.hypot(xx - PITCH * (i * math.cos(t) - j * math.sin(t)), yy - PITCH * (i * math.sin(t) + j * math.cos(t)))
+    on = r < PITCH / 2
+    assert on.sum() > 0.5 * on.size
+    owner_ids = np.where(surf.owner >= 0, surf.caps.ids[np.maximum(surf.owner, 0)], -1)
+    expected_ids = site_ids(np.column_stack([i.ravel(), j.ravel()]).astype(np.int64)).reshape(i.shape)
+    np.testing.assert_array_equal(owner_ids[on], expected_ids[on])
+    assert np.all(surf.owner[~on] == -1)
+    h0 = r_b - math.sqrt(r_b ** 2 - PITCH ** 2 / 4)
+    z = np.where(on, h0 - r * r / (r_b + np.sqrt(r_b ** 2 - r * r)), 0.0)
+    rho = np.hypot(xx - grid.centre[0], yy - grid.centre[1])
+    gap = h0 + rho ** 2 / (r_s + np.sqrt(r_s ** 2 - rho ** 2)) - z
+    np.testing.assert_allclose(surf.gap0, gap, rtol=0, atol=1e-18)
+
+
+@pytest.mark.parametrize("load, cells", [
+    (F, 4.0),
+    pytest.param(F, 8.0, marks=pytest.mark.slow), pytest.param(1e-2, 8.0, marks=pytest.mark.slow),
+    pytest.param(0.1, 8.0, marks=pytest.mark.slow), pytest.param(1.0, 8.0, marks=pytest.mark.slow)])
+def test_square_lattice_against_the_half_space_reduction(load, cells):
+    """The square lattice, slider over a site, the same cap compliance in series in both
+    models: same contact set, per-bump forces within 0.5 % of the largest (the BEM's
+    discretisation, as on hex; measured 0.19 % at 1 mN and 4 cells per radius, 0.07-0.15 % at
+    8 from 1 mN to 1 N, docs/bem.md; slow: 3.5 min). The four neighbours at p are images of
+    each other under the grid's own 90-degree rotation (the grid is aligned with the
+    lattice): equal to rounding."""
+    sc = from_dict({"pattern": {"lattice": "square"}, "load": {"normal_load": [load]},
+                    "continuum": {"method": "bem", "sliding": "no"}, "bem": {"cells_per_radius": cells}})
+    rec, b = solve_point(sc, load, 0, progress=False)
+    assert float(np.sum(b["force"] * b["images"])) == pytest.approx(load, rel=1e-12)
+    st = HalfSpace(sc.replace({"tethers.body_compliance": rec["cap_compliance"]})).solve_at(load, 0.0, 0.0)
+    mine = dict(zip(b["ids"].tolist(), b["force"]))
+    theirs = dict(zip(st["ids"].tolist(), st["force"]))
+    assert {k for k, v in mine.items() if v > 0} == set(theirs) and len(theirs) >= 9
+    diff = np.array([mine[k] - theirs[k] for k in sorted(theirs)]) / max(theirs.values())
+    print(f"square, {load:g} N, {cells:g} cells per radius: {len(theirs)} contacts, forces max "
+          f"{100 * np.abs(diff).max():.3f} % / RMS {100 * np.sqrt(np.mean(diff ** 2)):.3f} % of the largest")
+    assert np.abs(diff).max() < 5e-3
+    ring = np.isclose(np.hypot(b["x"], b["y"]), PITCH, rtol=1e-6)      # four neighbours at p
+    assert ring.sum() == 4 and np.ptp(b["force"][ring]) / b["force"][ring].mean() < 1e-9
+
+
 def test_height_scatter_pedestals_and_wells_against_the_half_space_reduction():
     """Dz = 250 nm (seed 1): caps on pedestals and in wells (meshes.plan._caps), 1 mN. Same
     contacts as the reduction, forces within 0.5 % of the largest (measured 0.04 % at 8 cells

@@ -13,7 +13,7 @@ from dem_ref.errors import InputError
 from dem_ref.halfspace import H_TOL, HalfSpace
 from dem_ref.hertz import overlap
 from dem_ref.influence import LatticeInfluence, cerruti_coefficient
-from dem_ref.lattice import areal_density, hex_sites, lattice_offsets, row_step
+from dem_ref.lattice import areal_density, lattice_offsets, lattice_sites, row_step
 from dem_ref.quasistatic import QuasiStatic
 
 
@@ -26,11 +26,12 @@ def _dense(inf, ij):
     return inf.kernel(ij[:, None, 0] - ij[None, :, 0], ij[:, None, 1] - ij[None, :, 1])
 
 
-def test_fft_convolution_equals_the_dense_sum():
-    ij, xy = hex_sites(3e-6, 0.3, -40e-6, 40e-6, -30e-6, 30e-6)
+@pytest.mark.parametrize("lattice", ["hex", "square"])
+def test_fft_convolution_equals_the_dense_sum(lattice):
+    ij, xy = lattice_sites(3e-6, 0.3, lattice, -40e-6, 40e-6, -30e-6, 30e-6)
     keep = np.hypot(*xy.T) < 30e-6
     ij = ij[keep]
-    inf = LatticeInfluence(3e-6, 0.3, 5.5e10, 3e-7, beta_c=cerruti_coefficient(2e11, 0.3, 1e11, 0.25))
+    inf = LatticeInfluence(3e-6, 0.3, lattice, 5.5e10, 3e-7, beta_c=cerruti_coefficient(2e11, 0.3, 1e11, 0.25))
     f = np.random.default_rng(1).uniform(0, 1e-3, len(ij))
     k, c = _dense(inf, ij)
     g = inf.grid(ij)
@@ -38,13 +39,13 @@ def test_fft_convolution_equals_the_dense_sum():
     q = 0.5 * f
     np.testing.assert_allclose(g.apply_cerruti(q), c @ q, rtol=1e-10, atol=1e-12 * np.max(np.abs(c @ q)))
     # the curvature the other sites' loads give the substrate: sum_j f_j / (2 pi E r_ij^3)
-    xy_k = lattice_offsets(ij, 3e-6, 0.3)
+    xy_k = lattice_offsets(ij, 3e-6, 0.3, lattice)
     r_ij = np.hypot(xy_k[:, None, 0] - xy_k[None, :, 0], xy_k[:, None, 1] - xy_k[None, :, 1])
     np.fill_diagonal(r_ij, np.inf)
     kappa = np.sum(f[None, :] / r_ij ** 3, axis=1) / (2 * math.pi * 5.5e10)
     np.testing.assert_allclose(g.apply_curvature(f), kappa, rtol=1e-11)
     # the kernel is Boussinesq's 1/(pi E r) off the diagonal, the self compliance on it
-    r = np.hypot(*(lattice_offsets(np.array([[1, 0], [2, -1]]), 3e-6, 0.3)).T)
+    r = np.hypot(*(lattice_offsets(np.array([[1, 0], [2, -1]]), 3e-6, 0.3, lattice)).T)
     np.testing.assert_allclose(inf.kernel(np.array([1, 2]), np.array([0, -1]))[0], 1 / (math.pi * 5.5e10 * r))
     assert inf.kernel(0, 0)[0] == 3e-7
 
@@ -53,14 +54,15 @@ def test_kernel_spectra_are_shared_only_between_equal_kernels():
     """Solvers of one kernel share its spectra (the cache); a kernel differing in any one
     parameter gets its own, and its products are its own dense sums (a stale shared
     spectrum would give the first kernel's numbers)."""
-    ij, xy = hex_sites(3e-6, 0.0, -20e-6, 20e-6, -15e-6, 15e-6)
+    ij, xy = lattice_sites(3e-6, 0.0, "hex", -20e-6, 20e-6, -15e-6, 15e-6)
     ij = ij[np.hypot(*xy.T) < 15e-6]
     f = np.random.default_rng(2).uniform(0, 1e-3, len(ij))
-    base = dict(pitch=3e-6, orientation=0.0, e_eff=5.5e10, self_compliance=3e-7, beta_c=1e-12)
+    base = dict(pitch=3e-6, orientation=0.0, lattice="hex", e_eff=5.5e10, self_compliance=3e-7, beta_c=1e-12)
     a, b = LatticeInfluence(**base), LatticeInfluence(**base)
     a.grid(ij).apply(f)
     assert b._cache is a._cache and b._cache
-    for key, value in (("e_eff", 1.1e11), ("self_compliance", 6e-7), ("pitch", 4e-6), ("beta_c", 0.0)):
+    for key, value in (("e_eff", 1.1e11), ("self_compliance", 6e-7), ("pitch", 4e-6), ("beta_c", 0.0),
+                       ("lattice", "square")):
         other = LatticeInfluence(**dict(base, **{key: value}))
         assert other._cache is not a._cache, key
         k, c = _dense(other, ij)
@@ -202,7 +204,7 @@ def test_dense_pattern_approaches_smooth_hertz(scene_factory):
         res = [hs.solve(f) for f in high]
         n = np.array([p.n_contacts for p in res])
         a_h = (3 * high * sc.slider.radius / (4 * hs.c.e_eff)) ** (1 / 3)
-        a_n = np.sqrt(n / (math.pi * areal_density(sc.pattern.pitch)))
+        a_n = np.sqrt(n / (math.pi * areal_density(sc.pattern.pitch, "hex")))
         p0 = 3 * high[-1] / (2 * math.pi * a_h[-1] ** 2)
         cell = math.sqrt(3) / 2 * sc.pattern.pitch ** 2
         errs[r] = (a_n[-1] / a_h[-1] - 1, 1 - res[-1].contacts["force"].max() / (p0 * cell))
@@ -320,14 +322,18 @@ def test_cerruti_point_at_p_crit_converges_with_consistent_mu(scene_factory):
     assert np.all(np.abs(st["force"][wrong] / f_crit - 1) < 2e-2)   # ... and those at P_crit
 
 
-@pytest.mark.parametrize("deg, length", [(0.0, 1.0), (30.0, math.sqrt(3.0)), (60.0, 1.0), (17.0, 1.0)])
-def test_row_step_is_the_lattice_vector_along_x(deg, length):
+@pytest.mark.parametrize("lattice, deg, length", [("hex", 0.0, 1.0), ("hex", 30.0, math.sqrt(3.0)), ("hex", 60.0, 1.0),
+                                                   ("hex", 17.0, 1.0), ("square", 0.0, 1.0),
+                                                   ("square", 45.0, math.sqrt(2.0)), ("square", 90.0, 1.0),
+                                                   ("square", 30.0, 1.0)])
+def test_row_step_is_the_lattice_vector_along_x(lattice, deg, length):
     p = 3e-6
-    ij = row_step(p, math.radians(deg), length * p)
-    if deg == 17.0:                      # no lattice vector along x at a generic orientation
+    ij = row_step(p, math.radians(deg), length * p, lattice)
+    if deg in (17.0, 30.0) and length == 1.0:     # no lattice vector of that length along x there
         assert ij is None
         return
-    np.testing.assert_allclose(lattice_offsets(ij, p, math.radians(deg)), [length * p, 0.0], atol=1e-12 * p)
+    np.testing.assert_allclose(lattice_offsets(ij, p, math.radians(deg), lattice), [length * p, 0.0],
+                               atol=1e-12 * p)
 
 
 def test_translated_displacements_are_exact_for_a_parabola(scene_factory):

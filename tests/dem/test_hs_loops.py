@@ -14,17 +14,17 @@ from dem_ref.coating import switched
 from dem_ref.hertz import normal_force, normal_stiffness
 from dem_ref.hs_linear import grid_cg, newton_step
 from dem_ref.influence import LatticeInfluence, cerruti_coefficient
-from dem_ref.lattice import hex_sites, id_index, lattice_offsets, neighbour_index, site_ids
+from dem_ref.lattice import id_index, lattice_offsets, lattice_sites, neighbour_index, site_ids
 
 
 def _sites(radius=24e-6, pitch=3e-6, orientation=0.3):
-    ij, xy = hex_sites(pitch, orientation, -radius, radius, -radius, radius)
+    ij, xy = lattice_sites(pitch, orientation, "hex", -radius, radius, -radius, radius)
     keep = np.hypot(*xy.T) < radius
     return ij[keep], xy[keep]
 
 
-def _influence():
-    return LatticeInfluence(3e-6, 0.3, 5.5e10, 3e-7, beta_c=cerruti_coefficient(2e11, 0.3, 1e11, 0.25))
+def _influence(lattice="hex"):
+    return LatticeInfluence(3e-6, 0.3, lattice, 5.5e10, 3e-7, beta_c=cerruti_coefficient(2e11, 0.3, 1e11, 0.25))
 
 
 def _dense(inf, ij):
@@ -50,7 +50,7 @@ def test_disc_rule_pads_less_and_stays_the_linear_convolution(radius, centre, sh
     """A disc of sites pads to (m, m) with periods m p > 4 rho, not to twice its index box
     (72 x 72 and 96 x 90 here): the products still equal the dense sums (a period too short
     would fold a far site's load onto a near one, an error of the kernel's order, 1e-2)."""
-    ij, xy = hex_sites(3e-6, 0.3, -100e-6, 100e-6, -100e-6, 100e-6)
+    ij, xy = lattice_sites(3e-6, 0.3, "hex", -100e-6, 100e-6, -100e-6, 100e-6)
     ij = ij[np.hypot(xy[:, 0] - centre[0], xy[:, 1] - centre[1]) < radius]
     inf = _influence()
     g = inf.grid(ij)
@@ -59,6 +59,28 @@ def test_disc_rule_pads_less_and_stays_the_linear_convolution(radius, centre, sh
     k, c = _dense(inf, ij)
     np.testing.assert_allclose(g.apply(f), k @ f, rtol=1e-12, atol=1e-12 * np.max(k @ f))
     np.testing.assert_allclose(g.apply_cerruti(f), c @ f, rtol=1e-10, atol=1e-12 * np.max(np.abs(c @ f)))
+
+
+def test_square_disc_rule_is_the_linear_convolution():
+    """On the square lattice the disc rule's shortest offsets come from i^2 + j^2. A disc's
+    index box there is no wider than the disc (the box rule pads as little, so _grid keeps
+    it): the disc rule's grid is built here directly, (m, m) with m p > 4 rho, and both
+    grids' products equal the dense sums (a wrong shortest-offset form would fold far loads
+    onto near sites, errors of the kernel's order, 1e-2)."""
+    import scipy.fft as sfft
+    ij, xy = lattice_sites(3e-6, 0.3, "square", -100e-6, 100e-6, -100e-6, 100e-6)
+    inside = np.hypot(xy[:, 0] - 10e-6, xy[:, 1] + 5e-6) < 60e-6
+    ij, xy = ij[inside], xy[inside]
+    inf = _influence("square")
+    rho = np.hypot(*(xy - xy.mean(axis=0)).T).max() / 3e-6
+    m = sfft.next_fast_len(int(4 * rho) + 1, True)
+    i, j = ij[:, 0] - ij[:, 0].min(), ij[:, 1] - ij[:, 1].min()
+    disc = influence.LatticeGrid(i, j, *inf._spectra(m, m, True))
+    f = np.random.default_rng(15).uniform(0, 1e-3, len(ij))
+    k, c = _dense(inf, ij)
+    for g in (disc, inf.grid(ij)):
+        np.testing.assert_allclose(g.apply(f), k @ f, rtol=1e-12, atol=1e-12 * np.max(k @ f))
+        np.testing.assert_allclose(g.apply_cerruti(f), c @ f, rtol=1e-10, atol=1e-12 * np.max(np.abs(c @ f)))
 
 
 def test_a_row_of_sites_keeps_the_box_rule():
@@ -256,27 +278,32 @@ def test_disc_bound_finds_the_farthest_radius_where_a_bump_may_touch():
     assert hs_loops.farthest_touch(radius, rho_end, dz, r_sum, 1e3, rho_f, rho_c, pi_e, 0.0, 256) == -1.0
 
 
-def test_hex_sites_are_every_lattice_site_in_the_rectangle_i_major():
+@pytest.mark.parametrize("lattice, a2", [("hex", (0.5, math.sqrt(3.0) / 2.0)), ("square", (0.0, 1.0))])
+def test_lattice_sites_are_every_lattice_site_in_the_rectangle_i_major(lattice, a2):
     """The compiled enumeration against the lattice written out in numpy on a wide index
-    box: the same sites in the same (i-major) order, positions equal to lattice_offsets."""
+    box: the same sites in the same (i-major) order, positions equal to lattice_offsets,
+    which are i a1 + j a2 rotated (a1 = p (1, 0), a2 = p a2 as docs/model.md section 1 states)."""
     rng = np.random.default_rng(13)
     for _ in range(20):
         p, th = rng.uniform(1e-6, 5e-6), rng.uniform(-1.0, 1.0)
         x0, y0 = rng.uniform(-1e-4, 0.0, 2)
         x1, y1 = x0 + rng.uniform(0, 2e-4), y0 + rng.uniform(0, 2e-4)
-        ij, xy = hex_sites(p, th, x0, x1, y0, y1)
+        ij, xy = lattice_sites(p, th, lattice, x0, x1, y0, y1)
         n = int(4e-4 / p) + 2
         ii, jj = np.meshgrid(np.arange(-n, n + 1), np.arange(-n, n + 1), indexing="ij")
         ref = np.column_stack([ii.ravel(), jj.ravel()])
-        pos = lattice_offsets(ref, p, th)
+        pos = lattice_offsets(ref, p, th, lattice)
+        rot = np.array([[math.cos(th), -math.sin(th)], [math.sin(th), math.cos(th)]])
+        by_hand = p * (ref[:, :1] * np.array([1.0, 0.0]) + ref[:, 1:] * np.array(a2)) @ rot.T
+        np.testing.assert_allclose(pos, by_hand, rtol=0, atol=1e-12 * p * n)
         inside = (pos[:, 0] >= x0) & (pos[:, 0] <= x1) & (pos[:, 1] >= y0) & (pos[:, 1] <= y1)
         np.testing.assert_array_equal(ij, ref[inside])
         np.testing.assert_array_equal(xy, pos[inside])
 
 
 def test_neighbour_index_equals_the_id_lookup():
-    """neighbour_index against id_index on the sites' ids, sites in hex_sites' order and shuffled."""
-    ij, _xy = hex_sites(3e-6, 0.0, -75e-6, 78e-6, -75e-6, 75e-6)
+    """neighbour_index against id_index on the sites' ids, sites in lattice_sites' order and shuffled."""
+    ij, _xy = lattice_sites(3e-6, 0.0, "hex", -75e-6, 78e-6, -75e-6, 75e-6)
     perm = np.random.default_rng(14).permutation(len(ij))
     for sites in (ij, ij[perm]):
         for step in ([1, 0], [-1, 0], [3, -2], [0, 5]):

@@ -9,7 +9,8 @@ of 20 contact radii): the assertions hold at any resolution.
   to F_N; both are the same facet integrals split by tags, hence 1e-9.
 - Mirror images: in the full model the six nearest neighbours of the central bump are
   images under the lattice's 60-degree rotations and mirrors; their forces agree to the
-  discretisation error of the unstructured mesh (stated tolerance, measured below).
+  discretisation error of the unstructured mesh (stated tolerance, measured below). On the
+  square lattice the neighbours at (p, 0) and (0, p) are images under its 90-degree rotation.
 """
 import numpy as np
 import pytest
@@ -35,6 +36,25 @@ def test_per_bump_forces_sum_to_the_normal_force(quarter):
     total = float(np.sum(b["images"] * b["force"]))
     assert total == pytest.approx(state["normal_force"], rel=1e-9)
     assert state["normal_force"] == pytest.approx(F, rel=1e-4)
+
+
+@pytest.mark.slow
+def test_square_lattice_caps_carry_the_load_and_its_rotation_images_agree(tmp_path):
+    """(about 20 s) The square lattice ([pattern] lattice = "square") through the mesher and the FE, quarter
+    model at 1 mN: the full-bump forces times their copies sum to F_N (1e-9, as above), and the
+    neighbours at (p, 0) and (0, p), images under the square's 90-degree rotation but meshed
+    apart, agree to MIRROR_TOL (measured 3.7 % on this coarse P1 mesh)."""
+    sc = patterned_scene(pattern={"lattice": "square"})
+    model, state, _ = run(sc, *load_mesh(sc, tmp_path), F)
+    b = state["bumps"]
+    assert model.post.symmetry == "quarter"
+    assert float(np.sum(b["images"] * b["force"])) == pytest.approx(state["normal_force"], rel=1e-9)
+    assert state["normal_force"] == pytest.approx(F, rel=1e-4)
+    p = sc.pattern.pitch
+    pair = [int(np.argmin(np.hypot(b["x"] - dx, b["y"] - dy))) for dx, dy in ((p, 0.0), (0.0, p))]
+    f = b["force"][pair]
+    assert np.hypot(b["x"][pair[0]] - p, b["y"][pair[0]]) < 1e-9 * p and f.min() > 0
+    assert abs(f[0] / f[1] - 1) < MIRROR_TOL
 
 
 @pytest.mark.slow

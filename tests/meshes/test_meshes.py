@@ -138,6 +138,52 @@ def test_the_node_estimate_is_the_mesh_built(levels, scatter_mesh):
         assert 1 / 1.6 < s["nodes"] / s["rules"]["estimated_nodes"] < 1.6, (s["nodes"], s["rules"]["estimated_nodes"])
 
 
+def test_square_lattice_mesh_builds_with_its_caps_on_the_square_sites(tmp_path, scene_factory):
+    """A small square-lattice mesh (0.3 mN, level 0): the quarter model (y = 0 and x = 0 are
+    mirrors of the square lattice at 0 deg), every meshed cap a sphere of radius R with its
+    apex at h0 over a site (i p, j p), the bumps meshed exactly the contact-zone rule's
+    (recomputed from both reductions on the square lattice), quality above docs/meshes.md's bound."""
+    sc = scene_factory(pattern={"lattice": "square"}, **SMALL)
+    res = build_mesh(sc, 0, tmp_path, render=False)
+    s = res.summary
+    assert s["symmetry"] == "quarter" and s["inverted"] == 0 and s["quality_min"] > 0.1
+    x, tri, tri_tag, _ = _read(res)
+    p, r_b = sc.pattern.pitch, sc.pattern.bump_radius
+    h0 = r_b - math.sqrt(r_b ** 2 - p ** 2 / 4)
+    centres = {}
+    for t in sorted(t for t in set(tri_tag.tolist()) if t >= tags.BUMP0):
+        c, radius = _fit_sphere(x[np.unique(tri[tri_tag == t])])
+        assert radius == pytest.approx(r_b, rel=1e-3)            # Gmsh's projection only
+        assert c[2] + radius == pytest.approx(h0, rel=1e-3)
+        ij = np.rint(c[:2] / p)
+        np.testing.assert_allclose(c[:2], ij * p, atol=1e-3 * p)
+        centres[tags.bump_id(t)] = ij
+    f = max(sc.load.normal_load)
+    sites = np.concatenate([cls(sc).solve_at(f, 0.0)["site"] for cls in (QuasiStatic, HalfSpace)])
+    r_zone = sc.mesh.safety_factor * max(np.hypot(sites[:, 0], sites[:, 1]).max(), p / 2)
+    k = np.arange(-20, 21)
+    i, j = (a.ravel() for a in np.meshgrid(k, k, indexing="ij"))
+    cut = -s["cap_base_radius"] * (1 - 1e-6)
+    inside = (np.hypot(i * p, j * p) <= r_zone) & (i * p > cut) & (j * p > cut)
+    assert len(centres) == s["bumps_meshed"] == inside.sum() >= 4
+    assert {tuple(v) for v in centres.values()} == set(zip(i[inside], j[inside]))
+
+
+@pytest.mark.parametrize("lattice, deg, slider_x, expected", [
+    ("square", 0.0, 0.0, "quarter"), ("square", 45.0, 0.0, "quarter"), ("square", 90.0, 1.5, "quarter"),
+    ("square", 0.0, 1.0, "half"), ("square", 30.0, 0.0, "none"), ("square", 45.0, 1.5, "half"),
+    ("square", 45.0, 3 / math.sqrt(2), "quarter"), ("hex", 30.0, 0.0, "quarter"), ("hex", 45.0, 0.0, "none"),
+    ("hex", 0.0, 1.5, "quarter")])
+def test_symmetry_cut_follows_the_lattice_mirrors(scene_factory, lattice, deg, slider_x, expected):
+    """The mirror lines of the square lattice lie every 45 deg (hex: 30), and x = slider_x is one
+    when slider_x is a multiple of half the period along x (square: p at 0 and 90 deg, sqrt(2) p
+    at 45; hex p at 0): over a site or midway between two (p = 3 um, slider_x in um)."""
+    from meshes.plan import symmetry
+    sc = scene_factory(pattern={"lattice": lattice, "orientation": f"{deg} deg"},
+                       continuum={"slider_x": f"{slider_x} um"})
+    assert symmetry(sc, 0.0, slider_x * 1e-6)[0] == expected
+
+
 def test_same_scene_gives_the_same_mesh(tmp_path, scene_factory):
     sc = scene_factory(pattern={"lattice": "flat"}, load={"normal_load": "1 mN"})
     a = build_mesh(sc, 0, tmp_path / "a", render=False)
