@@ -33,6 +33,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from continuum.scene import Scene, SceneError, from_dict, load
+from continuum.scene.schema import SECTIONS, fields_of
 from dem_ref.params import Tethers, choice_names
 
 if TYPE_CHECKING:
@@ -138,9 +139,9 @@ def with_values(sc: Scene, values: Mapping[str, Any]) -> Scene:
     design = data.pop("design", None)
     for key, value in values.items():
         sec, _, name = key.partition(".")
-        if sec not in data or not isinstance(data[sec], dict) or name not in data[sec]:
+        if sec not in SECTIONS or name not in fields_of(SECTIONS[sec]):
             raise SceneError(f"{key}: not a scene key; allowed: section.key, e.g. \"coating.p_crit\"")
-        data[sec][name] = list(value) if isinstance(value, (list, tuple)) else value
+        data.setdefault(sec, {})[name] = list(value) if isinstance(value, (list, tuple)) else value
         data["sweep"].pop(key, None)
     out = from_dict(data, name=sc.name)
     return Scene(out.name, out.sections, out.sweep, None, sc.design if design else {})

@@ -18,6 +18,7 @@ import numpy as np
 from .arrays import Floats
 from .hertz import critical_force, peak_pressure
 from .lattice import areal_density
+from .sites import density_lattice
 from .transition import BELOW_ONE
 
 if TYPE_CHECKING:
@@ -128,7 +129,7 @@ class SeriesModel:
 
 def series_model(pattern: Pattern, tethers: Tethers, slider: Slider, constants: ContactConstants) -> SeriesModel:
     """The SeriesModel of a scene (constants: contact.ContactConstants)."""
-    return SeriesModel(areal_density(pattern.pitch, pattern.lattice), slider.radius, tethers.k_z,
+    return SeriesModel(areal_density(pattern.pitch, density_lattice(pattern)), slider.radius, tethers.k_z,
                        constants.k_h, constants.e_eff, constants.r_eff)
 
 

@@ -68,9 +68,10 @@ from .hs_loops import (
     stepped,
     update_switches,
 )
-from .influence import LatticeInfluence, body_compliance, cerruti_coefficient
+from .influence import DenseInfluence, LatticeInfluence, body_compliance, cerruti_coefficient
 from .lattice import cap_height, id_index, lattice_of, neighbour_index, row_step
 from .period import ContactState, PeriodSolver, PointResult
+from .sites import density_lattice
 
 if TYPE_CHECKING:
     from .params import Coating, DemScene
@@ -241,11 +242,16 @@ class HalfSpace(PeriodSolver):
         self.c_body = body_compliance(scene)
         self.beta_c = cerruti_coefficient(m.youngs_modulus, m.poisson_ratio,
                                           s.youngs_modulus, s.poisson_ratio) if cerruti else 0.0
-        self.influence = LatticeInfluence(scene.pattern.pitch, scene.pattern.orientation, scene.pattern.lattice,
-                                          self.c.e_eff, self.c_body, self.beta_c, coupling)
         p = scene.pattern
+        self.influence: LatticeInfluence | DenseInfluence
+        if self.lattice is None:            # listed sites off any lattice: dense coupling
+            self.influence = DenseInfluence(self.c.e_eff, self.c_body, self.beta_c, coupling, scene.dem.max_dense)
+        else:
+            self.influence = LatticeInfluence(p.pitch, p.orientation, self.lattice, self.c.e_eff, self.c_body,
+                                              self.beta_c, coupling)
         self.cap_height = cap_height(p.bump_radius, 0.5 * p.pitch)
-        self._row_step = row_step(p.pitch, p.orientation, self.period, p.lattice)
+        self._row_step = None if self.lattice is None else row_step(p.pitch, p.orientation, self.period,
+                                                                    self.lattice)
         self._estimate: tuple[float | None, Any] = (None, None)     # (f_n, approach) of the last call
         self._sub = (None, None)            # ((candidate grid, active set), its LatticeGrid) of the last step
 
@@ -262,7 +268,7 @@ class HalfSpace(PeriodSolver):
         c, rs = self.c, self.scene.slider.radius
         a = float(radius_at_force(f_n, c.e_eff, rs))
         p = self.scene.pattern          # the central bump's share: the smooth peak over one unit cell, a2y p^2
-        f_c = profile_peak(f_n, a) * lattice_of(p.lattice).a2y * p.pitch ** 2
+        f_c = profile_peak(f_n, a) * lattice_of(density_lattice(p)).a2y * p.pitch ** 2
         smooth = a * a / rs + overlap(f_c, c.e_eff, c.r_eff) + self.c_body * f_c
         return max(float(self.series.overlap_w0(f_n)), smooth)
 
@@ -385,7 +391,7 @@ class HalfSpace(PeriodSolver):
 
     def _complementarity(self, f_n, x, y, z, b, sel):
         """Semismooth Newton on min(delta, h) = 0 with the bordered load equation (module doc)."""
-        grid = self.influence.grid(b.ij[sel])
+        grid = self.influence.grid_for(b, sel)
         disc = Disc(self.c.r_sum, self._pz[sel], b.xy[sel, 0] - x, b.xy[sel, 1] - y)
         state = (self._hi[sel].copy(), self._mu[sel].copy(), self.scene.coating, self.c.f_crit)
         if self.scene.coating.friction_rule == "pointwise":

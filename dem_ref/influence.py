@@ -47,6 +47,7 @@ from .lattice import cap_height, lattice_of, lattice_offsets, offset_xy
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
 
+    from .lattice import Bumps
     from .params import DemScene, Material, Pattern
 
 try:        # scipy's own pocketfft kernels: the public functions spend as long again on argument handling per call
@@ -198,6 +199,10 @@ class LatticeInfluence:
         """A LatticeGrid for the sites with lattice indices ``ij`` (n, 2)."""
         return self._grid(ij[:, 0], ij[:, 1])
 
+    def grid_for(self, bumps: Bumps, sel: np.ndarray) -> LatticeGrid:
+        """The grid of the bumps ``sel`` of ``bumps`` (lattice.Bumps): grid(bumps.ij[sel])."""
+        return self.grid(bumps.ij[sel])
+
     def subgrid(self, grid: LatticeGrid, idx: np.ndarray) -> LatticeGrid:
         """The LatticeGrid of the sites ``idx`` of ``grid`` (on their own, smaller index box)."""
         return self._grid(grid.i[idx], grid.j[idx])
@@ -290,6 +295,74 @@ class LatticeGrid:
     def apply_curvature(self, f: np.ndarray) -> np.ndarray:
         """The curvature [1/m] (n,) the loads f (n,) [N] of the other sites give the substrate
         under each site (curvature_kernel)."""
+        return self._conv(f, self.q_hat)
+
+    def apply_cerruti(self, q: np.ndarray) -> np.ndarray:
+        """Normal displacements [m] (n,) from tangential loads q (n,) [N] along +x on the substrate."""
+        return np.zeros(len(self.flat)) if self.c_hat is None else self._conv(q, self.c_hat)
+
+
+class DenseInfluence:
+    """The influence kernels between bumps off any lattice (lattice = "sites", dem_ref/sites.py):
+    the same normal, Cerruti and curvature kernels as LatticeInfluence, summed densely on the
+    candidate bumps' positions (DenseGrid), at most ``max_sites`` of them ([dem] max_dense:
+    each matrix is 8 n^2 bytes; more is refused with BeyondRange)."""
+
+    def __init__(self, e_eff: float, self_compliance: float, beta_c: float = 0.0, coupling: bool = True,
+                 max_sites: int = 4000) -> None:
+        self.e_eff, self.c_self, self.beta_c, self.coupling = e_eff, self_compliance, beta_c, coupling
+        self.max_sites = max_sites
+
+    def grid_for(self, bumps: Bumps, sel: np.ndarray) -> DenseGrid:
+        """The DenseGrid of the bumps ``sel`` of ``bumps`` (lattice.Bumps), from their sites."""
+        n = len(sel)
+        if n > self.max_sites:
+            from .errors import BeyondRange
+            raise BeyondRange(f"[dem] max_dense = {self.max_sites}: the half-space reduction's dense coupling "
+                              f"of sites off any lattice needs {n} candidate bumps here "
+                              f"(~{8 * n * n / 1e6:.3g} MB per matrix); raise max_dense or lower the load")
+        d = bumps.xy[sel, None, :] - bumps.xy[None, sel, :]
+        r = np.hypot(d[..., 0], d[..., 1])
+        off = r > 0.0
+        rr = np.where(off, r, 1.0)
+        k = np.where(off, boussinesq(rr, self.e_eff) if self.coupling else 0.0, 0.0)
+        k[np.diag_indices(n)] = self.c_self
+        c = np.where(off, self.beta_c * d[..., 0] / (rr * rr), 0.0) if self.beta_c and self.coupling else None
+        q = np.where(off, curvature_kernel(rr, self.e_eff), 0.0) if self.coupling else np.zeros((n, n))
+        return DenseGrid(k, c, q)
+
+    def subgrid(self, grid: DenseGrid, idx: np.ndarray) -> DenseGrid:
+        """The DenseGrid of the sites ``idx`` of ``grid``."""
+        sub = np.ix_(idx, idx)
+        return DenseGrid(grid.k_hat[sub], None if grid.c_hat is None else grid.c_hat[sub], grid.q_hat[sub])
+
+
+class DenseGrid:
+    """u = K f for one set of bumps by a dense matrix product: LatticeGrid's interface (the
+    values at ``flat`` of ``sites``, ``transform(spec)`` the product by the matrix ``spec``:
+    ``k_hat``, ``c_hat`` or ``q_hat``, here the matrices themselves)."""
+
+    def __init__(self, k: np.ndarray, c: np.ndarray | None, q: np.ndarray) -> None:
+        self.k_hat, self.c_hat, self.q_hat = k, c, q
+        n = len(k)
+        self.flat = np.arange(n)
+        self.sites = np.zeros(n)
+        self.product = np.zeros(n)
+
+    def transform(self, spec: np.ndarray) -> np.ndarray:
+        """spec @ sites, into this grid's ``product`` (overwritten by the next transform)."""
+        return np.dot(spec, self.sites, out=self.product)
+
+    def _conv(self, vals, spec):
+        self.sites[:] = vals
+        return self.transform(spec).copy()
+
+    def apply(self, f: np.ndarray) -> np.ndarray:
+        """Normal-load displacements [m] (n,) of loads f (n,) [N] at the bumps."""
+        return self._conv(f, self.k_hat)
+
+    def apply_curvature(self, f: np.ndarray) -> np.ndarray:
+        """The curvature [1/m] (n,) the loads f (n,) [N] of the other bumps give the substrate under each."""
         return self._conv(f, self.q_hat)
 
     def apply_cerruti(self, q: np.ndarray) -> np.ndarray:

@@ -59,24 +59,24 @@ def lattice_of(name: str) -> Lattice:
     return LATTICES[name]
 
 
-def period_x(pattern: Pattern) -> float | None:
-    """The lattice period along x [m]: the shortest lattice vector along x (hex: p at 0 deg,
-    sqrt(3) p at 30 deg, modulo 60; square: p at 0, sqrt(2) p at 45 deg, modulo 90); None at
-    any other orientation (no period along x)."""
-    lat = lattice_of(pattern.lattice)
-    ang = math.degrees(pattern.orientation) % (2.0 * lat.mirror)
+def period_x(pitch: float, orientation: float, lattice: str) -> float | None:
+    """The period along x [m] of ``lattice`` at pitch p [m] and orientation [rad]: its shortest
+    vector along x (hex: p at 0 deg, sqrt(3) p at 30 deg, modulo 60; square: p at 0, sqrt(2) p
+    at 45 deg, modulo 90); None at any other orientation (no period along x)."""
+    lat = lattice_of(lattice)
+    ang = math.degrees(orientation) % (2.0 * lat.mirror)
     for at, length in lat.periods.items():
         if math.isclose(ang, at, abs_tol=1e-9) or math.isclose(ang, at + 2.0 * lat.mirror, abs_tol=1e-9):
-            return pattern.pitch if length == 1.0 else length * pattern.pitch
+            return pitch if length == 1.0 else length * pitch
     return None
 
 
-def neighbour_vectors(pattern: Pattern) -> np.ndarray:
-    """(k, 2) [m]: the nearest-neighbour vectors of the pattern's lattice (six on hex, four on
-    square), rotated by its orientation."""
-    k = lattice_of(pattern.lattice).neighbours
-    ang = pattern.orientation + np.arange(k) * math.pi / (k / 2)
-    return pattern.pitch * np.column_stack([np.cos(ang), np.sin(ang)])
+def neighbour_vectors(pitch: float, orientation: float, lattice: str) -> np.ndarray:
+    """(k, 2) [m]: the nearest-neighbour vectors of ``lattice`` (six on hex, four on square) at
+    pitch p [m], rotated by the orientation [rad]."""
+    k = lattice_of(lattice).neighbours
+    ang = orientation + np.arange(k) * math.pi / (k / 2)
+    return pitch * np.column_stack([np.cos(ang), np.sin(ang)])
 
 
 def _zigzag(k):
@@ -201,9 +201,14 @@ def areal_density(pitch: float, lattice: str) -> float:
 
 
 class Bumps:
-    """The bumps of a region: lattice indices, ids, site positions and rest heights dz."""
+    """The bumps of a region: lattice indices, ids, site positions and rest heights dz (of the
+    pattern's lattice, or of its listed sites: sites.site_bumps)."""
 
     def __init__(self, pattern: Pattern, xmin: float, xmax: float, ymin: float, ymax: float) -> None:
+        if pattern.lattice == "sites":          # the listed bumps (dem_ref/sites.py imports this module)
+            from .sites import site_bumps
+            self.ij, self.xy, self.ids, self.dz = site_bumps(pattern, xmin, xmax, ymin, ymax)
+            return
         self.ij, self.xy = lattice_sites(pattern.pitch, pattern.orientation, pattern.lattice,
                                            xmin, xmax, ymin, ymax)
         self.ids = site_ids(self.ij)

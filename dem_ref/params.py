@@ -10,8 +10,11 @@ import math
 from dataclasses import dataclass, field, fields
 from typing import Any, Protocol
 
+from .sites import SiteTable
+
 MAX_BUMPS = 250_000       # [dem] max_bumps' default (dem_ref.sizing, docs/scenes.md)
 MAX_STEPS = 20_000_000     # [dem] max_steps' default
+MAX_DENSE = 4_000          # [dem] max_dense's default: a dense 4000^2 matrix is 128 MB
 
 
 def param(default: Any, unit: str | None = None, lo: float | None = None, hi: float | None = None,
@@ -40,9 +43,10 @@ def closed(lo: float, hi: float) -> dict[str, Any]:
 # 1 MPa to 10 TPa, loads from 1 pN to 1 MN; a value beyond one is refused by the scene reader.
 @dataclass(frozen=True)
 class Pattern:
-    lattice: str = param("hex", choices=("hex", "square", "flat"), kind=str,
+    lattice: str = param("hex", choices=("hex", "square", "sites", "flat"), kind=str,
                          doc="hexagonal (triangular) or square lattice of bumps at nearest-neighbour "
-                             "distance p, or a flat surface")
+                             "distance p, bumps listed one by one ('sites': [pattern] sites), or a flat "
+                             "surface")
     pitch: float = param(3e-6, "m", **closed(1e-8, 1e-2), doc="nearest-neighbour distance p")
     bump_radius: float = param(5e-6, "m", **closed(1e-8, 1e-2), doc="bump (particle) radius R")
     height_scatter: float = param(0.0, "m", **closed(0.0, 1e-2),
@@ -50,6 +54,11 @@ class Pattern:
     seed: int = param(0, **closed(0, 2 ** 63 - 1), kind=int, doc="seed of the height scatter")
     orientation: float = param(0.0, "rad", **closed(-2 * math.pi, 2 * math.pi),
                                doc="angle of a lattice vector to the sliding direction x")
+    sites: SiteTable | None = param(None, kind=SiteTable,
+                                    doc="lattice = 'sites': a CSV file of the bumps, relative to the scene "
+                                        "file, one a line under a header with units, e.g. 'x [um], y [um], "
+                                        "radius [um], dz [nm]' (radius and dz optional; sites at least "
+                                        "pitch apart); docs/model.md section 1")
 
 
 @dataclass(frozen=True)
@@ -133,6 +142,10 @@ class Dem:
     max_steps: int = param(MAX_STEPS, **closed(1, 10 ** 12), kind=int, budget=True,
                            doc="budget: refuse a dynamic run of more time steps than this "
                                "(dem_ref.sizing)")
+    max_dense: int = param(MAX_DENSE, **closed(1, 10 ** 6), kind=int, budget=True,
+                           doc="budget: lattice = 'sites' off any lattice, the half-space reduction's "
+                               "dense coupling: refuse more candidate bumps than this (8 n^2 bytes "
+                               "per matrix; dem_ref.influence.DenseInfluence)")
 
 
 DEM_SECTIONS = {"pattern": Pattern, "material": Material, "tethers": Tethers,

@@ -19,7 +19,8 @@ from numba import njit
 from .analytic import series_model
 from .contact import contact_constants
 from .errors import InputError
-from .lattice import Bumps, lattice_of, period_x
+from .lattice import Bumps, period_x
+from .sites import check_radii, lattice_name
 from .sizing import REGION_GROWTH, check_bumps, check_point, load_limit, region_bumps
 from .transition import BELOW_ONE
 
@@ -108,13 +109,15 @@ class PeriodSolver:
     last_superlubric: tuple[float, float, float]    # set by peak_ratio
 
     def __init__(self, scene: DemScene) -> None:
-        lattice_of(scene.pattern.lattice)      # InputError on a flat surface: no bumps to reduce
+        p = scene.pattern
+        check_radii(p, f"the {self.MODEL} reduction")
+        self.lattice = lattice_name(p)         # InputError on a flat surface; None: sites off any lattice
         self.scene = scene
         self.c = contact_constants(scene.pattern, scene.material, scene.slider, scene.coating)
         self.pointwise = scene.coating.friction_rule == "pointwise"
         self.series = series_model(scene.pattern, scene.tethers, scene.slider, self.c)
-        period = period_x(scene.pattern)
-        self.period = period if period is not None else scene.pattern.pitch
+        period = None if self.lattice is None else period_x(p.pitch, p.orientation, self.lattice)
+        self.period = period if period is not None else p.pitch
         m = scene.dem.qs_positions
         self.positions = np.arange(m) * self.period / m
         self._bumps: Bumps | None = None

@@ -13,8 +13,9 @@ of the slider on a flat, (3 F_N R_s / (4 E_eff))^(1/3), which its contact tends 
 Budget: the bumps one slider position solves for, the rectangle PeriodSolver.bumps generates
 for the slider's path over a period, x in [-r, P + r], y in [-r, r], r = 1.25 (r_c + x) at the
 first position x that needs it (r_c the candidate radius): n = n_A (P + 2 r + p)(2 r + p),
-n_A the lattice's areal density (hex 2 / (sqrt(3) p^2), square 1 / p^2), a row of sites along
-each edge included (an upper bound, 1-8 % above the bumps generated). A point above [dem] max_bumps is refused.
+n_A the lattice's areal density (hex 2 / (sqrt(3) p^2), square 1 / p^2; listed sites: their
+lattice's, or hex's off any lattice, sites.density_lattice), a row of sites along each edge
+included (an upper bound, 1-8 % above the bumps generated). A point above [dem] max_bumps is refused.
 
 Memory (point_bytes): BYTES_PER_BUMP per bump of the region (170 B tethered, 450 B half-space:
 sites, warm starts, lattice FFT grids) plus BYTES_PER_STATE = 160 B per contact and slider
@@ -38,6 +39,7 @@ from typing import TYPE_CHECKING
 from .errors import BeyondRange
 from .hertz import normal_force, radius_at_force
 from .lattice import areal_density
+from .sites import density_lattice
 
 if TYPE_CHECKING:
     from .dynamic import Dynamic
@@ -82,7 +84,7 @@ def point_bytes(solver: PeriodSolver, f_n: float) -> float:
     """The memory [B] a load point f_n [N] adds (module doc): its region's bumps and the
     contact states of its slider positions."""
     p = solver.scene.pattern
-    contacts = areal_density(p.pitch, p.lattice) * math.pi * contact_radius(solver, f_n) ** 2
+    contacts = areal_density(p.pitch, density_lattice(p)) * math.pi * contact_radius(solver, f_n) ** 2
     return (BYTES_PER_BUMP[solver.MODEL] * candidate_bumps(solver, f_n)
             + BYTES_PER_STATE * len(solver.positions) * contacts)
 
@@ -91,7 +93,7 @@ def region_bumps(pattern: Pattern, width: float, height: float) -> float:
     """Lattice sites [-] of the pattern in a width x height [m] rectangle, a row along each edge
     included: n_A (width + p)(height + p)."""
     p = pattern.pitch
-    return areal_density(p, pattern.lattice) * (width + p) * (height + p)
+    return areal_density(p, density_lattice(pattern)) * (width + p) * (height + p)
 
 
 def check_point(solver: PeriodSolver, f_n: float) -> None:

@@ -78,6 +78,8 @@ def symmetry(scene: MeshScene, slide: float, start: float = 0.0) -> tuple[str, s
         return "none", "[mesh] symmetry = 'none'"
     p = scene.pattern
     mirror_x = True
+    if p.lattice == "sites":
+        return "none", "listed sites: no mirror symmetry is assumed"
     if p.lattice != "flat":
         if p.height_scatter > 0.0:
             return "none", "height scatter breaks the mirror symmetries"
@@ -85,7 +87,8 @@ def symmetry(scene: MeshScene, slide: float, start: float = 0.0) -> tuple[str, s
         ang = math.degrees(p.orientation) % mirror
         if not (math.isclose(ang, 0.0, abs_tol=1e-9) or math.isclose(ang, mirror, abs_tol=1e-9)):
             return "none", f"the lattice orientation is not a multiple of {mirror:g} deg"
-        k = start / (0.5 * cast(float, period_x(p)))      # a multiple of the mirror angle has its period
+        period = cast(float, period_x(p.pitch, p.orientation, p.lattice))    # a multiple of the mirror angle has one
+        k = start / (0.5 * period)
         mirror_x = math.isclose(k, round(k), abs_tol=1e-9)
     if slide > 0.0:
         return "half", "sliding along x: mirror y -> -y"

@@ -26,6 +26,7 @@ from dem_ref.contact import contact_constants
 from dem_ref.errors import InputError
 from dem_ref.lattice import Bumps
 from dem_ref.quasistatic import QuasiStatic
+from dem_ref.sites import check_radii
 
 if TYPE_CHECKING:
     from .params import MeshScene
@@ -69,6 +70,7 @@ def distance_to_path(xy: np.ndarray, slide: float, start: float = 0.0) -> np.nda
 def predict(scene: MeshScene) -> Zone:
     """The Zone of ``scene`` at its largest load."""
     f_max = max(scene.load.normal_load)
+    check_radii(scene.pattern, "the mesher and the boundary elements")
     safety = scene.mesh.safety_factor
     slide, x0 = slide_distance(scene), slider_start(scene)
     if scene.pattern.lattice == "flat":

@@ -331,8 +331,24 @@ def speed_figure(data, path):
     save(fig, path)
 
 
+def sites(data):
+    rows = data["rows"]
+    return section(
+        "Listed sites (`bench/sites.py`)",
+        "`.venv/bin/python bench/sites.py` (bench/sites.json): one load point of the half-space "
+        "reduction (8 slider positions) on the hex lattice, on a file of its sites (lattice = \"sites\", "
+        "snapped to the lattice), on that file without its centre bump, and on the same sites shifted "
+        "off any lattice (the dense coupling); the cases alternate within each round, medians over the "
+        "rounds, the ratio to the hex lattice's median of the same run.",
+        ["case", "load", "median wall", "vs hex", "contacts", "COF"],
+        rows, lambda r: [r["label"], number(r["normal_load"] * 1e3, "{:.4g} mN"), seconds(r["median_s"]),
+                         number(r["ratio_to_hex"], "{:.2f}"), number(r["contacts"], "{:.0f}"),
+                         number(r["cof"], "{:.4g}")])
+
+
 FILES = (("dem.json", dem), ("rules.json", rules), ("speed.json", speed), ("design.json", design),
-         ("meshes.json", meshes), ("continuum.json", continuum), ("transition.json", transition))
+         ("meshes.json", meshes), ("continuum.json", continuum), ("transition.json", transition),
+         ("sites.json", sites))
 
 
 def page(bench=ROOT / "bench"):

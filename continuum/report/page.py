@@ -71,11 +71,23 @@ def _scene_value(sec, key, value):
     from continuum.scene.schema import SECTIONS, fields_of
     unit = fields_of(SECTIONS[sec]).get(key, {}).get("unit") if sec in SECTIONS else None
     scale, shown = DISPLAY_UNITS.get(unit, (1.0, unit or ""))
+    if _is_sites(value):
+        return _sites_cell(value)
     if isinstance(value, (list, tuple)):
         return ", ".join(fmt(v * scale if isinstance(v, float) else v) for v in value) + f" {shown}".rstrip()
     if isinstance(value, float):
         return f"{fmt(value * scale)} {shown}".rstrip()
     return fmt(value)
+
+
+def _is_sites(value):
+    """True for a [pattern] sites table as results.json holds it (its columns, SI)."""
+    return isinstance(value, dict) and "x" in value and "y" in value
+
+
+def _sites_cell(value):
+    """'7486 sites (vacancy.csv)': a sites table in one cell, not its columns."""
+    return f"{len(value['x'])} sites ({Path(value.get('source') or 'inline').name})"
 
 
 def scene_changes(scene: dict) -> list[tuple]:
@@ -109,7 +121,8 @@ def _appendix(doc, scenes):
     doc.heading("Appendix: the resolved scenes")
     for scene in scenes:
         doc.heading(f"Scene {scene.get('name', '')}", 3)
-        doc.table(("section", "key", "value (SI)"), [(f"[{sec}]", k, fmt(v)) for sec, values in scene.items()
+        doc.table(("section", "key", "value (SI)"), [(f"[{sec}]", k, _sites_cell(v) if _is_sites(v) else fmt(v))
+                                                     for sec, values in scene.items()
                                                      if isinstance(values, dict) for k, v in values.items()])
 
 

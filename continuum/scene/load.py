@@ -6,6 +6,7 @@ from pathlib import Path
 
 from .design import design_section
 from .schema import SECTIONS, Scene, SceneError, field_value, fields_of, key_meta, moved_from
+from .sites import check_spacing
 from .sweep import flatten, sweep_values
 
 if sys.version_info >= (3, 11):
@@ -30,7 +31,8 @@ def from_dict(data: dict, name: str = "scene", source: str | None = None) -> Sce
             moved_from(f"{sec}.{key}")
             if key not in fields:
                 raise SceneError(f"[{sec}] {key}: unknown key; allowed: {', '.join(fields)}")
-        sections[sec] = cls(**{k: field_value(sec, k, v, fields[k]) for k, v in given.items()})
+        base = Path(source).parent if source else None
+        sections[sec] = cls(**{k: field_value(sec, k, v, fields[k], base) for k, v in given.items()})
     sweep = {}
     if not isinstance(sweep_raw, dict):
         raise SceneError("sweep: expected a [sweep] table of dotted keys")
@@ -49,6 +51,13 @@ def _check_consistency(scene):
     """Rules across fields: the cap model's geometry (docs/model.md section 4), the slider larger
     than a bump, a continuum method that can run the scene."""
     p = scene.pattern
+    if (p.lattice == "sites") != (p.sites is not None):
+        raise SceneError('[pattern] sites: given without lattice = "sites"; allowed: lattice = "sites" with '
+                         'sites = "FILE.csv"' if p.sites is not None else
+                         '[pattern] lattice = "sites": no [pattern] sites; allowed: sites = "FILE.csv" (the '
+                         'bumps, one a line under a header like "x [um], y [um], radius [um], dz [nm]")')
+    if p.sites is not None:
+        check_spacing(p.sites, p.pitch)
     if p.lattice != "flat" and p.pitch > 2.0 * p.bump_radius:
         raise SceneError(f"[pattern] pitch = {p.pitch:g} m: more than twice bump_radius = {p.bump_radius:g} m, "
                          "outside the cap model (caps of base radius p/2 on spheres of radius R); "

@@ -6,14 +6,17 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import math
+from pathlib import Path
 from typing import Any
 
 from continuum.bem.params import Bem
 from continuum.fe.params import Continuum
 from dem_ref.errors import InputError
 from dem_ref.params import DEM_SECTIONS, Coating, Dem, Load, Material, Pattern, Slider, Tethers
+from dem_ref.sites import SiteTable
 from meshes.params import Mesh
 
+from .sites import read_sites
 from .units import describe, to_si
 
 SECTIONS = dict(DEM_SECTIONS, mesh=Mesh, continuum=Continuum, bem=Bem)
@@ -55,8 +58,10 @@ class Scene:
             raise AttributeError(item) from None
 
     def to_dict(self) -> dict[str, Any]:
-        """The resolved scene (SI), as written into results.json."""
-        d = {k: _plain(dataclasses.asdict(v)) for k, v in self.sections.items()}
+        """The resolved scene (SI), as written into results.json; a key without a value (None:
+        [pattern] sites unset) is left out, as a scene file leaves it out."""
+        d: dict[str, Any] = {k: {f: x for f, x in _plain(dataclasses.asdict(v)).items() if x is not None}
+                             for k, v in self.sections.items()}
         d["sweep"] = {k: list(v) for k, v in self.sweep.items()}
         if self.design:
             d["design"] = {k: ({f: list(b) for f, b in v.items()} if k == "free" else v)
@@ -85,7 +90,8 @@ class Scene:
 
 
 def _plain(d):
-    return {k: (list(v) if isinstance(v, tuple) else v) for k, v in d.items()}
+    """A section's asdict with its tuples as lists (a site table's columns too: results.json)."""
+    return {k: (list(v) if isinstance(v, tuple) else _plain(v) if isinstance(v, dict) else v) for k, v in d.items()}
 
 
 def bounds(meta):
@@ -138,8 +144,12 @@ def check_value(where, raw, meta):
     return v
 
 
-def field_value(sec, name, raw, meta):
+def field_value(sec, name, raw, meta, base=None):
+    """The SI value of key ``name`` of section ``sec`` from its TOML value ``raw``; ``base`` the
+    scene file's folder (a file a key names is relative to it; default the working folder)."""
     where = f"[{sec}] {name}"
+    if meta["kind"] is SiteTable:          # None: no sites (as Scene.to_dict writes the default)
+        return raw if raw is None or isinstance(raw, SiteTable) else read_sites(raw, Path(base or "."))
     if isinstance(meta.get("_default"), tuple):
         if not isinstance(raw, list):
             raw = [raw]

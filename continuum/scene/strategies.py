@@ -21,6 +21,8 @@ import math
 
 from hypothesis import strategies as st
 
+from dem_ref.sites import SiteTable
+
 from .schema import SECTIONS, fields_of
 
 OPEN_ZERO_SPAN = 1e-9      # an open lower end at 0: draw from this fraction of the upper end
@@ -65,6 +67,8 @@ def section_dicts(draw, cls) -> dict:
     """{key: value} of one section: each key left at its default or drawn (module doc)."""
     out = {}
     for name, meta in fields_of(cls).items():
+        if meta["kind"] is SiteTable:       # a file of sites: tests/studies/test_sites.py draws its own
+            continue
         value = draw(st.one_of(st.none(), _value(meta)))
         if value is not None:
             out[name] = value

@@ -19,6 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from dem_ref.lattice import neighbour_vectors
+from dem_ref.sites import lattice_name
 from meshes.zone import distance_to_path
 
 EDGE_SHARE = 1e-8     # a bump carrying less than this share of F_N counts as open
@@ -32,7 +33,8 @@ def edge_mask(summary, pattern):
     if not bumps:
         return np.zeros(0, dtype=bool)
     xy = np.array([[b["x"], b["y"]] for b in bumps])
-    nb = (xy[:, None, :] + neighbour_vectors(pattern)[None]).reshape(-1, 2)   # 6 on hex, 4 on square
+    lattice = lattice_name(pattern) or "hex"       # listed sites off any lattice: hex's six directions
+    nb = (xy[:, None, :] + neighbour_vectors(pattern.pitch, pattern.orientation, lattice)[None]).reshape(-1, 2)
     d = distance_to_path(nb, rules["slide_distance"], rules.get("slider_x", 0.0))
     return (d > rules["zone_radius"] * (1.0 + 1e-9)).reshape(len(bumps), -1).any(axis=1)
 

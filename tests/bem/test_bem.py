@@ -224,6 +224,33 @@ def test_square_lattice_against_the_half_space_reduction(load, cells):
     assert ring.sum() == 4 and np.ptp(b["force"][ring]) / b["force"][ring].mean() < 1e-9
 
 
+def test_a_vacancy_at_the_centre_moves_its_load_to_its_neighbours(tmp_path):
+    """[pattern] lattice = "sites", the hex lattice without its centre bump (1 mN, 4 cells per
+    radius): no cap there (the cells are the flat), the caps carry F_N (1e-12), the six
+    neighbours gain most and equally (the grid's rounding: 0.5 %, as their spread on the full
+    lattice), and as in the half-space reduction on the same sites (0.5 % of the largest
+    force, the BEM's discretisation)."""
+    from dem_ref.lattice import lattice_sites
+    xy = lattice_sites(PITCH, 0.0, "hex", -60e-6, 60e-6, -60e-6, 60e-6)[1]
+    rows = [f"{x * 1e6:.6f}, {y * 1e6:.6f}" for x, y in xy if math.hypot(x, y) > 1e-9]
+    (tmp_path / "vac.csv").write_text("\n".join(["x [um], y [um]"] + rows) + "\n")
+    (tmp_path / "vac.toml").write_text('[pattern]\nlattice = "sites"\nsites = "vac.csv"\n[continuum]\n'
+                                       'method = "bem"\nsliding = "no"\n[bem]\ncells_per_radius = 4.0\n')
+    from continuum.scene import load
+    sc = load(tmp_path / "vac.toml")
+    full_rec, full = solve_point(patterned(), F, 0, progress=False)
+    rec, b = solve_point(sc, F, 0, progress=False)
+    r = np.hypot(b["x"], b["y"])
+    assert r.min() > 0.99 * PITCH and float(np.sum(b["force"] * b["images"])) == pytest.approx(F, rel=1e-12)
+    ring, full_ring = np.isclose(r, PITCH, rtol=1e-6), np.isclose(np.hypot(full["x"], full["y"]), PITCH, rtol=1e-6)
+    gain = b["force"][ring] - full["force"][full_ring].mean()
+    assert ring.sum() == 6 and gain.min() > 0 and np.ptp(b["force"][ring]) / b["force"][ring].mean() < 5e-3
+    st = HalfSpace(sc.replace({"tethers.body_compliance": rec["cap_compliance"]})).solve_at(F, 0.0, 0.0)
+    mine, theirs = dict(zip(b["ids"].tolist(), b["force"])), dict(zip(st["ids"].tolist(), st["force"]))
+    assert {k for k, v in mine.items() if v > 0} == set(theirs)
+    assert max(abs(mine[k] - theirs[k]) for k in theirs) < 5e-3 * max(theirs.values())
+
+
 def test_height_scatter_pedestals_and_wells_against_the_half_space_reduction():
     """Dz = 250 nm (seed 1): caps on pedestals and in wells (meshes.plan._caps), 1 mN. Same
     contacts as the reduction, forces within 0.5 % of the largest (measured 0.04 % at 8 cells

@@ -187,11 +187,14 @@ def test_square_lattice_geometry():
     def pattern(deg):
         return _square(pattern={"lattice": "square", "orientation": f"{deg} deg"}).pattern
 
-    assert period_x(pattern(0)) == P and period_x(pattern(90)) == P
-    assert period_x(pattern(45)) == pytest.approx(math.sqrt(2) * P, rel=1e-15)
-    assert period_x(pattern(-45)) == pytest.approx(math.sqrt(2) * P, rel=1e-15)
-    assert period_x(pattern(30)) is None
-    nb = neighbour_vectors(pattern(0))
+    def _period(p):
+        return period_x(p.pitch, p.orientation, p.lattice)
+
+    assert _period(pattern(0)) == P and _period(pattern(90)) == P
+    assert _period(pattern(45)) == pytest.approx(math.sqrt(2) * P, rel=1e-15)
+    assert _period(pattern(-45)) == pytest.approx(math.sqrt(2) * P, rel=1e-15)
+    assert _period(pattern(30)) is None
+    nb = neighbour_vectors(P, 0.0, "square")
     np.testing.assert_allclose(nb, [[P, 0], [0, P], [-P, 0], [0, -P]], atol=1e-12 * P)
     qs = QuasiStatic(_square(pattern={"lattice": "square", "orientation": "45 deg"}))
     assert qs.period == pytest.approx(math.sqrt(2) * P) and len(qs.positions) == 8

@@ -184,6 +184,25 @@ def test_symmetry_cut_follows_the_lattice_mirrors(scene_factory, lattice, deg, s
     assert symmetry(sc, 0.0, slider_x * 1e-6)[0] == expected
 
 
+def test_listed_sites_mesh_the_full_model_without_the_vacancy(tmp_path):
+    """[pattern] lattice = "sites" (the hex lattice without its centre bump): the plan is the
+    full model (no mirror assumed for listed sites), every meshed cap is a listed site, the
+    vacancy is not meshed and the zone is the two reductions' as on the lattice."""
+    from continuum.scene import load
+    from dem_ref.lattice import lattice_sites
+    xy = lattice_sites(3e-6, 0.0, "hex", -60e-6, 60e-6, -60e-6, 60e-6)[1]
+    rows = [f"{x * 1e6:.6f}, {y * 1e6:.6f}" for x, y in xy if math.hypot(x, y) > 1e-9]
+    (tmp_path / "vac.csv").write_text("\n".join(["x [um], y [um]"] + rows) + "\n")
+    (tmp_path / "vac.toml").write_text('[pattern]\nlattice = "sites"\nsites = "vac.csv"\n[load]\n'
+                                       'normal_load = "0.3 mN"\n[mesh]\nsafety_factor = 1.2\n')
+    pl = plan(load(tmp_path / "vac.toml"), 0)
+    assert pl.symmetry == "none" and pl.caps is not None
+    assert 0 not in pl.caps.ids.tolist() and len(pl.caps) >= 6
+    listed = {(round(x * 1e9), round(y * 1e9)) for x, y in xy}
+    assert {(round(x * 1e9), round(y * 1e9)) for x, y in pl.caps.xy} <= listed
+    assert np.all(np.hypot(*pl.caps.xy.T) <= pl.rules["zone_radius"] + pl.caps.base.max())
+
+
 def test_same_scene_gives_the_same_mesh(tmp_path, scene_factory):
     sc = scene_factory(pattern={"lattice": "flat"}, load={"normal_load": "1 mN"})
     a = build_mesh(sc, 0, tmp_path / "a", render=False)

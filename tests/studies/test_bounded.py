@@ -80,7 +80,7 @@ def test_every_numeric_key_has_a_finite_range():
     """The strategies draw every key from its range: a key without one would not be covered."""
     for sec, cls in SECTIONS.items():
         for name, meta in fields_of(cls).items():
-            if meta["kind"] is not str:
+            if meta["kind"] in (int, float):
                 assert math.isfinite(meta["lo"]) and math.isfinite(meta["hi"]), f"[{sec}] {name}"
 
 
