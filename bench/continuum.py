@@ -32,6 +32,7 @@ rerun keep their last values.
 """
 import argparse
 import json
+import os
 import resource
 import sys
 import time
@@ -39,8 +40,10 @@ from pathlib import Path
 
 # this file's own directory first on sys.path would shadow the continuum package
 _HERE = Path(__file__).resolve().parent
+# the code under test: this tree, or (--solver's "old code" runs) the tree SUPERLUB_BENCH_CODE
+_CODE = Path(os.environ.get("SUPERLUB_BENCH_CODE", _HERE.parent)).resolve()
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
-sys.path[:0] = [str(_HERE.parent / "tests"), str(_HERE.parent)]
+sys.path[:0] = [str(_CODE / "tests"), str(_CODE)]
 
 from fe_cases import hertz_reference, hertz_scene, solve_flat  # noqa: E402
 
@@ -63,9 +66,15 @@ def main():
     ap.add_argument("--solver", action="store_true",
                     help="the FE solver's levers on the 1 mN points, interleaved (long: ~1 h)")
     ap.add_argument("--repeats", type=int, default=2, help="interleaved rounds of --solver")
+    ap.add_argument("--old-code", type=Path, default=None,
+                    help="--solver: a tree of the former code, run as the configuration 'old code' of each case")
+    ap.add_argument("--one-case", default=None, help=argparse.SUPPRESS)
     ap.add_argument("--bem-cells", type=float, default=None,
                     help="[bem] cells_per_radius of the patterned BEM rows (default: the scene's)")
     args = ap.parse_args()
+    if args.one_case:               # a child of solver_rows: one point, its row as JSON on stdout
+        print("ROW " + json.dumps(solver_case(*json.loads(args.one_case))))
+        return
     # sections not rerun keep their last values
     out = json.loads(args.out.read_text()) if args.out.exists() else {}
     previous = json.loads(json.dumps(out))
@@ -87,7 +96,7 @@ def main():
         old.update({(r["scene"], r["case"], r["ranks"]): r for r in friction_rows(args.only, args.ranks)})
         out["friction"] = list(old.values())
     if args.solver:
-        runs = solver_rows(args.only, args.repeats)
+        runs = solver_rows(args.only, args.repeats, args.old_code)
         old = {(r["case"], r["config"], r["round"]): r for r in out.get("solver", [])}
         old.update({(r["case"], r["config"], r["round"]): r for r in runs})
         out["solver"] = list(old.values())
@@ -213,7 +222,6 @@ FRICTION_TARGET_S = 1800.0
 def friction_rows(only="", ranks=1):
     """Issue 11's sliding points: every selected scene in its own `superlub fe` process, all
     at once; returns a row per point (module doc)."""
-    import os
     import shutil
     import subprocess
 
@@ -285,36 +293,46 @@ def lever_overrides(config):
     raise KeyError(config)
 
 
-def solver_rows(only="", repeats=2):
+def solver_rows(only="", repeats=2, old_code=None):
     """Each SOLVER_CASES configuration in a process of its own, the configurations of a case
-    interleaved and repeated ``repeats`` times (the machine is shared: ratios, not times);
-    returns a row per run."""
-    import multiprocessing
-    ctx = multiprocessing.get_context("spawn")
+    interleaved and repeated ``repeats`` times (the machine is shared: ratios, not times),
+    with the tree ``old_code`` (if given) as the configuration "old code" of each case, its
+    own defaults but the case's scene overrides; returns a row per run."""
     rows = []
     print(f"{'case':>28} {'config':>24} {'DOFs':>7} {'Newton':>6} {'linear':>6} {'rebuilds':>8} "
-          f"{'wall s':>7} {'cpu s':>7} {'peak MiB':>8}")
+          f"{'wall s':>7} {'cpu s':>7} {'peak MiB':>8}", flush=True)
     for case, scene, normal_only, extra, configs in SOLVER_CASES:
         if only not in case:
             continue
         for k in range(repeats):
-            for config in configs:
-                with ctx.Pool(1) as pool:
-                    row = pool.apply(solver_case, (case, scene, normal_only, dict(extra, **lever_overrides(config))))
+            for config in (["old code"] if old_code else []) + configs:
+                overrides = dict(extra) if config == "old code" else dict(extra, **lever_overrides(config))
+                row = _child_case([case, scene, normal_only, overrides], old_code if config == "old code" else None)
                 row.update(config=config, round=k)
                 rows.append(row)
                 print(f"{case:>28} {config:>24} {row['dofs']:7d} {row['newton']:6d} {row['linear']:6d} "
-                      f"{row['pc_rebuilds']:8d} {row['solve_time']:7.1f} {row['cpu_time']:7.1f} "
-                      f"{row['peak_mib']:8.0f}", flush=True)
+                      f"{row['pc_rebuilds'] if row['pc_rebuilds'] is not None else '-':>8} "
+                      f"{row['solve_time']:7.1f} {row['cpu_time']:7.1f} {row['peak_mib']:8.0f}", flush=True)
     return rows
+
+
+def _child_case(arguments, code=None):
+    """solver_case(*arguments) in a process of its own (its own peak memory), on the tree
+    ``code`` (None: this one)."""
+    import subprocess
+    env = dict(os.environ)
+    if code is not None:
+        env["SUPERLUB_BENCH_CODE"] = str(Path(code).resolve())
+    res = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--one-case", json.dumps(arguments)],
+                         env=env, stdout=subprocess.PIPE, text=True, check=True)
+    return json.loads(next(line[4:] for line in res.stdout.splitlines() if line.startswith("ROW ")))
 
 
 def solver_case(case, scene_file, normal_only, overrides):
     """One point (run in a child process): counts, wall and CPU time of the solve, result."""
-    import os
-
     from fe_cases import load_mesh
 
+    import continuum
     from continuum.fe.model import FeModel
     from continuum.scene import load
     from continuum.studies.fe import resolve_slide
@@ -330,10 +348,11 @@ def solver_case(case, scene_file, normal_only, overrides):
         state, _curve, _d = model.slide(f, state)
     wall, cpu1 = time.perf_counter() - t0, os.times()
     row = dict(case=case, dofs=model.dofs(), newton=model.counters["newton"], linear=model.counters["linear"],
-               pc_rebuilds=model.pc_rebuilds, solve_time=wall,
+               pc_rebuilds=getattr(model, "pc_rebuilds", None), solve_time=wall,
                cpu_time=(cpu1.user - cpu0.user) + (cpu1.system - cpu0.system), peak_mib=peak_mib(),
                normal_force=state["normal_force"], pmax_max=state["pmax_max"],
-               load_average=os.getloadavg()[0], overrides=overrides)
+               load_average=os.getloadavg()[0], overrides=overrides,
+               code=str(Path(continuum.__file__).resolve().parent.parent))
     if sc.continuum.sliding == "yes" and not normal_only:
         row.update(cof=(state["friction_force"] - state["friction_force_normal_part"]) / state["normal_force"],
                    slip_fraction=state["slip_fraction"])
@@ -343,18 +362,21 @@ def solver_case(case, scene_file, normal_only, overrides):
 
 def solver_summary(rows):
     """Per case and configuration: the median wall and CPU time over the rounds and their
-    ratio to the former path's (the levers' shares: each row's drop from the one before)."""
+    ratio to the old code's (``base``; the former path's where the old code was not run):
+    the levers' shares are each row's drop from the one before."""
     import statistics
     out = []
     for case in dict.fromkeys(r["case"] for r in rows):
         runs = [r for r in rows if r["case"] == case]
         med = {c: {k: statistics.median(r[k] for r in runs if r["config"] == c) for k in ("solve_time", "cpu_time")}
                for c in dict.fromkeys(r["config"] for r in runs)}
-        base = med.get("former")
+        name = "old code" if "old code" in med else "former"
+        base = med.get(name)
         for config, m in med.items():
             one = next(r for r in runs if r["config"] == config)
             out.append(dict(case=case, config=config, dofs=one["dofs"], newton=one["newton"], linear=one["linear"],
                             pc_rebuilds=one["pc_rebuilds"], rounds=sum(r["config"] == config for r in runs), **m,
+                            base=name if base else None,
                             speedup_wall=base["solve_time"] / m["solve_time"] if base else None,
                             speedup_cpu=base["cpu_time"] / m["cpu_time"] if base else None))
     return out

@@ -228,20 +228,22 @@ CONTINUUM = (
                 number(r["n_contacts"], "{:.0f}"), r["iterations"], seconds(r["wall_time"]),
                 number(r.get("peak_mib"), "{:.0f} MiB")]),
     ("solver_summary", "FE: the solver's levers (`bench/continuum.py --solver`)",
-     f"`{CONTINUUM_CMD} --no-hertz --solver` (`solver_summary`): the 1 mN points of the pattern (P2 level 0) "
-     "on the former solver path and with each lever added in turn (docs/continuum.md, \"Solver\"), each run "
-     "a process of its own, a case's configurations interleaved; median times over the rounds, speed-ups "
-     "against the former path in the same rounds.",
+     f"`{CONTINUUM_CMD} --no-hertz --solver --old-code DIR` (`solver_summary`): the 1 mN points of the "
+     "pattern (P2 level 0) with the old code (DIR: a tree before the solver work), on the former solver "
+     "path and with each lever added in turn (docs/continuum.md, \"Solver\"), each run a process of its "
+     "own, a case's configurations interleaved; median times over the rounds, speed-ups against the old "
+     "code in the same rounds (the former path's where a case has no old-code run).",
      ["case", "configuration", "DOFs", "Newton", "GMRES", "multigrid builds", "rounds", "wall", "CPU",
       "speed-up (wall)", "speed-up (CPU)"],
-     lambda r: [r["case"], r["config"], number(r["dofs"], "{:d}"), r["newton"], r["linear"], r["pc_rebuilds"],
+     lambda r: [r["case"], r["config"], number(r["dofs"], "{:d}"), r["newton"], r["linear"],
+                number(r["pc_rebuilds"], "{:d}"),
                 r["rounds"], seconds(r["solve_time"]), seconds(r["cpu_time"]), number(r.get("speedup_wall"), "{:.2f}x"),
                 number(r.get("speedup_cpu"), "{:.2f}x")]),
     ("solver", "FE: the solver's levers, every run (`bench/continuum.py --solver`)",
      f"`{CONTINUUM_CMD} --no-hertz --solver` (`solver`): each run of the table above.",
      ["case", "configuration", "round", "Newton", "GMRES", "multigrid builds", "wall", "CPU", "peak memory",
       "load average"],
-     lambda r: [r["case"], r["config"], r["round"], r["newton"], r["linear"], r["pc_rebuilds"],
+     lambda r: [r["case"], r["config"], r["round"], r["newton"], r["linear"], number(r["pc_rebuilds"], "{:d}"),
                 seconds(r["solve_time"]), seconds(r["cpu_time"]), number(r.get("peak_mib"), "{:.0f} MiB"),
                 number(r.get("load_average"), "{:.1f}")]),
     ("friction", "FE: sliding points (`bench/continuum.py --friction`)",
