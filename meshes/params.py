@@ -14,6 +14,11 @@ from dem_ref.params import closed, param
 class Mesh:
     refinement: int = param(0, lo=0, lo_open=False, hi=6, hi_open=False, kind=int,
                             doc="level L: every element size is halved per level")
+    contact_refinement: int = param(0, lo=0, lo_open=False, hi=4, hi_open=False, kind=int,
+                                    doc="levels c added where the contact is: the element size is "
+                                        "halved c more times within 2 microcontact radii of the apex "
+                                        "of each cap in predicted contact, graded into level L's "
+                                        "sizes beyond")
     safety_factor: float = param(1.5, **closed(1.0, 100.0),
                                  doc="bumps are meshed within this factor times the predicted "
                                      "macroscopic contact radius (plus the sliding distance)")

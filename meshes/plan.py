@@ -12,6 +12,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from dem_ref.errors import InputError
 from dem_ref.lattice import cap_height
@@ -24,6 +25,11 @@ PLATEAU = 1.2        # the finest size is held over 1.2 x the predicted contact 
 WALL_GAP = 0.1       # with height scatter, pedestals and wells keep 10% of p/2 apart
 WALL_SIZE = 3.0      # elements along a pedestal / well wall: 3x its height
 SMALL_DZ = 0.2      # |dz| up to 0.2 h0: the sphere is cut at z = 0 (no pedestal or well)
+# [mesh] contact_refinement: within CONTACT_REACH microcontact radii of a touching cap's apex
+# the sizes are those of level L + c (the contact and the stress under it: the largest shear
+# sits 0.48 a deep); refining the caps predicted open beside them too cost 30 % (c = 1) to
+# 55 % (c = 2) more nodes on the 1 mN sliding pattern, where the FE touches none of them
+CONTACT_REACH = 2.0
 
 
 class MeshError(InputError):
@@ -46,6 +52,7 @@ class Caps:
     fraction: np.ndarray     # share of the cap inside the model (1, 1/2, 1/4)
     force: np.ndarray        # predicted contact force [N]
     a_micro: np.ndarray      # predicted microcontact radius used for the size [m]
+    touching: np.ndarray     # predicted in contact (zone.touching)
 
     def __len__(self):
         return len(self.ids)
@@ -123,8 +130,35 @@ def _caps(scene, zone, sym):
     if base.size and base.max() > pitch / 2.0 * (1.0 + 1e-9):
         raise MeshError(f"[mesh] cap_base_radius = {b0:g} m: caps raised by dz would overlap "
                         f"their neighbours (base {base.max():g} m > p/2); lower cap_base_radius")
+    touching = zone.touching if zone.touching is not None else zone.force > 0.0
     return Caps(r, b0, h0, zone.ids[sel], zone.ij[sel], zone.xy[sel], dz, h0 + dz, base,
-                base_z, frac[sel], zone.force[sel], zone.a_micro[sel])
+                base_z, frac[sel], zone.force[sel], zone.a_micro[sel], touching[sel])
+
+
+def contact_refined(caps, levels):
+    """SizeField ``refine`` of [mesh] contact_refinement = ``levels``: scale 2^-levels out to
+    CONTACT_REACH a_k at the touching caps, 1 elsewhere; None at 0 levels. Every contact gets
+    the same refinement relative to its own radius, so none draws load from the others as
+    one refined apex did (docs/validation.md)."""
+    if not levels or not len(caps) or not caps.touching.any():
+        return None
+    return dict(scale=np.where(caps.touching, 2.0 ** -int(levels), 1.0),
+                radius=np.where(caps.touching, CONTACT_REACH * caps.a_micro, 0.0))
+
+
+def _top_surface(caps):
+    """z(x, y) [m] of the block's top: the caps' spheres where they stand above z = 0
+    (their pedestals and wells as the cut sphere), 0 elsewhere."""
+    tree = cKDTree(caps.xy)
+    r = caps.radius
+
+    def z(x, y):
+        q = np.column_stack([x, y])
+        d, k = tree.query(q)
+        dz = np.maximum(0.0, r * r - d * d)
+        top = caps.height[k] - (r - np.sqrt(dz))
+        return np.where(d < caps.base[k], np.maximum(top, 0.0), 0.0)
+    return z
 
 
 def plan(scene, level=None):
@@ -154,17 +188,19 @@ def plan(scene, level=None):
     hi = (x0 + half_w, half_w, 0.0)
     h_far = m.far_size * depth
     if flat:
+        refine = dict(scale=2.0 ** -m.contact_refinement, radius=CONTACT_REACH * a_c) if m.contact_refinement else None
         sizes = SizeField([[x0, 0.0, 0.0]], [m.flat_size * a_c], [PLATEAU * a_c], m.growth,
-                          h_far, level, length=zone.slide)
+                          h_far, level, length=zone.slide, refine=refine)
     else:
         pts = np.column_stack([caps.xy, caps.height])
         wall = caps.base_z != 0.0
         rings = dict(radius=caps.base, z0=np.minimum(caps.base_z, 0.0),
                      z1=np.maximum(caps.base_z, 0.0),
                      h=np.where(wall, WALL_SIZE * np.abs(caps.base_z), np.inf))
+        refine = contact_refined(caps, m.contact_refinement)
         sizes = SizeField(pts, m.apex_size * caps.a_micro, PLATEAU * caps.a_micro, m.growth,
-                          h_far, level, rings=rings)
-    est = estimate_nodes(sizes, lo, hi)
+                          h_far, level, rings=rings, refine=refine)
+    est = estimate_nodes(sizes, lo, hi, surface=_top_surface(caps) if caps is not None and len(caps) else None)
     rules = dict(
         load=zone.load, contact_radius=a_c, zone_models=zone.models or {},
         safety_factor=m.safety_factor,
@@ -173,11 +209,12 @@ def plan(scene, level=None):
         block_width_factor=m.block_width, block_depth_factor=m.block_depth,
         finest_size=sizes.finest, far_size=sizes.scale * h_far, growth=m.growth,
         plateau_factor=PLATEAU, apex_size_factor=m.apex_size if not flat else m.flat_size,
-        level=level, size_scale=sizes.scale, estimated_nodes=est, max_nodes=m.max_nodes)
+        level=level, size_scale=sizes.scale, estimated_nodes=est, max_nodes=m.max_nodes,
+        contact_refinement=m.contact_refinement)
     if caps is not None:
         rules.update(cap_radius=caps.radius, cap_base_radius=caps.nominal_base,
                      cap_height=caps.nominal_height, bumps_in_zone=len(zone.ids),
-                     bumps_meshed=len(caps))
+                     bumps_meshed=len(caps), bumps_contact_refined=int((sizes.s < 1.0).sum()))
     if est > m.max_nodes:
         raise MeshError(f"the mesh at level {level} is estimated at {est:.3g} nodes, above "
                         f"[mesh] max_nodes = {m.max_nodes}; raise max_nodes, lower the level, "

@@ -5,9 +5,13 @@ finest size h_k held over a plateau of radius rho_k (its predicted contact), gro
 linearly with slope g beyond it; the far field is capped at h_far; every size is
 scaled by 2^-L at refinement level L:
 
-    h(x) = 2^-L min( h_far, min_k [ h_k + g max(0, d_k(x) - rho_k) ] ),
+    h(x) = 2^-L min( h_far, min_k h_k(d_k(x)) ),
+    h_k(d) = s_k [h_k + g max(0, min(d, r_k) - rho_k)] + g max(0, d - r_k),
 
 with d_k the distance to source k's segment (from its point along +x by its length).
+s_k = 1 (r_k = rho_k) is the plain graded source; a contact-refined source (s_k = 2^-c,
+[mesh] contact_refinement c) is level L + c out to r_k and grows with slope g beyond, so
+that it meets the level-L field of its neighbours graded.
 The node count of a tetrahedral mesh following h is estimated from int dV / h^3 and
 int dA / h^2 over the top face (estimate_nodes) before any meshing: the budget check.
 """
@@ -19,8 +23,8 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 NEAREST = 8          # sources looked at per point (the nearest ones set the minimum)
-NODES_PER_H3 = 0.81  # nodes per h^3 of volume (Gmsh Delaunay; fitted, docs/meshes.md)
-NODES_PER_H2 = 4.87  # extra nodes per h^2 of top surface (fitted, docs/meshes.md)
+NODES_PER_H3 = 0.78  # nodes per h^3 of volume (Gmsh Delaunay; fitted, docs/meshes.md)
+NODES_PER_H2 = 3.17  # extra nodes per h^2 of the top surface (fitted, docs/meshes.md)
 
 
 class SizeField:
@@ -31,10 +35,16 @@ class SizeField:
     so that elements next to a wall are no larger than the wall is high.
     """
 
-    def __init__(self, points, h, rho, growth, h_far, level, length=0.0, rings=None):
+    def __init__(self, points, h, rho, growth, h_far, level, length=0.0, rings=None, refine=None):
+        """``refine``: dict(scale=s_k (<= 1), radius=r_k [m] (>= rho_k)) of each source (module
+        doc); None: s_k = 1."""
         self.p = np.atleast_2d(np.asarray(points, dtype=float))
         self.h = np.asarray(h, dtype=float)
         self.rho = np.asarray(rho, dtype=float)
+        refine = refine or {}
+        self.s = np.broadcast_to(np.asarray(refine.get("scale", 1.0), dtype=float), self.h.shape).copy()
+        self.r = np.maximum(np.broadcast_to(np.asarray(refine.get("radius", 0.0), dtype=float),
+                                            self.h.shape), self.rho)
         self.g, self.h_far, self.length = float(growth), float(h_far), float(length)
         self.scale = 2.0 ** -int(level)
         n = len(self.p)
@@ -44,7 +54,9 @@ class SizeField:
         self.rz1 = np.asarray(r.get("z1", np.zeros(n)), dtype=float)
         self.rh = np.asarray(r.get("h", np.full(n, np.inf)), dtype=float)
         self.tree = cKDTree(self.p) if n > NEAREST else None
-        self._floor = float(self.h.min()) - self.g * float(self.rho.max())
+        # h_k(d) >= s_k (h_k + g (d - rho_k)) >= min(s h) - g max(rho) + g min(s) d
+        self._floor = float((self.s * self.h).min()) - self.g * float(self.rho.max())
+        self._slope = self.g * float(self.s.min())
         reach = np.hypot(self.rb, np.maximum(np.abs(self.rz0 - self.p[:, 2]),
                                              np.abs(self.rz1 - self.p[:, 2])))
         self._reach = float(np.where(np.isfinite(self.rh), reach, 0.0).max())
@@ -58,9 +70,9 @@ class SizeField:
     def _beyond(self, dist):
         """Lower bound of any source whose apex lies at least ``dist`` [m] away."""
         if np.ndim(dist) == 0:
-            return min(self._floor + self.g * dist,
+            return min(self._floor + self._slope * dist,
                        self._rfloor + self.g * max(0.0, dist - self._reach))
-        return np.minimum(self._floor + self.g * dist,
+        return np.minimum(self._floor + self._slope * dist,
                           self._rfloor + self.g * np.maximum(0.0, dist - self._reach))
 
     def _one(self, src, x):
@@ -69,7 +81,9 @@ class SizeField:
         sx = np.clip(x[:, None, 0], sp[..., 0], sp[..., 0] + self.length)
         dx, dy = x[:, None, 0] - sx, x[:, None, 1] - sp[..., 1]
         d = np.sqrt(dx ** 2 + dy ** 2 + (x[:, None, 2] - sp[..., 2]) ** 2)
-        h = self.h[src] + self.g * np.maximum(0.0, d - self.rho[src])
+        r = self.r[src]
+        h = (self.s[src] * (self.h[src] + self.g * np.maximum(0.0, np.minimum(d, r) - self.rho[src]))
+             + self.g * np.maximum(0.0, d - r))
         zc = np.clip(x[:, None, 2], self.rz0[src], self.rz1[src])
         ring = np.sqrt((np.hypot(dx, dy) - self.rb[src]) ** 2 + (x[:, None, 2] - zc) ** 2)
         return np.minimum(h, self.rh[src] + self.g * ring).min(axis=1)
@@ -97,7 +111,7 @@ class SizeField:
         for n, (px, py, pz) in enumerate(self.p):
             own.setdefault((int(px // cell), int(py // cell)), []).append(
                 (px, py, pz, self.h[n], self.rho[n], self.rb[n], self.rz0[n], self.rz1[n],
-                 self.rh[n]))
+                 self.rh[n], self.s[n], self.r[n]))
         block = {}
         for (i, j), items in own.items():
             for di in (-1, 0, 1):
@@ -113,11 +127,12 @@ class SizeField:
             return self.scale * self.h_far
         if self._grid is not None:
             best, g = math.inf, self.g
-            for px, py, pz, h, rho, rb, z0, z1, rh in self._grid.get(
+            for px, py, pz, h, rho, rb, z0, z1, rh, s, r in self._grid.get(
                     (int(x // self._cell), int(y // self._cell)), ()):
                 dxy = math.hypot(x - px, y - py)
-                d = math.hypot(dxy, z - pz) - rho
-                v = h + g * d if d > 0.0 else h
+                d = math.hypot(dxy, z - pz)
+                v = s * (h + g * (min(d, r) - rho)) + g * (d - r) if d > r else (
+                    s * (h + g * (d - rho)) if d > rho else s * h)
                 if v < best:
                     best = v
                 if rh < best:
@@ -132,7 +147,7 @@ class SizeField:
 
     @property
     def finest(self):
-        return self.scale * float(min(self.h.min(), self.h_far))
+        return self.scale * float(min((self.s * self.h).min(), self.h_far))
 
 
 def size_integral(field, lo, hi, max_cells=4_000_000):
@@ -169,15 +184,21 @@ def size_integral(field, lo, hi, max_cells=4_000_000):
     return total
 
 
-def estimate_nodes(field, lo, hi):
+def estimate_nodes(field, lo, hi, surface=None):
     """Nodes of a Gmsh mesh of the block lo..hi following ``field``, before meshing:
 
         N ~ NODES_PER_H3 int_V dV / h^3 + NODES_PER_H2 int_top dA / h^2,
 
     the surface term counting the finer, denser surface meshes of the top face and
-    caps (coefficients fitted to meshes built here, docs/meshes.md).
+    caps (coefficients fitted to meshes built here, docs/meshes.md), h taken on the top
+    surface z = surface(x, y) [m] (the caps; None: z = 0), where a contact-refined apex's
+    fine sizes are.
     """
     top_lo = np.array([lo[0], lo[1], 0.0])
     top_hi = np.array([hi[0], hi[1], 0.0])
+    on_top = field
+    if surface is not None:
+        def on_top(x):
+            return field(np.column_stack([x[:, 0], x[:, 1], surface(x[:, 0], x[:, 1])]))
     return (NODES_PER_H3 * size_integral(field, lo, hi)
-            + NODES_PER_H2 * size_integral(field, top_lo, top_hi))
+            + NODES_PER_H2 * size_integral(on_top, top_lo, top_hi))

@@ -44,6 +44,7 @@ class Zone:
     force: np.ndarray       # (n,) N, predicted contact force (0: open)
     a_micro: np.ndarray     # (n,) m, microcontact radius used for the mesh size
     models: dict = None     # each reduction's a_c [m] (or its failure)
+    touching: np.ndarray = None  # (n,) bool: predicted in contact (or passed by the slider's path)
 
 
 def slide_distance(scene):
@@ -88,8 +89,9 @@ def predict(scene):
     a_k = hertz.radius_at_force(force, c.e_eff, c.r_eff)
     if slide > 0.0:
         a_k = _along_path(a_k, xy, st, c, slide, x0)
+    touching = a_k > 0.0
     a_k = np.maximum(a_k, A_FLOOR * a_k.max())
-    return Zone(f_max, a_c, r_zone, slide, x0, ij, ids, xy, dz, force, a_k, models)
+    return Zone(f_max, a_c, r_zone, slide, x0, ij, ids, xy, dz, force, a_k, models, touching)
 
 
 def _predictions(scene, f_max, x0=0.0):

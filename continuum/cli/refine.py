@@ -1,6 +1,7 @@
-"""superlub refine SCENE.toml [--levels 0..L] [--penalties K1,K2] [--out DIR]
+"""superlub refine SCENE.toml [--levels 0..L] [--contact] [--penalties K1,K2] [--out DIR]
 
-The continuum model at each mesh level (every size halved per level): per load and
+The continuum model at each mesh level (every size halved per level; ``--contact``: halved
+only where the contact is, [mesh] contact_refinement, cached in DIR/contact-c): per load and
 quantity the values with their DOFs and time, the observed order, the Richardson-
 extrapolated value and the grid convergence index; for a flat scene the error against
 Hertz; for a patterned scene the change of every bump's force between levels;
@@ -16,6 +17,9 @@ def add_arguments(p):
     p.add_argument("scene", help="scene file (TOML)")
     p.add_argument("--levels", default="0..2", help="levels, '0..2' or '0,1,2' (default 0..2)")
     p.add_argument("--out", type=Path, help="output directory (default: out/<scene>/refine)")
+    p.add_argument("--contact", action="store_true",
+                   help="the levels are [mesh] contact_refinement (sizes halved where the contact is) "
+                        "at the scene's own [mesh] refinement")
     p.add_argument("--penalties", default="",
                    help="extra penalty values kappa0 at the finest level for the work-precision "
                         "diagram, e.g. '10,1000'")
@@ -34,7 +38,7 @@ def run(args):
     from continuum.studies.distributed import from_args
     with from_args(args, progress=not args.quiet) as engine:
         res = run_refine(scene, out, levels, progress=not args.quiet, penalties=penalties,
-                         engine=engine)
+                         engine=engine, contact=args.contact)
     for key, c in res["convergence"].items():
         print(f"  {key}: order {c['order']:.2f}, extrapolated {c['extrapolated']:.6g}, "
               f"GCI {c['gci']:.2%} ({c['kind']})")

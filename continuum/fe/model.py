@@ -78,6 +78,7 @@ class FeModel:
                                 hertz_constants=(self.e_star, r_eff))
         self.nullspace = rigid_body_modes(self.pb.V)
         self._snes, self._block, self._discs_state = {}, None, False
+        self._released_rebuilds = 0
         self.counters = dict(newton=0, linear=0, solves=0, failed_solves=0)
         self._saved = self.pb.u.x.array.copy()
 
@@ -263,7 +264,16 @@ class FeModel:
     @property
     def pc_rebuilds(self):
         """Multigrid (or LU) preconditioner builds over this point's solvers."""
-        return sum(s.rebuilds for s in self._snes.values())
+        return self._released_rebuilds + sum(s.rebuilds for s in self._snes.values())
+
+    def release(self, phase):
+        """Free the solver of ``phase`` (its Jacobian, preconditioning matrix and multigrid
+        hierarchy; its builds stay counted): sliding does not need the normal one. A later
+        solve of the phase makes a new one."""
+        s = self._snes.pop(phase, None)
+        if s is not None:
+            self._released_rebuilds += s.rebuilds
+            s.destroy()
 
     def _derivative(self, phase, constant):
         """w = du/dc at the current converged state for the slider constant c (approach or
@@ -382,6 +392,7 @@ class FeModel:
     def slide(self, target, normal_state):
         """Slide along x until full sliding; returns the final evaluation and the curve."""
         c, pb = self.cont, self.pb
+        self.release("normal")
         pb.u_ref.x.array[:] = pb.u.x.array
         pb.eps_slip.value = c.slip_regularisation * float(pb.slider.approach.value)
         distance = c.slide_distance or self._slip_distance(normal_state)

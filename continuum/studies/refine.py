@@ -167,11 +167,15 @@ def penalty_entries(scene, out_dir, level, penalties, convergence, progress, own
 
 
 def run_refine(scene: Scene, out_dir: str | Path, levels: list[int], progress: bool = True,
-               penalties: tuple[float, ...] = (), engine: Engine | None = None) -> dict:
+               penalties: tuple[float, ...] = (), engine: Engine | None = None,
+               contact: bool = False) -> dict:
     """Run ``scene`` at every level (cached) and write the refinement study; ``penalties``
     adds work-precision entries over those kappa0 values at the finest level (the scene's
     own penalty is the level family's point there). ``engine``
-    (continuum.studies.distributed.Engine) runs the levels, each a ``superlub fe`` run, as tasks."""
+    (continuum.studies.distributed.Engine) runs the levels, each a ``superlub fe`` run, as tasks.
+    ``contact``: the levels are [mesh] contact_refinement c at the scene's own [mesh]
+    refinement (sizes halved per level where the contact is, meshes/plan.py), cached under
+    DIR/contact-c."""
     from .distributed import Engine
     from .fe import run_fe
     if scene.sweep:
@@ -179,20 +183,24 @@ def run_refine(scene: Scene, out_dir: str | Path, levels: list[int], progress: b
                          "study follows one variant: set each key in its section, one scene per value")
     out_dir = Path(out_dir)
     engine = engine or Engine()
-    tasks = [(scene, out_dir / f"level-{lv}", lv, progress and not engine.distributed, False)
-             for lv in levels]
+    dirs = {lv: out_dir / (f"contact-{lv}" if contact else f"level-{lv}") for lv in levels}
+    if contact:
+        tasks = [(scene.replace({"mesh.contact_refinement": lv}), dirs[lv], scene.mesh.refinement,
+                  progress and not engine.distributed, False) for lv in levels]
+    else:
+        tasks = [(scene, dirs[lv], lv, progress and not engine.distributed, False) for lv in levels]
     per_level = dict(zip(levels, engine.map(run_fe, tasks, label="refine",
                                             points=[len(scene.variants()) * len(scene.load.normal_load)]
                                             * len(levels))))
     flat = scene.pattern.lattice == "flat"
     loads, conv = analyse_levels(levels, per_level, flat)
-    dirs = {lv: out_dir / f"level-{lv}" for lv in levels}
     bumps = {} if flat or len(levels) < 2 else bump_forces(dirs, levels, per_level, loads)
     res = dict(kind="refine", scene=scene.to_dict(), levels=levels, loads=loads,
-               convergence=conv, bump_forces=bumps,
+               convergence=conv, bump_forces=bumps, contact_refinement=contact,
                points=[dict(p, level=lv) for lv in levels for p in per_level[lv]["points"]],
                versions=versions(), machine=machine(),
-               command=f"superlub refine {scene.source or scene.name} --levels "
+               command=f"superlub refine {scene.source or scene.name} "
+                       + ("--contact " if contact else "") + "--levels "
                        + ",".join(str(lv) for lv in levels)
                        + (" --penalties " + ",".join(f"{k:g}" for k in penalties) if penalties else ""))
     write_json(out_dir / "results.json", res)

@@ -75,3 +75,28 @@ def test_refine_refuses_a_swept_scene_in_one_line(tmp_path, capsys):
     assert main(["refine", str(scene), "--levels", "0..1", "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err.strip()
     assert "sweeps coating.p_crit" in err and len(err.splitlines()) == 1
+
+
+def test_refine_contact_levels_refine_where_the_contact_is(tmp_path, monkeypatch):
+    """superlub refine --contact on a flat P1 Hertz point: each level c is [mesh]
+    contact_refinement = c at the scene's own level 0, its smallest edge about half the one
+    before (Gmsh follows the size field to ~25 %), and the approach moves towards Hertz's."""
+    import json
+
+    from continuum.cli.main import main
+    monkeypatch.chdir(tmp_path)            # the meshes' cache, out/meshes
+    scene = tmp_path / "hertz.toml"
+    scene.write_text('[pattern]\nlattice = "flat"\n[load]\nnormal_load = ["1 mN"]\n'
+                     '[continuum]\nelement_order = 1\nsliding = "no"\n'
+                     '[mesh]\nflat_size = 0.5\nblock_width = 30\nblock_depth = 30\nfar_size = 0.3\n')
+    out = tmp_path / "o"
+    assert main(["refine", str(scene), "--contact", "--levels", "0..2", "--out", str(out), "--quiet"]) == 0
+    res = json.loads((out / "results.json").read_text())
+    assert res["contact_refinement"] and "--contact" in res["command"]
+    pts = sorted(res["points"], key=lambda p: p["level"])
+    assert [p["level"] for p in pts] == [0, 1, 2]
+    edges = np.array([p["mesh_size_min"] for p in pts])
+    np.testing.assert_allclose(edges[1:] / edges[:-1], 0.5, atol=0.125)
+    assert pts[0]["dofs"] < pts[1]["dofs"] < pts[2]["dofs"]
+    errors = res["convergence"]["approach @ 0.001 N"]["hertz_error"]
+    assert errors[2] < errors[1] < errors[0], errors
