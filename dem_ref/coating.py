@@ -104,15 +104,6 @@ def pointwise_mu_of_force(f: float, f_crit: float, mu_low: float, mu_high: float
     return mu_low + (mu_high - mu_low) * share
 
 
-@njit(cache=True)
-def contact_mu_jit(p_max: float, mu_low: float, mu_high: float, p_crit: float,
-                   pointwise: bool) -> float:
-    """Scalar twin of contact_mu for the numba kernels (``pointwise``: the rule is pointwise)."""
-    if pointwise:
-        return pointwise_mu(p_max / p_crit, mu_low, mu_high)
-    return friction_coefficient_jit(p_max, mu_low, mu_high, p_crit)
-
-
 def mu_pointwise_values(p: ArrayLike, mu_low: float, mu_high: float, p_crit: float,
                         smoothing: float) -> np.ndarray:
     """mu(p) of the continuum's pointwise rule (docs/model.md section 4) on an array of local

@@ -30,7 +30,7 @@ import numpy as np
 from numba import njit
 
 from . import hertz
-from .coating import contact_mu, contact_mu_jit, switched
+from .coating import contact_mu, friction_coefficient_jit, pointwise_mu_of_force, switched
 from .errors import InputError
 from .hertz import contact_radius_jit, damping_coefficient_jit, normal_force_jit, peak_pressure_jit
 from .lattice import Bumps
@@ -52,14 +52,15 @@ def _forces(i0, i1, sx, sy, sz, u, v, xi, touching, fp, slider, vslider, y_s, pr
     """Contact, tether and damping forces on particles [i0, i1) and the contact force on the slider.
 
     prm = [r_sum, e_eff, r_eff, g_eff, m_p, m_eff, tau, kx, kz, eta_n0, eta_t0, mu_lo, mu_hi,
-    p_crit, reach, pitch, pointwise] (pointwise 1: the pointwise rule's mu, coating.contact_mu_jit,
-    else per bump). stats receives [contacts, sum P_max, sum P_max^2, max P_max, radius, leak].
+    p_crit, reach, pitch, pointwise, f_crit] (pointwise 1: the pointwise rule's mu from the
+    force, coating.pointwise_mu_of_force at f_crit [N], the Hertz force at P_crit; else per bump,
+    coating.friction_coefficient_jit). stats receives [contacts, sum P_max, sum P_max^2, max P_max, radius, leak].
     Returns the contact force on the slider (fx, fz).
     """
     r_sum, e_eff, r_eff, g_eff, m_p = prm[0], prm[1], prm[2], prm[3], prm[4]
     m_eff, tau, kx, kz = prm[5], prm[6], prm[7], prm[8]
     eta_n0, eta_t0, mu_lo, mu_hi, p_crit, reach = prm[9], prm[10], prm[11], prm[12], prm[13], prm[14]
-    pointwise = prm[16] > 0.5
+    pointwise, f_crit = prm[16] > 0.5, prm[17]
     n = np.empty(3)
     vt = np.empty(3)
     ft = np.empty(3)
@@ -91,7 +92,10 @@ def _forces(i0, i1, sx, sy, sz, u, v, xi, touching, fp, slider, vslider, y_s, pr
         vt[0], vt[1], vt[2] = rvx - vn * n[0], rvy - vn * n[1], rvz - vn * n[2]
         fnd = f_n - damping_coefficient_jit(eta_n0, a, m_eff) * vn
         p = peak_pressure_jit(f_n, e_eff, r_eff)
-        mu = contact_mu_jit(p, mu_lo, mu_hi, p_crit, pointwise)
+        if pointwise:
+            mu = pointwise_mu_of_force(f_n, f_crit, mu_lo, mu_hi)
+        else:
+            mu = friction_coefficient_jit(p, mu_lo, mu_hi, p_crit)
         update_history(xi[i], n, vt, dt, tangential_stiffness_jit(g_eff, a), mu * f_n, ft)
         eta_t = damping_coefficient_jit(eta_t0, a, m_eff)
         cx = fnd * n[0] + ft[0] - eta_t * vt[0]
@@ -299,7 +303,7 @@ class Dynamic:
         prm = np.array([c.r_sum, c.e_eff, c.r_eff, c.g_eff, c.m_particle, c.m_eff, d.damping_time,
                         sc.tethers.k_xy, sc.tethers.k_z, d.normal_damping, d.tangential_damping,
                         sc.coating.mu_low, sc.coating.mu_high, sc.coating.p_crit, ps.reach, sc.pattern.pitch,
-                        float(sc.coating.friction_rule == "pointwise")])
+                        float(sc.coating.friction_rule == "pointwise"), c.f_crit])
         n_steps = int(math.ceil((d.equilibration_time + d.sliding_time) / dt))
         sample_steps = max(1, int(round(d.sample_every / dt)))
         trace = np.full((n_steps // sample_steps + 2, 4), np.nan)

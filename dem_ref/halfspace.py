@@ -43,14 +43,13 @@ linear algebra is hs_linear.py, its compiled per-bump loops hs_loops.py.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
-from .coating import pointwise_mu, switched
+from .coating import switched
 from .errors import OutOfRange
-from .hertz import contact_radius, curved_peak_ratio, overlap, plane_strain_modulus, profile_peak, radius_at_force
+from .hertz import contact_radius, overlap, plane_strain_modulus, profile_peak, radius_at_force
 from .hs_linear import newton_step
 from .hs_loops import (
     active_system,
@@ -66,6 +65,7 @@ from .hs_loops import (
     load_moments,
     start_overlaps,
     stepped,
+    update_shares,
     update_switches,
 )
 from .influence import DenseInfluence, LatticeInfluence, body_compliance, cerruti_coefficient
@@ -90,7 +90,8 @@ class Trial(NamedTuple):
     z components nz, tz of the contact normals and tangents (Disc.vectors), the rigid
     interference delta0 [m] and its largest value delta0_max [m], and at delta the forces f
     [N], separations h [m], normal-load displacements u [m] and natural residual
-    res = max |min(delta, h)| [m] (_separation)."""
+    res = max |min(delta, h)| [m] (_separation), and under the pointwise rule the curvature
+    kappa [1/m] the other contacts' loads give the substrate under each (None otherwise)."""
     merit: float
     delta: np.ndarray
     zeta: float
@@ -102,6 +103,7 @@ class Trial(NamedTuple):
     h: np.ndarray
     u: np.ndarray
     res: float
+    kappa: np.ndarray | None = None
 
 
 class ActiveSet(NamedTuple):
@@ -174,9 +176,9 @@ class Switches:
     def _mu(self):
         return np.where(self.hi, self._levels[1], self._levels[0])
 
-    def update(self, f: np.ndarray) -> int:
-        """Set each contact's state from its force f [N] (in place, hs_loops.update_switches);
-        returns how many states changed."""
+    def update(self, f: np.ndarray, kappa: np.ndarray | None = None) -> int:
+        """Set each contact's state from its force f [N] (in place, hs_loops.update_switches;
+        ``kappa`` unused); returns how many states changed."""
         changed = update_switches(f, self.f_crit, self.hi, self.flips, self.pinned, MAX_FLIPS)
         if changed:
             self.mu = self._mu()
@@ -200,8 +202,8 @@ class PointwiseShares:
     """The friction state of the candidate bumps of one solve under the pointwise rule:
     each contact's mu = coating.pointwise_mu of its own pressure peak, P_max' / P_crit =
     (f / f_crit)^(1/3) curved(f) (``curved``: the peak's ratio to Hertz's of the force, from
-    the curvature the neighbours' loads give the substrate under it, hertz.curved_peak_ratio;
-    1 without the coupling), continuous in f, lagged by one Newton iteration (a fixed point
+    the curvature kappa the neighbours' loads give the substrate under it, Trial.kappa, and
+    hertz.curved_peak_ratio; 1 without the coupling), continuous in f, lagged by one Newton iteration (a fixed point
     that converges with the Newton iteration: mu moves with f only through the load tilt
     and the Cerruti term); ``hi`` where the Hertz P_max >= P_crit (the switch and F_trans
     keep the Hertz P_max of each force, as the continuum's). The interface of Switches; not
@@ -210,15 +212,17 @@ class PointwiseShares:
     discrete = False
 
     def __init__(self, hi: np.ndarray, mu: np.ndarray, coating: Coating, f_crit: float,
-                 curved: Callable[[np.ndarray], np.ndarray]) -> None:
-        self.hi, self.mu, self.f_crit, self.curved = hi, mu, f_crit, curved
+                 r_eff: float) -> None:
+        self.hi, self.mu, self.f_crit, self.r_eff = hi, mu, f_crit, r_eff
         self._levels = (coating.mu_low, coating.mu_high)
 
-    def update(self, f: np.ndarray) -> int:
-        """Each contact's mu from its force f [N]; returns how many moved by more than MU_TOL."""
-        mu = pointwise_mu(np.cbrt(f / self.f_crit) * self.curved(f), *self._levels)
-        changed = int(np.count_nonzero(np.abs(mu - self.mu) > MU_TOL))
-        self.mu, self.hi = mu, (f > 0.0) & switched(f, self.f_crit)
+    def update(self, f: np.ndarray, kappa: np.ndarray | None = None) -> int:
+        """Each contact's mu from its force f [N] and the curvature kappa [1/m] under it (None:
+        0; hs_loops.update_shares); returns how many moved by more than MU_TOL."""
+        mu, hi = np.empty_like(self.mu), np.empty(len(f), dtype=np.bool_)
+        changed = update_shares(f, np.zeros(len(f)) if kappa is None else kappa, self.f_crit, self.r_eff,
+                                *self._levels, self.mu, mu, hi, MU_TOL)
+        self.mu, self.hi = mu, hi
         return changed
 
     def release_unconfirmed(self, f: np.ndarray) -> bool:
@@ -254,6 +258,7 @@ class HalfSpace(PeriodSolver):
                                                                     self.lattice)
         self._estimate: tuple[float | None, Any] = (None, None)     # (f_n, approach) of the last call
         self._sub = (None, None)            # ((candidate grid, active set), its LatticeGrid) of the last step
+        self._curving = scene.coating.friction_rule == "pointwise"     # trials carry their curvature
 
     # --- geometry ------------------------------------------------------------------
     def approach_estimate(self, f_n: float) -> float:
@@ -395,7 +400,7 @@ class HalfSpace(PeriodSolver):
         disc = Disc(self.c.r_sum, self._pz[sel], b.xy[sel, 0] - x, b.xy[sel, 1] - y)
         state = (self._hi[sel].copy(), self._mu[sel].copy(), self.scene.coating, self.c.f_crit)
         if self.scene.coating.friction_rule == "pointwise":
-            sw = PointwiseShares(*state, lambda f: curved_peak_ratio(grid.apply_curvature(f), self.c.r_eff))
+            sw = PointwiseShares(*state, self.c.r_eff)
         else:
             sw = Switches(*state)
         estimate = self.approach_estimate(f_n)
@@ -405,7 +410,7 @@ class HalfSpace(PeriodSolver):
         it, stalls = 0, 0
         for it in range(1, MAX_NEWTON + 1):
             scale = max(cur.delta0_max, 1e-30)
-            flipped = sw.update(cur.f)
+            flipped = sw.update(cur.f, cur.kappa)
             if flipped and self.beta_c:              # the Cerruti load follows mu
                 cur = self._trial(grid, disc, cur.delta, cur.zeta, sw.mu, cur)
             res_h = cur.res
@@ -468,8 +473,8 @@ class HalfSpace(PeriodSolver):
             nz, tz, delta0, top = disc.frame(zeta)
         else:
             nz, tz, delta0, top = same_zeta.nz, same_zeta.tz, same_zeta.delta0, same_zeta.delta0_max
-        f, h, u, res = self._separation(grid, delta, delta0, mu)
-        return Trial(math.nan, delta, zeta, nz, tz, delta0, top, f, h, u, res)
+        f, h, u, res, kappa = self._separation(grid, delta, delta0, mu)
+        return Trial(math.nan, delta, zeta, nz, tz, delta0, top, f, h, u, res, kappa)
 
     def _lift(self, cur, mu):
         """Vertical force [N] on the slider: sum_i f_i (-m_z,i), m = n + mu t."""
@@ -543,14 +548,21 @@ class HalfSpace(PeriodSolver):
     def _separation(self, grid, delta, delta0, mu):
         """Forces f [N], separations h [m], the normal-load displacements u [m] (the
         Boussinesq and self terms, without Cerruti's) at the candidate bumps for overlaps
-        delta, and the natural residual max |min(delta, h)| [m] (hs_loops.forces, gaps)."""
+        delta, the natural residual max |min(delta, h)| [m] (hs_loops.forces, gaps), and under the
+        pointwise rule the curvature [1/m] under each bump from the same forward transform
+        (LatticeGrid.transform_pair; None under the per-bump rule)."""
         c = self.c
         f = forces(delta, c.e_eff, c.r_eff, grid.flat, grid.sites)
-        u, h, res = gaps(grid.transform(grid.k_hat), grid.flat, delta, delta0)
+        kappa = None
+        if self._curving:
+            product, kappa = grid.transform_pair(grid.k_hat, grid.q_hat)
+        else:
+            product = grid.transform(grid.k_hat)
+        u, h, res = gaps(product, grid.flat, delta, delta0)
         if self.beta_c:
             h += grid.apply_cerruti(mu * f)
             res = float(np.max(np.abs(np.minimum(delta, h))))
-        return f, h, u, res
+        return f, h, u, res, kappa
 
     def solve(self, f_n: float) -> PointResult:
         res = super().solve(f_n)

@@ -85,12 +85,22 @@ def peak_pressure(force: Floats, e_eff: Floats | float, r_eff: Floats | float) -
 
 
 @register_jitable
-def curved_peak_ratio(kappa: Floats, r_eff: Floats | float) -> Floats:
-    """P_max' / P_max [-] of a Hertz contact whose gap carries an extra isotropic curvature
+def curved_force_factor(kappa: Floats, r_eff: Floats | float) -> Floats:
+    """(P_max' / P_max)^3 [-] of a Hertz contact whose gap carries an extra isotropic curvature
     kappa [1/m] (the substrate's under a microcontact, from its neighbours' loads:
     influence.curvature_kernel): the effective radius 1/R' = 1/R_eff + kappa, and at a given
-    force P_max ~ R^(-2/3), so P_max' / P_max = (1 + kappa R_eff)^(2/3)."""
-    return (1.0 + kappa * r_eff) ** (2.0 / 3.0)
+    force P_max^3 ~ f / R^2, so the factor is (1 + kappa R_eff)^2: the contact peaks like a
+    Hertz contact of radius R_eff under that factor times its force (no fractional power:
+    the half-space solver's per-iteration form, hs_loops.update_shares)."""
+    x = 1.0 + kappa * r_eff
+    return x * x
+
+
+@register_jitable
+def curved_peak_ratio(kappa: Floats, r_eff: Floats | float) -> Floats:
+    """P_max' / P_max [-] of a Hertz contact under the extra curvature kappa [1/m]: the cube
+    root of curved_force_factor, (1 + kappa R_eff)^(2/3)."""
+    return curved_force_factor(kappa, r_eff) ** (1.0 / 3.0)
 
 
 def reference(force: float, e_star: float, radius: float) -> dict[str, float]:

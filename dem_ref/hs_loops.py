@@ -15,8 +15,8 @@ import numpy as np
 from numba import njit
 from numba.extending import register_jitable
 
-from .coating import switched_jit
-from .hertz import normal_force, normal_stiffness, peak_pressure
+from .coating import pointwise_mu_of_force, switched_jit
+from .hertz import curved_force_factor, normal_force, normal_stiffness, peak_pressure
 
 
 @njit(cache=True)
@@ -171,6 +171,23 @@ def update_switches(f: np.ndarray, f_crit: float, hi: np.ndarray, flips: np.ndar
         if new != hi[k]:
             changed += 1
             hi[k] = new
+    return changed
+
+
+@njit(cache=True)
+def update_shares(f: np.ndarray, kappa: np.ndarray, f_crit: float, r_eff: float, mu_low: float, mu_high: float,
+                  mu_old: np.ndarray, mu: np.ndarray, hi: np.ndarray, tol: float) -> int:
+    """halfspace.PointwiseShares.update into ``mu`` and ``hi``: each contact's coefficient
+    coating.pointwise_mu_of_force of its force f [N] times hertz.curved_force_factor of the
+    curvature kappa [1/m] under it (f ~ P_max^3: P_max' / P_crit = (f c / f_crit)^(1/3), c the
+    factor); hi where the Hertz P_max of f reaches P_crit, loaded. Returns how many
+    coefficients moved from ``mu_old`` by more than ``tol``."""
+    changed = 0
+    for k in range(f.size):
+        mu[k] = pointwise_mu_of_force(f[k] * curved_force_factor(kappa[k], r_eff), f_crit, mu_low, mu_high)
+        if abs(mu[k] - mu_old[k]) > tol:
+            changed += 1
+        hi[k] = f[k] > 0.0 and switched_jit(f[k], f_crit)
     return changed
 
 

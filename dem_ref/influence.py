@@ -264,6 +264,7 @@ class LatticeGrid:
         self._full = np.empty_like(self._hat)
         self._out = np.empty((n, shape[1]))
         self.product = self._out.reshape(-1)
+        self._pair: tuple[np.ndarray, np.ndarray] | None = None    # transform_pair's arrays
 
     def transform(self, spec: np.ndarray) -> np.ndarray:
         """The convolution of the values in ``buf`` with the kernel of spectrum ``spec`` (over
@@ -283,6 +284,30 @@ class LatticeGrid:
         _pocketfft.c2c(full, (0,), False, 0, full, 1)
         _pocketfft.c2r(full[:n], (1,), self.shape[1], False, 0, self._out, 1)
         return self.product
+
+    def transform_pair(self, spec: np.ndarray, spec2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """transform(spec) of the values in ``buf`` (raveled like ``sites``, overwritten by the
+        next transform_pair) and the product with ``spec2`` read at ``flat`` (a new array), from
+        one forward transform and two inverses: the second kernel at a fraction of a second
+        transform's cost."""
+        if self._pair is None:
+            self._pair = (np.empty((2,) + self._hat.shape, dtype=complex), np.empty((2,) + self._out.shape))
+        full2, out2 = self._pair
+        n, hat = len(self.buf), self._hat
+        if _pocketfft is None:
+            hat[:n] = sfft.rfft(self.buf, axis=1)
+            fwd = sfft.fft(hat, axis=0)
+            full2[0], full2[1] = fwd * spec, fwd * spec2
+            full2[:] = sfft.ifft(full2, axis=1, norm="forward")
+            out2[:] = sfft.irfft(full2[:, :n], n=self.shape[1], axis=2, norm="forward")
+        else:
+            _pocketfft.r2c(self.buf, (1,), True, 0, hat[:n], 1)
+            _pocketfft.c2c(hat, (0,), True, 0, self._full, 1)
+            for q, s in enumerate((spec, spec2)):      # contiguous planes: faster than one batched call
+                np.multiply(self._full, s, out=full2[q])
+                _pocketfft.c2c(full2[q], (0,), False, 0, full2[q], 1)
+                _pocketfft.c2r(full2[q, :n], (1,), self.shape[1], False, 0, out2[q], 1)
+        return out2[0].reshape(-1), out2[1].reshape(-1)[self.flat]
 
     def _conv(self, vals, spec):
         self.sites[self.flat] = vals
@@ -352,6 +377,10 @@ class DenseGrid:
     def transform(self, spec: np.ndarray) -> np.ndarray:
         """spec @ sites, into this grid's ``product`` (overwritten by the next transform)."""
         return np.dot(spec, self.sites, out=self.product)
+
+    def transform_pair(self, spec: np.ndarray, spec2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(transform(spec), spec2 @ sites as a new array): LatticeGrid.transform_pair."""
+        return self.transform(spec), spec2 @ self.sites
 
     def _conv(self, vals, spec):
         self.sites[:] = vals

@@ -44,6 +44,26 @@ def test_public_scipy_fallback_gives_the_same_products(monkeypatch):
     np.testing.assert_allclose(g.apply_cerruti(f), c @ f, rtol=1e-10, atol=1e-12 * np.max(np.abs(c @ f)))
 
 
+@pytest.mark.parametrize("fallback", [False, True])
+def test_transform_pair_gives_both_products_of_one_load(monkeypatch, fallback):
+    """The pointwise rule's paired product (displacements and curvature from one forward
+    transform, influence.LatticeGrid.transform_pair) equals the dense sums of both kernels
+    (curvature_kernel off the diagonal) to rounding (1e-12), with and without pocketfft."""
+    ij, xy = _sites()
+    inf = _influence()
+    if fallback:
+        monkeypatch.setattr(influence, "_pocketfft", None)
+    f = np.random.default_rng(5).uniform(0, 1e-3, len(ij))
+    k, _c = _dense(inf, ij)
+    r = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))
+    q = np.where(r > 0, influence.curvature_kernel(np.where(r > 0, r, 1.0), inf.e_eff), 0.0)
+    g = inf.grid(ij)
+    g.sites[g.flat] = f
+    u, kappa = g.transform_pair(g.k_hat, g.q_hat)
+    np.testing.assert_allclose(u[g.flat], k @ f, rtol=1e-12, atol=1e-12 * np.max(k @ f))
+    np.testing.assert_allclose(kappa, q @ f, rtol=1e-10, atol=1e-12 * np.max(np.abs(q @ f)))
+
+
 @pytest.mark.parametrize("radius, centre, shape", [(47e-6, (0.0, 0.0), (64, 64)),
                                                    (60e-6, (10e-6, -5e-6), (80, 80))])
 def test_disc_rule_pads_less_and_stays_the_linear_convolution(radius, centre, shape):
@@ -217,6 +237,27 @@ def test_switch_update_follows_the_coating_law_with_flip_pinning():
         np.testing.assert_array_equal(hi, hi_r)
         np.testing.assert_array_equal(pinned, pinned_r)
     assert pinned.any()
+
+
+def test_share_update_is_the_pointwise_law_of_the_curved_peak():
+    """Each contact's pointwise mu from its force and the curvature under it equals
+    coating.pointwise_mu of P_max' / P_crit = (f / f_crit)^(1/3) (1 + kappa R_eff)^(2/3) (the
+    curved radius 1/R' = 1/R_eff + kappa at the same force, written out; 1e-13: the kernel
+    takes no roots), mu_low below f_crit and at f = 0, hi the Hertz switch of the force; the
+    count is of coefficients that moved."""
+    from dem_ref.coating import pointwise_mu
+    rng = np.random.default_rng(4)
+    n, f_crit, r_eff, levels = 60, 1e-3, 5e-6, (0.01, 0.5)
+    f = np.where(rng.random(n) < 0.2, 0.0, rng.uniform(0.2e-3, 5e-3, n))
+    kappa = rng.uniform(-2e3, 2e3, n)
+    mu_old = pointwise_mu(np.cbrt(f / f_crit) * (1.0 + kappa * r_eff) ** (2.0 / 3.0), *levels)
+    mu_old[:10] += 1e-3
+    mu, hi = np.empty(n), np.empty(n, dtype=bool)
+    changed = hs_loops.update_shares(f, kappa, f_crit, r_eff, *levels, mu_old, mu, hi, 1e-12)
+    want = pointwise_mu(np.cbrt(f / f_crit) * (1.0 + kappa * r_eff) ** (2.0 / 3.0), *levels)
+    np.testing.assert_allclose(mu, want, rtol=1e-13)
+    assert np.all(mu[f == 0.0] == levels[0]) and changed == 10
+    np.testing.assert_array_equal(hi, switched(f, f_crit) & (f > 0.0))
 
 
 def test_start_overlaps_take_the_highest_order_with_all_samples():

@@ -34,11 +34,11 @@ def _hertz_share_by_quadrature(ratio):
 def test_pointwise_share_is_the_hertz_field_above_p_crit(ratio):
     """[1 - (P_crit/P_max)^3]_+ against the quadrature (1e-9: the quadrature's tolerance;
     just above P_crit the share is ~3 (ratio - 1), so a wrong exponent shows there), in numpy
-    and in the compiled twin."""
+    and in the kernels' force form."""
     expected = _hertz_share_by_quadrature(ratio)
     assert float(coating.load_share_above(ratio)) == pytest.approx(expected, rel=1e-9, abs=1e-15)
-    p_crit = 2e9
-    mu = coating.contact_mu_jit(ratio * p_crit, MU1, MU2, p_crit, True)
+    f_crit = 1e-3                           # the force form of the kernels: f / f_crit = ratio^3
+    mu = coating.pointwise_mu_of_force(ratio ** 3 * f_crit, f_crit, MU1, MU2)
     assert mu == pytest.approx(MU1 + (MU2 - MU1) * expected, rel=1e-9, abs=1e-15)
     if ratio <= 1.0:
         assert mu == MU1                    # mu_low exactly up to P_crit
