@@ -34,6 +34,7 @@ from typing import TYPE_CHECKING, Any
 
 from continuum.scene import Scene, SceneError, from_dict, load
 from continuum.scene.schema import SECTIONS, fields_of
+from dem_ref.errors import InputError
 from dem_ref.params import Tethers, choice_names
 
 if TYPE_CHECKING:
@@ -115,6 +116,8 @@ class Comparison:
     verdicts: list[dict]
     directory: Path
     results: dict = field(repr=False)
+    cross_check: dict | None = None      # the other continuum method per bump (compare's cross_check)
+    friction: list[dict] = field(default_factory=list)     # the friction rows (compare --friction)
 
 
 # --- scenes -----------------------------------------------------------------------------
@@ -214,15 +217,25 @@ def continuum(source: SceneSource, loads: Sequence[Quantity] | None = None, out:
 
 
 def compare(source: SceneSource, out: str | Path | None = None, level: int | None = None,
-            progress: bool = True) -> Comparison:
+            progress: bool = True, continuum: str | Path | None = None, friction: bool = False,
+            cross_check: str | Path | None = None) -> Comparison:
     """Both reductions against the continuum at the scene's loads (``superlub compare``):
-    the ranges where each holds, F_trans per model, every check with its tolerance."""
+    the ranges where each holds, F_trans per model, every check with its tolerance.
+
+    As the command's options: ``continuum`` a finished `superlub fe` run (DIR with its
+    results.json) whose points are the continuum's, ``friction`` the friction rows also for a
+    scene without sliding, ``cross_check`` a finished run of the same bodies by the other
+    continuum method, compared per bump (its sentence in ``Comparison.cross_check``)."""
     from continuum.studies.compare import run_compare
     sc = scene(source)
+    if continuum is not None and not (Path(continuum) / "results.json").exists():
+        raise InputError(f"continuum = {continuum}: no results.json there; run superlub fe first")
     directory = _out(out, sc, "compare")
-    res = run_compare(sc, directory, level=level, progress=progress)
+    res = run_compare(sc, directory, level=level, progress=progress, continuum_dir=continuum,
+                      friction=friction, cross_check_dir=cross_check)
     holds, holds_halfspace = (_range(res[k]["range"]) for k in ("holds", "holds_halfspace"))
-    return Comparison(holds, holds_halfspace, dict(res["f_trans"]), list(res["verdicts"]), directory, res)
+    return Comparison(holds, holds_halfspace, dict(res["f_trans"]), list(res["verdicts"]), directory, res,
+                      res.get("cross_check"), list(res.get("friction", [])))
 
 
 def _range(r: Sequence[float] | None) -> tuple[float, float] | None:

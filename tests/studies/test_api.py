@@ -41,6 +41,31 @@ def test_bad_input_is_a_one_line_error_naming_the_key(call, fragment):
     assert fragment in str(exc.value) and "\n" not in str(exc.value)
 
 
+def test_compare_takes_the_commands_options(tmp_path, monkeypatch):
+    """api.compare passes continuum, friction and cross_check on as `superlub compare` does
+    (the run itself is compare's, tested in test_compare.py) and returns the cross-check and
+    friction rows; a continuum directory without results.json is the command's one-line error."""
+    from continuum.studies import compare as compare_mod
+    seen = {}
+
+    def fake(sc, out, **kw):
+        seen.update(kw)
+        return dict(holds=dict(range=[1e-3, 2e-3]), holds_halfspace=dict(range=None), f_trans={},
+                    verdicts=[], cross_check=dict(sentence="agree"), friction=[dict(load=1e-3)])
+    monkeypatch.setattr(compare_mod, "run_compare", fake)
+    (tmp_path / "fe").mkdir()
+    (tmp_path / "fe" / "results.json").write_text("{}")
+    res = api.compare(ROOT / "scenes" / "default.toml", out=tmp_path / "c", continuum=tmp_path / "fe",
+                      friction=True, cross_check=tmp_path / "bem", progress=False)
+    assert seen["continuum_dir"] == tmp_path / "fe" and seen["friction"] is True
+    assert seen["cross_check_dir"] == tmp_path / "bem"
+    assert res.cross_check == dict(sentence="agree") and res.friction == [dict(load=1e-3)]
+    assert res.holds_tethered == (1e-3, 2e-3) and res.holds_halfspace is None
+    with pytest.raises(api.InputError) as exc:
+        api.compare(ROOT / "scenes" / "default.toml", out=tmp_path / "c", continuum=tmp_path / "none")
+    assert "no results.json there" in str(exc.value) and "\n" not in str(exc.value)
+
+
 def test_figures_leave_the_callers_backend_and_pyplot_alone():
     code = """
 import sys
