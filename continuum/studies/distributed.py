@@ -25,6 +25,7 @@ filesystem they share with it.
 from __future__ import annotations
 
 import argparse
+import collections
 import contextlib
 import os
 import pickle
@@ -253,21 +254,35 @@ def run_under_mpi(fn: Callable[..., Any], task: Sequence[Any], ranks: int) -> An
         env = {k: v for k, v in os.environ.items() if not k.startswith(("OMPI_", "PMIX_", "PMI_"))}
         env.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
                    PYTHONPATH=os.pathsep.join(p for p in sys.path if p))
-        proc = subprocess.run([mpirun, "-n", str(ranks), "--oversubscribe", sys.executable, "-m",
-                               "continuum.studies.distributed", str(job), str(result)],
-                              env=env, capture_output=True, text=True)
-        if proc.returncode or not result.exists():
-            tail = (proc.stderr or proc.stdout).strip().splitlines()[-3:]
-            raise RuntimeError(f"mpirun -n {ranks} task failed (exit {proc.returncode}): "
-                               + " | ".join(tail))
+        proc = subprocess.Popen([mpirun, "-n", str(ranks), "--oversubscribe", sys.executable, "-m",
+                                 "continuum.studies.distributed", str(job), str(result)],
+                                env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        tail: collections.deque[str] = collections.deque(maxlen=3)
+        assert proc.stdout is not None
+        for line in proc.stdout:            # the task's progress lines as they come
+            sys.stderr.write(line)
+            sys.stderr.flush()
+            if line.strip():
+                tail.append(line.strip())
+        code = proc.wait()
+        if code or not result.exists():
+            error = result.with_suffix(".err")
+            why = error.read_text() if error.exists() else " | ".join(tail)
+            raise RuntimeError(f"mpirun -n {ranks} task failed (exit {code}): {why}")
         return pickle.loads(result.read_bytes())
 
 
 def _mpi_main(job, result):
-    """Entry of run_under_mpi's child: every rank runs the task, rank 0 keeps the result."""
+    """Entry of run_under_mpi's child: every rank runs the task, rank 0 keeps the result, or
+    the task's error beside it (RESULT.err: its one line, not mpirun's banner)."""
     from mpi4py import MPI
     fn, task = pickle.loads(Path(job).read_bytes())
-    out = fn(*task)
+    try:
+        out = fn(*task)
+    except BaseException as exc:
+        if MPI.COMM_WORLD.rank == 0:
+            Path(result).with_suffix(".err").write_text(f"{type(exc).__name__}: {exc}")
+        raise
     if MPI.COMM_WORLD.rank == 0:
         Path(result).write_bytes(pickle.dumps(out))
 

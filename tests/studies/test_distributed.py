@@ -158,3 +158,16 @@ def test_scheduler_address_runs_on_that_clusters_workers(tmp_path):
                                   "processes": False, "ranks": 1}
     assert sum(ran.values()) >= 4                   # the four cells ran on that cluster's workers
     assert dask["maps"] == serial["maps"] and _strip(dask["points"]) == _strip(serial["points"])
+
+
+def test_an_mpirun_task_streams_its_lines_and_fails_with_its_tail(capfd):
+    """--ranks K runs a task under mpirun and passes its lines on as they come (a long FE
+    point's progress), rank 0's result returned; a task that exits non-zero is one
+    RuntimeError with the exit code and the task's last lines."""
+    import sys
+
+    from continuum.studies.distributed import run_under_mpi
+    assert run_under_mpi(print, ("progress line of a rank",), 2) is None
+    assert capfd.readouterr().err.count("progress line of a rank") == 2
+    with pytest.raises(RuntimeError, match=r"mpirun -n 2 task failed \(exit [1-9].*a task's own last words"):
+        run_under_mpi(sys.exit, ("a task's own last words",), 2)
