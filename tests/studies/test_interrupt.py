@@ -75,6 +75,7 @@ def test_a_real_sigint_ends_dem_with_one_line_and_130(tmp_path):
     scene, out = _write(tmp_path, SWEEP), tmp_path / "out"
     driver = f"""
 import os, signal, sys
+signal.signal(signal.SIGINT, signal.default_int_handler)   # as at a terminal (a background job ignores it)
 from dem_ref.quasistatic import QuasiStatic
 from continuum.cli.main import main
 real, calls = QuasiStatic.solve, []
