@@ -5,7 +5,7 @@ STAMP := $(VENV)/.installed
 
 .PHONY: demo test test-slow lint bench clean
 
-$(STAMP): pyproject.toml tools/bootstrap.sh
+$(STAMP): pyproject.toml tools/bootstrap.sh tools/constraints.txt
 	bash tools/bootstrap.sh
 	touch $(STAMP)
 

@@ -30,5 +30,6 @@ import numpy, scipy
 print(f"numpy=={numpy.__version__}")
 print(f"scipy=={scipy.__version__}")
 PY
+grep -v '^#' tools/constraints.txt >> .venv/constraints.txt
 echo "bootstrap: installing superlub into .venv ($(tr '\n' ' ' < .venv/constraints.txt))"
 .venv/bin/pip install --quiet --disable-pip-version-check -c .venv/constraints.txt -e ".[test,viz]"
