@@ -37,6 +37,7 @@ from .lattice import Bumps
 from .mindlin import tangential_stiffness, tangential_stiffness_jit, update_history
 from .period import PointResult
 from .quasistatic import QuasiStatic
+from .sites import check_radii
 from .sizing import check_dynamic
 from .tethers import tether_force_jit, viscous_force_jit
 
@@ -226,6 +227,7 @@ class Dynamic:
             raise InputError(f"tethers.model = {scene.tethers.model!r} with dem.mode = 'dynamic': the "
                              "dynamic protocol has independent tethers only; use mode = 'quasistatic' "
                              "or model = 'tethered'")
+        check_radii(scene.pattern, "the dynamic protocol")
         self.scene = scene
         self.qs = QuasiStatic(scene)     # refuses a flat lattice; gives the start state and reach
         self.c = self.qs.c

@@ -50,7 +50,15 @@ import numpy as np
 
 from .coating import pointwise_mu, switched
 from .errors import OutOfRange
-from .hertz import contact_radius, curved_peak_ratio, overlap, plane_strain_modulus, profile_peak, radius_at_force
+from .hertz import (
+    contact_radius,
+    curved_peak_ratio,
+    effective_radius,
+    overlap,
+    plane_strain_modulus,
+    profile_peak,
+    radius_at_force,
+)
 from .hs_linear import newton_step
 from .hs_loops import (
     active_system,
@@ -74,6 +82,7 @@ from .period import ContactState, PeriodSolver, PointResult
 from .sites import density_lattice
 
 if TYPE_CHECKING:
+    from .contact import BumpConstants
     from .params import Coating, DemScene
 
 H_TOL = 1e-10        # separation residual / rigid approach
@@ -119,15 +128,17 @@ class ActiveSet(NamedTuple):
 
 
 class Disc:
-    """The candidate bumps' fixed geometry in one solve: apex heights pz [m] and offsets
-    (dx, dy) [m] from the slider axis. The approach zeta is measured from Z_ref (the top
-    bump just touching), so that the rigid interference delta0 = R + R_s - |d| keeps its
-    digits (|d| ~ 5 mm, delta0 ~ 10 nm)."""
+    """The candidate bumps' fixed geometry in one solve: apex height offsets dz [m], each
+    bump's R_k + R_s [m] and R_eff [m] (``r_sum``, ``r_eff``, from its BumpConstants) and
+    offsets (dx, dy) [m] from the slider axis. The
+    approach zeta is measured from Z_ref = max dz + R + R_s (``r_ref``, R = [pattern]
+    bump_radius: the slider's centre with the top apex just touching), so that the rigid
+    interference delta0 = R_k + R_s - |d| keeps its digits (|d| ~ 5 mm, delta0 ~ 10 nm)."""
 
-    def __init__(self, r_sum: float, pz: np.ndarray, dx: np.ndarray, dy: np.ndarray) -> None:
-        self.r_sum = r_sum
+    def __init__(self, r_ref: float, bumps: BumpConstants, pz: np.ndarray, dx: np.ndarray, dy: np.ndarray) -> None:
+        self.r_sum, self.r_eff = bumps.r_sum, bumps.r_eff
         top = float(pz.max())
-        self.z_ref = top + r_sum
+        self.z_ref = top + r_ref
         self.pz_rel = pz - top
         self.dx, self.dy = dx, dy
         self.rho2 = dx ** 2 + dy ** 2
@@ -163,7 +174,7 @@ class Switches:
     """
     discrete = True
 
-    def __init__(self, hi: np.ndarray, mu: np.ndarray | None, coating: Coating, f_crit: float) -> None:
+    def __init__(self, hi: np.ndarray, mu: np.ndarray | None, coating: Coating, f_crit: np.ndarray) -> None:
         self.hi, self.f_crit = hi, f_crit
         self._levels = (coating.mu_low, coating.mu_high)
         self.mu = self._mu()
@@ -209,7 +220,7 @@ class PointwiseShares:
     the tolerances is converged, however much mu moved."""
     discrete = False
 
-    def __init__(self, hi: np.ndarray, mu: np.ndarray, coating: Coating, f_crit: float,
+    def __init__(self, hi: np.ndarray, mu: np.ndarray, coating: Coating, f_crit: np.ndarray,
                  curved: Callable[[np.ndarray], np.ndarray]) -> None:
         self.hi, self.mu, self.f_crit, self.curved = hi, mu, f_crit, curved
         self._levels = (coating.mu_low, coating.mu_high)
@@ -293,23 +304,23 @@ class HalfSpace(PeriodSolver):
         interference ends; it touches nowhere if h > 0 on all of them.
         """
         c, p = self.c, self.scene.pattern.pitch
-        dzt = self._pz_max - z
-        if c.r_sum ** 2 <= radius ** 2 + dzt ** 2:
+        r_sum, top = self._reach_bound()           # the bump that reaches farthest
+        dzt = top - z
+        if r_sum ** 2 <= radius ** 2 + dzt ** 2:
             return None
-        rho_end = math.sqrt(c.r_sum ** 2 - dzt ** 2)
+        rho_end = math.sqrt(r_sum ** 2 - dzt ** 2)
         f = st["force"]
         if not len(f):
             return 1.5 * radius
         fs, rho_f, rho_c = load_moments(st["site"], f, x, y)
         if rho_c >= radius:
             return 1.5 * radius
-        rho = farthest_touch(radius, rho_end, dzt, c.r_sum, fs, rho_f, rho_c, math.pi * c.e_eff,
+        rho = farthest_touch(radius, rho_end, dzt, r_sum, fs, rho_f, rho_c, math.pi * c.e_eff,
                              abs(self.beta_c) * self.scene.coating.mu_high, 256)
         return rho + 2.0 * p if rho >= 0.0 else None
 
     def _new_bumps(self, old):
         n = len(self._bumps)
-        self._pz_max = float(np.max(self._pz))
         delta, hi, mu = np.zeros(n), np.zeros(n, dtype=np.bool_), np.full(n, self.scene.coating.mu_low)
         if old is not None:                        # keep the warm start of the bumps kept
             k = id_index(old.ids, self._bumps.ids)
@@ -343,14 +354,14 @@ class HalfSpace(PeriodSolver):
             past.append((np.where(ok & ~np.isnan(moved), moved, u), z))
         return past
 
-    def _initial_overlaps(self, f_n, dx, dy):
+    def _initial_overlaps(self, f_n, dx, dy, r_eff):
         """Starting overlaps: F_N spread over a Hertz-like pressure profile of radius
         sqrt(R_s d), the Hertz contact radius of the approach estimate d (approach_estimate;
-        at least p); the smooth Hertz radius alone is ~10 % short of the patterned contact's."""
-        c = self.c
+        at least p); the smooth Hertz radius alone is ~10 % short of the patterned contact's
+        (``r_eff``: the candidates' R_eff [m])."""
         a = max(math.sqrt(self.scene.slider.radius * self.approach_estimate(f_n)), self.scene.pattern.pitch)
         prof = np.sqrt(np.maximum(1.0 - (dx * dx + dy * dy) / (a * a), 0.0))
-        return overlap(f_n * prof / prof.sum(), c.e_eff, c.r_eff) if prof.any() else np.zeros(len(dx))
+        return overlap(f_n * prof / prof.sum(), self.c.e_eff, r_eff) if prof.any() else np.zeros(len(dx))
 
     # --- solves --------------------------------------------------------------------
     def solve_at(self, f_n: float, x: float, y: float = 0.0, z_guess: float | None = None,
@@ -365,8 +376,8 @@ class HalfSpace(PeriodSolver):
 
         def solve(b, sel):
             if guess[0] is None:        # a new load: start from the smooth profile
-                guess[0] = np.max(self._pz[sel]) + self.c.r_sum - self.approach_estimate(f_n)
-                self._delta[sel] = self._initial_overlaps(f_n, b.xy[sel, 0] - x, b.xy[sel, 1] - y)
+                guess[0] = np.max(b.dz[sel]) + self.c.r_sum - self.approach_estimate(f_n)
+                self._delta[sel] = self._initial_overlaps(f_n, b.xy[sel, 0] - x, b.xy[sel, 1] - y, self._kb.r_eff[sel])
             st = self._complementarity(f_n, x, y, guess[0], b, sel)
             guess[0] = st["z"]
             return st["z"], st
@@ -392,10 +403,11 @@ class HalfSpace(PeriodSolver):
     def _complementarity(self, f_n, x, y, z, b, sel):
         """Semismooth Newton on min(delta, h) = 0 with the bordered load equation (module doc)."""
         grid = self.influence.grid_for(b, sel)
-        disc = Disc(self.c.r_sum, self._pz[sel], b.xy[sel, 0] - x, b.xy[sel, 1] - y)
-        state = (self._hi[sel].copy(), self._mu[sel].copy(), self.scene.coating, self.c.f_crit)
+        k = self._kb.take(sel)
+        disc = Disc(self.c.r_sum, k, b.dz[sel], b.xy[sel, 0] - x, b.xy[sel, 1] - y)
+        state = (self._hi[sel].copy(), self._mu[sel].copy(), self.scene.coating, k.f_crit)
         if self.scene.coating.friction_rule == "pointwise":
-            sw = PointwiseShares(*state, lambda f: curved_peak_ratio(grid.apply_curvature(f), self.c.r_eff))
+            sw = PointwiseShares(*state, lambda f: curved_peak_ratio(grid.apply_curvature(f), k.r_eff))
         else:
             sw = Switches(*state)
         estimate = self.approach_estimate(f_n)
@@ -410,7 +422,7 @@ class HalfSpace(PeriodSolver):
                 cur = self._trial(grid, disc, cur.delta, cur.zeta, sw.mu, cur)
             res_h = cur.res
             err = f_n - self._lift(cur, sw.mu)
-            system = ActiveSet(*active_system(cur.delta, cur.h, cur.u, cur.f, cur.nz, self.c.e_eff, self.c.r_eff))
+            system = ActiveSet(*active_system(cur.delta, cur.h, cur.u, cur.f, cur.nz, self.c.e_eff, k.r_eff))
             idx = system.idx
             self.history.append((res_h / scale, err / f_n, int(flipped), len(idx)))
             if res_h <= H_TOL * scale and abs(err) <= LOAD_TOL * f_n and not (flipped and sw.discrete):
@@ -457,7 +469,7 @@ class HalfSpace(PeriodSolver):
         if not known:               # nothing to extrapolate from: the overlaps kept
             delta = self._delta[sel].copy()
         if not delta.any():
-            delta = self._initial_overlaps(f_n, b.xy[sel, 0] - x, b.xy[sel, 1] - y)
+            delta = self._initial_overlaps(f_n, b.xy[sel, 0] - x, b.xy[sel, 1] - y, self._kb.r_eff[sel])
         return delta
 
     def _trial(self, grid, disc, delta, zeta, mu, same_zeta=None):
@@ -468,7 +480,7 @@ class HalfSpace(PeriodSolver):
             nz, tz, delta0, top = disc.frame(zeta)
         else:
             nz, tz, delta0, top = same_zeta.nz, same_zeta.tz, same_zeta.delta0, same_zeta.delta0_max
-        f, h, u, res = self._separation(grid, delta, delta0, mu)
+        f, h, u, res = self._separation(grid, disc, delta, delta0, mu)
         return Trial(math.nan, delta, zeta, nz, tz, delta0, top, f, h, u, res)
 
     def _lift(self, cur, mu):
@@ -531,21 +543,20 @@ class HalfSpace(PeriodSolver):
         c, m = self.c, self.scene.material
         sub = c.e_eff / plane_strain_modulus(m.youngs_modulus, m.poisson_ratio)
         touch, f, mu, hi, disp, pmax, overlap = converged_state(
-            sel, cur.delta, cur.delta0, cur.h, cur.u, cur.f, hi, mu, self.c_body, sub, c.e_eff, c.r_eff,
+            sel, cur.delta, cur.delta0, cur.h, cur.u, cur.f, hi, mu, self.c_body, sub, c.e_eff, self._kb.r_eff[sel],
             self._delta, self._hi, self._mu, self._disp)
         n, _t, direction = disc.vectors(cur.zeta, touch, mu)
         idx = sel[touch]
         return ContactState(z=disc.z_ref - cur.zeta, iterations=iterations, residual=load_residual, ids=b.ids[idx],
                     site=b.xy[idx], dz=b.dz[idx], force=f, direction=direction, displacement=disp,
                     normal=n, mu=mu, switched=hi, pmax=pmax, overlap=overlap,
-                    separation_residual=res_h)
+                    separation_residual=res_h, bump_radius=b.radius[idx])
 
-    def _separation(self, grid, delta, delta0, mu):
+    def _separation(self, grid, disc, delta, delta0, mu):
         """Forces f [N], separations h [m], the normal-load displacements u [m] (the
         Boussinesq and self terms, without Cerruti's) at the candidate bumps for overlaps
         delta, and the natural residual max |min(delta, h)| [m] (hs_loops.forces, gaps)."""
-        c = self.c
-        f = forces(delta, c.e_eff, c.r_eff, grid.flat, grid.sites)
+        f = forces(delta, self.c.e_eff, disc.r_eff, grid.flat, grid.sites)
         u, h, res = gaps(grid.transform(grid.k_hat), grid.flat, delta, delta0)
         if self.beta_c:
             h += grid.apply_cerruti(mu * f)
@@ -564,7 +575,8 @@ class HalfSpace(PeriodSolver):
         docs/halfspace.md)."""
         if not len(state["force"]):
             return
-        ratio = float(contact_radius(state["overlap"].max(), self.c.r_eff)) / (0.5 * self.scene.pattern.pitch)
+        r_eff = effective_radius(state["bump_radius"], self.scene.slider.radius)
+        ratio = float(contact_radius(state["overlap"], r_eff).max()) / (0.5 * self.scene.pattern.pitch)
         if ratio > MAX_MICROCONTACT:
             raise OutOfRange(f"F_N = {f_n:g} N is beyond the point-load coupling's range: "
                              f"microcontact radius {ratio:.2f} x p/2 > {MAX_MICROCONTACT:.2f}")
@@ -572,11 +584,14 @@ class HalfSpace(PeriodSolver):
     def _ranges(self, res):
         """Where the model holds: microcontact radius against p/2, local approach against the cap height."""
         ct = res.contacts
-        c = self.c
         if not len(ct["force"]):
             return dict(model="halfspace", body_compliance=self.c_body)
-        a = contact_radius(overlap(ct["force"], c.e_eff, c.r_eff), c.r_eff)
-        local = overlap(ct["force"], c.e_eff, c.r_eff) + self.c_body * ct["force"]
+        radius = self._bumps.radius[id_index(self._bumps.ids, ct["ids"])]
+        r_eff = effective_radius(radius, self.scene.slider.radius)
+        a = contact_radius(overlap(ct["force"], self.c.e_eff, r_eff), r_eff)
+        local = overlap(ct["force"], self.c.e_eff, r_eff) + self.c_body * ct["force"]
+        height = self.cap_height if np.all(radius == self.scene.pattern.bump_radius) else \
+            np.array([cap_height(r, 0.5 * self.scene.pattern.pitch) for r in radius])
         return dict(model="halfspace", body_compliance=self.c_body,
                     microcontact_ratio=float(a.max() / (0.5 * self.scene.pattern.pitch)),
-                    cap_approach_ratio=float(local.max() / self.cap_height))
+                    cap_approach_ratio=float(np.max(local / height)))

@@ -20,22 +20,23 @@ from .hertz import normal_force, normal_stiffness, peak_pressure
 
 
 @njit(cache=True)
-def frame(pz_rel: np.ndarray, rho2: np.ndarray, dx: np.ndarray, r_sum: float,
+def frame(pz_rel: np.ndarray, rho2: np.ndarray, dx: np.ndarray, r_sum: np.ndarray,
           zeta: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
     """(n_z, t_z, delta0 [m], max delta0 [m]) of the candidate bumps at approach zeta [m] (halfspace.Disc.frame):
-    e = pz - max pz + zeta, d_z = e - R_sum, r = sqrt(rho^2 + d_z^2), n_z = d_z / r,
-    t_z = -n_x n_z / sqrt(1 - n_x^2), delta0 = (e (2 R_sum - e) - rho^2) / (R_sum + r)."""
+    e = dz - max dz + zeta (dz the apex offsets), d_z = e - R_sum (R_sum = R_k + R_s of each bump),
+    r = sqrt(rho^2 + d_z^2), n_z = d_z / r, t_z = -n_x n_z / sqrt(1 - n_x^2),
+    delta0 = (e (2 R_sum - e) - rho^2) / (R_sum + r)."""
     n = pz_rel.size
     nz, tz, delta0 = np.empty(n), np.empty(n), np.empty(n)
     top = -np.inf
     for k in range(n):
         e = pz_rel[k] + zeta
-        d_z = e - r_sum
+        d_z = e - r_sum[k]
         r = math.sqrt(rho2[k] + d_z * d_z)
         nx = dx[k] / r
         nz[k] = d_z / r
         tz[k] = -nx * nz[k] / math.sqrt(1.0 - nx * nx)
-        delta0[k] = (e * (2.0 * r_sum - e) - rho2[k]) / (r_sum + r)
+        delta0[k] = (e * (2.0 * r_sum[k] - e) - rho2[k]) / (r_sum[k] + r)
         top = max(top, delta0[k])
     return nz, tz, delta0, top
 
@@ -120,11 +121,12 @@ def stepped(delta: np.ndarray, step: np.ndarray, alpha: float) -> np.ndarray:
 
 
 @njit(cache=True)
-def forces(delta: np.ndarray, e_eff: float, r_eff: float, flat: np.ndarray, sites: np.ndarray) -> np.ndarray:
-    """Hertz forces f [N] of overlaps delta [m] (hertz.normal_force), also written at ``flat`` of ``sites``."""
+def forces(delta: np.ndarray, e_eff: float, r_eff: np.ndarray, flat: np.ndarray, sites: np.ndarray) -> np.ndarray:
+    """Hertz forces f [N] of overlaps delta [m] (hertz.normal_force, R_eff per bump), also written at
+    ``flat`` of ``sites``."""
     f = np.empty(delta.size)
     for k in range(delta.size):
-        f[k] = normal_force(delta[k], e_eff, r_eff)
+        f[k] = normal_force(delta[k], e_eff, r_eff[k])
         sites[flat[k]] = f[k]
     return f
 
@@ -154,14 +156,14 @@ def lift(nz: np.ndarray, tz: np.ndarray, f: np.ndarray, mu: np.ndarray) -> float
 
 
 @njit(cache=True)
-def update_switches(f: np.ndarray, f_crit: float, hi: np.ndarray, flips: np.ndarray, pinned: np.ndarray,
+def update_switches(f: np.ndarray, f_crit: np.ndarray, hi: np.ndarray, flips: np.ndarray, pinned: np.ndarray,
                     max_flips: int) -> int:
     """halfspace.Switches.update in place: each contact's state from its force f [N] (mu_high
-    when coating.switched at f_crit and loaded), a flip counted unless pinned, pinned at
+    when coating.switched at its f_crit and loaded), a flip counted unless pinned, pinned at
     ``max_flips`` flips (then mu_high while loaded). Returns how many states changed."""
     changed = 0
     for k in range(f.size):
-        want = switched_jit(f[k], f_crit) and f[k] > 0.0
+        want = switched_jit(f[k], f_crit[k]) and f[k] > 0.0
         flip = want != hi[k] and not pinned[k]
         if flip:
             flips[k] += 1
@@ -226,11 +228,11 @@ def cg_update(full: np.ndarray, flat: np.ndarray, s: np.ndarray, p: np.ndarray, 
 
 @njit(cache=True)
 def active_system(delta: np.ndarray, h: np.ndarray, u: np.ndarray, f: np.ndarray, nz: np.ndarray, e_eff: float,
-                  r_eff: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray,
+                  r_eff: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray,
                                          bool, bool]:
     """The active set A = {h < delta} of a Newton iteration and the data of its bordered step
     (halfspace._newton_direction): the indices of A, and on A S = sqrt(df/ddelta)
-    [sqrt(N/m)] (hertz.normal_stiffness), the separations h [m], the load shares w = -n_z,
+    [sqrt(N/m)] (hertz.normal_stiffness, R_eff per bump), the separations h [m], the load shares w = -n_z,
     the forces f [N] and displacements u [m]; whether a bump off A is still loaded (then h
     and u on A are not those of A's own loads), whether any bump on A is loaded."""
     m = 0
@@ -244,7 +246,7 @@ def active_system(delta: np.ndarray, h: np.ndarray, u: np.ndarray, f: np.ndarray
     for k in range(delta.size):
         if h[k] < delta[k]:
             idx[j] = k
-            s[j] = math.sqrt(normal_stiffness(delta[k], e_eff, r_eff))
+            s[j] = math.sqrt(normal_stiffness(delta[k], e_eff, r_eff[k]))
             hp[j], w[j], fa[j], kf[j] = h[k], -nz[k], f[k], u[k]
             on_loaded = on_loaded or delta[k] > 0.0
             j += 1
@@ -320,16 +322,17 @@ def newton_x(r0: np.ndarray, w: np.ndarray, dz: float, b: np.ndarray, ru: np.nda
 
 
 @njit(cache=True)
-def contact_vectors(dx: np.ndarray, dy: np.ndarray, pz_rel: np.ndarray, r_sum: float, zeta: float, idx: np.ndarray,
+def contact_vectors(dx: np.ndarray, dy: np.ndarray, pz_rel: np.ndarray, r_sum: np.ndarray, zeta: float, idx: np.ndarray,
                     mu: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The unit centre lines n = d/|d| (slider -> bump), the tangents t = (e_x - n_x n) /
     sqrt(1 - n_x^2) of +x in their planes (m, 3), and the force directions n + mu t of the
-    bumps ``idx`` at approach zeta [m], d = (dx, dy, pz - max pz + zeta - R_sum) (halfspace.Disc.vectors)."""
+    bumps ``idx`` at approach zeta [m], d = (dx, dy, dz - max dz + zeta - R_sum) (halfspace.Disc.vectors;
+    dz the apex offsets, R_sum = R_k + R_s per bump)."""
     m = idx.size
     n, t, direction = np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3))
     for j in range(m):
         k = idx[j]
-        d_z = pz_rel[k] + zeta - r_sum
+        d_z = pz_rel[k] + zeta - r_sum[k]
         r = math.sqrt(dx[k] * dx[k] + dy[k] * dy[k] + d_z * d_z)
         nx, ny, nz = dx[k] / r, dy[k] / r, d_z / r
         st = math.sqrt(1.0 - nx * nx)
@@ -343,14 +346,14 @@ def contact_vectors(dx: np.ndarray, dy: np.ndarray, pz_rel: np.ndarray, r_sum: f
 @njit(cache=True)
 def converged_state(sel: np.ndarray, delta: np.ndarray, delta0: np.ndarray, h: np.ndarray, u: np.ndarray,
                     f: np.ndarray, hi: np.ndarray, mu: np.ndarray, c_body: float, sub: float, e_eff: float,
-                    r_eff: float, store_delta: np.ndarray, store_hi: np.ndarray, store_mu: np.ndarray,
+                    r_eff: np.ndarray, store_delta: np.ndarray, store_hi: np.ndarray, store_mu: np.ndarray,
                     store_disp: np.ndarray) -> tuple[np.ndarray, ...]:
     """halfspace._state's arrays: the converged overlaps delta, switches hi, coefficients mu and elastic
     displacements U = delta0 - delta + h [m] of the candidates stored at ``sel`` of the
     ``store_*`` arrays; per touching bump (f > 0) its index among the candidates, force
     [N], mu, switch, displacement (0, 0, -(sub (u - c_b f) + c_b f)) [m] (sub: the
     substrate's share of the normal compliance, c_b [m/N] the cap's), P_max [Pa]
-    (hertz.peak_pressure) and overlap [m]."""
+    (hertz.peak_pressure, R_eff per candidate) and overlap [m]."""
     m = 0
     for k in range(sel.size):
         store_delta[sel[k]], store_hi[sel[k]], store_mu[sel[k]] = delta[k], hi[k], mu[k]
@@ -366,6 +369,6 @@ def converged_state(sel: np.ndarray, delta: np.ndarray, delta0: np.ndarray, h: n
         if f[k] > 0.0:
             touch[j], ft[j], mut[j], hit[j], ov[j] = k, f[k], mu[k], hi[k], delta[k]
             disp[j, 2] = -(sub * (u[k] - c_body * f[k]) + c_body * f[k])
-            pmax[j] = peak_pressure(f[k], e_eff, r_eff)
+            pmax[j] = peak_pressure(f[k], e_eff, r_eff[k])
             j += 1
     return touch, ft, mut, hit, disp, pmax, ov

@@ -201,18 +201,28 @@ def areal_density(pitch: float, lattice: str) -> float:
 
 
 class Bumps:
-    """The bumps of a region: lattice indices, ids, site positions and rest heights dz (of the
-    pattern's lattice, or of its listed sites: sites.site_bumps)."""
+    """The bumps of a region: lattice indices, ids, site positions, apex height offsets dz [m]
+    and apex radii [m] (of the pattern's lattice, or of its listed sites: sites.site_bumps).
+
+    dz is the apex's offset from the plane of the apexes of undisplaced bumps, whatever a
+    bump's radius (docs/model.md section 1, "Bumps of their own"): a bump of radius R_k has
+    its sphere's centre at dz_k + R - R_k (centre_heights), R = [pattern] bump_radius."""
 
     def __init__(self, pattern: Pattern, xmin: float, xmax: float, ymin: float, ymax: float) -> None:
         if pattern.lattice == "sites":          # the listed bumps (dem_ref/sites.py imports this module)
             from .sites import site_bumps
-            self.ij, self.xy, self.ids, self.dz = site_bumps(pattern, xmin, xmax, ymin, ymax)
+            self.ij, self.xy, self.ids, self.dz, self.radius = site_bumps(pattern, xmin, xmax, ymin, ymax)
             return
         self.ij, self.xy = lattice_sites(pattern.pitch, pattern.orientation, pattern.lattice,
                                            xmin, xmax, ymin, ymax)
         self.ids = site_ids(self.ij)
         self.dz = height_offsets(self.ij, pattern.height_scatter, pattern.seed)
+        self.radius = np.full(len(self.ids), pattern.bump_radius)
+
+    def centre_heights(self, bump_radius: float) -> np.ndarray:
+        """z [m] of each bump's sphere centre, dz + (R - R_k), R = ``bump_radius`` (the
+        nominal radius: its bumps' centres sit at dz, bit for bit)."""
+        return self.dz + (bump_radius - self.radius)
 
     def __len__(self) -> int:
         return len(self.ids)

@@ -17,10 +17,10 @@ import numpy as np
 from numba import njit
 
 from .analytic import series_model
-from .contact import contact_constants
+from .contact import BumpConstants, bump_constants, contact_constants
 from .errors import InputError
 from .lattice import Bumps, period_x
-from .sites import check_radii, lattice_name
+from .sites import lattice_name
 from .sizing import REGION_GROWTH, check_bumps, check_point, load_limit, region_bumps
 from .transition import BELOW_ONE
 
@@ -34,8 +34,8 @@ class ContactState(Mapping[str, Any]):
     z [m], solver iterations and relative load residual, the candidate disc's radius [m];
     per contact (n,): ids, rest site (x, y) [m], height offset dz [m], normal force [N],
     force direction m = n + mu t, displacement [m] (3,), centre line n, mu, switched, P_max
-    [Pa]; the half-space solver adds the local Hertz overlap [m] and its separation
-    residual [m]. Read as attributes or, like the dict it replaces, by key."""
+    [Pa], apex radius bump_radius [m]; the half-space solver adds the local Hertz overlap [m]
+    and its separation residual [m]. Read as attributes or, like the dict it replaces, by key."""
     z: float
     iterations: int
     residual: float
@@ -52,6 +52,7 @@ class ContactState(Mapping[str, Any]):
     radius: float | None = None
     overlap: np.ndarray | None = None
     separation_residual: float | None = None
+    bump_radius: np.ndarray | None = None
 
     def __getitem__(self, key: str) -> Any:
         if key not in self.__dataclass_fields__ or getattr(self, key) is None:
@@ -110,7 +111,6 @@ class PeriodSolver:
 
     def __init__(self, scene: DemScene) -> None:
         p = scene.pattern
-        check_radii(p, f"the {self.MODEL} reduction")
         self.lattice = lattice_name(p)         # InputError on a flat surface; None: sites off any lattice
         self.scene = scene
         self.c = contact_constants(scene.pattern, scene.material, scene.slider, scene.coating)
@@ -122,6 +122,8 @@ class PeriodSolver:
         self.positions = np.arange(m) * self.period / m
         self._bumps: Bumps | None = None
         self._radius = 0.0
+        self._pz = np.zeros(0)              # per bump of self._bumps: its sphere centre's height [m]
+        self._kb: BumpConstants             # and its radius' constants (bump_constants)
 
     def bumps(self, radius: float) -> Bumps:
         """Bumps covering the slider's path over one period with a margin ``radius`` [m]
@@ -133,7 +135,8 @@ class PeriodSolver:
             self._radius = r
             old = self._bumps
             self._bumps = Bumps(self.scene.pattern, -r, self.period + r, -r, r)
-            self._pz = self._bumps.dz.copy()
+            self._pz = self._bumps.centre_heights(self.scene.pattern.bump_radius)
+            self._kb = bump_constants(self._bumps.radius, self.scene.slider, self.c, self.scene.coating)
             self._new_bumps(old)
         return self._bumps
 
@@ -172,11 +175,20 @@ class PeriodSolver:
             radius = max(grow, 1.25 * radius)
         return b, sel, radius, res
 
+    def _reach_bound(self) -> tuple[float, float]:
+        """(R_s + R_max [m], centre height [m] of a bump of the largest radius R_max whose apex
+        is the highest): no bump reaches farther from the slider axis at any slider height
+        than that one (R_s^2 - g^2 + 2 R_k (R_s - g), g the slider centre's height above
+        the apex, grows with R_k and falls with g). With one radius, R + R_s and max pz."""
+        r_max = float(np.max(self._bumps.radius))
+        return r_max + self.scene.slider.radius, float(np.max(self._pz + (self._bumps.radius - r_max)))
+
     def _disc_short(self, radius, z, res, x, y):
         """None when no bump outside the disc of ``radius`` [m] can touch at slider height z
-        [m]: none has a rigid overlap (outside, tethers only push bumps away); else a larger
-        radius to try."""
-        return None if self.c.r_sum ** 2 < radius ** 2 + (z - np.max(self._pz)) ** 2 else 1.5 * radius
+        [m]: none has a rigid overlap (outside, tethers only push bumps away; _reach_bound);
+        else a larger radius to try."""
+        r_sum, top = self._reach_bound()
+        return None if r_sum ** 2 < radius ** 2 + (z - top) ** 2 else 1.5 * radius
 
     def solve(self, f_n: float) -> PointResult:
         """One load point: solve every slider position along the period and average."""

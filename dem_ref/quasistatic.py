@@ -139,7 +139,8 @@ def _particle(d0x, d0y, d0z, kx, ky, kz, r_sum, k_h, mu, res, warm, pointwise=Fa
 @njit(cache=True, parallel=True)
 def _load(px, py, pz, X, Y, Z, kx, ky, kz, r_sum, k_h, mu_low, mu_high, f_crit, pointwise, out, mu_out,
           sw, warm):
-    """Total vertical contact force on the slider at height Z and its derivative dG/dZ.
+    """Total vertical contact force on the slider at height Z and its derivative dG/dZ
+    (r_sum, k_h, f_crit: each bump's R_k + R_s [m], k_H [N/m^1.5] and f_crit [N]).
 
     Per-bump rule: a contact's coefficient is mu_high when its own force reaches f_crit:
     solved with the coefficient of its previous state, then once more with the other one
@@ -152,31 +153,31 @@ def _load(px, py, pz, X, Y, Z, kx, ky, kz, r_sum, k_h, mu_low, mu_high, f_crit, 
     for i in prange(px.shape[0]):
         res = out[i]
         if pointwise:
-            if not _particle(px[i] - X, py[i] - Y, pz[i] - Z, kx, ky, kz, r_sum, k_h, mu_low, res, warm[i],
-                             True, mu_low, mu_high, f_crit):
+            if not _particle(px[i] - X, py[i] - Y, pz[i] - Z, kx, ky, kz, r_sum[i], k_h[i], mu_low, res, warm[i],
+                             True, mu_low, mu_high, f_crit[i]):
                 res[:] = 0.0
                 mu_out[i] = 0.0
                 sw[i] = False
                 continue
-            sw[i] = switched_jit(res[0], f_crit)
+            sw[i] = switched_jit(res[0], f_crit[i])
             mu_out[i] = res[11]
             g -= res[0] * res[3]
             dg -= res[10] * res[3]
             continue
         hi = sw[i]
-        if not _particle(px[i] - X, py[i] - Y, pz[i] - Z, kx, ky, kz, r_sum, k_h,
+        if not _particle(px[i] - X, py[i] - Y, pz[i] - Z, kx, ky, kz, r_sum[i], k_h[i],
                          mu_high if hi else mu_low, res, warm[i]):
             res[:] = 0.0
             mu_out[i] = 0.0
             sw[i] = False
             continue
-        if switched_jit(res[0], f_crit) != hi:
+        if switched_jit(res[0], f_crit[i]) != hi:
             hi = not hi
-            _particle(px[i] - X, py[i] - Y, pz[i] - Z, kx, ky, kz, r_sum, k_h,
+            _particle(px[i] - X, py[i] - Y, pz[i] - Z, kx, ky, kz, r_sum[i], k_h[i],
                       mu_high if hi else mu_low, res, warm[i])
-            if switched_jit(res[0], f_crit) != hi and not hi:
+            if switched_jit(res[0], f_crit[i]) != hi and not hi:
                 hi = True
-                _particle(px[i] - X, py[i] - Y, pz[i] - Z, kx, ky, kz, r_sum, k_h,
+                _particle(px[i] - X, py[i] - Y, pz[i] - Z, kx, ky, kz, r_sum[i], k_h[i],
                           mu_high, res, warm[i])
         sw[i] = hi
         mu_out[i] = mu_high if hi else mu_low
@@ -187,11 +188,11 @@ def _load(px, py, pz, X, Y, Z, kx, ky, kz, r_sum, k_h, mu_low, mu_high, f_crit, 
 
 @njit(cache=True)
 def solve_position(px: np.ndarray, py: np.ndarray, pz: np.ndarray, X: float, Y: float, f_n: float,
-                   z_guess: float, kx: float, ky: float, kz: float, r_sum: float, k_h: float,
-                   mu_low: float, mu_high: float, f_crit: float, pointwise: bool, out: np.ndarray,
+                   z_guess: float, kx: float, ky: float, kz: float, r_sum: np.ndarray, k_h: np.ndarray,
+                   mu_low: float, mu_high: float, f_crit: np.ndarray, pointwise: bool, out: np.ndarray,
                    mu_out: np.ndarray, sw: np.ndarray, warm: np.ndarray) -> tuple[float, int, bool, float]:
     """Slider height Z [m] at which the contacts carry f_n [N]: safeguarded Newton on Z.
-    (``out`` has _particle's 12 columns.)
+    (``out`` has _particle's 12 columns; r_sum, k_h, f_crit per bump, as in _load.)
 
     Converged: residual below LOAD_TOL f_n, or Z bracketed to 1e-15 with a residual
     below NOISE_TOL f_n plus the largest jump a mu switch can cause.
@@ -201,7 +202,7 @@ def solve_position(px: np.ndarray, py: np.ndarray, pz: np.ndarray, X: float, Y: 
     rule, else per bump), ``sw`` whether its pressure reached P_crit; ``sw`` and ``warm``
     (n, 4) also carry a starting guess in.
     """
-    z_hi = np.max(pz) + r_sum          # above this nothing touches
+    z_hi = np.max(pz + r_sum)          # above this nothing touches
     z_lo = -1e300
     z = min(z_guess, z_hi)
     for it in range(MAX_Z_ITER):
@@ -258,15 +259,16 @@ class QuasiStatic(PeriodSolver):
 
         def solve(b, sel):
             px, py, pz = b.xy[sel, 0], b.xy[sel, 1], self._pz[sel]
+            k = self._kb.take(sel)
             if guess[0] is None:
-                guess[0] = np.max(pz) + self.c.r_sum - self.series.approach(self.series.central_force(f_n))
+                guess[0] = np.max(pz + k.r_sum) - self.series.approach(self.series.central_force(f_n))
             out = np.zeros((len(sel), 12))
             mu = np.zeros(len(sel))
             sw = self._sw[sel]
             warm = self._warm[sel]
             z, its, ok, resid = solve_position(px, py, pz, x, y, f_n, guess[0], t.k_xy, t.k_xy, t.k_z,
-                                               self.c.r_sum, self.c.k_h, sc.coating.mu_low,
-                                               sc.coating.mu_high, self.c.f_crit, self.pointwise,
+                                               k.r_sum, k.k_h, sc.coating.mu_low,
+                                               sc.coating.mu_high, k.f_crit, self.pointwise,
                                                out, mu, sw, warm)
             self._sw[sel], self._warm[sel] = sw, warm
             if not ok:
@@ -280,4 +282,4 @@ class QuasiStatic(PeriodSolver):
         return ContactState(z=z, iterations=its, residual=resid, radius=radius, ids=b.ids[idx], site=b.xy[idx],
                     dz=b.dz[idx], force=o[:, 0], direction=o[:, 1:4], displacement=o[:, 4:7],
                     normal=o[:, 7:10], mu=mu[touch], switched=sw[touch],
-                    pmax=peak_pressure(o[:, 0], self.c.e_eff, self.c.r_eff))
+                    pmax=peak_pressure(o[:, 0], self.c.e_eff, self._kb.r_eff[idx]), bump_radius=b.radius[idx])

@@ -117,22 +117,25 @@ def _snapped(table: SiteTable, pitch: float, orientation: float) -> tuple[str, n
 
 
 def site_bumps(pattern: Pattern, xmin: float, xmax: float, ymin: float,
-               ymax: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """(ij (n, 2), xy (n, 2) [m], ids (n,), dz (n,) [m]) of the table's bumps in the rectangle
-    (module doc): snapped to their lattice, i-major, ids the lattice's, or off any lattice as
-    listed, ij = (row, 0) and ids the rows. dz = the table's plus the seeded scatter."""
+               ymax: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(ij (n, 2), xy (n, 2) [m], ids (n,), dz (n,) [m], radius (n,) [m]) of the table's bumps
+    in the rectangle (module doc): snapped to their lattice, i-major, ids the lattice's, or off
+    any lattice as listed, ij = (row, 0) and ids the rows. dz = the table's plus the seeded
+    scatter; radius the table's, [pattern] bump_radius where it gives none."""
     table = table_of(pattern)
     snapped = _snapped(table, pattern.pitch, pattern.orientation)
     dz_rows = np.asarray(table.dz, float) if table.dz else np.zeros(len(table))
+    r_rows = np.asarray(table.radius, float) if table.radius else np.full(len(table), pattern.bump_radius)
     if snapped is None:
         rows = np.arange(len(table))
         ij, xy, ids = np.column_stack([rows, np.zeros_like(rows)]), table.xy(), rows
     else:
         name, ij, order = snapped
-        xy, ids, dz_rows = lattice_offsets(ij, pattern.pitch, pattern.orientation, name), site_ids(ij), dz_rows[order]
+        xy, ids = lattice_offsets(ij, pattern.pitch, pattern.orientation, name), site_ids(ij)
+        dz_rows, r_rows = dz_rows[order], r_rows[order]
     inside = (xy[:, 0] >= xmin) & (xy[:, 0] <= xmax) & (xy[:, 1] >= ymin) & (xy[:, 1] <= ymax)
     ij, xy, ids = ij[inside], xy[inside], ids[inside]
-    return ij, xy, ids, dz_rows[inside] + height_offsets(ij, pattern.height_scatter, pattern.seed)
+    return ij, xy, ids, dz_rows[inside] + height_offsets(ij, pattern.height_scatter, pattern.seed), r_rows[inside]
 
 
 def check_radii(pattern: Pattern, model: str) -> None:

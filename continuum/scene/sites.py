@@ -63,7 +63,7 @@ def parse_sites(text: str, name: str, source: str = "") -> SiteTable:
             _fail(name, n, f"{len(cells)} values for the {len(header)} columns of line {line0} "
                   f"({', '.join(c.strip() for c in header)})", "one value per column")
         for key, cell in zip(scale, cells):
-            cols[key].append(_number(name, n, key, cell) * scale[key])
+            cols[key].append(float(f"{_number(name, n, key, cell) * scale[key]:.15g}"))   # SI to 15 digits, as to_si
         lines.append(n)
     if not lines:
         _fail(name, line0, "a header but no sites", "one bump a line under the header")

@@ -176,7 +176,7 @@ def test_contact_vectors_are_the_unit_centre_line_and_its_x_tangent():
     rng = np.random.default_rng(8)
     dx, dy = rng.uniform(-5e-5, 5e-5, 50), rng.uniform(-5e-5, 5e-5, 50)
     pz_rel = -rng.uniform(0, 1e-7, 50)
-    r_sum, zeta = 5e-3, 3e-7
+    r_sum, zeta = 5e-3 + rng.uniform(3e-6, 8e-6, 50), 3e-7      # each bump its own R_k + R_s
     idx = np.arange(0, 50, 3)
     mu = rng.uniform(0, 0.5, len(idx))
     n, t, direction = hs_loops.contact_vectors(dx, dy, pz_rel, r_sum, zeta, idx, mu)
@@ -189,11 +189,11 @@ def test_contact_vectors_are_the_unit_centre_line_and_its_x_tangent():
     np.testing.assert_allclose(np.einsum("ij,ij->i", n, t), 0.0, atol=1e-15)
     np.testing.assert_allclose(direction, n_ref + mu[:, None] * t_ref, rtol=1e-12, atol=1e-16)
     # the frame's z components and rigid interference (the iterations' cheaper pass)
-    nz, tz, delta0, top = hs_loops.frame(pz_rel[idx], dx[idx] ** 2 + dy[idx] ** 2, dx[idx], r_sum, zeta)
+    nz, tz, delta0, top = hs_loops.frame(pz_rel[idx], dx[idx] ** 2 + dy[idx] ** 2, dx[idx], r_sum[idx], zeta)
     assert top == delta0.max()
     np.testing.assert_allclose(nz, n_ref[:, 2], rtol=1e-14)
     np.testing.assert_allclose(tz, t_ref[:, 2], rtol=1e-10, atol=1e-22)
-    np.testing.assert_allclose(delta0, r_sum - np.linalg.norm(d, axis=1), rtol=1e-6, atol=1e-18)
+    np.testing.assert_allclose(delta0, r_sum[idx] - np.linalg.norm(d, axis=1), rtol=1e-6, atol=1e-18)
 
 
 def test_switch_update_follows_the_coating_law_with_flip_pinning():
@@ -201,7 +201,8 @@ def test_switch_update_follows_the_coating_law_with_flip_pinning():
     unless pinned; pinned at three flips, then mu_high while loaded; the numpy rule
     written out, over random force sequences."""
     rng = np.random.default_rng(9)
-    n, f_crit = 40, 1e-3
+    n = 40
+    f_crit = rng.uniform(0.8e-3, 1.2e-3, n)         # each bump its own f_crit (its own radius)
     hi, flips, pinned = np.zeros(n, bool), np.zeros(n, np.int64), np.zeros(n, bool)
     hi_r, flips_r, pinned_r = hi.copy(), flips.copy(), pinned.copy()
     for _ in range(12):
@@ -245,7 +246,8 @@ def test_active_system_splits_the_candidates_as_numpy_does():
     delta = np.where(rng.random(n) < 0.3, 0.0, rng.uniform(0, 1e-8, n))
     h = rng.normal(scale=1e-8, size=n)
     u, f, nz = rng.random(n), rng.random(n), -rng.uniform(0.99, 1.0, n)
-    idx, s, hp, w, fa, kf, off_loaded, on_loaded = hs_loops.active_system(delta, h, u, f, nz, 5.5e10, 2.5e-6)
+    idx, s, hp, w, fa, kf, off_loaded, on_loaded = hs_loops.active_system(delta, h, u, f, nz, 5.5e10,
+                                                                                  np.full(n, 2.5e-6))
     ref = np.flatnonzero(h < delta)
     np.testing.assert_array_equal(idx, ref)
     np.testing.assert_allclose(s, np.sqrt(normal_stiffness(delta[ref], 5.5e10, 2.5e-6)), rtol=1e-14)

@@ -1,14 +1,14 @@
 """Listed bumps ([pattern] lattice = "sites", dem_ref/sites.py) in both reductions: a file of
 every site of a lattice is that lattice bit for bit; a vacancy hands its load to the others
 and the total stays; sites off any lattice (the half-space reduction's dense coupling)
-against the lattice solved at the shifted slider position; per-bump radii refused."""
+against the lattice solved at the shifted slider position (per-bump radii: test_radii.py)."""
 import json
 
 import numpy as np
 import pytest
 
 from continuum.scene import from_dict, load
-from dem_ref.errors import BeyondRange, InputError
+from dem_ref.errors import BeyondRange
 from dem_ref.halfspace import HalfSpace
 from dem_ref.lattice import Bumps, lattice_sites
 from dem_ref.quasistatic import QuasiStatic
@@ -106,20 +106,6 @@ def test_dense_coupling_refuses_beyond_its_budget(tmp_path):
     with pytest.raises(BeyondRange, match=r"\[dem\] max_dense = 50: .* raise max_dense") as err:
         HalfSpace(sc).solve_at(3e-2, 0.0)
     assert "\n" not in str(err.value)
-
-
-def test_per_bump_radii_are_read_but_not_yet_taken_by_the_reductions(tmp_path):
-    """A radius column equal to [pattern] bump_radius is the plain pattern; another radius is a
-    one-line InputError naming the file's line (per-bump radii: docs/model.md section 1)."""
-    xy = _lattice(half=30e-6)
-    rows = [f"{x * 1e6:.6f}, {y * 1e6:.6f}, 5" for x, y in xy]
-    same = _scene(tmp_path, None, name="same", columns="x [um], y [um], radius [um]", rows=rows)
-    assert QuasiStatic(same).lattice == "hex"
-    rows[3] = rows[3][:-1] + "6"
-    other = _scene(tmp_path, None, name="other", columns="x [um], y [um], radius [um]", rows=rows)
-    for cls in (QuasiStatic, HalfSpace):
-        with pytest.raises(InputError, match=r"other.csv line 5: radius 6e-06 m differs from \[pattern\] bump_radius"):
-            cls(other)
 
 
 def test_the_dz_column_lowers_its_bump(tmp_path):
