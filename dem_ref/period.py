@@ -180,8 +180,10 @@ class PeriodSolver:
         is the highest): no bump reaches farther from the slider axis at any slider height
         than that one (R_s^2 - g^2 + 2 R_k (R_s - g), g the slider centre's height above
         the apex, grows with R_k and falls with g). With one radius, R + R_s and max pz."""
-        r_max = float(np.max(self._bumps.radius))
-        return r_max + self.scene.slider.radius, float(np.max(self._pz + (self._bumps.radius - r_max)))
+        assert self._bumps is not None, "bumps() first"
+        radius = self._bumps.radius
+        r_max = float(np.max(radius))
+        return r_max + self.scene.slider.radius, float(np.max(self._pz + (radius - r_max)))
 
     def _disc_short(self, radius, z, res, x, y):
         """None when no bump outside the disc of ``radius`` [m] can touch at slider height z

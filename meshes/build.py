@@ -224,6 +224,7 @@ def _summary(scene, pl, arrays, key, timing, wall):
             bumps.append(dict(id=int(k), i=int(c.ij[n, 0]), j=int(c.ij[n, 1]),
                               x=float(c.xy[n, 0]), y=float(c.xy[n, 1]), dz=float(c.dz[n]),
                               apex_z=float(c.height[n]), base_radius=float(c.base[n]),
+                              apex_radius=float(c.apex_radius[n]),
                               fraction=float(c.fraction[n]), predicted_force=float(c.force[n]),
                               predicted_radius=float(c.a_micro[n]),
                               apex_size=float(pl.sizes(apex[n:n + 1])[0])))

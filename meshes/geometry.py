@@ -39,17 +39,17 @@ def build(plan: Plan) -> None:
     top = float(caps.height.max()) / UNIT if caps is not None and len(caps) else 0.0
     block = [(3, occ.addBox(*lo, *(hi - lo)))]
     if caps is not None and len(caps):
-        r, h0 = caps.radius / UNIT, caps.nominal_height / UNIT
+        h0 = caps.nominal_height / UNIT
         parts, wells = [], []
-        for (x, y), h, z0, b in zip(caps.xy / UNIT, caps.height / UNIT, caps.base_z / UNIT,
-                                    caps.base / UNIT):
+        for (x, y), h, z0, b, r in zip(caps.xy / UNIT, caps.height / UNIT, caps.base_z / UNIT,
+                                       caps.base / UNIT, caps.apex_radius / UNIT):
             zc = h - r
             lat0 = math.asin(max(-1.0, min(1.0, (z0 - zc) / r)))
             parts.append((3, occ.addSphere(x, y, zc, r, -1, lat0, math.pi / 2)))
             if z0 > 0.0:
                 parts.append((3, occ.addCylinder(x, y, 0.0, 0.0, 0.0, z0, b)))
             elif z0 < 0.0:
-                wells.append((3, occ.addCylinder(x, y, z0, 0.0, 0.0, h0 - z0, b)))
+                wells.append((3, occ.addCylinder(x, y, z0, 0.0, 0.0, max(h0, h) - z0, b)))
         if wells:
             block, _ = occ.cut(block, wells)
         block, _ = occ.fuse(block, parts)

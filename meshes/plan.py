@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from pathlib import Path
 from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
@@ -41,7 +42,8 @@ class MeshError(InputError):
 
 @dataclass
 class Caps:
-    """The meshed bumps: apex radius R, per bump its site, dz, cap height and base radius [m]."""
+    """The meshed bumps: the nominal apex radius R ([pattern] bump_radius), base radius and
+    height; per bump its site, dz, apex radius, cap height and base radius [m]."""
     radius: float
     nominal_base: float
     nominal_height: float
@@ -51,11 +53,12 @@ class Caps:
     dz: np.ndarray
     height: np.ndarray       # h0 + dz: apex height over z = 0
     base: np.ndarray         # base radius of each cap
-    base_z: np.ndarray       # height of its base: 0, or dz on a pedestal / in a well
+    base_z: np.ndarray       # height of its base: 0, or on a pedestal / in a well
     fraction: np.ndarray     # share of the cap inside the model (1, 1/2, 1/4)
     force: np.ndarray        # predicted contact force [N]
     a_micro: np.ndarray      # predicted microcontact radius used for the size [m]
     touching: np.ndarray     # predicted in contact (zone.touching)
+    apex_radius: np.ndarray  # each cap's sphere radius R_k [m]
 
     def __len__(self) -> int:
         return len(self.ids)
@@ -108,11 +111,14 @@ def symmetry(scene: MeshScene, slide: float, start: float = 0.0) -> tuple[str, s
 def _caps(scene, zone, sym):
     """Cap geometry of the zone's bumps (docs/meshes.md, "Geometry"), with the overlap check.
 
-    Every cap has apex radius R and its apex at z = h0 + dz_k, h0 = R - sqrt(R^2 - b0^2).
-    For |dz_k| <= SMALL_DZ h0 it is the sphere cut at z = 0 (base radius slightly off b0);
-    beyond, a cap of base radius b0 whose base sits at z = dz_k, on a cylindrical
-    pedestal (dz_k > 0) or in a well (dz_k < 0), so that no wall is thinner than
-    SMALL_DZ h0 (thin walls force slivers) and no cap grows into its neighbours.
+    Cap k has its own apex radius R_k (zone.radius; [pattern] bump_radius R by default) and
+    its apex at z = h0 + dz_k, h0 = R - sqrt(R^2 - b0^2) the nominal cap's height (dz is the
+    apex offset in every model); its own height h_k = R_k - sqrt(R_k^2 - b_k^2) over its base
+    b_k = min(b0, R_k) (dem_ref.lattice.cap_height). Its base then sits at s_k = dz_k +
+    (h0 - h_k): for |s_k| <= SMALL_DZ h_k the sphere is cut at z = 0 (base radius slightly
+    off b_k); beyond, a cap of base b_k whose base sits at z = s_k, on a cylindrical pedestal
+    (s_k > 0) or in a well (s_k < 0), so that no wall is thinner than SMALL_DZ h_k (thin walls
+    force slivers) and no cap grows into its neighbours (_check_overlaps).
     """
     p = scene.pattern
     r, pitch, scatter = p.bump_radius, p.pitch, p.height_scatter > 0.0
@@ -133,15 +139,47 @@ def _caps(scene, zone, sym):
     if sym in ("quarter", "half"):
         frac *= np.where(np.isclose(zone.xy[:, 1], 0.0, atol=1e-9 * pitch), 0.5, 1.0)
     dz = zone.dz[sel]
-    cut = np.abs(dz) <= SMALL_DZ * h0
-    base_z = np.where(cut, 0.0, dz)
-    base = np.where(cut, np.sqrt(np.maximum(r * r - (r - h0 - dz) ** 2, 0.0)), b0)
-    if base.size and base.max() > pitch / 2.0 * (1.0 + 1e-9):
-        raise MeshError(f"[mesh] cap_base_radius = {b0:g} m: caps raised by dz would overlap "
-                        f"their neighbours (base {base.max():g} m > p/2); lower cap_base_radius")
+    rk = np.full(len(dz), r) if zone.radius is None else zone.radius[sel]
+    bk = np.minimum(b0, rk)
+    hk = np.array([cap_height(float(a), float(b)) for a, b in zip(rk, bk)]).reshape(-1)
+    shift = dz + (h0 - hk)                  # the base's height; dz itself on the nominal caps
+    cut = np.abs(shift) <= SMALL_DZ * hk
+    base_z = np.where(cut, 0.0, shift)
+    base = np.where(cut, np.sqrt(np.maximum(rk * rk - (rk - h0 - dz) ** 2, 0.0)), bk)
+    _check_overlaps(p, zone.xy[sel], base, b0)
     touching = zone.touching if zone.touching is not None else zone.force > 0.0
     return Caps(r, b0, h0, zone.ids[sel], zone.ij[sel], zone.xy[sel], dz, h0 + dz, base,
-                base_z, frac[sel], zone.force[sel], zone.a_micro[sel], touching[sel])
+                base_z, frac[sel], zone.force[sel], zone.a_micro[sel], touching[sel], rk)
+
+
+def _check_overlaps(pattern, xy, base, b0):
+    """MeshError naming the bump (and its line of a sites file) whose cap reaches into a
+    neighbour's: base radii b_i + b_j above their sites' distance (1e-9), or on a lattice a
+    base above p/2 (what a cap raised or lowered by dz, or of another radius, cut at z = 0
+    grows to)."""
+    pitch = pattern.pitch
+    over = set(np.nonzero(base > pitch / 2.0 * (1.0 + 1e-9))[0].tolist()) if pattern.lattice != "sites" else set()
+    if len(xy) > 1:
+        pairs = cKDTree(xy).query_pairs(2.0 * float(base.max()), output_type="ndarray")
+        if len(pairs):
+            d = np.hypot(*(xy[pairs[:, 0]] - xy[pairs[:, 1]]).T)
+            over.update(pairs[base[pairs[:, 0]] + base[pairs[:, 1]] > d * (1.0 + 1e-9)].ravel().tolist())
+    if not over:
+        return
+    k = max(over, key=lambda i: base[i])
+    raise MeshError(f"{_bump_name(pattern, xy[k])}: its cap (base radius {base[k]:g} m, after its radius and "
+                    f"dz) would overlap its neighbours; allowed: bases within p/2 = {pitch / 2:g} m and apart "
+                    f"(lower [mesh] cap_base_radius = {b0:g} m, or that bump's radius or dz)")
+
+
+def _bump_name(pattern, site):
+    """'the bump at (x, y) um', with its line of the sites file for lattice = "sites"."""
+    where = f"the bump at ({site[0] * 1e6:.4g}, {site[1] * 1e6:.4g}) um"
+    if pattern.lattice == "sites" and pattern.sites is not None:
+        table = pattern.sites
+        k = int(np.argmin(np.hypot(*(table.xy() - site).T)))
+        return f"{Path(table.source).name or 'sites'} line {table.lines[k]}: {where}"
+    return where
 
 
 def contact_refined(caps: Caps, levels: int) -> dict[str, np.ndarray] | None:
@@ -159,11 +197,11 @@ def _top_surface(caps):
     """z(x, y) [m] of the block's top: the caps' spheres where they stand above z = 0
     (their pedestals and wells as the cut sphere), 0 elsewhere."""
     tree = cKDTree(caps.xy)
-    r = caps.radius
 
     def z(x, y):
         q = np.column_stack([x, y])
         d, k = tree.query(q)
+        r = caps.apex_radius[k]
         dz = np.maximum(0.0, r * r - d * d)
         top = caps.height[k] - (r - np.sqrt(dz))
         return np.where(d < caps.base[k], np.maximum(top, 0.0), 0.0)

@@ -26,7 +26,6 @@ from dem_ref.contact import contact_constants
 from dem_ref.errors import InputError
 from dem_ref.lattice import Bumps
 from dem_ref.quasistatic import QuasiStatic
-from dem_ref.sites import check_radii
 
 if TYPE_CHECKING:
     from .params import MeshScene
@@ -50,6 +49,7 @@ class Zone:
     a_micro: np.ndarray     # (n,) m, microcontact radius used for the mesh size
     models: dict[str, Any] | None = None     # each reduction's a_c [m] (or its failure)
     touching: np.ndarray | None = None  # (n,) bool: predicted in contact (or passed by the slider's path)
+    radius: np.ndarray | None = None    # (n,) m, each bump's apex radius (None: [pattern] bump_radius)
 
 
 def slide_distance(scene: MeshScene) -> float:
@@ -71,7 +71,6 @@ def distance_to_path(xy: np.ndarray, slide: float, start: float = 0.0) -> np.nda
 def predict(scene: MeshScene) -> Zone:
     """The Zone of ``scene`` at its largest load."""
     f_max = max(scene.load.normal_load)
-    check_radii(scene.pattern, "the mesher and the boundary elements")
     safety = scene.mesh.safety_factor
     slide, x0 = slide_distance(scene), slider_start(scene)
     if scene.pattern.lattice == "flat":
@@ -86,18 +85,19 @@ def predict(scene: MeshScene) -> Zone:
     reach = r_zone + slide
     bumps = Bumps(scene.pattern, x0 - reach, x0 + reach, -reach, reach)
     inside = distance_to_path(bumps.xy, slide, x0) <= r_zone
-    ij, ids, xy, dz = bumps.ij[inside], bumps.ids[inside], bumps.xy[inside], bumps.dz[inside]
+    ij, ids, xy, dz, radius = bumps.ij[inside], bumps.ids[inside], bumps.xy[inside], bumps.dz[inside], \
+        bumps.radius[inside]
     force = np.zeros(len(ids))
     pos = {int(k): n for n, k in enumerate(ids)}
     for k, f in zip(st["ids"], st["force"]):
         if int(k) in pos:
             force[pos[int(k)]] = max(force[pos[int(k)]], f)
-    a_k = hertz.radius_at_force(force, c.e_eff, c.r_eff)
+    a_k = hertz.radius_at_force(force, c.e_eff, hertz.effective_radius(radius, scene.slider.radius))
     if slide > 0.0:
-        a_k = _along_path(a_k, xy, st, c, slide, x0)
+        a_k = _along_path(a_k, xy, st, c, slide, x0, scene.slider.radius)
     touching = a_k > 0.0
     a_k = np.maximum(a_k, A_FLOOR * a_k.max())
-    return Zone(f_max, a_c, r_zone, slide, x0, ij, ids, xy, dz, force, a_k, models, touching)
+    return Zone(f_max, a_c, r_zone, slide, x0, ij, ids, xy, dz, force, a_k, models, touching, radius)
 
 
 def _predictions(scene, f_max, x0=0.0):
@@ -122,17 +122,18 @@ def _predictions(scene, f_max, x0=0.0):
     if not parts:
         raise InputError(f"no reduction predicts a contact at F_N = {f_max:g} N ({models}); "
                          "the mesh's contact zone is unknown")
-    return {k: np.concatenate([p[k] for p in parts]) for k in ("ids", "site", "force")}, c, models
+    return {k: np.concatenate([p[k] for p in parts]) for k in ("ids", "site", "force", "bump_radius")}, c, models
 
 
-def _along_path(a_k, xy, st, c, slide, x0):
+def _along_path(a_k, xy, st, c, slide, x0, r_s):
     """Sliding: a bump meets the contact of its distance to the path, not to the origin.
 
     The predicted radius at distance d is taken from the static solution's largest
-    contact within d +- p/2 of the axis (a monotone envelope of a(r)).
+    contact within d +- p/2 of the axis (a monotone envelope of a(r)); r_s: the slider's
+    radius [m], for each contact's R_eff.
     """
     r_site = np.hypot(st["site"][:, 0] - x0, st["site"][:, 1])
-    a_site = hertz.radius_at_force(st["force"], c.e_eff, c.r_eff)
+    a_site = hertz.radius_at_force(st["force"], c.e_eff, hertz.effective_radius(st["bump_radius"], r_s))
     d = distance_to_path(xy, slide, x0)
     order = np.argsort(r_site)
     env = np.maximum.accumulate(a_site[order][::-1])[::-1]   # largest a at radius >= r

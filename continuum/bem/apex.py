@@ -80,7 +80,7 @@ def hot_bumps(scene, p, grid, surf, e_star, smoothing=0.0):
     f = np.bincount(k, weights=p[i, j], minlength=n) * grid.h ** 2
     cell_max = np.zeros(n)
     np.maximum.at(cell_max, k, p[i, j])
-    r_eff = hertz.effective_radius(scene.pattern.bump_radius, scene.slider.radius)
+    r_eff = hertz.effective_radius(surf.caps.apex_radius, scene.slider.radius)      # each cap's own
     peak = np.maximum(hertz.peak_pressure(f, e_star, r_eff), cell_max)
     hot = np.nonzero((f > 0) & (peak > co.p_crit * (1.0 - MARGIN - 3.0 * smoothing)))[0]
     return k, i, j, f, hot
@@ -117,7 +117,7 @@ def refined_friction(scene, grid, surf, sol, e_star, cells, tolerance=1e-8, max_
 def _patch_friction(scene, grid, surf, sol, e_star, k, i, j, b, force, cells, tolerance, max_iterations,
                     coupled=None):
     """(the pointwise friction [N] on bump b's fine patch, its cells per side, patch growths)."""
-    r_eff = hertz.effective_radius(scene.pattern.bump_radius, scene.slider.radius)
+    r_eff = hertz.effective_radius(float(surf.caps.apex_radius[b]), scene.slider.radius)
     a = float(hertz.radius_at_force(force, e_star, r_eff))
     x, y = grid.axes()
     mine = k == b
@@ -178,6 +178,6 @@ def _cap_gap(scene, grid, surf, b, xf, yf):
     caps = surf.caps
     cx, cy = caps.xy[b]
     r = np.hypot(xf[:, None] - cx, yf[None, :] - cy)
-    z = np.where(r < caps.base[b], caps.height[b] - sag(np.minimum(r, caps.base[b]), caps.radius), 0.0)
+    z = np.where(r < caps.base[b], caps.height[b] - sag(np.minimum(r, caps.base[b]), caps.apex_radius[b]), 0.0)
     rho = np.hypot(xf[:, None] - grid.centre[0], yf[None, :] - grid.centre[1])
     return surf.z_top + sag(rho, scene.slider.radius) - z

@@ -47,7 +47,8 @@ def moments(k, p, dx, dy, h, n):
 
 def per_bump(pressure, grid, surface, hertz_constants):
     """Arrays ids, x, y, force, pmax, pmax_moment, pmax_cell, contact_radius, slip_fraction,
-    images; ``hertz_constants`` = (E* [Pa], R_eff [m]) of an apex contact."""
+    images; ``hertz_constants`` = (E* [Pa], R_eff [m]) of an apex contact (R_eff a number or
+    one per cap: caps of their own radius)."""
     caps = surface.caps
     x, y = grid.axes()
     i, j = np.nonzero(pressure > 0.0)

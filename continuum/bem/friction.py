@@ -40,7 +40,7 @@ def mu_rule(scene, grid, surf, smoothing=None):
         return lambda p: np.full(p.shape, float(friction_coefficient(
             whole(p, grid)["pmax"], co.mu_low, co.mu_high, co.p_crit)))
     e_star = moduli(scene)[0]
-    r_eff = hertz.effective_radius(scene.pattern.bump_radius, scene.slider.radius)
+    r_eff = hertz.effective_radius(surf.caps.apex_radius, scene.slider.radius)      # each cap's own
 
     def per_bump_mu(p):
         pmax = per_bump(p, grid, surf, (e_star, r_eff))["pmax"]

@@ -165,7 +165,7 @@ def _contacts(scene, sol, grid, surf):
         return ({}, np.array([w["pmax"]]), w["contact_radius"], float(w["force"] > 0),
                 w["pmax_cell"], dict(contact_radius_moments=w["contact_radius_moments"]))
     e_star = moduli(scene)[0]
-    r_eff = hertz.effective_radius(scene.pattern.bump_radius, scene.slider.radius)
+    r_eff = hertz.effective_radius(surf.caps.apex_radius, scene.slider.radius)      # each cap's own
     arrays = per_bump(sol.pressure, grid, surf, (e_star, r_eff))
     on = arrays["force"] > 0
     r = np.hypot(arrays["x"][on] - grid.centre[0], arrays["y"][on] - grid.centre[1])

@@ -22,10 +22,10 @@ SPREAD = 1.25        # starting disc radius over the Hertz radius of the predict
 
 def hertz_discs(grid, centres, forces, e_star, r_eff):
     """Pressure profiles [Pa] of forces [N] at centres (m, 2) [m] on the grid, summed: Hertz's
-    shape over SPREAD times Hertz's radius."""
+    shape over SPREAD times Hertz's radius (R_eff [m]: one, or one per centre)."""
     x, y = grid.axes()
     p = np.zeros((grid.n, grid.n))
-    for (cx, cy), f in zip(centres, forces):
+    for (cx, cy), f, r_eff in zip(centres, forces, np.broadcast_to(r_eff, len(forces))):
         a = SPREAD * max(float(hertz.radius_at_force(f, e_star, r_eff)), grid.h)
         i = np.nonzero(np.abs(x - cx) < a)[0]
         j = np.nonzero(np.abs(y - cy) < a)[0]
@@ -47,6 +47,6 @@ def start_pressure(scene, grid, f_n, e_star):
         st = HalfSpace(at_load(scene, f_n)).solve_at(f_n, grid.centre[0], grid.centre[1])
     except RuntimeError:
         return smooth
-    r_eff = hertz.effective_radius(scene.pattern.bump_radius, scene.slider.radius)
+    r_eff = hertz.effective_radius(st["bump_radius"], scene.slider.radius)
     start = hertz_discs(grid, st["site"], st["force"], e_star, r_eff)
     return start if start.any() else smooth

@@ -1,9 +1,9 @@
 """The undeformed gap between the slider and the patterned surface on the BEM grid.
 
 Surface heights (docs/model.md section 4; the caps exactly as meshes.plan._caps builds them for
-the mesher): bump k is the sphere of apex radius R with its apex at z = h0 + dz_k over
-its site, inside its base radius b_k (meshes/plan.py: the sphere cut at z = 0, or a cap of
-base b0 on a pedestal / in a well at z = dz_k); z = 0 elsewhere. Slider (as
+the mesher): bump k is the sphere of its own apex radius R_k with its apex at z = h0 + dz_k
+over its site, inside its base radius b_k (meshes/plan.py: the sphere cut at z = 0, or a cap
+of base b_k on a pedestal / in a well); z = 0 elsewhere. Slider (as
 continuum/fe/slider.py): z_s(rho) = z_top - d + rho^2 / (R_s + sqrt(R_s^2 - rho^2)), rho the
 distance from its axis (slider_x, 0), z_top the highest apex, d the approach. The
 separation at a cell centre before deformation is
@@ -40,7 +40,7 @@ def domain_caps(scene, grid):
     b = Bumps(scene.pattern, x0 - reach, x0 + reach, y0 - reach, y0 + reach)
     empty = np.zeros(len(b.ids))
     zone = Zone(grid.zone.load, grid.contact_radius, reach, 0.0, x0, b.ij, b.ids, b.xy, b.dz,
-                empty, empty + grid.a_micro)
+                empty, empty + grid.a_micro, radius=b.radius)
     return _caps(scene, zone, "none")
 
 
@@ -54,8 +54,7 @@ def build_surface(scene, grid):
     z_top = 0.0
     if scene.pattern.lattice != "flat":
         caps = domain_caps(scene, grid)
-        r = caps.radius
-        for k, ((cx, cy), apex, base) in enumerate(zip(caps.xy, caps.height, caps.base)):
+        for k, ((cx, cy), apex, base, r) in enumerate(zip(caps.xy, caps.height, caps.base, caps.apex_radius)):
             i0, i1 = _index_range(cx, base, x[0], h, n)
             j0, j1 = _index_range(cy, base, y[0], h, n)
             if i0 >= i1 or j0 >= j1:

@@ -73,7 +73,8 @@ class FeModel:
                                  coating=scene.coating, friction_rule=scene.coating.friction_rule,
                                  smoothing=self.cont.smoothing, mu_pressure=self.cont.mu_pressure,
                                  slider_x=self.cont.slider_x)
-        r_eff = hertz.effective_radius(scene.pattern.bump_radius, scene.slider.radius)
+        r_eff = hertz.effective_radius(np.array([b.get("apex_radius", scene.pattern.bump_radius) for b in bumps]),
+                                       scene.slider.radius)             # each cap's own radius
         self.post = PostProcess(self.pb, summary["symmetry"], bumps, mirror_x=self.cont.slider_x,
                                 hertz_constants=(self.e_star, r_eff))
         self.nullspace = rigid_body_modes(self.pb.V)

@@ -52,12 +52,12 @@ def hertz_discs(scene, state, e_star, slider_x, target):
     r_s = scene.slider.radius
     if state is None:
         return Discs([(slider_x, 0.0)], [target], [hertz.radius_at_force(target, e_star, r_s)])
-    r_b = scene.pattern.bump_radius
+    r_b = np.asarray(state["bump_radius"], float)      # each bump's own apex radius
     sites, forces = np.asarray(state["site"], float).reshape(-1, 2), np.asarray(state["force"], float)
     # the contact point of two spheres lies on the line of their centres, R_b / (R_b + R_s)
     # of the way from the bump's axis to the slider's
     axis = np.array([slider_x, 0.0])
-    centres = sites + (axis - sites) * (r_b / (r_b + r_s))
+    centres = sites + (axis - sites) * (r_b / (r_b + r_s))[:, None]
     radii = hertz.radius_at_force(forces, e_star, hertz.effective_radius(r_b, r_s))
     return Discs(centres, forces, radii)
 

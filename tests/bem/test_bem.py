@@ -373,3 +373,48 @@ def test_against_the_fe_on_the_patterned_scene(tmp_path):
     print("max", np.abs(rel).max(), "rms", np.sqrt(np.mean(rel ** 2)))
     assert np.abs(rel).max() < 0.01
     assert np.sqrt(np.mean(rel ** 2)) < 0.01
+
+
+def test_a_larger_bump_takes_more_load_and_its_cap_is_of_its_own_radius(tmp_path):
+    """[pattern] lattice = "sites": the hex lattice, the bump at (p, 0) of radius 7 um among
+    5 um bumps, every apex at h0 (1 mN, 4 cells per radius). Its cells sit at
+    h0 - sag(r, 7 um) (rounding: 1e-18 m); the caps carry F_N (1e-12); it carries more than
+    each of its five ring-mates; and the forces are the half-space reduction's on the same
+    sites (0.5 % of the largest: the BEM's discretisation, as for the vacancy; measured 0.48 %
+    at 4 cells per radius and 0.11 % at 8, on the large bump)."""
+    from continuum.bem.grid import plan_grid
+    from continuum.bem.surface import build_surface
+    from continuum.scene import load
+    from dem_ref.lattice import lattice_sites
+    xy = lattice_sites(PITCH, 0.0, "hex", -60e-6, 60e-6, -60e-6, 60e-6)[1]
+    big = np.hypot(xy[:, 0] - PITCH, xy[:, 1]) < 1e-12
+    rows = [f"{x * 1e6:.6f}, {y * 1e6:.6f}, {7.0 if b else 5.0}" for (x, y), b in zip(xy, big)]
+    (tmp_path / "big.csv").write_text("\n".join(["x [um], y [um], radius [um]"] + rows) + "\n")
+    (tmp_path / "big.toml").write_text('[pattern]\nlattice = "sites"\nsites = "big.csv"\n[continuum]\n'
+                                       'method = "bem"\nsliding = "no"\n[bem]\ncells_per_radius = 4.0\n')
+    sc = load(tmp_path / "big.toml")
+    grid = plan_grid(sc, F, 0)
+    surf = build_surface(sc, grid)
+    k = int(np.nonzero(np.hypot(surf.caps.xy[:, 0] - PITCH, surf.caps.xy[:, 1]) < 1e-12)[0][0])
+    x, y = grid.axes()
+    xx, yy = np.meshgrid(x, y, indexing="ij")
+    on = surf.owner == k
+    r = np.hypot(xx[on] - PITCH, yy[on])
+    h0 = 5e-6 - math.sqrt(25e-12 - PITCH ** 2 / 4)
+    z = h0 - r * r / (7e-6 + np.sqrt(49e-12 - r * r))
+    rho = np.hypot(xx[on] - grid.centre[0], yy[on] - grid.centre[1])
+    gap = h0 + rho ** 2 / (5e-3 + np.sqrt(25e-6 - rho ** 2)) - z
+    np.testing.assert_allclose(surf.gap0[on], gap, rtol=0, atol=1e-18)
+    assert on.sum() > 10 and r.max() < PITCH / 2
+    rec, b = solve_point(sc, F, 0, progress=False)
+    assert float(np.sum(b["force"] * b["images"])) == pytest.approx(F, rel=1e-12)
+    rr = np.hypot(b["x"], b["y"])
+    ring = np.isclose(rr, PITCH, rtol=1e-6)
+    is_big = np.isclose(b["x"], PITCH) & np.isclose(b["y"], 0.0, atol=1e-12)
+    assert ring.sum() == 6 and b["force"][is_big][0] > b["force"][ring & ~is_big].max()
+    st = HalfSpace(sc.replace({"tethers.body_compliance": rec["cap_compliance"]})).solve_at(F, 0.0, 0.0)
+    mine, theirs = dict(zip(b["ids"].tolist(), b["force"])), dict(zip(st["ids"].tolist(), st["force"]))
+    assert {k for k, v in mine.items() if v > 0} == set(theirs)
+    diff = max(abs(mine[k] - theirs[k]) for k in theirs) / max(theirs.values())
+    print(f"7 um bump at (p, 0), 1 mN, 4 cells per radius: BEM - half-space max {100 * diff:.3f} % of the largest")
+    assert diff < 5e-3

@@ -303,3 +303,53 @@ def test_paper_scenes_mesh_with_quality(tmp_path, scene, level):
         pytest.skip(f"refused by the budget, as it should be: {exc}")
     assert s["inverted"] == 0 and s["quality_min"] > QUALITY_FLOOR and s["quality_median"] > 0.7
     assert s["bumps_meshed"] >= 7
+
+
+def _big_bump_scene(tmp_path, tail, radius=7e-6, dz=0.0, name="big"):
+    """lattice = "sites": the hex lattice within 60 um, the bump at (p, 0) of ``radius`` [m]
+    and apex offset ``dz`` [m], every other of R = 5 um at dz = 0."""
+    from continuum.scene import load
+    from dem_ref.lattice import lattice_sites
+    xy = lattice_sites(3e-6, 0.0, "hex", -60e-6, 60e-6, -60e-6, 60e-6)[1]
+    big = np.hypot(xy[:, 0] - 3e-6, xy[:, 1]) < 1e-12
+    rows = [f"{x * 1e6:.6f}, {y * 1e6:.6f}, {radius * 1e6 if b else 5.0:.9g}, {dz * 1e9 if b else 0.0:.9g}"
+            for (x, y), b in zip(xy, big)]
+    (tmp_path / f"{name}.csv").write_text("\n".join(["x [um], y [um], radius [um], dz [nm]"] + rows) + "\n")
+    (tmp_path / f"{name}.toml").write_text(f'[pattern]\nlattice = "sites"\nsites = "{name}.csv"\n{tail}')
+    return load(tmp_path / f"{name}.toml"), int(np.nonzero(big)[0][0]) + 2      # its file line
+
+
+def test_a_bump_of_its_own_radius_is_meshed_as_a_sphere_of_that_radius(tmp_path):
+    """The bump at (p, 0) of radius 7 um among 5 um bumps, every apex at h0 (dz = 0): its cap in
+    the written .msh is a sphere of radius 7 um (fitted to its tagged nodes: 1e-3, Gmsh's
+    projection), apex at h0 = R - sqrt(R^2 - p^2/4) of R = 5 um, on a pedestal of height
+    h0 - h_7 (h_7 = 7 um - sqrt((7 um)^2 - p^2/4), its own cap height over the base p/2); the
+    others spheres of 5 um; the mesh summary lists each bump's apex radius."""
+    sc, _line = _big_bump_scene(tmp_path, '[load]\nnormal_load = "0.3 mN"\n[mesh]\nsafety_factor = 1.2\n')
+    p, r = 3e-6, 5e-6
+    h0, h7 = r - math.sqrt(r * r - p * p / 4), 7e-6 - math.sqrt(49e-12 - p * p / 4)
+    pl = plan(sc, 0)
+    k = int(np.nonzero(np.hypot(pl.caps.xy[:, 0] - p, pl.caps.xy[:, 1]) < 1e-12)[0][0])
+    assert pl.caps.apex_radius[k] == 7e-6 and np.all(np.delete(pl.caps.apex_radius, k) == r)
+    assert pl.caps.height[k] == pytest.approx(h0, rel=1e-12) and pl.caps.base_z[k] == pytest.approx(h0 - h7, rel=1e-9)
+    res = build_mesh(sc, 0, tmp_path / "mesh", render=False)
+    assert res.summary["inverted"] == 0
+    radius_of = {b["id"]: b["apex_radius"] for b in res.summary["bumps"]}
+    assert radius_of[int(pl.caps.ids[k])] == 7e-6
+    x, tri, tri_tag, _ = _read(res)
+    bump_tags = sorted(t for t in set(tri_tag.tolist()) if t >= tags.BUMP0)
+    assert len(bump_tags) == len(pl.caps) >= 7
+    for t in bump_tags:
+        nodes = np.unique(tri[tri_tag == t])
+        centre, radius = _fit_sphere(x[nodes])
+        assert radius == pytest.approx(radius_of[tags.bump_id(t)], rel=1e-3)
+        assert centre[2] + radius == pytest.approx(h0, rel=1e-3)
+
+
+def test_a_cap_that_would_overlap_its_neighbours_is_refused_with_its_line(tmp_path):
+    """The bump at (p, 0) raised by 0.15 h0 (within SMALL_DZ: the sphere cut at z = 0, its base
+    beyond p/2): a one-line MeshError naming the file's line and the bump."""
+    sc, line = _big_bump_scene(tmp_path, '[load]\nnormal_load = "0.3 mN"\n', radius=5e-6, dz=0.15 * 0.2303e-6)
+    with pytest.raises(MeshError, match=rf"big.csv line {line}: the bump at \(3, 0\) um: its cap .* overlap") as err:
+        plan(sc, 0)
+    assert "\n" not in str(err.value)
