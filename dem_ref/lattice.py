@@ -19,6 +19,7 @@ from numba.extending import register_jitable
 
 from .arrays import Floats
 from .errors import InputError
+from .grading import graded_offsets, graded_radius
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
@@ -202,7 +203,8 @@ def areal_density(pitch: float, lattice: str) -> float:
 
 class Bumps:
     """The bumps of a region: lattice indices, ids, site positions, apex height offsets dz [m]
-    and apex radii [m] (of the pattern's lattice, or of its listed sites: sites.site_bumps).
+    and apex radii [m] (of the pattern's lattice with its gradings, grading.py, or of its
+    listed sites: sites.site_bumps).
 
     dz is the apex's offset from the plane of the apexes of undisplaced bumps, whatever a
     bump's radius (docs/model.md section 1, "Bumps of their own"): a bump of radius R_k has
@@ -217,7 +219,9 @@ class Bumps:
                                            xmin, xmax, ymin, ymax)
         self.ids = site_ids(self.ij)
         self.dz = height_offsets(self.ij, pattern.height_scatter, pattern.seed)
-        self.radius = np.full(len(self.ids), pattern.bump_radius)
+        self.radius = graded_radius(pattern, self.xy)            # bump_radius without a grading
+        if pattern.height_grading is not None:
+            self.dz = self.dz + graded_offsets(pattern, self.xy)
 
     def centre_heights(self, bump_radius: float) -> np.ndarray:
         """z [m] of each bump's sphere centre, dz + (R - R_k), R = ``bump_radius`` (the

@@ -10,6 +10,7 @@ import math
 from dataclasses import dataclass, field, fields
 from typing import Any, Protocol
 
+from .grading import Grading
 from .sites import SiteTable
 
 MAX_BUMPS = 250_000       # [dem] max_bumps' default (dem_ref.sizing, docs/scenes.md)
@@ -19,7 +20,8 @@ MAX_DENSE = 4_000          # [dem] max_dense's default: a dense 4000^2 matrix is
 
 def param(default: Any, unit: str | None = None, lo: float | None = None, hi: float | None = None,
           lo_open: bool = True, hi_open: bool = True, choices: tuple | None = None, kind: type = float,
-          doc: str = "", auto: bool = False, aliases: dict[str, str] | None = None, budget: bool = False) -> Any:
+          doc: str = "", auto: bool = False, aliases: dict[str, str] | None = None, budget: bool = False,
+          parts: dict[str, dict[str, Any]] | None = None) -> Any:
     """A dataclass field with its SI unit (None: dimensionless) and allowed range (typed
     Any, as dataclasses.field is: it stands for the field's default in the class body).
 
@@ -27,15 +29,25 @@ def param(default: Any, unit: str | None = None, lo: float | None = None, hi: fl
     other fields (its doc says how). ``aliases``: {old name: choice} of a choice field,
     accepted and replaced by the choice when a scene is read. ``budget``: a size limit
     (bumps, cells, nodes) rather than physics; property tests draw it up to its default.
+    ``parts``: a table's keys (a Grading's ``to`` and ``over``), each with its own unit and
+    range (_part).
     """
     meta = dict(unit=unit, lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open,
-                choices=choices, kind=kind, doc=doc, auto=auto, aliases=aliases or {}, budget=budget)
+                choices=choices, kind=kind, doc=doc, auto=auto, aliases=aliases or {}, budget=budget,
+                parts=parts or {})
     return field(default=tuple(default) if isinstance(default, (list, tuple)) else default, metadata=meta)
 
 
 def closed(lo: float, hi: float) -> dict[str, Any]:
     """The range keywords of param() for lo <= value <= hi."""
     return dict(lo=lo, hi=hi, lo_open=False, hi_open=False)
+
+
+def _part(unit: str, lo: float, hi: float) -> dict[str, Any]:
+    """The metadata of one key of a table-valued field (param's ``parts``): its unit and its
+    closed range lo <= value <= hi."""
+    return dict(unit=unit, choices=None, kind=float, doc="", auto=False, aliases={}, budget=False, parts={},
+                **closed(lo, hi))
 
 
 # The ranges below are where the models' physics holds and their arithmetic stays finite
@@ -59,6 +71,14 @@ class Pattern:
                                         "file, one a line under a header with units, e.g. 'x [um], y [um], "
                                         "radius [um], dz [nm]' (radius and dz optional; sites at least "
                                         "pitch apart); docs/model.md section 1")
+    radius_grading: Grading | None = param(
+        None, "m", kind=Grading, parts=dict(to=_part("m", 1e-8, 1e-2), over=_part("m", 1e-8, 1e-2)),
+        doc="hex or square lattice: a table {to = R_o, over = L}: each bump's radius from bump_radius at the "
+            "slider's axis linearly to R_o (>= p/2) at distance L, R_o beyond; docs/model.md section 1")
+    height_grading: Grading | None = param(
+        None, "m", kind=Grading, parts=dict(to=_part("m", -1e-2, 1e-2), over=_part("m", 1e-8, 1e-2)),
+        doc="hex or square lattice: a table {to = dz_o, over = L}: each bump's apex offset from 0 at the "
+            "slider's axis linearly to dz_o at distance L, dz_o beyond (added to the height scatter)")
 
 
 @dataclass(frozen=True)

@@ -139,8 +139,12 @@ def site_bumps(pattern: Pattern, xmin: float, xmax: float, ymin: float,
 
 
 def check_radii(pattern: Pattern, model: str) -> None:
-    """InputError when the table gives radii other than [pattern] bump_radius (to 1e-9): per-bump
-    radii are read and checked, not yet taken by ``model`` (docs/model.md section 1)."""
+    """InputError when the table gives radii other than [pattern] bump_radius (to 1e-9), or a
+    radius_grading grades them: ``model`` takes one radius (docs/model.md section 1)."""
+    g = pattern.radius_grading
+    if g is not None and abs(g.to / pattern.bump_radius - 1.0) > 1e-9:
+        raise InputError(f"[pattern] radius_grading.to = {g.to:g} m: {model} takes one bump radius; allowed: "
+                         "no radius_grading (or to = bump_radius) with it")
     if pattern.lattice != "sites" or not table_of(pattern).radius:
         return
     table = table_of(pattern)

@@ -23,10 +23,12 @@ from .sizes import SizeField, estimate_nodes
 from .zone import predict
 
 if TYPE_CHECKING:
+    from dem_ref.params import Pattern
+
     from .params import MeshScene
 
 PLATEAU = 1.2        # the finest size is held over 1.2 x the predicted contact radius
-WALL_GAP = 0.1       # with height scatter, pedestals and wells keep 10% of p/2 apart
+WALL_GAP = 0.1       # with height scatter or graded bumps (uneven), pedestals and wells keep 10% of p/2 apart
 WALL_SIZE = 3.0      # elements along a pedestal / well wall: 3x its height
 SMALL_DZ = 0.2      # |dz| up to 0.2 h0: the sphere is cut at z = 0 (no pedestal or well)
 # [mesh] contact_refinement: within CONTACT_REACH microcontact radii of a touching cap's apex
@@ -121,11 +123,11 @@ def _caps(scene, zone, sym):
     force slivers) and no cap grows into its neighbours (_check_overlaps).
     """
     p = scene.pattern
-    r, pitch, scatter = p.bump_radius, p.pitch, p.height_scatter > 0.0
+    r, pitch, scatter = p.bump_radius, p.pitch, uneven(p)
     b_max = pitch / 2.0 * (1.0 - WALL_GAP if scatter else 1.0)
     b0 = scene.mesh.cap_base_radius or min(b_max, r)
     if b0 > b_max * (1.0 + 1e-9) or b0 >= r:
-        why = (f"pedestals and wells of scattered bumps need a {WALL_GAP:g} gap: "
+        why = (f"pedestals and wells of scattered or graded bumps need a {WALL_GAP:g} gap: "
                if scatter else "")
         raise MeshError(f"[mesh] cap_base_radius = {b0:g} m: caps would overlap their neighbours "
                         f"({why}allowed: cap_base_radius <= {min(b_max, r):g} m; 0 picks it)")
@@ -150,6 +152,23 @@ def _caps(scene, zone, sym):
     touching = zone.touching if zone.touching is not None else zone.force > 0.0
     return Caps(r, b0, h0, zone.ids[sel], zone.ij[sel], zone.xy[sel], dz, h0 + dz, base,
                 base_z, frac[sel], zone.force[sel], zone.a_micro[sel], touching[sel], rk)
+
+
+def uneven(pattern: Pattern) -> bool:
+    """Whether some bump's apex may stand off its own cap's height (height scatter, a sites
+    file's dz or radius other than 0 or bump_radius, a grading to another value): then the
+    automatic base radius leaves WALL_GAP between neighbours, so that a cap cut at z = 0
+    stays inside p/2 (_caps). One answer per scene: the mesher and the boundary elements
+    build the same caps."""
+    if pattern.height_scatter > 0.0:
+        return True
+    rg, hg = getattr(pattern, "radius_grading", None), getattr(pattern, "height_grading", None)
+    if (rg is not None and rg.to != pattern.bump_radius) or (hg is not None and hg.to != 0.0):
+        return True
+    table = pattern.sites if pattern.lattice == "sites" else None
+    if table is None:
+        return False
+    return any(v != 0.0 for v in table.dz) or any(v != pattern.bump_radius for v in table.radius)
 
 
 def _check_overlaps(pattern, xy, base, b0):

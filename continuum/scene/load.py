@@ -58,6 +58,13 @@ def _check_consistency(scene):
                          'bumps, one a line under a header like "x [um], y [um], radius [um], dz [nm]")')
     if p.sites is not None:
         check_spacing(p.sites, p.pitch)
+    for key in ("radius_grading", "height_grading"):
+        if getattr(p, key) is not None and p.lattice not in ("hex", "square"):
+            raise SceneError(f"[pattern] {key} with lattice = {p.lattice!r}: a grading needs a lattice; allowed: "
+                             'lattice = "hex" or "square" (listed sites give each bump its radius and dz)')
+    if p.radius_grading is not None and p.radius_grading.to < 0.5 * p.pitch:
+        raise SceneError(f"[pattern] radius_grading.to = {p.radius_grading.to:g} m: below half the pitch "
+                         f"({0.5 * p.pitch:g} m), outside the cap model (caps of base radius p/2); allowed: to >= p/2")
     if p.lattice != "flat" and p.pitch > 2.0 * p.bump_radius:
         raise SceneError(f"[pattern] pitch = {p.pitch:g} m: more than twice bump_radius = {p.bump_radius:g} m, "
                          "outside the cap model (caps of base radius p/2 on spheres of radius R); "

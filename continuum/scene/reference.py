@@ -11,6 +11,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from dem_ref.grading import Grading
 from dem_ref.sites import SiteTable
 
 from .schema import SECTIONS, bounds, fields_of
@@ -35,6 +36,8 @@ def _allowed(meta) -> str:
         return ", ".join(f'"{c}"' for c in meta["choices"]) + old
     if meta["kind"] is SiteTable:
         return "a CSV file name"
+    if meta["kind"] is Grading:
+        return "a table: " + "; ".join(f"`{k}` " + " and ".join(bounds(m)) + " m" for k, m in meta["parts"].items())
     text = ("integer " if meta["kind"] is int else "") + " and ".join(bounds(meta))
     return (text + (', or "auto"' if meta.get("auto") else "")).strip() or "any"
 

@@ -12,6 +12,7 @@ from typing import Any
 from continuum.bem.params import Bem
 from continuum.fe.params import Continuum
 from dem_ref.errors import InputError
+from dem_ref.grading import Grading
 from dem_ref.params import DEM_SECTIONS, Coating, Dem, Load, Material, Pattern, Slider, Tethers
 from dem_ref.sites import SiteTable
 from meshes.params import Mesh
@@ -150,6 +151,8 @@ def field_value(sec, name, raw, meta, base=None):
     where = f"[{sec}] {name}"
     if meta["kind"] is SiteTable:          # None: no sites (as Scene.to_dict writes the default)
         return raw if raw is None or isinstance(raw, SiteTable) else read_sites(raw, Path(base or "."))
+    if meta["kind"] is Grading:
+        return grading_value(where, raw, meta)
     if isinstance(meta.get("_default"), tuple):
         if not isinstance(raw, list):
             raw = [raw]
@@ -160,6 +163,21 @@ def field_value(sec, name, raw, meta, base=None):
         raise SceneError(f"{where} = {raw!r}: a list here; allowed: one value "
                          f"(sweep it in [sweep] \"{sec}.{name}\" = [...])")
     return check_value(where, raw, meta)
+
+
+def grading_value(where: str, raw: Any, meta: dict[str, Any]) -> Grading | None:
+    """The Grading of a table {to = ..., over = ...} (quantities; SI numbers as results.json
+    writes it back), each key checked against its unit and range (meta["parts"]); None stays
+    None (no grading)."""
+    if raw is None or isinstance(raw, Grading):
+        return raw
+    keys = meta["parts"]
+    example = ", ".join(f'{k} = "..."' for k in keys)
+    if not isinstance(raw, dict) or set(raw) != set(keys):
+        got = f"keys {', '.join(sorted(raw))}" if isinstance(raw, dict) else repr(raw)
+        raise SceneError(f"{where} = {got}: expected a table of {', '.join(keys)}; allowed: {where.split()[-1]} = "
+                         f"{{{example}}} ({'; '.join(f'{k} {allowed(m)}' for k, m in keys.items())})")
+    return Grading(**{k: check_value(f"{where}.{k}", raw[k], m) for k, m in keys.items()})
 
 
 def fields_of(cls):

@@ -9,7 +9,8 @@ added to a section is drawn by construction.
 Each key is left out (its default) or drawn across its whole range: a real key log-uniformly
 between its ends when both are positive (an end at 0: from 1e-9 of the upper end, and 0
 itself when the range holds it), uniformly when the range crosses zero, and its closed ends; an integer key
-uniformly; a choice among its values and old names; the load list as one to three loads. A
+uniformly; a choice among its values and old names; the load list as one to three loads; a
+table (a grading) each of its keys so. A
 budget key (param(..., budget=True): [dem] max_bumps, [mesh] max_nodes, ...) is drawn up to
 its default only: above it the user has chosen to spend more than a point is sized for.
 Values are SI numbers (a bare number in a scene is SI). Used by tests/studies/test_bounded.py
@@ -56,6 +57,8 @@ def field_values(meta) -> st.SearchStrategy:
 
 
 def _value(meta):
+    if meta["parts"]:                                   # a table (a grading): each key across its range
+        return st.fixed_dictionaries({k: field_values(m) for k, m in meta["parts"].items()})
     if isinstance(meta["_default"], tuple):            # the load list
         return st.lists(field_values(meta), min_size=1, max_size=3)
     values = field_values(meta)

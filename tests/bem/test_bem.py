@@ -418,3 +418,40 @@ def test_a_larger_bump_takes_more_load_and_its_cap_is_of_its_own_radius(tmp_path
     diff = max(abs(mine[k] - theirs[k]) for k in theirs) / max(theirs.values())
     print(f"7 um bump at (p, 0), 1 mN, 4 cells per radius: BEM - half-space max {100 * diff:.3f} % of the largest")
     assert diff < 5e-3
+
+
+def test_a_graded_designs_caps_have_their_radii_and_heights():
+    """radius_grading {to = 8 um, over = 20 um}, height_grading {to = -50 nm, over = 20 um}
+    (1 mN, 2 cells per radius): each cell of cap k sits at h0 + dz_k - sag(r, R_k),
+    R_k = 5 um + 3 um min(rho_k / 20 um, 1), dz_k = -50 nm min(rho_k / 20 um, 1) (written out
+    here), h0 the height of a 5 um cap of base 0.45 p (graded bumps leave the scatter's wall
+    gap, docs/meshes.md), within p/2 of its site; rounding only (1e-18 m). The caps carry F_N
+    (1e-12) and the central cap the most."""
+    from continuum.bem.grid import plan_grid
+    from continuum.bem.surface import build_surface
+    sc = from_dict({"pattern": {"radius_grading": {"to": "8 um", "over": "20 um"},
+                                "height_grading": {"to": "-50 nm", "over": "20 um"}},
+                    "load": {"normal_load": [F]}, "continuum": {"method": "bem", "sliding": "no"},
+                    "bem": {"cells_per_radius": 2.0}})
+    grid = plan_grid(sc, F, 0)
+    surf = build_surface(sc, grid)
+    x, y = grid.axes()
+    xx, yy = np.meshgrid(x, y, indexing="ij")
+    h0 = 5e-6 - math.sqrt(25e-12 - (0.45 * PITCH) ** 2)
+    z = np.zeros_like(xx)
+    rk = []
+    for k, (cx, cy) in enumerate(surf.caps.xy):
+        on = surf.owner == k
+        share = min(math.hypot(cx, cy) / 20e-6, 1.0)
+        r_k, dz_k = 5e-6 + 3e-6 * share, -50e-9 * share
+        r = np.hypot(xx[on] - cx, yy[on] - cy)
+        assert r.max(initial=0.0) < PITCH / 2
+        z[on] = h0 + dz_k - r * r / (r_k + np.sqrt(r_k * r_k - r * r))
+        rk.append(r_k)
+    rho = np.hypot(xx - grid.centre[0], yy - grid.centre[1])
+    gap = h0 + rho ** 2 / (5e-3 + np.sqrt(25e-6 - rho ** 2)) - z
+    np.testing.assert_allclose(surf.gap0, gap, rtol=0, atol=1e-18)
+    assert np.ptp(rk) > 2e-6 and (surf.owner >= 0).sum() > 0.5 * surf.owner.size
+    rec, b = solve_point(sc, F, 0, progress=False)
+    assert float(np.sum(b["force"] * b["images"])) == pytest.approx(F, rel=1e-12)
+    assert b["force"][np.argmin(np.hypot(b["x"], b["y"]))] == b["force"].max()

@@ -112,3 +112,72 @@ def test_the_dynamic_protocol_refuses_radii_of_their_own(tmp_path):
     with pytest.raises(InputError, match=r"other.csv line 5: radius 6e-06 m differs from \[pattern\] bump_r") as err:
         Dynamic(sc)
     assert "\n" not in str(err.value)
+
+
+GRADED = {"radius_grading": {"to": "8 um", "over": "20 um"}, "height_grading": {"to": "-50 nm", "over": "20 um"}}
+
+
+def test_a_graded_lattices_bumps_follow_the_grading():
+    """radius_grading {to = 8 um, over = 20 um} and height_grading {to = -50 nm, over = 20 um}
+    on hex and square: every bump's radius is 5 um + 3 um min(rho / 20 um, 1) and its apex
+    offset -50 nm min(rho / 20 um, 1), rho its site's distance from the slider's axis
+    (written out here; rounding only)."""
+    for lattice in ("hex", "square"):
+        sc = from_dict({"pattern": dict(GRADED, lattice=lattice)})
+        b = Bumps(sc.pattern, -40e-6, 40e-6, -40e-6, 40e-6)
+        t = np.minimum(np.hypot(b.xy[:, 0], b.xy[:, 1]) / 20e-6, 1.0)
+        np.testing.assert_allclose(b.radius, 5e-6 + 3e-6 * t, rtol=1e-15)
+        np.testing.assert_allclose(b.dz, -50e-9 * t, rtol=1e-15, atol=1e-30)
+        assert b.radius.min() == 5e-6 and b.radius.max() == pytest.approx(8e-6, rel=1e-15)
+
+
+@pytest.mark.parametrize("cls", [QuasiStatic, HalfSpace])
+@pytest.mark.parametrize("lattice", ["hex", "square"])
+def test_a_grading_to_the_lattices_own_values_is_the_plain_lattice_bit_for_bit(cls, lattice):
+    """radius_grading to bump_radius and height_grading to 0 (over 20 um): the same per-bump
+    radius and dz as no grading, hence every summary number and contact array of both loads
+    equal, bitwise (one code path: the gradings are the per-bump radius and dz)."""
+    plain = from_dict({"pattern": {"lattice": lattice}, "dem": {"qs_positions": 2}})
+    graded = from_dict({"pattern": {"lattice": lattice, "radius_grading": {"to": "5 um", "over": "20 um"},
+                                    "height_grading": {"to": "0 nm", "over": "20 um"}},
+                        "dem": {"qs_positions": 2}})
+    a, b = cls(plain), cls(graded)
+    for f in (1e-3, 3e-2):
+        ra, rb = a.solve(f), b.solve(f)
+        assert {k: v for k, v in ra.summary().items() if k != "wall_time"} == \
+            {k: v for k, v in rb.summary().items() if k != "wall_time"}
+        for k in ra.contacts:
+            np.testing.assert_array_equal(ra.contacts[k], rb.contacts[k], err_msg=k)
+
+
+@pytest.mark.parametrize("cls", [QuasiStatic, HalfSpace])
+def test_larger_central_bumps_raise_f_trans(cls):
+    """bump_radius 8 um graded to 5 um at 20 um from the axis (the central bumps larger than
+    the plain 5 um lattice's, the outer ones the same): F_trans rises, in both reductions (a
+    larger bump's peak pressure at a given interference is lower: f ~ sqrt(R_eff), P_max ~
+    (f / R_eff^2)^(1/3); docs/model.md section 2); the bumps farther out than 20 um all 5 um."""
+    from dem_ref.transition import transition_load
+    plain = from_dict({})
+    big = from_dict({"pattern": {"bump_radius": "8 um", "radius_grading": {"to": "5 um", "over": "20 um"}}})
+    f_plain = transition_load(cls(plain), 1e-3)["value"]
+    f_big = transition_load(cls(big), 1e-3)["value"]
+    print(f"{cls.MODEL}: F_trans {f_plain:.4g} N plain, {f_big:.4g} N with 8 um central bumps")
+    assert f_big > 1.05 * f_plain
+
+
+@pytest.mark.parametrize("table, needle", [
+    ({"to": "8 um"}, r"\[pattern\] radius_grading = keys to: expected a table of to, over"),
+    ({"to": "8 um", "over": "-1 um"}, r"\[pattern\] radius_grading.over = '-1 um': out of range"),
+    ({"to": "8 kg", "over": "1 um"}, r"\[pattern\] radius_grading.to = '8 kg': wrong dimension"),
+    ({"to": "1 um", "over": "1 um"}, r"\[pattern\] radius_grading.to = 1e-06 m: below half the pitch"),
+    ("8 um", r"\[pattern\] radius_grading = '8 um': expected a table of to, over"),
+])
+def test_a_bad_grading_is_a_one_line_error_naming_the_key(table, needle):
+    """A missing key, a value out of range, a wrong unit, a radius below p/2, no table: one
+    SceneError line naming the key and what it allows."""
+    from continuum.scene import SceneError
+    with pytest.raises(SceneError, match=needle) as err:
+        from_dict({"pattern": {"radius_grading": table}})
+    assert "\n" not in str(err.value) and "allowed" in str(err.value)
+    with pytest.raises(SceneError, match=r"height_grading with lattice = 'flat': a grading needs a lattice"):
+        from_dict({"pattern": {"lattice": "flat", "height_grading": {"to": "1 nm", "over": "1 um"}}})

@@ -322,12 +322,13 @@ def _big_bump_scene(tmp_path, tail, radius=7e-6, dz=0.0, name="big"):
 def test_a_bump_of_its_own_radius_is_meshed_as_a_sphere_of_that_radius(tmp_path):
     """The bump at (p, 0) of radius 7 um among 5 um bumps, every apex at h0 (dz = 0): its cap in
     the written .msh is a sphere of radius 7 um (fitted to its tagged nodes: 1e-3, Gmsh's
-    projection), apex at h0 = R - sqrt(R^2 - p^2/4) of R = 5 um, on a pedestal of height
-    h0 - h_7 (h_7 = 7 um - sqrt((7 um)^2 - p^2/4), its own cap height over the base p/2); the
-    others spheres of 5 um; the mesh summary lists each bump's apex radius."""
+    projection), apex at h0 = R - sqrt(R^2 - b^2) of R = 5 um, on a pedestal of height
+    h0 - h_7 (h_7 = 7 um - sqrt((7 um)^2 - b^2), its own cap height over the same base b =
+    0.45 p: bumps of their own radius leave the scatter's wall gap); the others spheres of
+    5 um; the mesh summary lists each bump's apex radius."""
     sc, _line = _big_bump_scene(tmp_path, '[load]\nnormal_load = "0.3 mN"\n[mesh]\nsafety_factor = 1.2\n')
-    p, r = 3e-6, 5e-6
-    h0, h7 = r - math.sqrt(r * r - p * p / 4), 7e-6 - math.sqrt(49e-12 - p * p / 4)
+    p, r, b = 3e-6, 5e-6, 0.45 * 3e-6
+    h0, h7 = r - math.sqrt(r * r - b * b), 7e-6 - math.sqrt(49e-12 - b * b)
     pl = plan(sc, 0)
     k = int(np.nonzero(np.hypot(pl.caps.xy[:, 0] - p, pl.caps.xy[:, 1]) < 1e-12)[0][0])
     assert pl.caps.apex_radius[k] == 7e-6 and np.all(np.delete(pl.caps.apex_radius, k) == r)
@@ -347,9 +348,46 @@ def test_a_bump_of_its_own_radius_is_meshed_as_a_sphere_of_that_radius(tmp_path)
 
 
 def test_a_cap_that_would_overlap_its_neighbours_is_refused_with_its_line(tmp_path):
-    """The bump at (p, 0) raised by 0.15 h0 (within SMALL_DZ: the sphere cut at z = 0, its base
-    beyond p/2): a one-line MeshError naming the file's line and the bump."""
-    sc, line = _big_bump_scene(tmp_path, '[load]\nnormal_load = "0.3 mN"\n', radius=5e-6, dz=0.15 * 0.2303e-6)
+    """The overlap guard of the cap geometry (meshes.plan._check_overlaps): the base of the
+    bump at (p, 0) of a sites file grown to 0.6 p against its neighbours' 0.45 p (which no
+    scene reaches through the rules: the guard) is a one-line MeshError naming the file's
+    line and the bump; bases that touch (0.5 p each) pass."""
+    from meshes.plan import _check_overlaps
+    sc, line = _big_bump_scene(tmp_path, "")
+    xy = Bumps(sc.pattern, -10e-6, 10e-6, -10e-6, 10e-6).xy
+    base = np.full(len(xy), 0.45 * 3e-6)
+    base[np.hypot(xy[:, 0] - 3e-6, xy[:, 1]) < 1e-12] = 0.6 * 3e-6
     with pytest.raises(MeshError, match=rf"big.csv line {line}: the bump at \(3, 0\) um: its cap .* overlap") as err:
-        plan(sc, 0)
+        _check_overlaps(sc.pattern, xy, base, 1.35e-6)
     assert "\n" not in str(err.value)
+    _check_overlaps(sc.pattern, xy, np.full(len(xy), 1.5e-6), 1.5e-6)
+
+
+def test_a_graded_designs_radii_and_heights_reach_the_mesh(tmp_path, scene_factory):
+    """radius_grading {to = 7 um, over = 6 um} and height_grading {to = -20 nm, over = 6 um} on
+    hex (0.3 mN, level 0; the gradings keep the lattice's mirrors: the quarter model): every
+    meshed cap, fitted to its tagged .msh nodes, is a sphere of radius 5 um + 2 um min(rho / 6
+    um, 1) with its apex at h0 - 20 nm min(rho / 6 um, 1), rho its site's distance from the
+    axis, h0 the cap height of 5 um over the base 0.45 p (1e-3: Gmsh's projection; the
+    formulas written out here), and the summary lists each bump's apex radius."""
+    sc = scene_factory(pattern={"radius_grading": {"to": "7 um", "over": "6 um"},
+                                "height_grading": {"to": "-20 nm", "over": "6 um"}}, **SMALL)
+    res = build_mesh(sc, 0, tmp_path, render=False)
+    s = res.summary
+    assert s["symmetry"] == "quarter" and s["inverted"] == 0
+    p, r_b = sc.pattern.pitch, sc.pattern.bump_radius
+    h0 = r_b - math.sqrt(r_b ** 2 - (0.45 * p) ** 2)          # graded bumps: the base 0.45 p
+    site = {b["id"]: (b["x"], b["y"], b["apex_radius"]) for b in s["bumps"]}
+    x, tri, tri_tag, _ = _read(res)
+    bump_tags = sorted(t for t in set(tri_tag.tolist()) if t >= tags.BUMP0)
+    radii = []
+    for t in bump_tags:
+        bx, by, listed = site[tags.bump_id(t)]
+        share = min(math.hypot(bx, by) / 6e-6, 1.0)
+        want = 5e-6 + 2e-6 * share
+        c, radius = _fit_sphere(x[np.unique(tri[tri_tag == t])])
+        assert listed == pytest.approx(want, rel=1e-12)
+        assert radius == pytest.approx(want, rel=1e-3)
+        assert c[2] + radius == pytest.approx(h0 - 20e-9 * share, rel=1e-3)
+        radii.append(want)
+    assert len(bump_tags) >= 3 and max(radii) > 1.1 * min(radii)      # 5 um at the centre, 6 um at p
