@@ -16,6 +16,7 @@ from dem_ref.hertz import peak_pressure
 
 from .doc import Doc, Renderer
 from .figure import friction_axes, save, subplots
+from .pattern import plot_pattern
 from .points import f_trans_table, points_table
 
 # swept keys as people name them: (symbol, name, scale, unit)
@@ -178,8 +179,20 @@ def plot_all(results, out):
     results = dict(results, points=ok_points(results))
     if not results["points"]:
         return
-    for plot in (plot_cof, plot_contacts, plot_pmax_map, plot_f_trans, plot_trace):
+    for plot in (plot_cof, plot_contacts, plot_pmax_map, plot_f_trans, plot_trace, plot_pattern_at_f_trans):
         plot(results, out)
+
+
+def plot_pattern_at_f_trans(results, out):
+    """pattern.png (report/pattern.py): the first variant with an F_trans, its bumps coloured by
+    radius and its contact at F_trans; none (a stale one removed) without an F_trans."""
+    ft = next((f for f in results.get("f_trans", []) if f.get("value")), None)
+    if ft is None:
+        (Path(out) / "pattern.png").unlink(missing_ok=True)
+        return
+    sc = _scene_of(results, ft["params"])
+    plot_pattern(sc, ft["value"], Path(out) / "pattern.png",
+                 f"the pattern, contact at F_trans = {ft['value'] * 1e3:.3g} mN, {_label(ft['params'])}")
 
 
 def plot_trace(results, out):

@@ -177,6 +177,7 @@ CAPTIONS = {
     "contacts_vs_load.png": "bumps in contact and P_max against load with the S and O limits",
     "pmax_map.png": "P_max of every contact at the largest load",
     "f_trans.png": "F_trans against the swept parameter, fitted power law",
+    "pattern.png": "the pattern from above, bumps coloured by apex radius, the contact at F_trans",
 }
 
 
