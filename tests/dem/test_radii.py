@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from same_results import assert_same_points
 
 from continuum.scene import from_dict, load
 from dem_ref.dynamic import Dynamic
@@ -42,12 +43,7 @@ def test_radii_all_the_lattices_give_the_lattice_bit_for_bit(tmp_path, cls):
     sites = _scene(tmp_path, xy, np.full(len(xy), R), tail="[dem]\nqs_positions = 2\n")
     assert np.all(Bumps(sites.pattern, -5e-6, 5e-6, -5e-6, 5e-6).radius == R)
     a, b = cls(from_dict({"dem": {"qs_positions": 2}})), cls(sites)
-    for f in (1e-3, 3e-2):
-        ra, rb = a.solve(f), b.solve(f)
-        sa, sb = ra.summary(), rb.summary()
-        assert {k: v for k, v in sa.items() if k != "wall_time"} == {k: v for k, v in sb.items() if k != "wall_time"}
-        for k in ra.contacts:
-            np.testing.assert_array_equal(ra.contacts[k], rb.contacts[k], err_msg=k)
+    assert_same_points(a, b, (1e-3, 3e-2))
 
 
 @pytest.mark.parametrize("cls", [QuasiStatic, HalfSpace])
@@ -142,12 +138,7 @@ def test_a_grading_to_the_lattices_own_values_is_the_plain_lattice_bit_for_bit(c
                                     "height_grading": {"to": "0 nm", "over": "20 um"}},
                         "dem": {"qs_positions": 2}})
     a, b = cls(plain), cls(graded)
-    for f in (1e-3, 3e-2):
-        ra, rb = a.solve(f), b.solve(f)
-        assert {k: v for k, v in ra.summary().items() if k != "wall_time"} == \
-            {k: v for k, v in rb.summary().items() if k != "wall_time"}
-        for k in ra.contacts:
-            np.testing.assert_array_equal(ra.contacts[k], rb.contacts[k], err_msg=k)
+    assert_same_points(a, b, (1e-3, 3e-2))
 
 
 @pytest.mark.parametrize("cls", [QuasiStatic, HalfSpace])

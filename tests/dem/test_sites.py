@@ -6,6 +6,7 @@ import json
 
 import numpy as np
 import pytest
+from same_results import assert_same_points
 
 from continuum.scene import from_dict, load
 from dem_ref.errors import BeyondRange
@@ -43,12 +44,7 @@ def test_a_file_of_every_lattice_site_gives_the_lattice_bit_for_bit(tmp_path, cl
     ref = ref.replace({"dem.qs_positions": 4})
     a, b = cls(ref), cls(sites)
     assert b.lattice == lattice and b.period == a.period
-    for f in (1e-3, 3e-2):
-        ra, rb = a.solve(f), b.solve(f)
-        sa, sb = ra.summary(), rb.summary()
-        assert {k: v for k, v in sa.items() if k != "wall_time"} == {k: v for k, v in sb.items() if k != "wall_time"}
-        for k in ra.contacts:
-            np.testing.assert_array_equal(ra.contacts[k], rb.contacts[k], err_msg=k)
+    assert_same_points(a, b, (1e-3, 3e-2))
     assert transition_load(cls(ref), 1e-4)["value"] == transition_load(cls(sites), 1e-4)["value"]
 
 
