@@ -24,12 +24,17 @@ KEYS = {"p_crit": ("P_crit", "critical pressure", 1e9, "GPa"),
         "bump_radius": ("R", "bump radius", 1e-6, "um"),
         "youngs_modulus": ("E", "Young's modulus", 1e9, "GPa"),
         "height_scatter": ("Dz", "height scatter", 1e-9, "nm"),
-        "k_z": ("K_z", "tether stiffness", 1.0, "N/m"), "seed": ("seed", "seed", 1.0, "")}
+        "k_z": ("K_z", "tether stiffness", 1.0, "N/m"), "seed": ("seed", "seed", 1.0, ""),
+        "radius_grading.to": ("R_o", "graded radius at its end", 1e-6, "um"),
+        "radius_grading.over": ("L_R", "radius grading length", 1e-6, "um"),
+        "height_grading.to": ("dz_o", "graded apex offset at its end", 1e-9, "nm"),
+        "height_grading.over": ("L_h", "height grading length", 1e-6, "um")}
 
 
 def _key(name):
-    last = name.split(".")[-1]
-    return KEYS.get(last, (last, last, 1.0, ""))
+    parts = name.split(".")
+    last, table = parts[-1], ".".join(parts[-2:])
+    return KEYS.get(table) or KEYS.get(last, (last, last, 1.0, ""))
 
 
 def _label(params):

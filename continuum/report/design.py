@@ -31,6 +31,8 @@ DISPLAY = {
     "slider.youngs_modulus": ("E_s (slider)", "GPa", 1e-9), "slider.radius": ("slider radius R_s", "mm", 1e3),
     "tethers.k_z": ("K_z", "N/m", 1.0), "tethers.k_xy": ("K_x = K_y", "N/m", 1.0),
     "tethers.body_compliance": ("cap compliance c_b", "m/N", 1.0),
+    "pattern.radius_grading.to": ("graded radius at its end R_o", "um", 1e6),
+    "pattern.radius_grading.over": ("radius grading length", "um", 1e6),
 }
 
 
@@ -72,8 +74,9 @@ def _axes(ax, res):
 def _marks(ax, res, factors):
     (k1, k2) = res["keys"]
     op = res["operating_point"]
-    ax.plot(op[k1] * factors[0], op[k2] * factors[1], "*", ms=14, mfc="gold", mec="k",
-            label="the paper's operating point", zorder=5)
+    if op.get(k1) is not None and op.get(k2) is not None:     # none for a grading's length or offset
+        ax.plot(op[k1] * factors[0], op[k2] * factors[1], "*", ms=14, mfc="gold", mec="k",
+                label="the paper's operating point", zorder=5)
     inv = res.get("inverse")
     if inv and all(k in (k1, k2) for k in inv["free"]):
         ref = dict(res["reference"], **inv["reference"])

@@ -37,7 +37,12 @@ def from_dict(data: dict, name: str = "scene", source: str | None = None) -> Sce
     if not isinstance(sweep_raw, dict):
         raise SceneError("sweep: expected a [sweep] table of dotted keys")
     for key, raw in flatten(sweep_raw):
-        meta = key_meta(key, "[sweep]", real=False, example="coating.p_crit")
+        meta = key_meta(key, "[sweep]", real=False, example="coating.p_crit", tables=True)
+        sec, name, *part = key.split(".")
+        if part and getattr(sections[sec], name) is None:
+            raise SceneError(f"[sweep] {key}: [{sec}] has no {name} to vary; allowed: set [{sec}] {name} = "
+                             f"{{{', '.join(f'{k} = ...' for k in fields_of(SECTIONS[sec])[name]['parts'])}}} "
+                             f"and sweep one of its keys")
         if isinstance(meta["_default"], tuple):
             raise SceneError(f"[sweep] {key}: a list-valued key cannot be swept; set it in [{key.split('.')[0]}]")
         sweep[key] = sweep_values(key, raw, meta)

@@ -71,11 +71,14 @@ class Scene:
         return d
 
     def replace(self, params: dict[str, Any]) -> Scene:
-        """A copy with dotted keys set to SI values, e.g. {"coating.p_crit": 2e9}: one point
-        of the scene, so without its [sweep] (variants() builds every point this way)."""
+        """A copy with dotted keys set to SI values, e.g. {"coating.p_crit": 2e9} or a table's
+        key {"pattern.radius_grading.to": 8e-6} (the table set): one point of the scene, so
+        without its [sweep] (variants() builds every point this way)."""
         sections = dict(self.sections)
         for key, value in params.items():
-            sec, name = key.split(".")
+            sec, name, *part = key.split(".")          # part: a table's key ("pattern.radius_grading.to")
+            if part:
+                value = dataclasses.replace(getattr(sections[sec], name), **{part[0]: value})
             sections[sec] = dataclasses.replace(sections[sec], **{name: value})
         return Scene(self.name, sections, {}, self.source, self.design)
 
@@ -194,11 +197,16 @@ def moved_from(key, where=None):
         raise SceneError(f"{said} (it applies to every model); allowed: {name} in [{sec}]")
 
 
-def key_meta(key, where, real=True, example="pattern.pitch"):
-    """The field metadata of a dotted scene key (``real``: a real-valued scalar one), or a
-    one-line SceneError naming ``where`` and an ``example`` key."""
+def key_meta(key, where, real=True, example="pattern.pitch", tables=False):
+    """The field metadata of a dotted scene key (``real``: a real-valued scalar one; ``tables``:
+    also a key of a table-valued field, "pattern.radius_grading.to"), or a one-line SceneError
+    naming ``where`` and an ``example`` key."""
     moved_from(key, where)
     parts = key.split(".")
+    if tables and len(parts) == 3 and parts[0] in SECTIONS and parts[1] in fields_of(SECTIONS[parts[0]]):
+        table = fields_of(SECTIONS[parts[0]])[parts[1]]["parts"]
+        if parts[2] in table:
+            return dict(table[parts[2]], _default=None)
     if len(parts) != 2 or parts[0] not in SECTIONS or parts[1] not in fields_of(SECTIONS[parts[0]]):
         raise SceneError(f"{where} {key}: not a scene key; allowed: section.key, e.g. \"{example}\"")
     meta = fields_of(SECTIONS[parts[0]])[parts[1]]

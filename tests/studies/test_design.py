@@ -197,3 +197,37 @@ def test_a_friction_target_needs_its_load_and_a_model_with_friction(tmp_path):
     sc = from_dict({"design": {"cof_max": 0.1, "cof_load": "30 mN", "free": {"coating.p_crit": ["1 GPa", "6 GPa"]}}})
     with pytest.raises(InputError, match="series model has no COF"):
         inverse_design(sc, tmp_path / "inv", "series", progress=False)
+
+
+GRADED_MAP = """[pattern]
+radius_grading = {to = "5 um", over = "20 um"}
+[load]
+normal_load = ["1 mN"]
+[sweep]
+"pattern.radius_grading.to" = ["5 um", "8 um"]
+"coating.p_crit" = ["2 GPa", "4 GPa"]
+"""
+
+
+def test_a_design_map_over_a_gradings_end_radius(tmp_path):
+    """[sweep] "pattern.radius_grading.to" (a grading's key) is a map axis: each cell's scene
+    carries the grading with that end radius; the cells at to = bump_radius are the plain
+    lattice's F_trans bit for bit (the grading is then none); F_trans grows with the end
+    radius (larger outer bumps); the operating point is the ungraded pattern (to = 5 um);
+    the report draws the map. Sweeping a grading the scene does not set is one line."""
+    scene = tmp_path / "graded.toml"
+    scene.write_text(GRADED_MAP)
+    assert main(["design", str(scene), "--out", str(tmp_path / "map"), "--quiet"]) == 0
+    res = json.loads((tmp_path / "map" / "results.json").read_text())
+    assert res["operating_point"] == {"pattern.radius_grading.to": 5e-6, "coating.p_crit": 2e9}
+    f = np.array(res["maps"]["f_trans"], dtype=float)
+    for j, p_crit in enumerate(("2 GPa", "4 GPa")):
+        cell = tmp_path / f"plain{j}.toml"
+        cell.write_text(f'[coating]\np_crit = "{p_crit}"\n[load]\nnormal_load = ["1 mN"]\n')
+        assert main(["dem", str(cell), "--out", str(tmp_path / f"dem{j}"), "--no-plots", "--quiet"]) == 0
+        (plain,) = json.loads((tmp_path / f"dem{j}" / "results.json").read_text())["f_trans"]
+        assert f[0, j] == plain["value"] and f[1, j] > f[0, j]
+    assert main(["report", str(tmp_path / "map")]) == 0
+    assert (tmp_path / "map" / "design_f_trans.png").exists()
+    with pytest.raises(SceneError, match=r"\[sweep\] pattern.radius_grading.to: \[pattern\] has no radius_grading"):
+        from_dict({"sweep": {"pattern.radius_grading.to": ["5 um", "8 um"]}})

@@ -228,12 +228,16 @@ def at_f_trans(scene, model, ft):
 
 
 def operating_point(keys):
-    """The paper's value of each map key (the dataclass defaults, docs/model.md section 1)."""
+    """The paper's value of each map key (the dataclass defaults, docs/model.md section 1); a
+    grading's end radius (pattern.radius_grading.to) the paper's bump_radius (its ungraded
+    pattern), any other key of a table None (the paper has no such value)."""
     from continuum.scene import SECTIONS
     out = {}
     for k in keys:
-        sec, name = k.split(".")
-        out[k] = next(f.default for f in dataclasses.fields(SECTIONS[sec]) if f.name == name)
+        sec, name, *part = k.split(".")
+        if part:
+            name, part = ("bump_radius", []) if (name, part[0]) == ("radius_grading", "to") else (name, part)
+        out[k] = None if part else next(f.default for f in dataclasses.fields(SECTIONS[sec]) if f.name == name)
     return out
 
 
@@ -313,7 +317,8 @@ def exponents(results, scene):
                  dtype=float)
     logf = np.log(f)
     op = results["operating_point"]
-    near = tuple(int(np.argmin(np.abs(np.asarray(results["values"][a]) - op[k])))
+    known = all(op[k] is not None for k in results["keys"])
+    near = tuple(int(np.argmin(np.abs(np.asarray(results["values"][a]) - op[k]))) if known else 0
                  for a, k in enumerate(results["keys"]))
     out = {}
     for axis, key in enumerate(results["keys"]):
@@ -322,10 +327,10 @@ def exponents(results, scene):
             continue
         slope = _slopes(logf, x, axis)
         fits = _line_fits(logf, x, axis)
-        cf = closed_form_exponents(key, scene.replace({key: op[key]}))
+        cf = closed_form_exponents(key, scene.replace({key: op[key]})) if known else None
         out[key] = dict(fit=_finite_median(fits), median=_finite_median(slope),
-                        at_operating_point=_num(slope[near]),
-                        operating_cell=[results["values"][a][i] for a, i in enumerate(near)],
+                        at_operating_point=_num(slope[near]) if known else None,
+                        operating_cell=[results["values"][a][i] for a, i in enumerate(near)] if known else None,
                         spring_limit=None if cf is None else cf[0],
                         overlap_limit=None if cf is None else cf[1])
     return out
