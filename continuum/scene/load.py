@@ -38,10 +38,10 @@ def from_dict(data: dict, name: str = "scene", source: str | None = None) -> Sce
         raise SceneError("sweep: expected a [sweep] table of dotted keys")
     for key, raw in flatten(sweep_raw):
         meta = key_meta(key, "[sweep]", real=False, example="coating.p_crit", tables=True)
-        sec, name, *part = key.split(".")
-        if part and getattr(sections[sec], name) is None:
-            raise SceneError(f"[sweep] {key}: [{sec}] has no {name} to vary; allowed: set [{sec}] {name} = "
-                             f"{{{', '.join(f'{k} = ...' for k in fields_of(SECTIONS[sec])[name]['parts'])}}} "
+        where, table, *part = key.split(".")          # part: a table's key ("pattern.radius_grading.to")
+        if part and getattr(sections[where], table) is None:
+            raise SceneError(f"[sweep] {key}: [{where}] has no {table} to vary; allowed: set [{where}] {table} = "
+                             f"{{{', '.join(f'{k} = ...' for k in fields_of(SECTIONS[where])[table]['parts'])}}} "
                              f"and sweep one of its keys")
         if isinstance(meta["_default"], tuple):
             raise SceneError(f"[sweep] {key}: a list-valued key cannot be swept; set it in [{key.split('.')[0]}]")
