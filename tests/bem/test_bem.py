@@ -455,3 +455,27 @@ def test_a_graded_designs_caps_have_their_radii_and_heights():
     rec, b = solve_point(sc, F, 0, progress=False)
     assert float(np.sum(b["force"] * b["images"])) == pytest.approx(F, rel=1e-12)
     assert b["force"][np.argmin(np.hypot(b["x"], b["y"]))] == b["force"].max()
+
+
+@pytest.mark.parametrize("load, cells", [
+    (F, 4.0),
+    pytest.param(F, 8.0, marks=pytest.mark.slow), pytest.param(1e-2, 8.0, marks=pytest.mark.slow),
+    pytest.param(0.1, 8.0, marks=pytest.mark.slow), pytest.param(1.0, 8.0, marks=pytest.mark.slow)])
+def test_graded_pattern_against_the_half_space_reduction(load, cells):
+    """A graded hex pattern (radius_grading 5 um at the axis to 8 um at 20 um), slider over a
+    site, the BEM's cap compliance in both models: the same contacts, per-bump forces within
+    0.5 % of the largest (the BEM's discretisation, as on the plain lattices; measured 0.06 %
+    at 1 mN to 0.18 % at 1 N at 8 cells per radius, docs/bem.md; slow: 6 min)."""
+    sc = from_dict({"pattern": {"radius_grading": {"to": "8 um", "over": "20 um"}}, "load": {"normal_load": [load]},
+                    "continuum": {"method": "bem", "sliding": "no"}, "bem": {"cells_per_radius": cells}})
+    rec, b = solve_point(sc, load, 0, progress=False)
+    assert float(np.sum(b["force"] * b["images"])) == pytest.approx(load, rel=1e-12)
+    st = HalfSpace(sc.replace({"tethers.body_compliance": rec["cap_compliance"]})).solve_at(load, 0.0, 0.0)
+    mine = dict(zip(b["ids"].tolist(), b["force"]))
+    theirs = dict(zip(st["ids"].tolist(), st["force"]))
+    assert {k for k, v in mine.items() if v > 0} == set(theirs) and len(theirs) >= 19
+    diff = np.array([mine[k] - theirs[k] for k in sorted(theirs)]) / max(theirs.values())
+    print(f"graded, {load:g} N, {cells:g} cells per radius: {len(theirs)} contacts, radii "
+          f"{st['bump_radius'].min() * 1e6:.2f}-{st['bump_radius'].max() * 1e6:.2f} um, forces max "
+          f"{100 * np.abs(diff).max():.3f} % / RMS {100 * np.sqrt(np.mean(diff ** 2)):.3f} % of the largest")
+    assert np.abs(diff).max() < 5e-3
