@@ -37,7 +37,12 @@ def from_dict(data: dict, name: str = "scene", source: str | None = None) -> Sce
     if not isinstance(sweep_raw, dict):
         raise SceneError("sweep: expected a [sweep] table of dotted keys")
     for key, raw in flatten(sweep_raw):
-        meta = key_meta(key, "[sweep]", real=False, example="coating.p_crit")
+        meta = key_meta(key, "[sweep]", real=False, example="coating.p_crit", tables=True)
+        where, table, *part = key.split(".")          # part: a table's key ("pattern.radius_grading.to")
+        if part and getattr(sections[where], table) is None:
+            raise SceneError(f"[sweep] {key}: [{where}] has no {table} to vary; allowed: set [{where}] {table} = "
+                             f"{{{', '.join(f'{k} = ...' for k in fields_of(SECTIONS[where])[table]['parts'])}}} "
+                             f"and sweep one of its keys")
         if isinstance(meta["_default"], tuple):
             raise SceneError(f"[sweep] {key}: a list-valued key cannot be swept; set it in [{key.split('.')[0]}]")
         sweep[key] = sweep_values(key, raw, meta)
@@ -58,6 +63,13 @@ def _check_consistency(scene):
                          'bumps, one a line under a header like "x [um], y [um], radius [um], dz [nm]")')
     if p.sites is not None:
         check_spacing(p.sites, p.pitch)
+    for key in ("radius_grading", "height_grading"):
+        if getattr(p, key) is not None and p.lattice not in ("hex", "square"):
+            raise SceneError(f"[pattern] {key} with lattice = {p.lattice!r}: a grading needs a lattice; allowed: "
+                             'lattice = "hex" or "square" (listed sites give each bump its radius and dz)')
+    if p.radius_grading is not None and p.radius_grading.to < 0.5 * p.pitch:
+        raise SceneError(f"[pattern] radius_grading.to = {p.radius_grading.to:g} m: below half the pitch "
+                         f"({0.5 * p.pitch:g} m), outside the cap model (caps of base radius p/2); allowed: to >= p/2")
     if p.lattice != "flat" and p.pitch > 2.0 * p.bump_radius:
         raise SceneError(f"[pattern] pitch = {p.pitch:g} m: more than twice bump_radius = {p.bump_radius:g} m, "
                          "outside the cap model (caps of base radius p/2 on spheres of radius R); "

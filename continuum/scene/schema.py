@@ -12,6 +12,7 @@ from typing import Any
 from continuum.bem.params import Bem
 from continuum.fe.params import Continuum
 from dem_ref.errors import InputError
+from dem_ref.grading import Grading
 from dem_ref.params import DEM_SECTIONS, Coating, Dem, Load, Material, Pattern, Slider, Tethers
 from dem_ref.sites import SiteTable
 from meshes.params import Mesh
@@ -70,11 +71,14 @@ class Scene:
         return d
 
     def replace(self, params: dict[str, Any]) -> Scene:
-        """A copy with dotted keys set to SI values, e.g. {"coating.p_crit": 2e9}: one point
-        of the scene, so without its [sweep] (variants() builds every point this way)."""
+        """A copy with dotted keys set to SI values, e.g. {"coating.p_crit": 2e9} or a table's
+        key {"pattern.radius_grading.to": 8e-6} (the table set): one point of the scene, so
+        without its [sweep] (variants() builds every point this way)."""
         sections = dict(self.sections)
         for key, value in params.items():
-            sec, name = key.split(".")
+            sec, name, *part = key.split(".")          # part: a table's key ("pattern.radius_grading.to")
+            if part:
+                value = dataclasses.replace(getattr(sections[sec], name), **{part[0]: value})
             sections[sec] = dataclasses.replace(sections[sec], **{name: value})
         return Scene(self.name, sections, {}, self.source, self.design)
 
@@ -150,6 +154,8 @@ def field_value(sec, name, raw, meta, base=None):
     where = f"[{sec}] {name}"
     if meta["kind"] is SiteTable:          # None: no sites (as Scene.to_dict writes the default)
         return raw if raw is None or isinstance(raw, SiteTable) else read_sites(raw, Path(base or "."))
+    if meta["kind"] is Grading:
+        return grading_value(where, raw, meta)
     if isinstance(meta.get("_default"), tuple):
         if not isinstance(raw, list):
             raw = [raw]
@@ -160,6 +166,21 @@ def field_value(sec, name, raw, meta, base=None):
         raise SceneError(f"{where} = {raw!r}: a list here; allowed: one value "
                          f"(sweep it in [sweep] \"{sec}.{name}\" = [...])")
     return check_value(where, raw, meta)
+
+
+def grading_value(where: str, raw: Any, meta: dict[str, Any]) -> Grading | None:
+    """The Grading of a table {to = ..., over = ...} (quantities; SI numbers as results.json
+    writes it back), each key checked against its unit and range (meta["parts"]); None stays
+    None (no grading)."""
+    if raw is None or isinstance(raw, Grading):
+        return raw
+    keys = meta["parts"]
+    example = ", ".join(f'{k} = "..."' for k in keys)
+    if not isinstance(raw, dict) or set(raw) != set(keys):
+        got = f"keys {', '.join(sorted(raw))}" if isinstance(raw, dict) else repr(raw)
+        raise SceneError(f"{where} = {got}: expected a table of {', '.join(keys)}; allowed: {where.split()[-1]} = "
+                         f"{{{example}}} ({'; '.join(f'{k} {allowed(m)}' for k, m in keys.items())})")
+    return Grading(**{k: check_value(f"{where}.{k}", raw[k], m) for k, m in keys.items()})
 
 
 def fields_of(cls):
@@ -176,11 +197,16 @@ def moved_from(key, where=None):
         raise SceneError(f"{said} (it applies to every model); allowed: {name} in [{sec}]")
 
 
-def key_meta(key, where, real=True, example="pattern.pitch"):
-    """The field metadata of a dotted scene key (``real``: a real-valued scalar one), or a
-    one-line SceneError naming ``where`` and an ``example`` key."""
+def key_meta(key, where, real=True, example="pattern.pitch", tables=False):
+    """The field metadata of a dotted scene key (``real``: a real-valued scalar one; ``tables``:
+    also a key of a table-valued field, "pattern.radius_grading.to"), or a one-line SceneError
+    naming ``where`` and an ``example`` key."""
     moved_from(key, where)
     parts = key.split(".")
+    if tables and len(parts) == 3 and parts[0] in SECTIONS and parts[1] in fields_of(SECTIONS[parts[0]]):
+        table = fields_of(SECTIONS[parts[0]])[parts[1]]["parts"]
+        if parts[2] in table:
+            return dict(table[parts[2]], _default=None)
     if len(parts) != 2 or parts[0] not in SECTIONS or parts[1] not in fields_of(SECTIONS[parts[0]]):
         raise SceneError(f"{where} {key}: not a scene key; allowed: section.key, e.g. \"{example}\"")
     meta = fields_of(SECTIONS[parts[0]])[parts[1]]
