@@ -197,6 +197,16 @@ def test_square_lattice_surface_caps_tags_and_heights():
     np.testing.assert_allclose(surf.gap0, gap, rtol=0, atol=1e-18)
 
 
+def _bem_and_half_space(sc, load):
+    """The BEM point at ``load`` (slider over a site; its images carry the load) and the
+    half-space reduction with the BEM's cap compliance: (per-bump forces of each by id, the
+    half-space state, the BEM's bump arrays)."""
+    rec, b = solve_point(sc, load, 0, progress=False)
+    assert float(np.sum(b["force"] * b["images"])) == pytest.approx(load, rel=1e-12)
+    st = HalfSpace(sc.replace({"tethers.body_compliance": rec["cap_compliance"]})).solve_at(load, 0.0, 0.0)
+    return dict(zip(b["ids"].tolist(), b["force"])), dict(zip(st["ids"].tolist(), st["force"])), st, b
+
+
 @pytest.mark.parametrize("load, cells", [
     (F, 4.0),
     pytest.param(F, 8.0, marks=pytest.mark.slow), pytest.param(1e-2, 8.0, marks=pytest.mark.slow),
@@ -210,11 +220,7 @@ def test_square_lattice_against_the_half_space_reduction(load, cells):
     lattice): equal to rounding."""
     sc = from_dict({"pattern": {"lattice": "square"}, "load": {"normal_load": [load]},
                     "continuum": {"method": "bem", "sliding": "no"}, "bem": {"cells_per_radius": cells}})
-    rec, b = solve_point(sc, load, 0, progress=False)
-    assert float(np.sum(b["force"] * b["images"])) == pytest.approx(load, rel=1e-12)
-    st = HalfSpace(sc.replace({"tethers.body_compliance": rec["cap_compliance"]})).solve_at(load, 0.0, 0.0)
-    mine = dict(zip(b["ids"].tolist(), b["force"]))
-    theirs = dict(zip(st["ids"].tolist(), st["force"]))
+    mine, theirs, st, b = _bem_and_half_space(sc, load)
     assert {k for k, v in mine.items() if v > 0} == set(theirs) and len(theirs) >= 9
     diff = np.array([mine[k] - theirs[k] for k in sorted(theirs)]) / max(theirs.values())
     print(f"square, {load:g} N, {cells:g} cells per radius: {len(theirs)} contacts, forces max "
@@ -468,11 +474,7 @@ def test_graded_pattern_against_the_half_space_reduction(load, cells):
     at 1 mN to 0.18 % at 1 N at 8 cells per radius, docs/bem.md; slow: 6 min)."""
     sc = from_dict({"pattern": {"radius_grading": {"to": "8 um", "over": "20 um"}}, "load": {"normal_load": [load]},
                     "continuum": {"method": "bem", "sliding": "no"}, "bem": {"cells_per_radius": cells}})
-    rec, b = solve_point(sc, load, 0, progress=False)
-    assert float(np.sum(b["force"] * b["images"])) == pytest.approx(load, rel=1e-12)
-    st = HalfSpace(sc.replace({"tethers.body_compliance": rec["cap_compliance"]})).solve_at(load, 0.0, 0.0)
-    mine = dict(zip(b["ids"].tolist(), b["force"]))
-    theirs = dict(zip(st["ids"].tolist(), st["force"]))
+    mine, theirs, st, b = _bem_and_half_space(sc, load)
     assert {k for k, v in mine.items() if v > 0} == set(theirs) and len(theirs) >= 19
     diff = np.array([mine[k] - theirs[k] for k in sorted(theirs)]) / max(theirs.values())
     print(f"graded, {load:g} N, {cells:g} cells per radius: {len(theirs)} contacts, radii "
