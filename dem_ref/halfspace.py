@@ -179,9 +179,9 @@ class Switches:
     def _mu(self):
         return np.where(self.hi, self._levels[1], self._levels[0])
 
-    def update(self, f: np.ndarray, kappa: np.ndarray | None = None) -> int:
+    def update(self, f: np.ndarray, kappa: np.ndarray | None) -> int:
         """Set each contact's state from its force f [N] (in place, hs_loops.update_switches;
-        ``kappa`` unused); returns how many states changed."""
+        ``kappa`` unused: PointwiseShares' interface); returns how many states changed."""
         changed = update_switches(f, self.f_crit, self.hi, self.flips, self.pinned, MAX_FLIPS)
         if changed:
             self.mu = self._mu()
@@ -203,10 +203,10 @@ class Switches:
 
 class PointwiseShares:
     """The friction state of the candidate bumps of one solve under the pointwise rule:
-    each contact's mu = coating.pointwise_mu of its own pressure peak, P_max' / P_crit =
-    (f / f_crit)^(1/3) curved(f) (``curved``: the peak's ratio to Hertz's of the force, from
-    the curvature kappa the neighbours' loads give the substrate under it, Trial.kappa, and
-    hertz.curved_peak_ratio; 1 without the coupling), continuous in f, lagged by one Newton iteration (a fixed point
+    each contact's mu = coating.pointwise_mu of its own pressure peak, (P_max' / P_crit)^3 =
+    (f / f_crit) c (c = hertz.curved_force_factor of the curvature kappa the neighbours' loads
+    give the substrate under it, Trial.kappa; 1 without the coupling), continuous in f,
+    lagged by one Newton iteration (a fixed point
     that converges with the Newton iteration: mu moves with f only through the load tilt
     and the Cerruti term); ``hi`` where the Hertz P_max >= P_crit (the switch and F_trans
     keep the Hertz P_max of each force, as the continuum's). The interface of Switches; not
@@ -219,12 +219,11 @@ class PointwiseShares:
         self.hi, self.mu, self.f_crit, self.r_eff = hi, mu, f_crit, r_eff
         self._levels = (coating.mu_low, coating.mu_high)
 
-    def update(self, f: np.ndarray, kappa: np.ndarray | None = None) -> int:
-        """Each contact's mu from its force f [N] and the curvature kappa [1/m] under it (None:
-        0; hs_loops.update_shares); returns how many moved by more than MU_TOL."""
+    def update(self, f: np.ndarray, kappa: np.ndarray) -> int:
+        """Each contact's mu from its force f [N] and the curvature kappa [1/m] under it
+        (hs_loops.update_shares); returns how many moved by more than MU_TOL."""
         mu, hi = np.empty_like(self.mu), np.empty(len(f), dtype=np.bool_)
-        changed = update_shares(f, np.zeros(len(f)) if kappa is None else kappa, self.f_crit, self.r_eff,
-                                *self._levels, self.mu, mu, hi, MU_TOL)
+        changed = update_shares(f, kappa, self.f_crit, self.r_eff, *self._levels, self.mu, mu, hi, MU_TOL)
         self.mu, self.hi = mu, hi
         return changed
 
@@ -261,7 +260,7 @@ class HalfSpace(PeriodSolver):
                                                                     self.lattice)
         self._estimate: tuple[float | None, Any] = (None, None)     # (f_n, approach) of the last call
         self._sub = (None, None)            # ((candidate grid, active set), its LatticeGrid) of the last step
-        self._curving = scene.coating.friction_rule == "pointwise"     # trials carry their curvature
+        self._curving = scene.coating.friction_rule == "pointwise"     # PointwiseShares; trials carry kappa
 
     # --- geometry ------------------------------------------------------------------
     def approach_estimate(self, f_n: float) -> float:
@@ -403,7 +402,7 @@ class HalfSpace(PeriodSolver):
         k = self._kb.take(sel)
         disc = Disc(self.c.r_sum, k, b.dz[sel], b.xy[sel, 0] - x, b.xy[sel, 1] - y)
         state = (self._hi[sel].copy(), self._mu[sel].copy(), self.scene.coating, k.f_crit)
-        if self.scene.coating.friction_rule == "pointwise":
+        if self._curving:
             sw = PointwiseShares(*state, k.r_eff)
         else:
             sw = Switches(*state)

@@ -96,13 +96,6 @@ def curved_force_factor(kappa: Floats, r_eff: Floats | float) -> Floats:
     return x * x
 
 
-@register_jitable
-def curved_peak_ratio(kappa: Floats, r_eff: Floats | float) -> Floats:
-    """P_max' / P_max [-] of a Hertz contact under the extra curvature kappa [1/m]: the cube
-    root of curved_force_factor, (1 + kappa R_eff)^(2/3)."""
-    return curved_force_factor(kappa, r_eff) ** (1.0 / 3.0)
-
-
 def reference(force: float, e_star: float, radius: float) -> dict[str, float]:
     """Hertz of a sphere of ``radius`` [m] on a flat of E* [Pa] under ``force`` [N]: contact
     radius [m], peak pressure [Pa], approach [m] (the continuum records' hertz_reference)."""

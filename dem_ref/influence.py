@@ -70,7 +70,7 @@ def curvature_kernel(r: Floats, e_eff: float) -> Floats:
     """The curvature [1/(m N)] a unit normal point load a distance r [m] away gives the gap
     between the two bodies: half the surface Laplacian of boussinesq, (1/2) lap(1 / (pi
     E_eff r)) = 1 / (2 pi E_eff r^3). Summed over the neighbours' loads it is the kappa of
-    a microcontact's effective radius, 1/R' = 1/R_eff + kappa (hertz.curved_peak_ratio)."""
+    a microcontact's effective radius, 1/R' = 1/R_eff + kappa (hertz.curved_force_factor)."""
     return 1.0 / (2.0 * math.pi * e_eff * r ** 3)
 
 
@@ -272,17 +272,9 @@ class LatticeGrid:
         next transform. As rfft2/irfft2 of the padded grid, but the row transforms of the
         zero rows, and the inverse row transforms of the rows not wanted, are skipped (~1.3x
         faster), into arrays allocated once."""
-        n, hat, full = len(self.buf), self._hat, self._full
-        if _pocketfft is None:
-            hat[:n] = sfft.rfft(self.buf, axis=1)
-            full[:] = sfft.ifft(sfft.fft(hat, axis=0) * spec, axis=0, norm="forward")
-            self._out[:] = sfft.irfft(full[:n], n=self.shape[1], axis=1, norm="forward")
-            return self.product
-        _pocketfft.r2c(self.buf, (1,), True, 0, hat[:n], 1)
-        _pocketfft.c2c(hat, (0,), True, 0, full, 1)
+        full = self._forward()
         full *= spec
-        _pocketfft.c2c(full, (0,), False, 0, full, 1)
-        _pocketfft.c2r(full[:n], (1,), self.shape[1], False, 0, self._out, 1)
+        self._inverse(full, self._out)
         return self.product
 
     def transform_pair(self, spec: np.ndarray, spec2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -293,21 +285,33 @@ class LatticeGrid:
         if self._pair is None:
             self._pair = (np.empty((2,) + self._hat.shape, dtype=complex), np.empty((2,) + self._out.shape))
         full2, out2 = self._pair
+        full = self._forward()
+        for q, s in enumerate((spec, spec2)):      # contiguous planes: faster than one batched call
+            np.multiply(full, s, out=full2[q])
+            self._inverse(full2[q], out2[q])
+        return out2[0].reshape(-1), out2[1].reshape(-1)[self.flat]
+
+    def _forward(self):
+        """The spectrum of ``buf`` on the padded grid, into ``_full`` (the row transforms of
+        the zero rows skipped)."""
         n, hat = len(self.buf), self._hat
         if _pocketfft is None:
             hat[:n] = sfft.rfft(self.buf, axis=1)
-            fwd = sfft.fft(hat, axis=0)
-            full2[0], full2[1] = fwd * spec, fwd * spec2
-            full2[:] = sfft.ifft(full2, axis=1, norm="forward")
-            out2[:] = sfft.irfft(full2[:, :n], n=self.shape[1], axis=2, norm="forward")
+            self._full[:] = sfft.fft(hat, axis=0)
         else:
             _pocketfft.r2c(self.buf, (1,), True, 0, hat[:n], 1)
             _pocketfft.c2c(hat, (0,), True, 0, self._full, 1)
-            for q, s in enumerate((spec, spec2)):      # contiguous planes: faster than one batched call
-                np.multiply(self._full, s, out=full2[q])
-                _pocketfft.c2c(full2[q], (0,), False, 0, full2[q], 1)
-                _pocketfft.c2r(full2[q, :n], (1,), self.shape[1], False, 0, out2[q], 1)
-        return out2[0].reshape(-1), out2[1].reshape(-1)[self.flat]
+        return self._full
+
+    def _inverse(self, full, out):
+        """The inverse of the spectrum ``full`` (overwritten) on the first n rows only, into ``out``."""
+        n = len(self.buf)
+        if _pocketfft is None:
+            full[:] = sfft.ifft(full, axis=0, norm="forward")
+            out[:] = sfft.irfft(full[:n], n=self.shape[1], axis=1, norm="forward")
+        else:
+            _pocketfft.c2c(full, (0,), False, 0, full, 1)
+            _pocketfft.c2r(full[:n], (1,), self.shape[1], False, 0, out, 1)
 
     def _conv(self, vals, spec):
         self.sites[self.flat] = vals

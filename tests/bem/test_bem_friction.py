@@ -150,7 +150,7 @@ def test_the_patterned_point_reports_its_resolved_apexes_as_the_continuum_cof():
 @pytest.mark.slow      # ~5 min: a 0.5 N boundary-element point with 257 apexes re-solved twice
 def test_the_half_space_pointwise_cof_is_the_continuum_s_at_half_a_newton():
     """0.5 N, P_crit 3 GPa, slider over a bump: the half-space reduction's pointwise COF (its
-    peaks curved by the neighbours' loads, dem_ref.hertz.curved_peak_ratio) against the
+    peaks curved by the neighbours' loads, dem_ref.hertz.curved_force_factor) against the
     continuum's for the paper's identical bodies (boundary elements, 4 cells per radius,
     apexes at 32: within 0.1 % of the converged 0.05940, docs/validation.md). Within 3 %,
     the design target; measured -0.1 % (without the curvature -5.6 %)."""
