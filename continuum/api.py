@@ -34,7 +34,6 @@ from typing import TYPE_CHECKING, Any
 
 from continuum.scene import Scene, SceneError, from_dict, load
 from continuum.scene.schema import SECTIONS, fields_of
-from dem_ref.errors import InputError
 from dem_ref.params import Tethers, choice_names
 
 if TYPE_CHECKING:
@@ -228,8 +227,6 @@ def compare(source: SceneSource, out: str | Path | None = None, level: int | Non
     continuum method, compared per bump (its sentence in ``Comparison.cross_check``)."""
     from continuum.studies.compare import run_compare
     sc = scene(source)
-    if continuum is not None and not (Path(continuum) / "results.json").exists():
-        raise InputError(f"continuum = {continuum}: no results.json there; run superlub fe first")
     directory = _out(out, sc, "compare")
     res = run_compare(sc, directory, level=level, progress=progress, continuum_dir=continuum,
                       friction=friction, cross_check_dir=cross_check)

@@ -39,9 +39,6 @@ def run(args):
 
     scene = scene_mod.load(args.scene)
     out = args.out or Path("out") / scene.name / "compare"
-    if args.continuum is not None and not (args.continuum / "results.json").exists():
-        from dem_ref.errors import InputError
-        raise InputError(f"--continuum {args.continuum}: no results.json there; run superlub fe first")
     from continuum.studies.distributed import from_args
     with from_args(args, progress=not args.quiet) as engine:
         res = run_compare(scene, out, level=args.level, progress=not args.quiet,

@@ -38,6 +38,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from continuum.bem.moduli import fe_slides
+from dem_ref.errors import InputError
 from dem_ref.quasistatic import QuasiStatic
 
 from .calibration import fit_kz, neighbour_share, single_bump_kz, single_bump_plan
@@ -240,6 +241,8 @@ def run_compare(scene: Scene, out_dir: str | Path, level: int | None = None, pro
     from .dem import run_dem
     from .distributed import Engine
     from .fe import run_fe
+    if continuum_dir is not None and not (Path(continuum_dir) / "results.json").exists():
+        raise InputError(f"continuum {continuum_dir}: no results.json there; run superlub fe first")
     out_dir = Path(out_dir)
     engine = engine or Engine()
     say = progress and not engine.distributed

@@ -44,8 +44,14 @@ def test_bad_input_is_a_one_line_error_naming_the_key(call, fragment):
 def test_compare_takes_the_commands_options(tmp_path, monkeypatch):
     """api.compare passes continuum, friction and cross_check on as `superlub compare` does
     (the run itself is compare's, tested in test_compare.py) and returns the cross-check and
-    friction rows; a continuum directory without results.json is the command's one-line error."""
+    friction rows; a continuum directory without results.json is compare's one-line error,
+    before any model runs."""
     from continuum.studies import compare as compare_mod
+    from dem_ref.errors import InputError
+    with pytest.raises(InputError) as exc:
+        api.compare(ROOT / "scenes" / "default.toml", out=tmp_path / "c", continuum=tmp_path / "none")
+    assert "no results.json there" in str(exc.value) and "\n" not in str(exc.value)
+    assert not (tmp_path / "c").exists()
     seen = {}
 
     def fake(sc, out, **kw):
@@ -61,9 +67,6 @@ def test_compare_takes_the_commands_options(tmp_path, monkeypatch):
     assert seen["cross_check_dir"] == tmp_path / "bem"
     assert res.cross_check == dict(sentence="agree") and res.friction == [dict(load=1e-3)]
     assert res.holds_tethered == (1e-3, 2e-3) and res.holds_halfspace is None
-    with pytest.raises(api.InputError) as exc:
-        api.compare(ROOT / "scenes" / "default.toml", out=tmp_path / "c", continuum=tmp_path / "none")
-    assert "no results.json there" in str(exc.value) and "\n" not in str(exc.value)
 
 
 def test_figures_leave_the_callers_backend_and_pyplot_alone():
