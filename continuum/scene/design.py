@@ -1,7 +1,7 @@
 """The [design] section of a scene: the inverse design's target and free keys (docs/design.md)."""
 from __future__ import annotations
 
-from .schema import SECTIONS, SceneError, check_value, fields_of, key_meta
+from .schema import SECTIONS, SceneError, check_value, fields_of, key_meta, key_value
 from .sweep import flatten
 
 DESIGN_KEYS = ("f_trans_min", "cof_max", "cof_load", "free", "grid", "check_load", "validated")
@@ -50,7 +50,7 @@ def design_section(raw, sections):
         raise SceneError("[design] free: expected a [design.free] table of \"section.key\" = [lo, hi]")
     out["free"] = {}
     for key, bounds in flatten(free):
-        meta = key_meta(key, "[design.free]")
+        meta = key_meta(key, "[design.free]", tables=True)
         if not isinstance(bounds, list) or len(bounds) != 2:
             raise SceneError(f"[design.free] {key} = {bounds!r}: expected [lower, upper], "
                              'e.g. ["3 um", "10 um"]')
@@ -58,10 +58,11 @@ def design_section(raw, sections):
         if not 0 < lo < hi:
             raise SceneError(f"[design.free] {key} = {bounds!r}: expected 0 < lower < upper "
                              "(the design distance is measured in ln of each key)")
-        ref = getattr(sections[key.split(".")[0]], key.split(".")[1])
+        ref = key_value(sections, key, "[design.free]")
         if not lo <= ref <= hi:
+            sec, name = key.split(".")[:2]
             raise SceneError(f"[design.free] {key}: the reference design's value {ref:g} lies "
-                             f"outside [{lo:g}, {hi:g}]; set it in [{key.split('.')[0]}] or widen the bounds")
+                             f"outside [{lo:g}, {hi:g}]; set it in [{sec}] {name} or widen the bounds")
         out["free"][key] = (lo, hi)
     if out["free"] and "f_trans_min" not in out and "cof_max" not in out:
         raise SceneError("[design] f_trans_min: missing; the inverse design needs a target, "

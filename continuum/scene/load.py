@@ -5,7 +5,7 @@ import sys
 from pathlib import Path
 
 from .design import design_section
-from .schema import SECTIONS, Scene, SceneError, field_value, fields_of, key_meta, moved_from
+from .schema import SECTIONS, Scene, SceneError, field_value, fields_of, key_meta, key_value, moved_from
 from .sites import check_spacing
 from .sweep import flatten, sweep_values
 
@@ -38,11 +38,7 @@ def from_dict(data: dict, name: str = "scene", source: str | None = None) -> Sce
         raise SceneError("sweep: expected a [sweep] table of dotted keys")
     for key, raw in flatten(sweep_raw):
         meta = key_meta(key, "[sweep]", real=False, example="coating.p_crit", tables=True)
-        where, table, *part = key.split(".")          # part: a table's key ("pattern.radius_grading.to")
-        if part and getattr(sections[where], table) is None:
-            raise SceneError(f"[sweep] {key}: [{where}] has no {table} to vary; allowed: set [{where}] {table} = "
-                             f"{{{', '.join(f'{k} = ...' for k in fields_of(SECTIONS[where])[table]['parts'])}}} "
-                             f"and sweep one of its keys")
+        key_value(sections, key, "[sweep]")
         if isinstance(meta["_default"], tuple):
             raise SceneError(f"[sweep] {key}: a list-valued key cannot be swept; set it in [{key.split('.')[0]}]")
         sweep[key] = sweep_values(key, raw, meta)

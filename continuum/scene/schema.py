@@ -213,3 +213,18 @@ def key_meta(key, where, real=True, example="pattern.pitch", tables=False):
     if real and (meta["kind"] is not float or isinstance(meta["_default"], (tuple, str))):
         raise SceneError(f"{where} {key}: not a real-valued scalar key")
     return meta
+
+
+def key_value(sections: dict[str, Any], key: str, where: str) -> Any:
+    """The SI value of a dotted scene key in ``sections`` (a table's key too,
+    "pattern.radius_grading.to"), or a one-line SceneError naming ``where`` when the key's
+    table is not set (nothing to vary)."""
+    sec, name, *part = key.split(".")
+    value = getattr(sections[sec], name)
+    if not part:
+        return value
+    if value is None:
+        raise SceneError(f"{where} {key}: [{sec}] has no {name} to vary; allowed: set [{sec}] {name} = "
+                         f"{{{', '.join(f'{k} = ...' for k in fields_of(SECTIONS[sec])[name]['parts'])}}} "
+                         f"and vary one of its keys")
+    return getattr(value, part[0])

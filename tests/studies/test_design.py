@@ -231,3 +231,34 @@ def test_a_design_map_over_a_gradings_end_radius(tmp_path):
     assert (tmp_path / "map" / "design_f_trans.png").exists()
     with pytest.raises(SceneError, match=r"\[sweep\] pattern.radius_grading.to: \[pattern\] has no radius_grading"):
         from_dict({"sweep": {"pattern.radius_grading.to": ["5 um", "8 um"]}})
+
+
+def test_inverse_design_over_a_gradings_end_radius(tmp_path):
+    """A grading's key is a free key of the inverse design: F_trans >= 12 mN (tethered, 1 mN
+    start, P_crit 2 GPa) with "pattern.radius_grading.to" free in [5, 12] um from the plain
+    lattice (to = bump_radius = 5 um, F_trans 11.1 mN, docs/design.md). F_trans grows with the
+    end radius, so the closest design is the end radius where F_trans = 12 mN: a bisection of
+    direct transition searches (dem_ref.transition on QuasiStatic, no inverse-design code)
+    finds it; the design lies on the feasible side within 1e-3 in ln(to) (the feasibility step
+    aims at g = RTOL over the local exponent d ln F / d ln to, ~1). A free grading key of a
+    scene without that grading is one line."""
+    from dem_ref.quasistatic import QuasiStatic
+    from dem_ref.transition import transition_load
+    base = {"pattern": {"radius_grading": {"to": "5 um", "over": "20 um"}}, "load": {"normal_load": ["1 mN"]}}
+    free = {"pattern.radius_grading.to": ["5 um", "12 um"]}
+    sc = from_dict(dict(base, design={"f_trans_min": "12 mN", "free": free}))
+    inv = inverse_design(sc, tmp_path / "inv", "tethered", progress=False)
+    assert inv["design"] is not None and inv["feasible_design"]
+
+    def f_trans(to):
+        grading = {"to": f"{to!r} m", "over": "20 um"}
+        return transition_load(QuasiStatic(from_dict(dict(base, pattern={"radius_grading": grading}))), 1e-3)["value"]
+    assert f_trans(5e-6) < 0.012
+    lo, hi = 5e-6, 12e-6
+    while hi / lo > 1 + 1e-5:
+        mid = math.sqrt(lo * hi)
+        lo, hi = (mid, hi) if f_trans(mid) < 0.012 else (lo, mid)
+    to = inv["design"]["pattern.radius_grading.to"]
+    assert math.log(to / hi) == pytest.approx(0.0, abs=1e-3) and to >= lo
+    with pytest.raises(SceneError, match=r"\[design.free\] pattern.radius_grading.to: \[pattern\] has no radius_grad"):
+        from_dict({"design": {"f_trans_min": "12 mN", "free": free}})

@@ -38,6 +38,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from continuum.results import DEM_SOURCES, code_version
+from continuum.scene.schema import key_value
 from continuum.studies.dem import run_variant
 from continuum.studies.distributed import Engine
 from dem_ref.errors import InputError
@@ -54,7 +55,7 @@ MAX_NUDGES = 6
 
 def reference(scene, keys=None):
     """The reference design: the scene's value of each free key, or of ``keys`` (SI)."""
-    return {k: getattr(getattr(scene, k.split(".")[0]), k.split(".")[1]) for k in keys or scene.design["free"]}
+    return {k: key_value(scene.sections, k, "[design.free]") for k in keys or scene.design["free"]}
 
 
 class Evaluator:
