@@ -5,7 +5,10 @@ The slider (translations x and z; y held, no rotations) is pressed with F_N for
 spring of stiffness ``pulling_stiffness``; friction = the mean spring force over the
 sliding phase. Particles: Hertz normal force with viscoelastic damping, the modified
 Mindlin tangential force with its history, mu(P_max) per contact at every step,
-tethers, global viscous damping. Velocity Verlet.
+tethers, global viscous damping. Velocity Verlet. Each bump has its own apex radius R_k
+(docs/model.md section 1, "Radii of their own"): its R_eff, R_k + R_s and f_crit; the
+particles keep the nominal mass (it sets the protocol's time scale, not the quasi-static
+state the protocol converges to).
 
 Cheaper settings, each checked in tests/dem/test_dynamic.py against the plain protocol:
 - ``integrate = "near"``: only particles whose site lies within the reach of the slider
@@ -31,13 +34,13 @@ from numba import njit
 
 from . import hertz
 from .coating import contact_mu, friction_coefficient_jit, pointwise_mu_of_force, switched
+from .contact import bump_constants
 from .errors import InputError
 from .hertz import contact_radius_jit, damping_coefficient_jit, normal_force_jit, peak_pressure_jit
 from .lattice import Bumps
 from .mindlin import tangential_stiffness, tangential_stiffness_jit, update_history
 from .period import PointResult
 from .quasistatic import QuasiStatic
-from .sites import check_radii
 from .sizing import check_dynamic
 from .tethers import tether_force_jit, viscous_force_jit
 
@@ -46,22 +49,27 @@ if TYPE_CHECKING:
 
 # accumulator slots
 A_SPRING, A_NSTEP, A_SAMPLES, A_NC, A_PSUM, A_PSQ, A_PMAX, A_RAD, A_LEAK = range(9)
+# parameter slots (prm) and the per-bump columns (kb: each bump's own radius, contact.BumpConstants)
+(P_E, P_G, P_MP, P_MEFF, P_TAU, P_KX, P_KZ, P_ETAN, P_ETAT, P_MULO, P_MUHI, P_PCRIT, P_REACH, P_PITCH,
+ P_POINTWISE) = range(15)
+K_RSUM, K_REFF, K_FCRIT = range(3)
 
 
 @njit(cache=True)
-def _forces(i0, i1, sx, sy, sz, u, v, xi, touching, fp, slider, vslider, y_s, prm, dt, stats):
+def _forces(i0, i1, sx, sy, sz, kb, u, v, xi, touching, fp, slider, vslider, y_s, prm, dt, stats):
     """Contact, tether and damping forces on particles [i0, i1) and the contact force on the slider.
 
-    prm = [r_sum, e_eff, r_eff, g_eff, m_p, m_eff, tau, kx, kz, eta_n0, eta_t0, mu_lo, mu_hi,
-    p_crit, reach, pitch, pointwise, f_crit] (pointwise 1: the pointwise rule's mu from the
-    force, coating.pointwise_mu_of_force at f_crit [N], the Hertz force at P_crit; else per bump,
-    coating.friction_coefficient_jit). stats receives [contacts, sum P_max, sum P_max^2, max P_max, radius, leak].
-    Returns the contact force on the slider (fx, fz).
+    sz: each sphere's centre height [m] (lattice.Bumps.centre_heights); kb[i] = [R_k + R_s,
+    R_eff, f_crit] of particle i's own apex radius R_k (K_* slots; f_crit [N] the Hertz force
+    at P_crit); prm the P_* slots (pointwise 1: the pointwise rule's mu from the force,
+    coating.pointwise_mu_of_force; else per bump, coating.friction_coefficient_jit). stats
+    receives [contacts, sum P_max, sum P_max^2, max P_max, radius, leak]. Returns the contact
+    force on the slider (fx, fz).
     """
-    r_sum, e_eff, r_eff, g_eff, m_p = prm[0], prm[1], prm[2], prm[3], prm[4]
-    m_eff, tau, kx, kz = prm[5], prm[6], prm[7], prm[8]
-    eta_n0, eta_t0, mu_lo, mu_hi, p_crit, reach = prm[9], prm[10], prm[11], prm[12], prm[13], prm[14]
-    pointwise, f_crit = prm[16] > 0.5, prm[17]
+    e_eff, g_eff, m_p, m_eff, tau = prm[P_E], prm[P_G], prm[P_MP], prm[P_MEFF], prm[P_TAU]
+    kx, kz, eta_n0, eta_t0 = prm[P_KX], prm[P_KZ], prm[P_ETAN], prm[P_ETAT]
+    mu_lo, mu_hi, p_crit, reach = prm[P_MULO], prm[P_MUHI], prm[P_PCRIT], prm[P_REACH]
+    pointwise = prm[P_POINTWISE] > 0.5
     n = np.empty(3)
     vt = np.empty(3)
     ft = np.empty(3)
@@ -77,7 +85,8 @@ def _forces(i0, i1, sx, sy, sz, u, v, xi, touching, fp, slider, vslider, y_s, pr
         dy = sy[i] + u[i, 1] - y_s
         dz = sz[i] + u[i, 2] - slider[1]
         ll = math.sqrt(dx * dx + dy * dy + dz * dz)
-        delta = r_sum - ll
+        r_eff = kb[i, K_REFF]
+        delta = kb[i, K_RSUM] - ll
         if delta <= 0.0:
             touching[i] = False
             xi[i, 0] = xi[i, 1] = xi[i, 2] = 0.0
@@ -94,7 +103,7 @@ def _forces(i0, i1, sx, sy, sz, u, v, xi, touching, fp, slider, vslider, y_s, pr
         fnd = f_n - damping_coefficient_jit(eta_n0, a, m_eff) * vn
         p = peak_pressure_jit(f_n, e_eff, r_eff)
         if pointwise:
-            mu = pointwise_mu_of_force(f_n, f_crit, mu_lo, mu_hi)
+            mu = pointwise_mu_of_force(f_n, kb[i, K_FCRIT], mu_lo, mu_hi)
         else:
             mu = friction_coefficient_jit(p, mu_lo, mu_hi, p_crit)
         update_history(xi[i], n, vt, dt, tangential_stiffness_jit(g_eff, a), mu * f_n, ft)
@@ -144,7 +153,7 @@ def _slider_force(fsx, fsz, t, t_eq, v_pull, k_pull, f_load, m_s, tau, slider, v
 @njit(cache=True)
 def run_steps(n_steps: int, t: float, dt: float, t_eq: float, v_pull: float, k_pull: float, f_load: float,
               m_s: float, sample_steps: int, step0: int, sx: np.ndarray, sy: np.ndarray, sz: np.ndarray,
-              u: np.ndarray, v: np.ndarray, xi: np.ndarray, touching: np.ndarray, fp: np.ndarray,
+              kb: np.ndarray, u: np.ndarray, v: np.ndarray, xi: np.ndarray, touching: np.ndarray, fp: np.ndarray,
               slider: np.ndarray, vslider: np.ndarray, y_s: float, prm: np.ndarray, near: bool,
               acc: np.ndarray, trace: np.ndarray, window: np.ndarray) -> float:
     """Advance the system n_steps of velocity Verlet from time t; returns the new time.
@@ -154,14 +163,12 @@ def run_steps(n_steps: int, t: float, dt: float, t_eq: float, v_pull: float, k_p
     integrated particles (x-sorted), advanced with the slider when near is True.
     """
     stats = np.zeros(6)
-    reach = prm[14]
-    tau = prm[6]
-    m_p = prm[4]
+    reach, tau, m_p, pitch = prm[P_REACH], prm[P_TAU], prm[P_MP], prm[P_PITCH]
     fs = np.empty(2)
     i0, i1 = window[0], window[1]
     if near:
-        i0, i1 = _advance(i0, i1, sx, slider[0], reach + 2.0 * prm[15])
-    fsx, fsz = _forces(i0, i1, sx, sy, sz, u, v, xi, touching, fp, slider, vslider, y_s, prm, dt, stats)
+        i0, i1 = _advance(i0, i1, sx, slider[0], reach + 2.0 * pitch)
+    fsx, fsz = _forces(i0, i1, sx, sy, sz, kb, u, v, xi, touching, fp, slider, vslider, y_s, prm, dt, stats)
     _slider_force(fsx, fsz, t, t_eq, v_pull, k_pull, f_load, m_s, tau, slider, vslider, fs)
     h = 0.5 * dt / m_p
     for step in range(n_steps):
@@ -174,8 +181,8 @@ def run_steps(n_steps: int, t: float, dt: float, t_eq: float, v_pull: float, k_p
             slider[k] += dt * vslider[k]
         t += dt
         if near:
-            i0, i1 = _advance(i0, i1, sx, slider[0], reach + 2.0 * prm[15])
-        fsx, fsz = _forces(i0, i1, sx, sy, sz, u, v, xi, touching, fp, slider, vslider, y_s, prm, dt, stats)
+            i0, i1 = _advance(i0, i1, sx, slider[0], reach + 2.0 * pitch)
+        fsx, fsz = _forces(i0, i1, sx, sy, sz, kb, u, v, xi, touching, fp, slider, vslider, y_s, prm, dt, stats)
         spring = _slider_force(fsx, fsz, t, t_eq, v_pull, k_pull, f_load, m_s, tau, slider, vslider, fs)
         for i in range(i0, i1):
             for k in range(3):
@@ -206,13 +213,16 @@ def run_steps(n_steps: int, t: float, dt: float, t_eq: float, v_pull: float, k_p
 
 @dataclass
 class Particles:
-    """The bumps of a dynamic run, x-sorted: rest sites (sx, sy) [m] and height offsets sz
-    [m], ids, tether displacements u [m], velocities v [m/s], Mindlin histories xi [m],
-    contact flags, forces fp [N]; the slider's (x, z) [m] and the reach [m] beyond which a
-    contact counts as a leak."""
+    """The bumps of a dynamic run, x-sorted: rest sites (sx, sy) [m], apex offsets dz [m] and
+    sphere centre heights sz [m] (lattice.Bumps.centre_heights), each bump's kb = [R_k + R_s,
+    R_eff, f_crit] (K_* columns, of its own radius), ids, tether displacements u [m],
+    velocities v [m/s], Mindlin histories xi [m], contact flags, forces fp [N]; the slider's
+    (x, z) [m] and the reach [m] beyond which a contact counts as a leak."""
     sx: np.ndarray
     sy: np.ndarray
+    dz: np.ndarray
     sz: np.ndarray
+    kb: np.ndarray
     ids: np.ndarray
     u: np.ndarray
     v: np.ndarray
@@ -231,7 +241,6 @@ class Dynamic:
             raise InputError(f"tethers.model = {scene.tethers.model!r} with dem.mode = 'dynamic': the "
                              "dynamic protocol has independent tethers only; use mode = 'quasistatic' "
                              "or model = 'tethered'")
-        check_radii(scene.pattern, "the dynamic protocol")
         self.scene = scene
         self.qs = QuasiStatic(scene)     # refuses a flat lattice; gives the start state and reach
         self.c = self.qs.c
@@ -245,9 +254,10 @@ class Dynamic:
     def omega_max(self, st: Mapping[str, Any]) -> float:
         """Fastest mode [rad/s]: slider on all contacts (normal, tangential) or one particle."""
         c, sc = self.c, self.scene
-        delta = hertz.overlap(st["force"], c.e_eff, c.r_eff)
-        a = hertz.contact_radius(delta, c.r_eff)
-        k_n = hertz.normal_stiffness(delta, c.e_eff, c.r_eff)
+        r_eff = hertz.effective_radius(st["bump_radius"], sc.slider.radius)
+        delta = hertz.overlap(st["force"], c.e_eff, r_eff)
+        a = hertz.contact_radius(delta, r_eff)
+        k_n = hertz.normal_stiffness(delta, c.e_eff, r_eff)
         k_t = tangential_stiffness(c.g_eff, a)
         w_slider_z = math.sqrt(np.sum(k_n) / sc.slider.mass)
         w_slider_x = math.sqrt((np.sum(k_t) + sc.dem.pulling_stiffness) / sc.slider.mass)
@@ -283,7 +293,10 @@ class Dynamic:
                       -reach, reach)
         order = np.argsort(bumps.xy[:, 0], kind="stable")
         n = len(order)
-        ps = Particles(sx=bumps.xy[order, 0].copy(), sy=bumps.xy[order, 1].copy(), sz=bumps.dz[order].copy(),
+        own = bump_constants(bumps.radius[order], sc.slider, c, sc.coating)
+        ps = Particles(sx=bumps.xy[order, 0].copy(), sy=bumps.xy[order, 1].copy(), dz=bumps.dz[order].copy(),
+                       sz=bumps.centre_heights(sc.pattern.bump_radius)[order],
+                       kb=np.ascontiguousarray(np.column_stack([own.r_sum, own.r_eff, own.f_crit])),
                        ids=bumps.ids[order], u=np.zeros((n, 3)), v=np.zeros((n, 3)), xi=np.zeros((n, 3)),
                        touching=np.zeros(n, dtype=np.bool_), fp=np.zeros((n, 3)), slider=np.array([0.0, 0.0]),
                        reach=reach)
@@ -294,7 +307,8 @@ class Dynamic:
             ps.slider[1] = st["z"]
         else:
             near_axis = ps.sx ** 2 + ps.sy ** 2 < reach ** 2
-            ps.slider[1] = np.max(np.sqrt(np.maximum(c.r_sum ** 2 - ps.sx[near_axis] ** 2
+            r_sum = ps.kb[near_axis, K_RSUM]
+            ps.slider[1] = np.max(np.sqrt(np.maximum(r_sum ** 2 - ps.sx[near_axis] ** 2
                                                      - ps.sy[near_axis] ** 2, 0.0)) + ps.sz[near_axis])
         return ps
 
@@ -302,10 +316,10 @@ class Dynamic:
         """Velocity Verlet over equilibration and sliding (run_steps in chunks, progress every
         5 s); returns the accumulators, the sampled trace and the number of steps."""
         sc, d, c = self.scene, self.scene.dem, self.c
-        prm = np.array([c.r_sum, c.e_eff, c.r_eff, c.g_eff, c.m_particle, c.m_eff, d.damping_time,
+        prm = np.array([c.e_eff, c.g_eff, c.m_particle, c.m_eff, d.damping_time,
                         sc.tethers.k_xy, sc.tethers.k_z, d.normal_damping, d.tangential_damping,
                         sc.coating.mu_low, sc.coating.mu_high, sc.coating.p_crit, ps.reach, sc.pattern.pitch,
-                        float(sc.coating.friction_rule == "pointwise"), c.f_crit])
+                        float(sc.coating.friction_rule == "pointwise")])
         n_steps = int(math.ceil((d.equilibration_time + d.sliding_time) / dt))
         sample_steps = max(1, int(round(d.sample_every / dt)))
         trace = np.full((n_steps // sample_steps + 2, 4), np.nan)
@@ -317,7 +331,7 @@ class Dynamic:
         while done < n_steps:
             m = min(chunk, n_steps - done)
             t = run_steps(m, t, dt, d.equilibration_time, d.sliding_velocity, d.pulling_stiffness,
-                          f_n, sc.slider.mass, sample_steps, done, ps.sx, ps.sy, ps.sz, ps.u, ps.v, ps.xi,
+                          f_n, sc.slider.mass, sample_steps, done, ps.sx, ps.sy, ps.sz, ps.kb, ps.u, ps.v, ps.xi,
                           ps.touching, ps.fp, ps.slider, vslider, 0.0, prm, near, acc, trace, window)
             done += m
             if not np.isfinite(ps.slider).all():
@@ -335,10 +349,10 @@ class Dynamic:
         pstd = math.sqrt(max(acc[A_PSQ] / max(acc[A_NC], 1.0) - pmean ** 2, 0.0))
         friction = acc[A_SPRING] / max(acc[A_NSTEP], 1.0)
         sel = ps.touching
-        contacts = dict(ids=ps.ids[sel], site=np.column_stack([ps.sx[sel], ps.sy[sel]]), dz=ps.sz[sel],
+        contacts = dict(ids=ps.ids[sel], site=np.column_stack([ps.sx[sel], ps.sy[sel]]), dz=ps.dz[sel],
                         displacement=ps.u[sel], trace=trace[np.isfinite(trace[:, 0])],
                         slider=np.array([ps.slider[0], 0.0, ps.slider[1]]))
-        contacts.update(self._contact_state(ps.sx[sel], ps.sy[sel], ps.sz[sel], ps.u[sel], ps.slider))
+        contacts.update(self._contact_state(ps.sx[sel], ps.sy[sel], ps.sz[sel], ps.kb[sel], ps.u[sel], ps.slider))
         return PointResult(
             normal_load=float(f_n), n_contacts=float(acc[A_NC] / ns), contact_radius=float(acc[A_RAD] / ns),
             pmax_mean=float(pmean), pmax_std=float(pstd), pmax_max=float(acc[A_PMAX]),
@@ -349,12 +363,13 @@ class Dynamic:
             extra=dict(timestep=dt, steps=int(n_steps), particles=len(ps.sx), leaks=int(acc[A_LEAK]),
                        friction_rule=self.scene.coating.friction_rule))
 
-    def _contact_state(self, sx, sy, sz, u, slider):
-        """Normal force, P_max and mu of the final contacts (the per-contact arrays)."""
+    def _contact_state(self, sx, sy, sz, kb, u, slider):
+        """Normal force, P_max and mu of the final contacts (the per-contact arrays), each of
+        its own radius (kb)."""
         c, co = self.c, self.scene.coating
         d = np.column_stack([sx + u[:, 0] - slider[0], sy + u[:, 1], sz + u[:, 2] - slider[1]])
         dist = np.linalg.norm(d, axis=1)
-        f = hertz.normal_force(c.r_sum - dist, c.e_eff, c.r_eff)
-        p = hertz.peak_pressure(f, c.e_eff, c.r_eff)
+        f = hertz.normal_force(kb[:, K_RSUM] - dist, c.e_eff, kb[:, K_REFF])
+        p = hertz.peak_pressure(f, c.e_eff, kb[:, K_REFF])
         return dict(force=f, pmax=p, mu=contact_mu(p, co),
                     normal=d / dist[:, None])

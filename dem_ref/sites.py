@@ -136,22 +136,3 @@ def site_bumps(pattern: Pattern, xmin: float, xmax: float, ymin: float,
     inside = (xy[:, 0] >= xmin) & (xy[:, 0] <= xmax) & (xy[:, 1] >= ymin) & (xy[:, 1] <= ymax)
     ij, xy, ids = ij[inside], xy[inside], ids[inside]
     return ij, xy, ids, dz_rows[inside] + height_offsets(ij, pattern.height_scatter, pattern.seed), r_rows[inside]
-
-
-def check_radii(pattern: Pattern, model: str) -> None:
-    """InputError when the table gives radii other than [pattern] bump_radius (to 1e-9), or a
-    radius_grading grades them: ``model`` takes one radius (docs/model.md section 1)."""
-    g = pattern.radius_grading
-    if g is not None and abs(g.to / pattern.bump_radius - 1.0) > 1e-9:
-        raise InputError(f"[pattern] radius_grading.to = {g.to:g} m: {model} takes one bump radius; allowed: "
-                         "no radius_grading (or to = bump_radius) with it")
-    if pattern.lattice != "sites" or not table_of(pattern).radius:
-        return
-    table = table_of(pattern)
-    r = np.asarray(table.radius, float)
-    bad = np.nonzero(np.abs(r / pattern.bump_radius - 1.0) > 1e-9)[0]
-    if len(bad):
-        k = int(bad[0])
-        raise InputError(f"{table.source or 'sites'} line {table.lines[k]}: radius {r[k]:g} m differs from "
-                         f"[pattern] bump_radius = {pattern.bump_radius:g} m; per-bump radii are not taken by "
-                         f"{model} yet; allowed: leave the radius column out or give bump_radius on every line")

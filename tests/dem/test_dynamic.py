@@ -31,6 +31,35 @@ def test_dynamic_matches_quasistatic(scene_factory, f_n, p_crit):
     assert dyn.n_contacts == pytest.approx(qs.n_contacts, rel=0.03)
 
 
+def test_dynamic_takes_each_bumps_own_radius(tmp_path):
+    """Bumps of their own radius (docs/model.md section 1): a sites file of the hex lattice
+    with every other row of 6 um bumps among the 5 um ones (periodic along the slide, so one
+    pitch of quasi-static positions is the period). The dynamic protocol under the pointwise
+    rule at 0.1 N (9x F_trans) equals the quasi-static reduction on the same bumps within 1 %
+    (as on the plain lattice above; measured 0.06 %), while the plain lattice's COF differs
+    by more than that (measured +18 %: the radii matter here)."""
+    import numpy as np
+
+    from continuum.scene import from_dict, load
+    from dem_ref.lattice import lattice_sites
+    p, half = 3e-6, 120e-6
+    ij, xy = lattice_sites(p, 0.0, "hex", -half, half, -half, half)[:2]
+    radius = np.where(ij[:, 1] % 2 == 0, 5e-6, 6e-6)
+    rows = [f"{x * 1e6:.6f}, {y * 1e6:.6f}, {r * 1e6:g}" for (x, y), r in zip(xy, radius)]
+    (tmp_path / "rows.csv").write_text("\n".join(["x [um], y [um], radius [um]"] + rows) + "\n")
+    coating = '[coating]\np_crit = "2 GPa"\nfriction_rule = "pointwise"\n'
+    dem = "[dem]\n" + "\n".join(f"{k} = {v!r}".replace("'", '"') for k, v in FAST.items()) + "\n"
+    (tmp_path / "rows.toml").write_text(f'[pattern]\nlattice = "sites"\nsites = "rows.csv"\n{coating}{dem}')
+    sc = load(tmp_path / "rows.toml")
+    dyn = Dynamic(sc).solve(0.1)
+    qs = QuasiStatic(sc).solve(0.1)
+    plain = QuasiStatic(from_dict({"coating": {"p_crit": "2 GPa", "friction_rule": "pointwise"}})).solve(0.1)
+    assert dyn.extra["leaks"] == 0
+    assert dyn.cof == pytest.approx(qs.cof, rel=0.01)
+    assert dyn.n_contacts == pytest.approx(qs.n_contacts, rel=0.03)
+    assert abs(plain.cof / qs.cof - 1) > 0.03
+
+
 def test_near_window_equals_all_particles(scene_factory):
     near, _ = _dyn(scene_factory, 0.01, integrate="near", sliding_time="8 us")
     full, _ = _dyn(scene_factory, 0.01, integrate="all", sliding_time="8 us")
@@ -69,7 +98,8 @@ def _contact_force(prm, delta, c, xi, touching, v_slide, dt=1e-5):
     one = np.zeros(1)
     fp, stats = np.zeros((1, 3)), np.zeros(6)
     slider = np.array([0.0, c.r_sum - delta])      # centre straight above the bump
-    _forces(0, 1, one, one.copy(), one.copy(), np.zeros((1, 3)), np.zeros((1, 3)), xi, touching,
+    kb = np.array([[c.r_sum, c.r_eff, c.f_crit]])
+    _forces(0, 1, one, one.copy(), one.copy(), kb, np.zeros((1, 3)), np.zeros((1, 3)), xi, touching,
             fp, slider, np.array([v_slide, 0.0]), 0.0, prm, dt, stats)
     return fp[0, 0], -fp[0, 2]
 
@@ -88,8 +118,8 @@ def test_the_kernels_mu_switches_on_loading_and_back_on_unloading(scene_factory)
     sc = scene_factory(coating={"p_crit": "2 GPa"})
     co = sc.coating
     c = contact_constants(sc.pattern, sc.material, sc.slider, co)
-    prm = np.array([c.r_sum, c.e_eff, c.r_eff, c.g_eff, 1e-15, 1e-15, 1e-6, 0.0, 0.0, 0.0, 0.0,
-                    co.mu_low, co.mu_high, co.p_crit, 1.0, sc.pattern.pitch])
+    prm = np.array([c.e_eff, c.g_eff, 1e-15, 1e-15, 1e-6, 0.0, 0.0, 0.0, 0.0,
+                    co.mu_low, co.mu_high, co.p_crit, 1.0, sc.pattern.pitch, 0.0])     # per-bump rule
 
     def overlap_at(ratio):
         """delta [m] whose Hertz P_max is ratio * P_crit: a = pi R* P / (2 E*), delta = a^2 / R*."""

@@ -9,8 +9,6 @@ import pytest
 from same_results import assert_same_points
 
 from continuum.scene import from_dict, load
-from dem_ref.dynamic import Dynamic
-from dem_ref.errors import InputError
 from dem_ref.halfspace import HalfSpace
 from dem_ref.lattice import Bumps, lattice_sites
 from dem_ref.quasistatic import QuasiStatic
@@ -96,18 +94,6 @@ def test_a_larger_bump_takes_more_load_than_its_ring_mates(tmp_path, cls, f_n):
     before = {tuple(np.round(s / P, 6)): v for s, v in zip(ref["site"], ref["force"])}
     assert f_big > before[(1.0, 0.0)]
     assert all(v < before[k] for k, v in force.items() if k != (1.0, 0.0))
-
-
-def test_the_dynamic_protocol_refuses_radii_of_their_own(tmp_path):
-    """The dynamic protocol has one particle radius: another radius on a line is a one-line
-    InputError naming the file's line."""
-    xy = _lattice(half=30e-6)
-    radius = np.full(len(xy), R)
-    radius[3] = 6e-6
-    sc = _scene(tmp_path, xy, radius, tail='[dem]\nmode = "dynamic"\n', name="other")
-    with pytest.raises(InputError, match=r"other.csv line 5: radius 6e-06 m differs from \[pattern\] bump_r") as err:
-        Dynamic(sc)
-    assert "\n" not in str(err.value)
 
 
 GRADED = {"radius_grading": {"to": "8 um", "over": "20 um"}, "height_grading": {"to": "-50 nm", "over": "20 um"}}
