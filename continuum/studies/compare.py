@@ -245,7 +245,7 @@ def run_compare(scene: Scene, out_dir: str | Path, level: int | None = None, pro
         raise InputError(f"continuum {continuum_dir}: no results.json there; run superlub fe first")
     out_dir = Path(out_dir)
     engine = engine or Engine()
-    say = progress and not engine.distributed
+    say = progress and engine.task_lines
     single, single_note = single_bump_plan(scene)
     jobs: list[tuple[Callable[..., dict], tuple]] = [
         (run_dem, (scene.replace({"tethers.model": m}), out_dir / name, None, say))

@@ -66,6 +66,13 @@ class Engine:
     def distributed(self) -> bool:
         return self.workers is not None or self.scheduler is not None
 
+    @property
+    def task_lines(self) -> bool:
+        """Whether a task's own progress lines reach this terminal unmixed: serial, or a
+        local cluster of one worker (its stderr is this one's; under --ranks the mpirun
+        child's lines are passed on as they come)."""
+        return not self.distributed or (self.scheduler is None and self.workers == 1)
+
     def describe(self) -> dict[str, Any]:
         """The ``engine`` entry of results.json (not part of any point's record): for a
         running scheduler, ``processes`` says what its workers are (asked of them)."""

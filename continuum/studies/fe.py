@@ -286,7 +286,7 @@ def run_fe(scene: Scene, out_dir: str | Path, level: int | None = None, progress
         if comm.rank == 0:
             write_json(out_dir / "results.json", results)
 
-    tasks = [(params, variant, str(out_dir), level, progress and not engine.distributed, fields,
+    tasks = [(params, variant, str(out_dir), level, progress and engine.task_lines, fields,
               (i * len(loads), len(variants) * len(loads)))
              for i, (params, variant) in enumerate(variants)]
     def save():

@@ -187,9 +187,9 @@ def run_refine(scene: Scene, out_dir: str | Path, levels: list[int], progress: b
     dirs = {lv: out_dir / (f"contact-{lv}" if contact else f"level-{lv}") for lv in levels}
     if contact:
         tasks = [(scene.replace({"mesh.contact_refinement": lv}), dirs[lv], scene.mesh.refinement,
-                  progress and not engine.distributed, False) for lv in levels]
+                  progress and engine.task_lines, False) for lv in levels]
     else:
-        tasks = [(scene, dirs[lv], lv, progress and not engine.distributed, False) for lv in levels]
+        tasks = [(scene, dirs[lv], lv, progress and engine.task_lines, False) for lv in levels]
     per_level = dict(zip(levels, engine.map(run_fe, tasks, label="refine",
                                             points=[len(scene.variants()) * len(scene.load.normal_load)]
                                             * len(levels))))

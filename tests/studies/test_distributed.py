@@ -171,3 +171,14 @@ def test_an_mpirun_task_streams_its_lines_and_fails_with_its_tail(capfd):
     assert capfd.readouterr().err.count("progress line of a rank") == 2
     with pytest.raises(RuntimeError, match=r"mpirun -n 2 task failed \(exit [1-9].*a task's own last words"):
         run_under_mpi(sys.exit, ("a task's own last words",), 2)
+
+
+def test_one_local_worker_shows_its_tasks_lines(capfd):
+    """A task's own progress lines (a long FE point's) are shown where they cannot mix: serial
+    or one local worker, whose output reaches this terminal (the worker inherits this
+    process's descriptors); two workers' lines would interleave, so there the studies print
+    the engine's per-task lines only."""
+    assert Engine().task_lines and Engine(workers=1).task_lines and not Engine(workers=2).task_lines
+    with Engine(workers=1, progress=False) as eng:
+        eng.map(print, [("line of a task on the worker",)], label="probe")
+    assert "line of a task on the worker" in capfd.readouterr().out
