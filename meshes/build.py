@@ -67,9 +67,30 @@ def build_mesh(scene: MeshScene, level: int | None = None, out_dir: str | Path |
     level = scene.mesh.refinement if level is None else int(level)
     key = mesh_key(scene, level)
     out = Path(out_dir) if out_dir is not None else DEFAULT_ROOT / key
-    cached = _cached(out, key)
-    if cached is not None:
-        return MeshResult(out, cached)
+    with _building(out):
+        cached = _cached(out, key)
+        if cached is not None:
+            return MeshResult(out, cached)
+        return _build(scene, level, key, out, progress, render)
+
+
+@contextlib.contextmanager
+def _building(out):
+    """Hold out/.lock (an advisory file lock) while the mesh in ``out`` is looked up and
+    built: two processes asking for the same mesh (two Dask workers, two test workers) build
+    it once, the second reading the first's files when they are whole."""
+    import fcntl
+    out.mkdir(parents=True, exist_ok=True)
+    with open(out / ".lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(lock, fcntl.LOCK_UN)
+
+
+def _build(scene, level, key, out, progress, render):
+    """Plan, mesh with Gmsh, write and render the mesh of ``scene`` at ``level`` in ``out``."""
     say = progress or (lambda msg: None)
     t0 = time.perf_counter()
     pl = make_plan(scene, level)

@@ -217,6 +217,23 @@ def test_same_scene_gives_the_same_mesh(tmp_path, scene_factory):
     assert (tmp_path / "a" / "mesh.msh").stat().st_mtime_ns == mtime and c.summary == a.summary
 
 
+def test_two_processes_asking_for_one_mesh_build_it_once(tmp_path):
+    """Two processes (two Dask or test workers) asking for the same mesh at once: the second
+    waits on the first's lock and reads its files, so both get one build (the same summary,
+    its build time included) and the mesh file is written once."""
+    import json
+    import subprocess
+    import sys
+    code = ("import json, sys; from continuum.scene import from_dict; from meshes.build import build_mesh; "
+            "sc = from_dict({'pattern': {'lattice': 'flat'}, 'load': {'normal_load': '1 mN'}}); "
+            "r = build_mesh(sc, 0, sys.argv[1], render=False); "
+            "print(json.dumps(r.summary))")
+    procs = [subprocess.Popen([sys.executable, "-c", code, str(tmp_path / "m")], stdout=subprocess.PIPE,
+                              text=True) for _ in range(2)]
+    first, second = (json.loads(p.communicate(timeout=600)[0].strip().splitlines()[-1]) for p in procs)
+    assert first == second and first["time"] > 0
+
+
 def test_png_is_not_blank(levels):
     from matplotlib.image import imread
     img = imread(levels[1][0].directory / "mesh.png")
