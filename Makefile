@@ -32,8 +32,11 @@ demo: $(STAMP)
 	$(VENV)/bin/superlub report $(DEMO) --title "superlub demo: does the tethered reduction hold on the paper's pattern?"
 	@$(STEP) check $(DEMO)
 
+# Two pytest workers (pytest-xdist), one per core; a test file stays on one worker (its
+# module fixtures are built once). The tests' meshes are built once however many ask
+# (meshes.build_mesh's lock).
 test: $(STAMP)
-	$(VENV)/bin/python -m pytest
+	$(VENV)/bin/python -m pytest -n 2 --dist loadfile
 
 # ruff (pyproject.toml [tool.ruff]): pyflakes, pycodestyle, import order, numpy rules;
 # mypy (pyproject.toml [tool.mypy]): the type hints of dem_ref, meshes and continuum but fe/

@@ -201,6 +201,12 @@ def areal_density(pitch: float, lattice: str) -> float:
     return 1.0 / (lattice_of(lattice).a2y * pitch * pitch)
 
 
+def pitch_at_density(density: float, lattice: str) -> float:
+    """p [m] = 1 / sqrt(a2y n_A): the pitch of ``lattice`` with n_A [1/m^2] bumps per unit area
+    (the inverse of areal_density)."""
+    return 1.0 / math.sqrt(lattice_of(lattice).a2y * density)
+
+
 class Bumps:
     """The bumps of a region: lattice indices, ids, site positions, apex height offsets dz [m]
     and apex radii [m] (of the pattern's lattice with its gradings, grading.py, or of its

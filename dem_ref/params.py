@@ -60,6 +60,11 @@ class Pattern:
                              "distance p, bumps listed one by one ('sites': [pattern] sites), or a flat "
                              "surface")
     pitch: float = param(3e-6, "m", **closed(1e-8, 1e-2), doc="nearest-neighbour distance p")
+    areal_density: float | None = param(
+        None, "1/m^2", **closed(1e4, 1e16),
+        doc="hex or square lattice, instead of pitch: bumps per unit area n_A; the pitch is then the "
+            "lattice's at that density, p = 1 / sqrt(a2y n_A) (a [sweep] of lattice compares hex and "
+            "square at equal density); docs/model.md section 1")
     bump_radius: float = param(5e-6, "m", **closed(1e-8, 1e-2), doc="bump (particle) radius R")
     height_scatter: float = param(0.0, "m", **closed(0.0, 1e-2),
                                   doc="Dz: each bump shifted by uniform dz in [-Dz, Dz]")

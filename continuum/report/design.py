@@ -9,6 +9,8 @@ target contour, the reference (circle) and the design found (diamond).
 design_cof.png: the COF at each of the scene's loads, one panel per load and friction rule
 (the scene's rule in the first row(s), the other below).
 design_inverse.png (an inverse design without a map): its grid of two free keys as the map.
+A map over a choice (e.g. "pattern.lattice" = ["hex", "square"]) draws one line per choice
+against the other key instead of contours (nothing lies between two lattices).
 """
 from __future__ import annotations
 
@@ -32,6 +34,7 @@ DISPLAY = {
     "tethers.k_z": ("K_z", "N/m", 1.0), "tethers.k_xy": ("K_x = K_y", "N/m", 1.0),
     "tethers.body_compliance": ("cap compliance c_b", "m/N", 1.0),
     "pattern.radius_grading.to": ("graded radius at its end R_o", "um", 1e6),
+    "pattern.areal_density": ("bump density n_A", "1/mm^2", 1e-6),
     "pattern.radius_grading.over": ("radius grading length", "um", 1e6),
 }
 
@@ -94,9 +97,45 @@ def _hatch(ax, xx, yy, mask, hatch, label):
         ax.plot([], [], " ", label=f"{hatch}: {label}")
 
 
+def _choice_axis(res):
+    """The axis (0 or 1) of a map whose key is a choice (numeric: False), or None."""
+    from continuum.studies.design.study import numeric
+    return next((a for a, v in enumerate(res["values"]) if not numeric(v)), None)
+
+
+def _lines(ax, res, grid, label, log_y):
+    """One line per choice of the map's choice axis: ``grid`` (the map's values, SI) against
+    the other key, the paper's operating point starred."""
+    c = _choice_axis(res)
+    o = 1 - c
+    key, values = res["keys"][o], res["values"][o]
+    name, factor = display(key)
+    x = np.asarray(values, dtype=float) * factor
+    op = res["operating_point"]
+    for j, choice in enumerate(res["values"][c]):
+        y = grid[j, :] if c == 0 else grid[:, j]
+        ax.plot(x, y, "o-", label=f"{res['keys'][c].split('.')[-1]} = {choice}")
+        if op.get(res["keys"][c]) == choice and op.get(key) is not None and op[key] in values:
+            ax.plot(op[key] * factor, y[list(values).index(op[key])], "*", ms=14, color="gold", mec="k",
+                    zorder=5, label="the paper's operating point")
+    ax.set_xlabel(name)
+    ax.set_ylabel(label)
+    if _log_spaced(values):
+        ax.set_xscale("log")
+    if log_y:
+        ax.set_yscale("log")
+    ax.legend(fontsize=7, loc="best", framealpha=0.85)
+
+
 def plot_f_trans(res, path):
     """The F_trans map (module doc)."""
     from matplotlib.colors import LogNorm
+    if _choice_axis(res) is not None:
+        fig, ax = subplots(figsize=(7.0, 4.8))
+        _lines(ax, res, _array(res["maps"]["f_trans"]) * 1e3, "F_trans [mN]", True)
+        ax.set_title(f"F_trans, {res['model']} reduction ({res['scene']['name']})", fontsize=10)
+        save(fig, path, dpi=120)
+        return
     f = _array(res["maps"]["f_trans"]) * 1e3
     fig, ax = subplots(figsize=(7.5, 5.5))
     (xx, yy), factors = _axes(ax, res)
@@ -150,14 +189,19 @@ def plot_cof(res, path):
     for r_i, r in enumerate(rules):
         block = list(axes[r_i * per_rule:(r_i + 1) * per_rule].flat)
         for ax, load in zip(block, loads):
-            (xx, yy), factors = _axes(ax, res)
             cof = _array(by_rule[r][load])
+            title = (f"COF, {r.replace('_', ' ')} rule{' (scene)' if r == rule else ''}, "
+                     f"F_N = {float(load) * 1e3:g} mN")
+            if _choice_axis(res) is not None:
+                _lines(ax, res, cof, "COF", False)
+                ax.set_title(title, fontsize=9)
+                continue
+            (xx, yy), factors = _axes(ax, res)
             cs = ax.contourf(xx, yy, cof, levels=np.linspace(min(mu), max(mu), 11), cmap="magma_r",
                              extend="both")
             fig.colorbar(cs, ax=ax, label="COF")
             _marks(ax, res, factors)
-            ax.set_title(f"COF, {r.replace('_', ' ')} rule{' (scene)' if r == rule else ''}, "
-                         f"F_N = {float(load) * 1e3:g} mN", fontsize=9)
+            ax.set_title(title, fontsize=9)
         for ax in block[n:]:
             ax.axis("off")
     save(fig, path)

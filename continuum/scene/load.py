@@ -5,7 +5,7 @@ import sys
 from pathlib import Path
 
 from .design import design_section
-from .schema import SECTIONS, Scene, SceneError, field_value, fields_of, key_meta, key_value, moved_from
+from .schema import SECTIONS, Scene, SceneError, density_pitch, field_value, fields_of, key_meta, key_value, moved_from
 from .sites import check_spacing
 from .sweep import flatten, sweep_values
 
@@ -33,6 +33,8 @@ def from_dict(data: dict, name: str = "scene", source: str | None = None) -> Sce
                 raise SceneError(f"[{sec}] {key}: unknown key; allowed: {', '.join(fields)}")
         base = Path(source).parent if source else None
         sections[sec] = cls(**{k: field_value(sec, k, v, fields[k], base) for k, v in given.items()})
+    sections["pattern"] = density_pitch(sections["pattern"], sections["pattern"].pitch
+                                        if "pitch" in data.get("pattern", {}) else None)
     sweep = {}
     if not isinstance(sweep_raw, dict):
         raise SceneError("sweep: expected a [sweep] table of dotted keys")

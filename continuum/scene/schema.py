@@ -13,6 +13,7 @@ from continuum.bem.params import Bem
 from continuum.fe.params import Continuum
 from dem_ref.errors import InputError
 from dem_ref.grading import Grading
+from dem_ref.lattice import pitch_at_density
 from dem_ref.params import DEM_SECTIONS, Coating, Dem, Load, Material, Pattern, Slider, Tethers
 from dem_ref.sites import SiteTable
 from meshes.params import Mesh
@@ -80,6 +81,10 @@ class Scene:
             if part:
                 value = dataclasses.replace(getattr(sections[sec], name), **{part[0]: value})
             sections[sec] = dataclasses.replace(sections[sec], **{name: value})
+        if sections["pattern"].areal_density is not None and "pattern.pitch" in params:
+            raise SceneError("[sweep] pattern.pitch: the scene sets [pattern] areal_density, which fixes the "
+                             "pitch; allowed: vary pattern.areal_density, or set pitch instead of it")
+        sections["pattern"] = density_pitch(sections["pattern"])
         return Scene(self.name, sections, {}, self.source, self.design)
 
     def variants(self) -> list[tuple[dict[str, Any], Scene]]:
@@ -213,6 +218,23 @@ def key_meta(key, where, real=True, example="pattern.pitch", tables=False):
     if real and (meta["kind"] is not float or isinstance(meta["_default"], (tuple, str))):
         raise SceneError(f"{where} {key}: not a real-valued scalar key")
     return meta
+
+
+def density_pitch(pattern: Pattern, given_pitch: float | None = None) -> Pattern:
+    """The pattern with the pitch of its [pattern] areal_density (lattice.pitch_at_density)
+    when it sets one; ``given_pitch``: a pitch the scene file also gives (refused unless it is
+    that pitch, as results.json writes both back)."""
+    n = pattern.areal_density
+    if n is None:
+        return pattern
+    if pattern.lattice not in ("hex", "square"):
+        raise SceneError(f"[pattern] areal_density with lattice = {pattern.lattice!r}: a density sets the "
+                         "pitch of a hex or square lattice; allowed: lattice = \"hex\" or \"square\"")
+    pitch = pitch_at_density(n, pattern.lattice)
+    if given_pitch is not None and abs(given_pitch / pitch - 1.0) > 1e-12:
+        raise SceneError("[pattern] pitch and areal_density: give one (the density sets the pitch, "
+                         f"{pitch:.6g} m here)")
+    return dataclasses.replace(pattern, pitch=pitch)
 
 
 def key_value(sections: dict[str, Any], key: str, where: str) -> Any:

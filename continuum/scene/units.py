@@ -39,5 +39,5 @@ def describe(unit):
     examples = {"m": '"5 um"', "Pa": '"4 GPa"', "N": '"1 mN"', "N/m": '"1.1e5 N/m"',
                 "kg": '"9.2e-11 g"', "s": '"1e-5 us"', "m/s": '"1 m/s"', "kg/m^3": '"2.2 g/cm^3"',
                 "rad": '"0 deg"', "1/(m*s)": '"1e-3 1/(us*um)"',
-                "m/N": '"1e-6 m/N"'}
+                "m/N": '"1e-6 m/N"', "1/m^2": '"1.28e5 1/mm^2"'}
     return f"a quantity in {unit} (like {examples.get(unit, unit)})" if unit else "a plain number"

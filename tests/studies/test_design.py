@@ -262,3 +262,37 @@ def test_inverse_design_over_a_gradings_end_radius(tmp_path):
     assert math.log(to / hi) == pytest.approx(0.0, abs=1e-3) and to >= lo
     with pytest.raises(SceneError, match=r"\[design.free\] pattern.radius_grading.to: \[pattern\] has no radius_grad"):
         from_dict({"design": {"f_trans_min": "12 mN", "free": free}})
+
+
+LATTICE_MAP = """[pattern]
+{pattern}
+[load]
+normal_load = ["1 mN"]
+[sweep]
+"pattern.lattice" = ["hex", "square"]
+"coating.p_crit" = ["2 GPa", "4 GPa"]
+"""
+
+
+def test_a_map_of_hex_against_square_at_equal_density(tmp_path):
+    """[sweep] "pattern.lattice" = ["hex", "square"] is a map axis (a choice: lines per
+    lattice, no exponent along it). With [pattern] areal_density the two lattices have the
+    same bumps per area, and F_trans is n_A times a lattice-free factor in both the S and the
+    O limit (F_S = pi n_A R_s f_c^2 / K_z, F_O ∝ n_A, docs/model.md section 3): hex and square
+    agree within 0.3 % (the lattices' discreteness at ~80 contacts; measured 0.09 %). At the
+    same pitch instead, the ratio is the density ratio 2 / sqrt(3) within 1 % (measured
+    1.149-1.155). A pitch beside the density is one line."""
+    f = {}
+    for how, pattern in (("density", 'areal_density = "1.283e5 1/mm^2"'), ("pitch", 'pitch = "3 um"')):
+        scene = tmp_path / f"{how}.toml"
+        scene.write_text(LATTICE_MAP.format(pattern=pattern))
+        assert main(["design", str(scene), "--out", str(tmp_path / how), "--quiet"]) == 0
+        res = json.loads((tmp_path / how / "results.json").read_text())
+        assert list(res["exponents"]) == ["coating.p_crit"]
+        f[how] = np.array(res["maps"]["f_trans"], dtype=float)
+    np.testing.assert_allclose(f["density"][0] / f["density"][1], 1.0, atol=3e-3)
+    np.testing.assert_allclose(f["pitch"][0] / f["pitch"][1], 2 / math.sqrt(3), rtol=1e-2)
+    assert main(["report", str(tmp_path / "density")]) == 0
+    assert (tmp_path / "density" / "design_f_trans.png").exists()
+    with pytest.raises(SceneError, match=r"pitch and areal_density: give one"):
+        from_dict({"pattern": {"pitch": "2 um", "areal_density": "1.283e5 1/mm^2"}})

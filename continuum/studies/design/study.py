@@ -142,9 +142,20 @@ def run_design(scene: Scene, out_dir: str | Path, model: str = "tethered", engin
     return results
 
 
+def _text(x):
+    """A map key's value as text: a number %g, a choice ("hex") as it is."""
+    return x if isinstance(x, str) else f"{x:g}"
+
+
+def numeric(values) -> bool:
+    """Whether a map axis is numbers (a choice such as pattern.lattice is not: no exponent,
+    no contours across it)."""
+    return not any(isinstance(v, str) for v in values)
+
+
 def _say(i, total, ft):
     v = ft.get("value")
-    print(f"[{i + 1}/{total}] " + " ".join(f"{k.split('.')[-1]}={x:g}" for k, x in ft["params"].items())
+    print(f"[{i + 1}/{total}] " + " ".join(f"{k.split('.')[-1]}={_text(x)}" for k, x in ft["params"].items())
           + (f": FAILED {ft['error']}" if "error" in ft else
              f": F_trans = {'none in range' if v is None else f'{v:.4g} N'}"), file=sys.stderr, flush=True)
 
@@ -297,6 +308,8 @@ def closed_form_exponents(key, scene):
         return 1.0 + 4.0 * g, 1.0 + 3.0 * g
     if key == "pattern.pitch":
         return -2.0, -2.0
+    if key == "pattern.areal_density":
+        return 1.0, 1.0
     if key == "tethers.k_z":
         return -1.0, 0.0
     if key in ("material.youngs_modulus", "slider.youngs_modulus"):
@@ -318,13 +331,14 @@ def exponents(results, scene):
     logf = np.log(f)
     op = results["operating_point"]
     known = all(op[k] is not None for k in results["keys"])
-    near = tuple(int(np.argmin(np.abs(np.asarray(results["values"][a]) - op[k]))) if known else 0
-                 for a, k in enumerate(results["keys"]))
+    near = tuple((list(v).index(op[k]) if op[k] in v else 0) if not numeric(v) else
+                 int(np.argmin(np.abs(np.asarray(v) - op[k]))) if known else 0
+                 for k, v in zip(results["keys"], results["values"]))
     out = {}
     for axis, key in enumerate(results["keys"]):
-        x = np.log(np.asarray(results["values"][axis], dtype=float))
-        if len(x) < 2:
+        if not numeric(results["values"][axis]) or len(results["values"][axis]) < 2:
             continue
+        x = np.log(np.asarray(results["values"][axis], dtype=float))
         slope = _slopes(logf, x, axis)
         fits = _line_fits(logf, x, axis)
         cf = closed_form_exponents(key, scene.replace({key: op[key]})) if known else None
