@@ -263,6 +263,13 @@ def tables(doc: Doc, path: Path, data: dict) -> None:
         doc.para(f"target {target_text(inv)}; free: "
                  + ", ".join(f"{k} in [{fmt(b[0])}, {fmt(b[1])}]" for k, b in inv["bounds"].items())
                  + f"; {len(inv['feasible'])} of {len(inv['grid'])} grid designs feasible.")
+        if inv.get("by_choice"):
+            doc.para("per choice: " + "; ".join(
+                ", ".join(f"{k.split('.')[-1]} = {c}" for k, c in r["choice"].items())
+                + (f": distance {fmt(r['distance'])}, F_trans {fmt(r['f_trans'])} N" if r["feasible_design"]
+                   else ": no feasible design") for r in inv["by_choice"])
+                + (f"; the closest: {', '.join(f'{k} = {c}' for k, c in inv['choice'].items())}"
+                   if inv.get("choice") else "; none feasible"))
         if inv.get("design") is None:
             doc.para(inv.get("note", "no design"))
         else:

@@ -48,8 +48,11 @@ def design_section(raw, sections):
     free = raw.get("free", {})
     if not isinstance(free, dict):
         raise SceneError("[design] free: expected a [design.free] table of \"section.key\" = [lo, hi]")
-    out["free"] = {}
+    out["free"], choices = {}, {}
     for key, bounds in flatten(free):
+        if key_meta(key, "[design.free]", real=False, tables=True)["choices"]:
+            choices[key] = _choices(key, bounds, sections)
+            continue
         meta = key_meta(key, "[design.free]", tables=True)
         if not isinstance(bounds, list) or len(bounds) != 2:
             raise SceneError(f"[design.free] {key} = {bounds!r}: expected [lower, upper], "
@@ -64,7 +67,27 @@ def design_section(raw, sections):
             raise SceneError(f"[design.free] {key}: the reference design's value {ref:g} lies "
                              f"outside [{lo:g}, {hi:g}]; set it in [{sec}] {name} or widen the bounds")
         out["free"][key] = (lo, hi)
+    if choices and not out["free"]:
+        raise SceneError(f"[design.free] {next(iter(choices))}: a choice needs a real-valued free key beside it "
+                         '(one inverse design per choice), e.g. "pattern.bump_radius" = ["3 um", "10 um"]')
+    if choices:
+        out["choices"] = choices
     if out["free"] and "f_trans_min" not in out and "cof_max" not in out:
         raise SceneError("[design] f_trans_min: missing; the inverse design needs a target, "
                          'e.g. f_trans_min = "1 N", or cof_max = 0.05 with cof_load = "30 mN"')
     return out if (out["free"] or len(out) > 1) else {}
+
+
+def _choices(key, raw, sections):
+    """The choices of a free choice key ("pattern.lattice" = ["hex", "square"]): at least two of
+    the key's allowed values, the scene's own among them."""
+    meta = key_meta(key, "[design.free]", real=False)
+    allowed = meta["choices"]
+    if not isinstance(raw, list) or len(raw) < 2 or len(set(raw)) != len(raw) or any(c not in allowed for c in raw):
+        raise SceneError(f"[design.free] {key} = {raw!r}: expected two or more of "
+                         f"{', '.join(repr(c) for c in allowed)}, e.g. [\"hex\", \"square\"]")
+    own = key_value(sections, key, "[design.free]")
+    if own not in raw:
+        raise SceneError(f"[design.free] {key}: the reference design's {own!r} is not among {raw!r}; "
+                         f"add it or set [{key.split('.')[0]}] {key.split('.')[1]} to one of them")
+    return tuple(raw)

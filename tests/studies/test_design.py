@@ -296,3 +296,29 @@ def test_a_map_of_hex_against_square_at_equal_density(tmp_path):
     assert (tmp_path / "density" / "design_f_trans.png").exists()
     with pytest.raises(SceneError, match=r"pitch and areal_density: give one"):
         from_dict({"pattern": {"pitch": "2 um", "areal_density": "1.283e5 1/mm^2"}})
+
+
+def test_inverse_design_chooses_the_lattice(tmp_path):
+    """[design.free] "pattern.lattice" = ["hex", "square"] beside a real key: one inverse design
+    per lattice, each the inverse design of that lattice's scene alone (the same design to
+    the bit), and the result the one closest to its reference. At equal pitch the square
+    lattice has sqrt(3)/2 of hex's bumps per area, so it needs the larger radius change to
+    reach F_trans >= 15 mN: hex is chosen. The report names the choice."""
+    base = {"load": {"normal_load": ["1 mN"]}}
+    free = {"pattern.bump_radius": ["3 um", "10 um"]}
+    target = {"f_trans_min": "15 mN"}
+    choice = dict(free, **{"pattern.lattice": ["hex", "square"]})
+    inv = inverse_design(from_dict(dict(base, design=dict(target, free=choice))), tmp_path / "inv", "tethered",
+                         progress=False)
+    alone = {lat: inverse_design(from_dict(dict(base, pattern={"lattice": lat}, design=dict(target, free=free))),
+                                 tmp_path / lat, "tethered", progress=False) for lat in ("hex", "square")}
+    for r in inv["by_choice"]:
+        assert r["design"] == alone[r["choice"]["pattern.lattice"]]["design"] and r["feasible_design"]
+    assert alone["square"]["distance"] > alone["hex"]["distance"]
+    assert inv["choice"] == {"pattern.lattice": "hex"} and inv["design"] == alone["hex"]["design"]
+    scene = tmp_path / "choice.toml"
+    scene.write_text('[load]\nnormal_load = ["1 mN"]\n[design]\nf_trans_min = "15 mN"\n[design.free]\n'
+                     '"pattern.bump_radius" = ["3 um", "10 um"]\n"pattern.lattice" = ["hex", "square"]\n')
+    assert main(["design", str(scene), "--out", str(tmp_path / "run"), "--quiet"]) == 0
+    assert main(["report", str(tmp_path / "run")]) == 0
+    assert "the closest: pattern.lattice = hex" in (tmp_path / "run" / "report.md").read_text()

@@ -128,7 +128,37 @@ def targets(spec, ev, params_of):
 
 def inverse_design(scene: Scene, out_dir: str | Path, model: str = "tethered", engine: Engine | None = None,
                    progress: bool = True) -> dict:
-    """Run the inverse design of ``scene``'s [design] section; returns its dict (module doc)."""
+    """Run the inverse design of ``scene``'s [design] section; returns its dict (module doc).
+    With free choice keys ([design] "choices", e.g. "pattern.lattice" = ["hex", "square"]) one
+    inverse design per combination of choices, each in its own folder: the result is the
+    feasible one closest to its reference (smallest |u|), with ``choice`` its choices and
+    ``by_choice`` every combination's design, distance and F_trans."""
+    choices = scene.design.get("choices")
+    if not choices:
+        return _inverse(scene, out_dir, model, engine, progress)
+    runs = []
+    for combo in itertools.product(*choices.values()):
+        choice = dict(zip(choices, combo))
+        variant = scene.replace(choice)
+        variant.design = {k: v for k, v in scene.design.items() if k != "choices"}
+        where = Path(out_dir) / "-".join(f"{k.split('.')[-1]}={c}" for k, c in choice.items())
+        if progress:
+            import sys
+            print(f"      inverse design with {', '.join(f'{k} = {c}' for k, c in choice.items())}",
+                  file=sys.stderr, flush=True)
+        runs.append((choice, _inverse(variant, where, model, engine, progress)))
+    found = [(c, r) for c, r in runs if r.get("design") is not None and r.get("feasible_design")]
+    choice, best = min(found, key=lambda cr: cr[1]["distance"]) if found else runs[0]
+    by_choice = [dict(choice=c, design=r.get("design"), distance=r.get("distance"),
+                      feasible_design=r.get("feasible_design", False),
+                      f_trans=(r.get("design_f_trans") or {}).get("value"), note=r.get("note"))
+                 for c, r in runs]
+    return dict(best, choice=choice if found else None, by_choice=by_choice,
+                evaluations=sum(r["evaluations"] for _c, r in runs))
+
+
+def _inverse(scene, out_dir, model, engine, progress):
+    """One inverse design of ``scene``'s [design] section over its real-valued free keys."""
     spec = scene.design
     if not spec.get("free"):
         raise InputError("[design.free]: no free keys; e.g. \"pattern.bump_radius\" = [\"3 um\", \"10 um\"]")

@@ -48,7 +48,8 @@ def run(scene: Scene, out_dir: str | Path, model: str, engine: Engine | None = N
         res["reference"] = reference(scene, res["keys"]) | reference(scene)
         if check and inv.get("design") is not None:
             from .check import check_design
-            res["check"] = check_design(scene, inv["design"], inv["design_f_trans"]["value"], model,
+            chosen = scene.replace(inv.get("choice") or {})
+            res["check"] = check_design(chosen, inv["design"], inv["design_f_trans"]["value"], model,
                                         out_dir / "check", engine=engine, progress=progress)
         res["command"] += " --check" if check else ""
     write_json(out_dir / "results.json", res)
