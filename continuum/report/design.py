@@ -186,13 +186,14 @@ def plot_cof(res, path):
     fig, axes = subplots(per_rule * len(rules), cols, figsize=(4.6 * cols, 3.9 * per_rule * len(rules)),
                          squeeze=False)
     mu = (coating["mu_low"], coating["mu_high"])
+    lines = _choice_axis(res) is not None
     for r_i, r in enumerate(rules):
         block = list(axes[r_i * per_rule:(r_i + 1) * per_rule].flat)
         for ax, load in zip(block, loads):
             cof = _array(by_rule[r][load])
             title = (f"COF, {r.replace('_', ' ')} rule{' (scene)' if r == rule else ''}, "
                      f"F_N = {float(load) * 1e3:g} mN")
-            if _choice_axis(res) is not None:
+            if lines:
                 _lines(ax, res, cof, "COF", False)
                 ax.set_title(title, fontsize=9)
                 continue

@@ -50,8 +50,9 @@ def design_section(raw, sections):
         raise SceneError("[design] free: expected a [design.free] table of \"section.key\" = [lo, hi]")
     out["free"], choices = {}, {}
     for key, bounds in flatten(free):
-        if key_meta(key, "[design.free]", real=False, tables=True)["choices"]:
-            choices[key] = _choices(key, bounds, sections)
+        allowed = key_meta(key, "[design.free]", real=False, tables=True)["choices"]
+        if allowed:
+            choices[key] = _choices(key, bounds, allowed, sections)
             continue
         meta = key_meta(key, "[design.free]", tables=True)
         if not isinstance(bounds, list) or len(bounds) != 2:
@@ -78,11 +79,9 @@ def design_section(raw, sections):
     return out if (out["free"] or len(out) > 1) else {}
 
 
-def _choices(key, raw, sections):
+def _choices(key, raw, allowed, sections):
     """The choices of a free choice key ("pattern.lattice" = ["hex", "square"]): at least two of
-    the key's allowed values, the scene's own among them."""
-    meta = key_meta(key, "[design.free]", real=False)
-    allowed = meta["choices"]
+    its ``allowed`` values, the scene's own among them."""
     if not isinstance(raw, list) or len(raw) < 2 or len(set(raw)) != len(raw) or any(c not in allowed for c in raw):
         raise SceneError(f"[design.free] {key} = {raw!r}: expected two or more of "
                          f"{', '.join(repr(c) for c in allowed)}, e.g. [\"hex\", \"square\"]")

@@ -331,9 +331,7 @@ def exponents(results, scene):
     logf = np.log(f)
     op = results["operating_point"]
     known = all(op[k] is not None for k in results["keys"])
-    near = tuple((list(v).index(op[k]) if op[k] in v else 0) if not numeric(v) else
-                 int(np.argmin(np.abs(np.asarray(v) - op[k]))) if known else 0
-                 for k, v in zip(results["keys"], results["values"]))
+    near = tuple(_nearest(v, op[k]) if known else 0 for k, v in zip(results["keys"], results["values"]))
     out = {}
     for axis, key in enumerate(results["keys"]):
         if not numeric(results["values"][axis]) or len(results["values"][axis]) < 2:
@@ -348,6 +346,13 @@ def exponents(results, scene):
                         spring_limit=None if cf is None else cf[0],
                         overlap_limit=None if cf is None else cf[1])
     return out
+
+
+def _nearest(values, value):
+    """The index of the map value nearest ``value`` (a choice: the one equal to it, else 0)."""
+    if not numeric(values):
+        return list(values).index(value) if value in values else 0
+    return int(np.argmin(np.abs(np.asarray(values) - value)))
 
 
 def _slopes(logf, x, axis):
